@@ -1,0 +1,59 @@
+cmake_minimum_required(VERSION 3.25)
+project(pingpose VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(PINGPOSE_WERROR "Treat warnings as errors" OFF)
+option(PINGPOSE_BUILD_TESTS "Build the tests" ON)
+option(PINGPOSE_BUILD_BENCHMARKS "Build the benchmarks" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+add_compile_options(-Wall -Wextra)
+if(PINGPOSE_WERROR)
+  add_compile_options(-Werror)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(yaml-cpp REQUIRED)
+find_package(Threads REQUIRED)
+
+# Where the default resources live, so tools find them from a build tree.
+set(PINGPOSE_RESOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/resources")
+
+if(PINGPOSE_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+
+# pingpose_add_test(NAME SOURCES a.cpp b.cpp LIBS lib1 lib2): one GoogleTest binary in ctest.
+function(pingpose_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    PINGPOSE_RESOURCE_DIR="${PINGPOSE_RESOURCE_DIR}"
+    PINGPOSE_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+add_subdirectory(common)
+add_subdirectory(onboard)
+
+if(PINGPOSE_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+if(PINGPOSE_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,8 @@
+find_package(benchmark QUIET)
+if(NOT benchmark_FOUND)
+  message(STATUS "Google Benchmark not found: benchmarks are not built")
+  return()
+endif()
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/estimator_bench.cpp")
+  include(${CMAKE_CURRENT_SOURCE_DIR}/estimator_bench.cmake)
+endif()

@@ -1,0 +1,10 @@
+add_library(pingpose_common
+  src/camera.cpp
+  src/image.cpp
+  src/pattern.cpp
+  src/transforms.cpp
+  src/yaml_io.cpp
+)
+target_include_directories(pingpose_common PUBLIC include)
+target_link_libraries(pingpose_common PUBLIC Eigen3::Eigen yaml-cpp)
+target_compile_definitions(pingpose_common PRIVATE PINGPOSE_RESOURCE_DIR="${PINGPOSE_RESOURCE_DIR}")

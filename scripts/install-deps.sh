@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Installs pingpose's build and test dependencies from Debian 12 packages.
+# Idempotent: packages already present are skipped, and apt is not touched at all
+# when everything is installed.
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake ninja-build ccache pkg-config git clang clang-format
+  libopencv-dev opencv-doc libeigen3-dev libboost-dev libyaml-cpp-dev
+  qt6-base-dev libqcustomplot-dev libgl-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libapriltag-dev libsodium-dev
+  xvfb xauth
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}"
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

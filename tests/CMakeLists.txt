@@ -1,0 +1,6 @@
+# Each module's tests live in tests/<module>/ with their own CMakeLists.txt.
+foreach(module common detector pose estimator render sim control agent tools)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt")
+    add_subdirectory(${module})
+  endif()
+endforeach()

@@ -1,0 +1,3 @@
+pingpose_add_test(test_common
+  SOURCES test_camera.cpp test_pattern.cpp test_transforms.cpp
+  LIBS pingpose_common)
