@@ -1,6 +1,7 @@
 add_library(pingpose_common
   src/camera.cpp
   src/image.cpp
+  src/json.cpp
   src/pattern.cpp
   src/transforms.cpp
   src/yaml_io.cpp

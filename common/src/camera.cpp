@@ -7,7 +7,9 @@
 
 namespace pingpose {
 
-CameraModel CameraModel::defaultVga() { return withOpeningAngle(640, 480, 48.0 * M_PI / 180.0); }
+CameraModel CameraModel::defaultVga() {
+  return withOpeningAngle(640, 480, 48.0 * M_PI / 180.0);
+}
 
 CameraModel CameraModel::withOpeningAngle(int width_px, int height_px, double fov_rad) {
   CameraModel c;
@@ -60,8 +62,12 @@ Eigen::Vector2d CameraModel::undistortPixel(const Eigen::Vector2d& uv) const {
     const Eigen::Vector2d f = distortNormalized(xy) - uv;
     if (f.squaredNorm() < 1e-24) break;
     Eigen::Matrix2d J;
-    J.col(0) = (distortNormalized(xy + Eigen::Vector2d(h, 0)) - distortNormalized(xy - Eigen::Vector2d(h, 0))) / (2 * h);
-    J.col(1) = (distortNormalized(xy + Eigen::Vector2d(0, h)) - distortNormalized(xy - Eigen::Vector2d(0, h))) / (2 * h);
+    J.col(0) = (distortNormalized(xy + Eigen::Vector2d(h, 0)) -
+                distortNormalized(xy - Eigen::Vector2d(h, 0))) /
+               (2 * h);
+    J.col(1) = (distortNormalized(xy + Eigen::Vector2d(0, h)) -
+                distortNormalized(xy - Eigen::Vector2d(0, h))) /
+               (2 * h);
     const double det = J.determinant();
     if (!(std::abs(det) > 1e-12)) break;
     xy -= J.inverse() * f;

@@ -4,11 +4,16 @@ namespace pingpose {
 
 std::string_view pixelFormatName(PixelFormat f) {
   switch (f) {
-    case PixelFormat::kRggb: return "rggb";
-    case PixelFormat::kBggr: return "bggr";
-    case PixelFormat::kGrbg: return "grbg";
-    case PixelFormat::kGbrg: return "gbrg";
-    case PixelFormat::kBgr: return "bgr";
+    case PixelFormat::kRggb:
+      return "rggb";
+    case PixelFormat::kBggr:
+      return "bggr";
+    case PixelFormat::kGrbg:
+      return "grbg";
+    case PixelFormat::kGbrg:
+      return "gbrg";
+    case PixelFormat::kBgr:
+      return "bgr";
   }
   return "?";
 }

@@ -8,8 +8,12 @@
 
 namespace pingpose {
 
-std::string resourceDir() { return PINGPOSE_RESOURCE_DIR; }
-std::string defaultPatternPath() { return resourceDir() + "/patterns/default.yaml"; }
+std::string resourceDir() {
+  return PINGPOSE_RESOURCE_DIR;
+}
+std::string defaultPatternPath() {
+  return resourceDir() + "/patterns/default.yaml";
+}
 
 Eigen::Isometry3d Pattern::T_pattern_canonical() const {
   const Eigen::Vector3d& L = marker(MarkerId::L);
@@ -41,7 +45,8 @@ std::optional<std::string> Pattern::validate() const {
   if (!(std::isfinite(ball_diameter_m) && ball_diameter_m > 0 && ball_diameter_m < 1.0))
     return std::string("ball_diameter: must be in (0, 1) m");
   for (int i = 0; i < 4; ++i)
-    if (!markers_m[i].allFinite()) return std::string("markers.") + kMarkerNames[i] + ": not finite";
+    if (!markers_m[i].allFinite())
+      return std::string("markers.") + kMarkerNames[i] + ": not finite";
   for (int i = 0; i < 4; ++i)
     for (int j = i + 1; j < 4; ++j)
       if ((markers_m[i] - markers_m[j]).norm() < ball_diameter_m)
@@ -93,8 +98,8 @@ Result<Pattern> loadPatternFile(const std::string& path) {
     auto v = readNumberList(markers, kMarkerNames[i], path + ": markers");
     if (!v) return R::failure(v.error());
     if (v->size() != 3)
-      return R::failure(path + ": markers." + kMarkerNames[i] + " must be 3 numbers [x, y, z], has " +
-                        std::to_string(v->size()));
+      return R::failure(path + ": markers." + kMarkerNames[i] +
+                        " must be 3 numbers [x, y, z], has " + std::to_string(v->size()));
     p.markers_m[i] = Eigen::Vector3d(v.value()[0], v.value()[1], v.value()[2]);
   }
   for (const auto& kv : markers) {

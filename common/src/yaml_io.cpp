@@ -42,8 +42,7 @@ Result<double> readNumber(const YAML::Node& node, const std::string& key,
       return Result<double>::failure(where + ": '" + key + "' is not a finite number");
     return d;
   } catch (const YAML::Exception&) {
-    return Result<double>::failure(where + ": '" + key + "' is not a number: '" +
-                                   v.Scalar() + "'");
+    return Result<double>::failure(where + ": '" + key + "' is not a number: '" + v.Scalar() + "'");
   }
 }
 

@@ -9,7 +9,9 @@
 namespace pingpose {
 namespace {
 
-std::string dataPath(const std::string& name) { return std::string(PINGPOSE_TEST_DATA_DIR) + "/" + name; }
+std::string dataPath(const std::string& name) {
+  return std::string(PINGPOSE_TEST_DATA_DIR) + "/" + name;
+}
 
 std::string writeTemp(const std::string& name, const std::string& text) {
   const auto p = std::filesystem::temp_directory_path() / ("pingpose_test_" + name);
@@ -68,7 +70,8 @@ TEST(Camera, ErrorsNameFileAndKey) {
   EXPECT_NE(badk.error().find("camera_matrix.data"), std::string::npos) << badk.error();
 
   const std::string neg = writeTemp(
-      "neg.yaml", "image_width: -5\nimage_height: 480\ncamera_matrix:\n  data: [700,0,320,0,700,240,0,0,1]\n");
+      "neg.yaml",
+      "image_width: -5\nimage_height: 480\ncamera_matrix:\n  data: [700,0,320,0,700,240,0,0,1]\n");
   auto n = loadCameraFile(neg);
   ASSERT_FALSE(n.ok());
   EXPECT_NE(n.error().find("image_width"), std::string::npos) << n.error();

@@ -32,7 +32,9 @@ TEST(Pattern, DefaultFileLoadsAndIsCanonical) {
 }
 
 TEST(Pattern, MissingMarkerNamesKey) {
-  const auto f = writeTemp("p1.yaml", "ball_diameter: 0.04\nmarkers:\n  L: [0, -0.2, 0]\n  M: [0.15, 0, 0]\n  R: [0, 0.2, 0]\n");
+  const auto f = writeTemp(
+      "p1.yaml",
+      "ball_diameter: 0.04\nmarkers:\n  L: [0, -0.2, 0]\n  M: [0.15, 0, 0]\n  R: [0, 0.2, 0]\n");
   auto p = loadPatternFile(f);
   ASSERT_FALSE(p.ok());
   EXPECT_NE(p.error().find("'S'"), std::string::npos) << p.error();
@@ -40,28 +42,33 @@ TEST(Pattern, MissingMarkerNamesKey) {
 }
 
 TEST(Pattern, NotThreeNumbers) {
-  auto p = loadPatternFile(writeTemp("p2.yaml", patternYaml("[0, -0.2]", "[0.15, 0, 0]", "[0, 0.2, 0]", "[0.15, 0.3, 0]")));
+  auto p = loadPatternFile(writeTemp(
+      "p2.yaml", patternYaml("[0, -0.2]", "[0.15, 0, 0]", "[0, 0.2, 0]", "[0.15, 0.3, 0]")));
   ASSERT_FALSE(p.ok());
   EXPECT_NE(p.error().find("markers.L"), std::string::npos) << p.error();
-  auto q = loadPatternFile(writeTemp("p2b.yaml", patternYaml("[0, -0.2, x]", "[0.15, 0, 0]", "[0, 0.2, 0]", "[0.15, 0.3, 0]")));
+  auto q = loadPatternFile(writeTemp(
+      "p2b.yaml", patternYaml("[0, -0.2, x]", "[0.15, 0, 0]", "[0, 0.2, 0]", "[0.15, 0.3, 0]")));
   ASSERT_FALSE(q.ok());
   EXPECT_NE(q.error().find("'L'"), std::string::npos) << q.error();
 }
 
 TEST(Pattern, NotCoplanar) {
-  auto p = loadPatternFile(writeTemp("p3.yaml", patternYaml("[0, -0.2, 0]", "[0.15, 0, 0]", "[0, 0.2, 0]", "[0.15, 0.3, 0.02]")));
+  auto p = loadPatternFile(writeTemp(
+      "p3.yaml", patternYaml("[0, -0.2, 0]", "[0.15, 0, 0]", "[0, 0.2, 0]", "[0.15, 0.3, 0.02]")));
   ASSERT_FALSE(p.ok());
   EXPECT_NE(p.error().find("coplanar"), std::string::npos) << p.error();
 }
 
 TEST(Pattern, MOffBisector) {
-  auto p = loadPatternFile(writeTemp("p4.yaml", patternYaml("[0, -0.2, 0]", "[0.15, 0.03, 0]", "[0, 0.2, 0]", "[0.15, 0.3, 0]")));
+  auto p = loadPatternFile(writeTemp(
+      "p4.yaml", patternYaml("[0, -0.2, 0]", "[0.15, 0.03, 0]", "[0, 0.2, 0]", "[0.15, 0.3, 0]")));
   ASSERT_FALSE(p.ok());
   EXPECT_NE(p.error().find("bisector"), std::string::npos) << p.error();
 }
 
 TEST(Pattern, AmbiguousSortOrder) {
-  auto p = loadPatternFile(writeTemp("p5.yaml", patternYaml("[0, -0.2, 0]", "[0.15, 0, 0]", "[0, 0.2, 0]", "[0.15, 0.21, 0]")));
+  auto p = loadPatternFile(writeTemp(
+      "p5.yaml", patternYaml("[0, -0.2, 0]", "[0.15, 0, 0]", "[0, 0.2, 0]", "[0.15, 0.21, 0]")));
   ASSERT_FALSE(p.ok());
   EXPECT_NE(p.error().find("ambiguous"), std::string::npos) << p.error();
 }

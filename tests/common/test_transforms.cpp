@@ -26,8 +26,9 @@ TEST(Transforms, MountLooksForwardTiltedUp) {
 TEST(Transforms, FacingPatternSortsByImageV) {
   // Vehicle at the hover setpoint facing the pattern: pattern +y maps to image +v.
   const Eigen::Isometry3d T_world_body = makeT_world_body({1.6, 0, 0.8}, 0, 0, kPi);
-  const Eigen::Isometry3d T_camera_pattern = (T_world_body * CameraMount{}.T_body_camera()).inverse() *
-                                             PatternPlacement{}.T_world_pattern();
+  const Eigen::Isometry3d T_camera_pattern =
+      (T_world_body * CameraMount{}.T_body_camera()).inverse() *
+      PatternPlacement{}.T_world_pattern();
   const Eigen::Vector3d y_in_camera = T_camera_pattern.linear() * Eigen::Vector3d::UnitY();
   EXPECT_GT(y_in_camera.y(), 0.99);
   // The pattern is in front of the camera.

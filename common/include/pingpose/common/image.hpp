@@ -14,17 +14,24 @@ enum class PixelFormat : std::uint8_t { kRggb, kBggr, kGrbg, kGbrg, kBgr };
 std::string_view pixelFormatName(PixelFormat f);
 // Parses "rggb", "bggr", "grbg", "gbrg" or "bgr".
 std::optional<PixelFormat> parsePixelFormat(std::string_view name);
-inline bool isBayer(PixelFormat f) { return f != PixelFormat::kBgr; }
+inline bool isBayer(PixelFormat f) {
+  return f != PixelFormat::kBgr;
+}
 
 // Colour channel (0 = B, 1 = G, 2 = R) of Bayer pixel (x, y) for a given order.
 inline int bayerChannel(PixelFormat f, int x, int y) {
   const int cell = ((y & 1) << 1) | (x & 1);  // 0 TL, 1 TR, 2 BL, 3 BR
   switch (f) {
-    case PixelFormat::kRggb: return cell == 0 ? 2 : (cell == 3 ? 0 : 1);
-    case PixelFormat::kBggr: return cell == 0 ? 0 : (cell == 3 ? 2 : 1);
-    case PixelFormat::kGrbg: return cell == 1 ? 2 : (cell == 2 ? 0 : 1);
-    case PixelFormat::kGbrg: return cell == 1 ? 0 : (cell == 2 ? 2 : 1);
-    case PixelFormat::kBgr: break;
+    case PixelFormat::kRggb:
+      return cell == 0 ? 2 : (cell == 3 ? 0 : 1);
+    case PixelFormat::kBggr:
+      return cell == 0 ? 0 : (cell == 3 ? 2 : 1);
+    case PixelFormat::kGrbg:
+      return cell == 1 ? 2 : (cell == 2 ? 0 : 1);
+    case PixelFormat::kGbrg:
+      return cell == 1 ? 0 : (cell == 2 ? 2 : 1);
+    case PixelFormat::kBgr:
+      break;
   }
   return -1;
 }
@@ -37,7 +44,9 @@ struct ImageView {
   PixelFormat format = PixelFormat::kRggb;
 
   int channels() const { return isBayer(format) ? 1 : 3; }
-  const std::uint8_t* row(int y) const { return data + static_cast<std::ptrdiff_t>(y) * stride_bytes; }
+  const std::uint8_t* row(int y) const {
+    return data + static_cast<std::ptrdiff_t>(y) * stride_bytes;
+  }
   // Empty when the view is usable.
   std::optional<std::string> validate() const;
 };

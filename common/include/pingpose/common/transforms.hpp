@@ -13,8 +13,12 @@ inline constexpr double kPi = 3.14159265358979323846;
 // Wraps an angle to (-pi, pi].
 double wrapAngle(double angle_rad);
 
-inline double degToRad(double deg) { return deg * kPi / 180.0; }
-inline double radToDeg(double rad) { return rad * 180.0 / kPi; }
+inline double degToRad(double deg) {
+  return deg * kPi / 180.0;
+}
+inline double radToDeg(double rad) {
+  return rad * 180.0 / kPi;
+}
 
 // Camera on the vehicle. Before tilt: camera x = body +z, camera y = body -y,
 // camera z = body +x (mounted "vertically"), then the optical axis tilted up by tilt_up_rad.

@@ -1,0 +1,166 @@
+// pingpose-estimate: runs the estimator on image files and prints one JSON object per image.
+// The command-line contract is relied on by external checks: see docs/estimate-tool.md.
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
+
+#include "pingpose/common/json.hpp"
+#include "pingpose/estimator/estimator.hpp"
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: pingpose-estimate --camera FILE [--pattern FILE] [--bayer rggb|bggr|grbg|gbrg]\n"
+    "                         [--mode paper|robust] [--centre subpixel|bbox]\n"
+    "                         [--min-confidence C] IMAGE...\n";
+
+int usageError(const std::string& msg) {
+  std::cerr << "pingpose-estimate: " << msg << "\n" << kUsage;
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace pingpose;
+  std::string camera_path, pattern_path = defaultPatternPath();
+  PixelFormat bayer = PixelFormat::kRggb;
+  EstimatorConfig config;
+  std::vector<std::string> images;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&](std::string* out) {
+      if (i + 1 >= argc) return false;
+      *out = argv[++i];
+      return true;
+    };
+    std::string v;
+    if (a == "--help" || a == "-h") {
+      std::cout << kUsage;
+      return 0;
+    } else if (a == "--camera") {
+      if (!next(&camera_path)) return usageError("--camera needs a file");
+    } else if (a == "--pattern") {
+      if (!next(&pattern_path)) return usageError("--pattern needs a file");
+    } else if (a == "--bayer") {
+      if (!next(&v)) return usageError("--bayer needs an order");
+      auto f = parsePixelFormat(v);
+      if (!f || !isBayer(*f)) return usageError("--bayer: unknown order '" + v + "'");
+      bayer = *f;
+    } else if (a == "--mode") {
+      if (!next(&v)) return usageError("--mode needs paper or robust");
+      if (v == "paper")
+        config.pose.root_policy = RootPolicy::kPaper;
+      else if (v == "robust")
+        config.pose.root_policy = RootPolicy::kRobust;
+      else
+        return usageError("--mode: unknown mode '" + v + "'");
+    } else if (a == "--centre" || a == "--center") {
+      if (!next(&v)) return usageError("--centre needs subpixel or bbox");
+      if (v == "subpixel")
+        config.detector.centre_method = CentreMethod::kSubpixel;
+      else if (v == "bbox")
+        config.detector.centre_method = CentreMethod::kBoundingBox;
+      else
+        return usageError("--centre: unknown method '" + v + "'");
+    } else if (a == "--min-confidence") {
+      if (!next(&v)) return usageError("--min-confidence needs a number");
+      char* end = nullptr;
+      config.min_confidence = std::strtod(v.c_str(), &end);
+      if (end == v.c_str() || *end != '\0') return usageError("--min-confidence: not a number");
+    } else if (!a.empty() && a[0] == '-' && a != "-") {
+      return usageError("unknown option " + a);
+    } else {
+      images.push_back(a);
+    }
+  }
+  if (camera_path.empty()) return usageError("--camera is required");
+  if (images.empty()) return usageError("no IMAGE given");
+
+  auto camera = loadCameraFile(camera_path);
+  if (!camera) {
+    std::cerr << "pingpose-estimate: " << camera.error() << "\n";
+    return 2;
+  }
+  auto pattern = loadPatternFile(pattern_path);
+  if (!pattern) {
+    std::cerr << "pingpose-estimate: " << pattern.error() << "\n";
+    return 2;
+  }
+  if (auto err = config.validate()) {
+    std::cerr << "pingpose-estimate: " << *err << "\n";
+    return 2;
+  }
+  Estimator estimator(camera.value(), pattern.value(), config);
+
+  int failures = 0;
+  JsonWriter w;
+  for (const std::string& path : images) {
+    cv::Mat img = cv::imread(path, cv::IMREAD_UNCHANGED);
+    std::string problem;
+    if (img.empty()) {
+      problem = "cannot read image (missing file or unsupported format)";
+    } else if (img.depth() != CV_8U) {
+      problem = "unsupported pixel depth (8-bit images only)";
+    } else if (img.channels() == 4) {
+      cv::cvtColor(img, img, cv::COLOR_BGRA2BGR);
+    } else if (img.channels() != 1 && img.channels() != 3) {
+      problem = "unsupported channel count " + std::to_string(img.channels());
+    }
+    if (problem.empty() && (img.cols != camera->width_px || img.rows != camera->height_px)) {
+      problem = "image is " + std::to_string(img.cols) + "x" + std::to_string(img.rows) +
+                " but the camera calibration is " + std::to_string(camera->width_px) + "x" +
+                std::to_string(camera->height_px);
+    }
+    if (!problem.empty()) {
+      std::cerr << "pingpose-estimate: " << path << ": " << problem << "\n";
+      ++failures;
+      continue;
+    }
+    ImageView view;
+    view.data = img.data;
+    view.width = img.cols;
+    view.height = img.rows;
+    view.stride_bytes = static_cast<int>(img.step[0]);
+    view.format = img.channels() == 1 ? bayer : PixelFormat::kBgr;
+
+    const auto t0 = std::chrono::steady_clock::now();
+    const Estimate& e = estimator.process(view);
+    const double time_us =
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+
+    w.clear();
+    w.beginObject().key("image").value(path).key("found").value(e.found);
+    w.key("confidence").value(e.confidence);
+    if (e.pose.valid) {
+      const Eigen::Vector3d p = e.T_pattern_camera.translation();
+      const Eigen::Quaterniond q(e.T_pattern_camera.linear());
+      w.key("position").beginArray().value(p.x()).value(p.y()).value(p.z()).endArray();
+      w.key("quaternion").beginArray().value(q.w()).value(q.x()).value(q.y()).value(q.z()).endArray();
+      w.key("markers").beginArray();
+      for (const auto& m : e.pose.image_px) w.beginArray().value(m.x()).value(m.y()).endArray();
+      w.endArray();
+      w.key("reprojection_error_px").value(e.pose.reprojection_error_px);
+    } else {
+      w.key("position").null().key("quaternion").null();
+      w.key("markers").beginArray();
+      for (int i = 0; i < e.detection.num_markers; ++i) {
+        const auto& c = e.detection.markers[i].centre_px;
+        w.beginArray().value(c.x()).value(c.y()).endArray();
+      }
+      w.endArray();
+      w.key("reprojection_error_px").null();
+    }
+    w.key("time_us").value(time_us);
+    if (!e.found) w.key("reason").value(e.reason);
+    w.endObject();
+    std::cout << w.str() << "\n";
+  }
+  std::cout.flush();
+  return failures == 0 ? 0 : 2;
+}
