@@ -1,0 +1,61 @@
+#pragma once
+// Accuracy of the whole estimator over the operating range on rendered images: the measure
+// behind the paper's Table 1, used by the tests, the benchmark report and pingpose-accuracy.
+#include <Eigen/Geometry>
+#include <array>
+#include <cstdint>
+#include <random>
+#include <string>
+
+#include "pingpose/estimator/estimator.hpp"
+#include "pingpose/sim/renderer.hpp"
+
+namespace pingpose::eval {
+
+// Vehicle poses in the world (CONVENTIONS.md default rig), uniformly sampled.
+struct OperatingRange {
+  double distance_min_m = 0.6, distance_max_m = 3.5;  // X_W, in front of the pattern
+  double lateral_max_m = 1.0;                          // |Y_W|
+  double height_min_m = 0.1, height_max_m = 1.4;       // Z_W
+  double yaw_max_rad = 30.0 * 3.14159265358979 / 180;  // from facing the pattern (yaw = pi)
+  double tilt_max_rad = 15.0 * 3.14159265358979 / 180; // |roll|, |pitch|
+  // A sample counts only when every ball is inside the image by this margin (pixels).
+  double image_margin_px = 4.0;
+};
+
+// Draws vehicle poses until one has the whole pattern in view (at most 1000 tries; returns
+// false if none did). *T_camera_pattern receives the camera's view of the pattern.
+bool samplePose(const OperatingRange& range, const CameraModel& camera, const Pattern& pattern,
+                const CameraMount& mount, const PatternPlacement& placement, std::mt19937_64* rng,
+                Eigen::Isometry3d* T_world_body, Eigen::Isometry3d* T_camera_pattern);
+
+struct AxisStats {
+  double mean = 0, stddev = 0, max = 0;
+};
+
+struct AccuracyReport {
+  int frames = 0;
+  int found = 0;
+  int wrong = 0;  // found, but position error over 0.1 m (a wrong solution, not noise)
+  // |estimate - truth| of the vehicle pose in W over found frames: x, y, z (m) and roll,
+  // pitch, yaw (rad).
+  std::array<AxisStats, 6> error;
+  // Marker centre error (px) against the rendered truth, over found frames.
+  AxisStats centre_error_px;
+  double mean_detect_us = 0, mean_pose_us = 0;
+
+  std::string markdownRow(const std::string& label) const;  // one row in cm / deg
+  static std::string markdownHeader();
+};
+
+struct AccuracyOptions {
+  int frames = 500;
+  std::uint64_t seed = 7;
+  OperatingRange range;
+  sim::RenderConfig render;  // nominal noise by default
+};
+
+AccuracyReport measureAccuracy(const CameraModel& camera, const Pattern& pattern,
+                               const EstimatorConfig& config, const AccuracyOptions& options);
+
+}  // namespace pingpose::eval

@@ -1,0 +1,145 @@
+// The whole estimator on rendered images with known truth, and on real photographs.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+
+#include "pingpose/eval/accuracy.hpp"
+
+namespace pingpose {
+namespace {
+
+ImageView viewOf(const cv::Mat& m, PixelFormat f) {
+  return ImageView{m.data, m.cols, m.rows, static_cast<int>(m.step[0]), f};
+}
+
+const Eigen::Isometry3d kHoverBody = makeT_world_body({1.6, 0.0, 0.8}, 0.03, -0.02, kPi + 0.1);
+
+TEST(Estimator, AccuracyOverOperatingRangeMeetsTargets) {
+  eval::AccuracyOptions opt;
+  opt.frames = 200;
+  opt.seed = 2026;
+  const eval::AccuracyReport r =
+      eval::measureAccuracy(CameraModel::defaultVga(), Pattern{}, EstimatorConfig{}, opt);
+  std::cout << eval::AccuracyReport::markdownHeader() << r.markdownRow("default") << std::endl;
+  ASSERT_GE(r.frames, 190);
+  EXPECT_GE(r.found, r.frames * 97 / 100);
+  EXPECT_EQ(r.wrong, 0);
+  for (int k = 0; k < 3; ++k) EXPECT_LE(r.error[k].mean, 0.01) << "axis " << k;
+  for (int k = 3; k < 6; ++k) EXPECT_LE(r.error[k].mean, degToRad(0.5)) << "angle " << k - 3;
+}
+
+TEST(Estimator, SubpixelCentresBeatBoundingBoxCentres) {
+  eval::AccuracyOptions opt;
+  opt.frames = 80;
+  EstimatorConfig bbox;
+  bbox.detector.centre_method = CentreMethod::kBoundingBox;
+  const auto sub = eval::measureAccuracy(CameraModel::defaultVga(), Pattern{}, EstimatorConfig{}, opt);
+  const auto box = eval::measureAccuracy(CameraModel::defaultVga(), Pattern{}, bbox, opt);
+  std::cout << eval::AccuracyReport::markdownHeader() << sub.markdownRow("sub-pixel")
+            << box.markdownRow("bounding box") << std::endl;
+  EXPECT_LT(sub.centre_error_px.mean, box.centre_error_px.mean);
+  EXPECT_LT(sub.error[0].mean, box.error[0].mean);
+}
+
+TEST(Estimator, EveryBayerOrderAndBgrGiveTheSamePose) {
+  const CameraModel cam = CameraModel::defaultVga();
+  const Eigen::Isometry3d Tcp = sim::cameraFromVehicle(kHoverBody);
+  for (PixelFormat f : {PixelFormat::kRggb, PixelFormat::kBggr, PixelFormat::kGrbg,
+                        PixelFormat::kGbrg, PixelFormat::kBgr}) {
+    sim::RenderConfig rc;
+    rc.format = f;
+    sim::Renderer renderer(cam, Pattern{}, rc);
+    cv::Mat img;
+    sim::RenderTruth truth;
+    renderer.render(Tcp, 5, &img, &truth);
+    Estimator est(cam, Pattern{}, EstimatorConfig{});
+    const Estimate& e = est.process(viewOf(img, f));
+    ASSERT_TRUE(e.found) << pixelFormatName(f) << ": " << e.reason;
+    EXPECT_LT((e.T_world_body.translation() - kHoverBody.translation()).norm(), 0.01)
+        << pixelFormatName(f);
+    // Telling the estimator the wrong order must not produce a confident pose: the colours
+    // are wrong and the balls are not orange any more.
+    if (f == PixelFormat::kRggb) {
+      const Estimate& wrong = est.process(viewOf(img, PixelFormat::kBggr));
+      EXPECT_FALSE(wrong.found);
+    }
+  }
+}
+
+TEST(Estimator, VehiclePoseMatchesTruthAtHover) {
+  const CameraModel cam = CameraModel::defaultVga();
+  sim::Renderer renderer(cam, Pattern{}, sim::RenderConfig{});
+  cv::Mat img;
+  sim::RenderTruth truth;
+  renderer.render(sim::cameraFromVehicle(kHoverBody), 9, &img, &truth);
+  Estimator est(cam, Pattern{}, EstimatorConfig{});
+  const Estimate& e = est.process(viewOf(img, PixelFormat::kRggb));
+  ASSERT_TRUE(e.found) << e.reason;
+  EXPECT_GT(e.confidence, 0.9);
+  const Eigen::Vector3d rpy = rollPitchYaw(e.T_world_body.linear());
+  EXPECT_NEAR(rpy[0], 0.03, degToRad(0.5));
+  EXPECT_NEAR(rpy[1], -0.02, degToRad(0.5));
+  EXPECT_NEAR(wrapAngle(rpy[2] - (kPi + 0.1)), 0.0, degToRad(0.5));
+  for (int m = 0; m < 4; ++m) EXPECT_LT((e.pose.image_px[m] - truth.marker_px[m]).norm(), 0.5);
+}
+
+TEST(Estimator, FifthLooseBallAndOrangeClutterDoNotFoolIt) {
+  const CameraModel cam = CameraModel::defaultVga();
+  sim::RenderConfig rc;
+  // A loose ball nearer to the camera than the pattern (so it looks larger than the
+  // markers), and orange non-round clutter on the wall.
+  rc.distractors.push_back({Eigen::Vector3d(0.35, -0.45, 0.5), 0.04, {0.02, 0.30, 0.95}});
+  rc.clutter_patches.push_back({Eigen::Vector2d(0.4, 0.9), Eigen::Vector2d(0.3, 0.12), {0.02, 0.30, 0.95}});
+  rc.clutter_patches.push_back({Eigen::Vector2d(-0.5, -1.0), Eigen::Vector2d(0.1, 0.4), {0.02, 0.35, 0.9}});
+  sim::Renderer renderer(cam, Pattern{}, rc);
+  cv::Mat img;
+  sim::RenderTruth truth;
+  renderer.render(sim::cameraFromVehicle(kHoverBody), 3, &img, &truth);
+  Estimator est(cam, Pattern{}, EstimatorConfig{});
+  const Estimate& e = est.process(viewOf(img, PixelFormat::kRggb));
+  ASSERT_TRUE(e.found) << e.reason;
+  EXPECT_LT((e.T_world_body.translation() - kHoverBody.translation()).norm(), 0.01);
+  for (int m = 0; m < 4; ++m) EXPECT_LT((e.pose.image_px[m] - truth.marker_px[m]).norm(), 1.0) << m;
+}
+
+TEST(Estimator, NoPoseOnRealPhotographsWithoutThePattern) {
+  const std::string dir = "/usr/share/doc/opencv-doc/examples/data/";
+  const char* names[] = {"smarties.png", "orange.jpg", "fruits.jpg", "baboon.jpg", "HappyFish.jpg",
+                         "butterfly.jpg", "messi5.jpg", "apple.jpg", "building.jpg", "lena.jpg",
+                         "board.jpg", "home.jpg", "pic1.png", "detect_blob.png", "ellipses.jpg"};
+  int tested = 0;
+  for (const char* n : names) {
+    const std::string path = dir + n;
+    if (!std::filesystem::exists(path)) continue;
+    cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
+    ASSERT_FALSE(img.empty()) << path;
+    ++tested;
+    const CameraModel cam = CameraModel::withOpeningAngle(img.cols, img.rows, degToRad(48));
+    Estimator est(cam, Pattern{}, EstimatorConfig{});
+    const Estimate& e = est.process(viewOf(img, PixelFormat::kBgr));
+    EXPECT_FALSE(e.found) << n << " gave a pose with confidence " << e.confidence;
+  }
+  // smarties, orange and fruits must be there (installed by scripts/install-deps.sh).
+  EXPECT_GE(tested, 3);
+}
+
+TEST(Estimator, BlackFrameAndWrongSizeGiveReasons) {
+  const CameraModel cam = CameraModel::defaultVga();
+  Estimator est(cam, Pattern{}, EstimatorConfig{});
+  cv::Mat black(480, 640, CV_8UC1, cv::Scalar(0));
+  const Estimate& e = est.process(viewOf(black, PixelFormat::kRggb));
+  EXPECT_FALSE(e.found);
+  EXPECT_STRNE(e.reason, "");
+  cv::Mat small(240, 320, CV_8UC1, cv::Scalar(0));
+  const Estimate& s = est.process(viewOf(small, PixelFormat::kRggb));
+  EXPECT_FALSE(s.found);
+  EXPECT_NE(std::string(s.reason).find("size"), std::string::npos);
+}
+
+TEST(Estimator, SortAxisOfTheDefaultMountIsImageV) {
+  EXPECT_EQ(sortAxisFor(CameraMount{}, PatternPlacement{}, Pattern{}), SortAxis::kVAscending);
+}
+
+}  // namespace
+}  // namespace pingpose

@@ -1,0 +1,8 @@
+if(TARGET pingpose_render)
+  pingpose_add_test(test_estimate_cli
+    SOURCES test_estimate_cli.cpp
+    LIBS pingpose_render ${OpenCV_LIBS})
+  target_compile_definitions(test_estimate_cli PRIVATE
+    PINGPOSE_ESTIMATE_BIN="$<TARGET_FILE:pingpose-estimate>")
+  add_dependencies(test_estimate_cli pingpose-estimate)
+endif()

@@ -1,0 +1,132 @@
+// The pingpose-estimate command-line contract (docs/estimate-tool.md), run as a process.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+
+#include "pingpose/sim/renderer.hpp"
+
+namespace pingpose {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Run {
+  int status = -1;
+  std::string out, err;
+};
+
+Run run(const std::string& args) {
+  const fs::path dir = fs::temp_directory_path() / "pingpose_cli";
+  fs::create_directories(dir);
+  const std::string err_path = (dir / "stderr.txt").string();
+  const std::string cmd = std::string(PINGPOSE_ESTIMATE_BIN) + " " + args + " 2>" + err_path;
+  Run r;
+  FILE* p = popen(cmd.c_str(), "r");
+  char buf[4096];
+  std::size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  std::ifstream e(err_path);
+  std::stringstream ss;
+  ss << e.rdbuf();
+  r.err = ss.str();
+  return r;
+}
+
+class EstimateCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / "pingpose_cli";
+    fs::create_directories(dir_);
+    camera_ = std::string(PINGPOSE_RESOURCE_DIR) + "/cameras/default-vga.yaml";
+    sim::Renderer r(CameraModel::defaultVga(), Pattern{}, sim::RenderConfig{});
+    cv::Mat img;
+    r.render(sim::cameraFromVehicle(makeT_world_body({1.6, 0.1, 0.8}, 0, 0, kPi)), 1, &img, &truth_);
+    raw_ = (dir_ / "hover_rggb.png").string();
+    cv::imwrite(raw_, img);
+    sim::RenderConfig bgr_config;
+    bgr_config.format = PixelFormat::kBgr;
+    sim::Renderer rb(CameraModel::defaultVga(), Pattern{}, bgr_config);
+    rb.render(sim::cameraFromVehicle(makeT_world_body({1.6, 0.1, 0.8}, 0, 0, kPi)), 1, &img, &truth_);
+    bgr_ = (dir_ / "hover_bgr.png").string();
+    cv::imwrite(bgr_, img);
+    black_ = (dir_ / "black.png").string();
+    cv::imwrite(black_, cv::Mat(480, 640, CV_8UC1, cv::Scalar(0)));
+  }
+  fs::path dir_;
+  std::string camera_, raw_, bgr_, black_;
+  sim::RenderTruth truth_;
+};
+
+TEST_F(EstimateCli, OneJsonLinePerImageWithTheContractFields) {
+  const Run r = run("--camera " + camera_ + " " + raw_ + " " + bgr_ + " " + black_);
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::istringstream lines(r.out);
+  std::string line;
+  std::vector<std::string> all;
+  while (std::getline(lines, line)) all.push_back(line);
+  ASSERT_EQ(all.size(), 3u) << r.out;
+  for (const char* key : {"\"image\":", "\"found\":", "\"confidence\":", "\"position\":",
+                          "\"quaternion\":", "\"markers\":", "\"reprojection_error_px\":",
+                          "\"time_us\":"}) {
+    EXPECT_NE(all[0].find(key), std::string::npos) << key << " in " << all[0];
+  }
+  EXPECT_NE(all[0].find("\"found\":true"), std::string::npos) << all[0];
+  EXPECT_NE(all[1].find("\"found\":true"), std::string::npos) << all[1];
+  EXPECT_NE(all[2].find("\"found\":false"), std::string::npos) << all[2];
+  EXPECT_NE(all[2].find("\"reason\":"), std::string::npos) << all[2];
+  // The camera's position in the pattern frame: 1.6 m out along z_P, near the LR line.
+  double x, y, z;
+  const auto pos = all[0].find("\"position\":[");
+  ASSERT_EQ(std::sscanf(all[0].c_str() + pos, "\"position\":[%lf,%lf,%lf]", &x, &y, &z), 3);
+  EXPECT_NEAR(z, 1.6 + 0.06 * std::cos(degToRad(10)), 0.03);
+}
+
+TEST_F(EstimateCli, PaperModeAndOtherBayerOrderAccepted) {
+  const Run r = run("--camera " + camera_ + " --mode paper --bayer rggb " + raw_);
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("\"found\":true"), std::string::npos);
+  const Run wrong = run("--camera " + camera_ + " --bayer gbrg " + raw_);
+  EXPECT_EQ(wrong.status, 0);
+  EXPECT_NE(wrong.out.find("\"found\":false"), std::string::npos);
+}
+
+TEST_F(EstimateCli, UnreadableImageExitsTwoNamingTheFile) {
+  const std::string bogus = (dir_ / "not_an_image.png").string();
+  std::ofstream(bogus) << "garbage";
+  const Run r = run("--camera " + camera_ + " " + bogus);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find(bogus), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+}
+
+TEST_F(EstimateCli, InvalidCameraOrPatternFileExitsTwoNamingTheFile) {
+  const std::string cam = (dir_ / "bad_camera.yaml").string();
+  std::ofstream(cam) << "image_width: 640\n";
+  Run r = run("--camera " + cam + " " + raw_);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find(cam), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("image_height"), std::string::npos) << r.err;
+
+  const std::string pat = (dir_ / "bad_pattern.yaml").string();
+  std::ofstream(pat) << "ball_diameter: 0.04\nmarkers:\n  L: [0, -0.2, 0]\n";
+  r = run("--camera " + camera_ + " --pattern " + pat + " " + raw_);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find(pat), std::string::npos) << r.err;
+}
+
+TEST_F(EstimateCli, BadArgumentsExitTwo) {
+  EXPECT_EQ(run("").status, 2);
+  EXPECT_EQ(run("--camera " + camera_).status, 2);
+  EXPECT_EQ(run("--camera " + camera_ + " --bayer xyz " + raw_).status, 2);
+  EXPECT_EQ(run("--camera " + camera_ + " --mode fast " + raw_).status, 2);
+}
+
+}  // namespace
+}  // namespace pingpose
