@@ -49,6 +49,9 @@ function(pingpose_add_test name)
 endfunction()
 
 add_subdirectory(common)
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/protocol/CMakeLists.txt")
+  add_subdirectory(protocol)
+endif()
 add_subdirectory(onboard)
 
 if(PINGPOSE_BUILD_TESTS)

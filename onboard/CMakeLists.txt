@@ -1,5 +1,5 @@
 # One target per module; each module's directory owns its CMakeLists.txt.
-foreach(module detector pose estimator sim/render sim/dynamics control agent tools)
+foreach(module detector pose estimator sim/render sim/dynamics control agent ctl tools)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt")
     add_subdirectory(${module})
   endif()

@@ -1,5 +1,5 @@
 # Each module's tests live in tests/<module>/ with their own CMakeLists.txt.
-foreach(module common detector pose estimator render sim control agent tools)
+foreach(module common protocol detector pose estimator render sim control agent ctl tools)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt")
     add_subdirectory(${module})
   endif()
