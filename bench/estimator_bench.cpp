@@ -22,18 +22,6 @@ namespace {
 
 using namespace pingpose;
 
-// The rggb/bggr/... -> OpenCV conversion code (OpenCV names the second row's first two
-// pixels; verified against rendered truth in tests/render).
-int bayerToBgrCode(PixelFormat f) {
-  switch (f) {
-    case PixelFormat::kRggb: return cv::COLOR_BayerBG2BGR;
-    case PixelFormat::kBggr: return cv::COLOR_BayerRG2BGR;
-    case PixelFormat::kGrbg: return cv::COLOR_BayerGB2BGR;
-    case PixelFormat::kGbrg: return cv::COLOR_BayerGR2BGR;
-    default: return -1;
-  }
-}
-
 struct Frame {
   CameraModel camera;
   cv::Mat raw;
@@ -88,7 +76,7 @@ struct OpenCvPipeline {
     for (const auto& m : Pattern{}.markers_m) object.emplace_back(m.x(), m.y(), m.z());
   }
   bool run(const cv::Mat& raw) {
-    cv::cvtColor(raw, bgr, bayerToBgrCode(PixelFormat::kRggb));
+    cv::cvtColor(raw, bgr, sim::bayerToBgrCode(PixelFormat::kRggb));
     cv::cvtColor(bgr, hsv, cv::COLOR_BGR2HSV);
     cv::inRange(hsv, cv::Scalar(3, 110, 50), cv::Scalar(22, 255, 255), mask);
     cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
