@@ -68,3 +68,169 @@ Result<std::vector<double>> readNumberList(const YAML::Node& node, const std::st
 }
 
 }  // namespace pingpose
+
+namespace pingpose {
+
+YamlReader::YamlReader(const YAML::Node& node, std::string key_path, std::string file)
+    : node_(node), path_(std::move(key_path)), shared_(std::make_shared<Shared>()) {
+  shared_->file = std::move(file);
+  if (node_ && !node_.IsMap() && !node_.IsNull())
+    shared_->error = shared_->file + ": " + (path_.empty() ? "top level" : path_) +
+                     ": expected a mapping of keys";
+  if (node_ && node_.IsMap()) shared_->maps.emplace_back(node_, path_);
+}
+
+YamlReader::YamlReader(const YAML::Node& node, std::string key_path, std::shared_ptr<Shared> shared)
+    : node_(node), path_(std::move(key_path)), shared_(std::move(shared)) {
+  if (node_ && node_.IsMap()) shared_->maps.emplace_back(node_, path_);
+}
+
+std::string YamlReader::fullKey(const std::string& key) const {
+  return path_.empty() ? key : path_ + "." + key;
+}
+
+bool YamlReader::has(const std::string& key) const {
+  return node_ && node_.IsMap() && node_[key];
+}
+
+void YamlReader::fail(const std::string& key, const std::string& message) {
+  if (!shared_->error.empty()) return;
+  shared_->error = shared_->file + ": " + fullKey(key) + ": " + message;
+}
+
+YamlReader YamlReader::child(const std::string& key) {
+  shared_->used.insert(fullKey(key));
+  YAML::Node c;
+  if (has(key)) {
+    c = node_[key];
+    if (!c.IsMap() && !c.IsNull()) fail(key, "expected a mapping of keys");
+  }
+  return YamlReader(c.IsMap() ? c : YAML::Node(), fullKey(key), shared_);
+}
+
+void YamlReader::number(const std::string& key, double* out, double min, double max) {
+  if (!has(key)) return;
+  shared_->used.insert(fullKey(key));
+  const YAML::Node v = node_[key];
+  double d = 0;
+  try {
+    if (!v.IsScalar()) throw YAML::Exception(YAML::Mark(), "");
+    d = v.as<double>();
+  } catch (const YAML::Exception&) {
+    fail(key, "expected a number");
+    return;
+  }
+  if (!std::isfinite(d)) return fail(key, "must be a finite number");
+  if (d < min) return fail(key, "must be >= " + std::to_string(min));
+  if (d > max) return fail(key, "must be <= " + std::to_string(max));
+  *out = d;
+}
+
+void YamlReader::integer(const std::string& key, int* out, int min, int max) {
+  if (!has(key)) return;
+  shared_->used.insert(fullKey(key));
+  long long i = 0;
+  try {
+    i = node_[key].as<long long>();
+  } catch (const YAML::Exception&) {
+    return fail(key, "expected a whole number");
+  }
+  if (i < min || i > max)
+    return fail(key, "must be in " + std::to_string(min) + ".." + std::to_string(max));
+  *out = static_cast<int>(i);
+}
+
+void YamlReader::unsignedInteger(const std::string& key, std::uint64_t* out) {
+  if (!has(key)) return;
+  shared_->used.insert(fullKey(key));
+  try {
+    *out = node_[key].as<std::uint64_t>();
+  } catch (const YAML::Exception&) {
+    fail(key, "expected a non-negative whole number");
+  }
+}
+
+void YamlReader::boolean(const std::string& key, bool* out) {
+  if (!has(key)) return;
+  shared_->used.insert(fullKey(key));
+  try {
+    *out = node_[key].as<bool>();
+  } catch (const YAML::Exception&) {
+    fail(key, "expected true or false");
+  }
+}
+
+void YamlReader::text(const std::string& key, std::string* out) {
+  if (!has(key)) return;
+  shared_->used.insert(fullKey(key));
+  const YAML::Node v = node_[key];
+  if (!v.IsScalar()) return fail(key, "expected a text value");
+  *out = v.Scalar();
+}
+
+void YamlReader::vector3(const std::string& key, Eigen::Vector3d* out) {
+  if (!has(key)) return;
+  auto list = readNumberList(node_, key, shared_->file + ": " + path_);
+  shared_->used.insert(fullKey(key));
+  if (!list) return fail(key, "expected a list of 3 numbers");
+  if (list->size() != 3) return fail(key, "expected 3 numbers [x, y, z]");
+  *out = Eigen::Vector3d(list.value()[0], list.value()[1], list.value()[2]);
+}
+
+void YamlReader::vector2(const std::string& key, Eigen::Vector2d* out) {
+  if (!has(key)) return;
+  auto list = readNumberList(node_, key, shared_->file + ": " + path_);
+  shared_->used.insert(fullKey(key));
+  if (!list) return fail(key, "expected a list of 2 numbers");
+  if (list->size() != 2) return fail(key, "expected 2 numbers");
+  *out = Eigen::Vector2d(list.value()[0], list.value()[1]);
+}
+
+void YamlReader::finish() {
+  if (!ok()) return;
+  for (const auto& [map, path] : shared_->maps) {
+    for (const auto& kv : map) {
+      const std::string k = kv.first.as<std::string>();
+      const std::string full = path.empty() ? k : path + "." + k;
+      if (!shared_->used.count(full)) {
+        shared_->error = shared_->file + ": " + full + ": unknown key";
+        return;
+      }
+    }
+  }
+}
+
+std::optional<std::string> applyOverride(YAML::Node root, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    return "override '" + assignment + "': expected KEY=VALUE (e.g. control.roll.kp=0.8)";
+  const std::string key = assignment.substr(0, eq);
+  const std::string value = assignment.substr(eq + 1);
+  YAML::Node parsed;
+  try {
+    parsed = YAML::Load(value);
+  } catch (const YAML::Exception& e) {
+    return "override '" + assignment + "': value is not valid YAML: " + e.msg;
+  }
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  while (true) {
+    const auto dot = key.find('.', start);
+    parts.push_back(key.substr(start, dot - start));
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  // yaml-cpp nodes are handles: walk with copies that refer to the same tree.
+  std::vector<YAML::Node> chain{root};
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    if (parts[i].empty()) return "override '" + assignment + "': empty key part";
+    YAML::Node next = chain.back()[parts[i]];
+    if (next && !next.IsMap())
+      return "override '" + assignment + "': " + parts[i] + " is not a section";
+    chain.push_back(next);
+  }
+  chain.back()[parts.back()] = parsed;
+  return std::nullopt;
+}
+
+}  // namespace pingpose

@@ -2,3 +2,4 @@ pingpose_add_test(test_common
   SOURCES test_camera.cpp test_pattern.cpp test_transforms.cpp
   LIBS pingpose_common)
 target_sources(test_common PRIVATE test_json.cpp)
+target_sources(test_common PRIVATE test_yaml_reader.cpp)
