@@ -1,0 +1,649 @@
+#include "pingpose/detector/detector.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace pingpose {
+namespace {
+
+constexpr int kLutSize = 32 * 32 * 32;
+
+// splitmix64: tiny, seedable, good enough for picking contour triples.
+struct SplitMix64 {
+  std::uint64_t state;
+  std::uint64_t next() {
+    std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  }
+  int below(int n) { return static_cast<int>((next() >> 33) % static_cast<std::uint64_t>(n)); }
+};
+
+std::uint32_t packXy(int x, int y) {
+  return (static_cast<std::uint32_t>(y) << 16) | static_cast<std::uint32_t>(x);
+}
+int unpackX(std::uint32_t p) {
+  return static_cast<int>(p & 0xFFFFu);
+}
+int unpackY(std::uint32_t p) {
+  return static_cast<int>(p >> 16);
+}
+
+bool hueInRange(double h, double lo, double hi) {
+  for (double k : {-360.0, 0.0, 360.0})
+    if (h + k >= lo && h + k <= hi) return true;
+  return false;
+}
+
+// HSV classification of one colour (channels 0..255).
+bool classify(double b, double g, double r, const ColourThresholds& t) {
+  const double mx = std::max({b, g, r}), mn = std::min({b, g, r});
+  if (mx <= 0.0) return false;
+  const double v = mx / 255.0, s = (mx - mn) / mx;
+  if (v < t.min_value || s < t.min_saturation) return false;
+  const double d = mx - mn;
+  if (d <= 0.0) return false;
+  double h;
+  if (mx == r)
+    h = 60.0 * (g - b) / d;
+  else if (mx == g)
+    h = 60.0 * (2.0 + (b - r) / d);
+  else
+    h = 60.0 * (4.0 + (r - g) / d);
+  if (h < 0) h += 360.0;
+  return hueInRange(h, t.hue_min_deg, t.hue_max_deg);
+}
+
+// Least-squares circle: algebraic (Kasa) start, then Gauss-Newton on geometric distances,
+// once more without the points further than 1 px off. Returns false when ill-posed.
+bool fitCircle(const double* xs, const double* ys, int n, double* cx, double* cy, double* r) {
+  if (n < 5) return false;
+  double mx = 0, my = 0;
+  for (int i = 0; i < n; ++i) mx += xs[i], my += ys[i];
+  mx /= n, my /= n;
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+  for (int i = 0; i < n; ++i) {
+    const double x = xs[i] - mx, y = ys[i] - my;
+    const Eigen::Vector3d row(x, y, 1.0);
+    A += row * row.transpose();
+    rhs -= row * (x * x + y * y);
+  }
+  const Eigen::Vector3d sol = A.ldlt().solve(rhs);
+  if (!sol.allFinite()) return false;
+  double a = -0.5 * sol[0], b = -0.5 * sol[1];
+  double rr = a * a + b * b - sol[2];
+  if (!(rr > 0)) return false;
+  double rad = std::sqrt(rr);
+  for (int pass = 0; pass < 2; ++pass) {
+    const double gate = pass == 0 ? std::numeric_limits<double>::infinity() : 1.0;
+    for (int it = 0; it < 4; ++it) {
+      Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+      Eigen::Vector3d grad = Eigen::Vector3d::Zero();
+      int used = 0;
+      for (int i = 0; i < n; ++i) {
+        const double dx = xs[i] - mx - a, dy = ys[i] - my - b;
+        const double d = std::sqrt(dx * dx + dy * dy);
+        if (d < 1e-9) continue;
+        const double res = d - rad;
+        if (std::abs(res) > gate) continue;
+        const Eigen::Vector3d J(-dx / d, -dy / d, -1.0);
+        H += J * J.transpose();
+        grad += J * res;
+        ++used;
+      }
+      if (used < 5) return false;
+      const Eigen::Vector3d step = H.ldlt().solve(-grad);
+      if (!step.allFinite()) return false;
+      a += step[0], b += step[1], rad += step[2];
+      if (step.squaredNorm() < 1e-12) break;
+    }
+  }
+  if (!(rad > 0.5) || !std::isfinite(a) || !std::isfinite(b)) return false;
+  *cx = a + mx, *cy = b + my, *r = rad;
+  return true;
+}
+
+}  // namespace
+
+std::optional<std::string> ColourThresholds::validate() const {
+  if (!std::isfinite(hue_min_deg) || !std::isfinite(hue_max_deg) || hue_min_deg < -180.0 ||
+      hue_max_deg > 360.0)
+    return std::string("detector.colour.hue_min_deg/hue_max_deg must lie in -180..360");
+  if (!(hue_max_deg > hue_min_deg) || hue_max_deg - hue_min_deg > 360.0)
+    return std::string("detector.colour.hue_max_deg must exceed hue_min_deg by at most 360");
+  if (!(min_saturation >= 0.0 && min_saturation <= 1.0))
+    return std::string("detector.colour.min_saturation must lie in 0..1");
+  if (!(min_value >= 0.0 && min_value <= 1.0))
+    return std::string("detector.colour.min_value must lie in 0..1");
+  return std::nullopt;
+}
+
+std::optional<std::string> DetectorConfig::validate() const {
+  if (grid_step_px < 1 || grid_step_px > 64)
+    return std::string("detector.grid_step must be in 1..64");
+  if (auto e = colour.validate()) return e;
+  if (min_region_pixels < 1) return std::string("detector.min_region_pixels must be >= 1");
+  if (max_region_pixels < min_region_pixels)
+    return std::string("detector.max_region_pixels must be >= detector.min_region_pixels");
+  if (min_bbox_px < 1) return std::string("detector.min_bbox_px must be >= 1");
+  if (!(max_aspect_ratio >= 1.0)) return std::string("detector.max_aspect_ratio must be >= 1");
+  if (rht_iterations < 1 || rht_iterations > 10000)
+    return std::string("detector.rht_iterations must be in 1..10000");
+  if (!(rht_tolerance_px > 0.0 && rht_tolerance_px < 100.0))
+    return std::string("detector.rht_tolerance_px must be in (0, 100)");
+  if (!(rht_relative_tolerance >= 0.0 && rht_relative_tolerance < 1.0))
+    return std::string("detector.rht_relative_tolerance must be in [0, 1)");
+  if (!(min_circle_support >= 0.0 && min_circle_support <= 1.0))
+    return std::string("detector.min_circle_support must lie in 0..1");
+  if (max_regions < 4 || max_regions > 100000)
+    return std::string("detector.max_regions must be in 4..100000");
+  return std::nullopt;
+}
+
+MarkerDetector::MarkerDetector(const DetectorConfig& config, const CameraModel& camera)
+    : config_(config), camera_(camera), lut_(kLutSize, 0) {
+  // Clamp an invalid config to something that cannot break the loops below.
+  config_.grid_step_px = std::clamp(config_.grid_step_px, 1, 64);
+  config_.rht_iterations = std::clamp(config_.rht_iterations, 1, 10000);
+  config_.max_regions = std::clamp(config_.max_regions, 4, 100000);
+  if (!(config_.rht_tolerance_px > 0.0)) config_.rht_tolerance_px = 1.0;
+  config_.min_bbox_px = std::max(1, config_.min_bbox_px);
+  regions_.resize(static_cast<std::size_t>(config_.max_regions));
+  candidates_.resize(static_cast<std::size_t>(config_.max_regions));
+  contour_begin_.resize(static_cast<std::size_t>(config_.max_regions) + 1);
+  rht_acc_.resize(4 * static_cast<std::size_t>(config_.rht_iterations));
+  setColourThresholds(config_.colour);
+}
+
+void MarkerDetector::setColourThresholds(const ColourThresholds& t) {
+  config_.colour = t;
+  const bool valid = !t.validate().has_value();
+  r_pretest_min_ = 256;
+  for (int bi = 0; bi < 32; ++bi)
+    for (int gi = 0; gi < 32; ++gi)
+      for (int ri = 0; ri < 32; ++ri) {
+        // Each cell stands for the 8x8x8 colours around its centre.
+        const bool in = valid && classify(bi * 8 + 3.5, gi * 8 + 3.5, ri * 8 + 3.5, t);
+        lut_[(bi << 10) | (gi << 5) | ri] = in ? 1 : 0;
+        if (in) r_pretest_min_ = std::min(r_pretest_min_, ri * 8);
+      }
+}
+
+void MarkerDetector::prepare(int width, int height) {
+  const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+  if (width != width_ || height != height_ || labels_.size() != n) {
+    width_ = width;
+    height_ = height;
+    labels_.assign(n, 0);
+    stack_.resize(n);
+    contour_.resize(n);
+    // Edge points: at most two per row and two per column of one region.
+    edge_x_.resize(4 * static_cast<std::size_t>(width + height));
+    edge_y_.resize(edge_x_.size());
+    frame_base_ = 0;
+  }
+  // Labels >= frame_base_ belong to this frame: frame_base_ itself marks "tested, not
+  // marker colour", frame_base_ + 1 + k marks region k. Older labels read as unvisited,
+  // so the image never needs clearing, except when the counter wraps.
+  const std::uint32_t per_frame = static_cast<std::uint32_t>(config_.max_regions) + 2;
+  if (frame_base_ == 0 || frame_base_ > std::numeric_limits<std::uint32_t>::max() - 2 * per_frame) {
+    std::fill(labels_.begin(), labels_.end(), 0u);
+    frame_base_ = 1;
+  } else {
+    frame_base_ += per_frame;
+  }
+}
+
+inline void MarkerDetector::colourAt(int x, int y, int* b, int* g, int* r) const {
+  if (image_.format == PixelFormat::kBgr) {
+    const std::uint8_t* p = image_.row(y) + 3 * x;
+    *b = p[0], *g = p[1], *r = p[2];
+    return;
+  }
+  // Centred 3x3 bilinear estimate, so the colour belongs to the pixel centre (a 2x2
+  // window would shift everything by half a pixel). Borders mirror by one pixel, which
+  // keeps the Bayer parity.
+  const int xm = x > 0 ? x - 1 : x + 1, xp = x < width_ - 1 ? x + 1 : x - 1;
+  const int ym = y > 0 ? y - 1 : y + 1, yp = y < height_ - 1 ? y + 1 : y - 1;
+  const std::uint8_t* r0 = image_.row(ym);
+  const std::uint8_t* r1 = image_.row(y);
+  const std::uint8_t* r2 = image_.row(yp);
+  int c[3];
+  const int own = bayer_channel_[((y & 1) << 1) | (x & 1)];
+  c[own] = r1[x];
+  if (own == 1) {
+    const int hch = bayer_channel_[((y & 1) << 1) | ((x + 1) & 1)];
+    c[hch] = (r1[xm] + r1[xp] + 1) >> 1;
+    c[2 - hch] = (r0[x] + r2[x] + 1) >> 1;
+  } else {
+    c[1] = (r0[x] + r2[x] + r1[xm] + r1[xp] + 2) >> 2;
+    c[2 - own] = (r0[xm] + r0[xp] + r2[xm] + r2[xp] + 2) >> 2;
+  }
+  *b = c[0], *g = c[1], *r = c[2];
+}
+
+inline bool MarkerDetector::isMarkerPixel(int x, int y) const {
+  int b, g, r;
+  colourAt(x, y, &b, &g, &r);
+  return lut_[lutIndex(static_cast<std::uint8_t>(b), static_cast<std::uint8_t>(g),
+                       static_cast<std::uint8_t>(r))] != 0;
+}
+
+// Orange-ness that mixes linearly with the background at anti-aliased edges.
+inline double MarkerDetector::scoreAt(int x, int y) const {
+  int b, g, r;
+  colourAt(x, y, &b, &g, &r);
+  return r - 0.5 * (g + b);
+}
+
+void MarkerDetector::floodFill(int seed_x, int seed_y, std::uint32_t label, RegionInfo* info) {
+  const int w = width_, h = height_;
+  std::int32_t* stack = stack_.data();
+  std::uint32_t* labels = labels_.data();
+  int top = 0;
+  labels[static_cast<std::size_t>(seed_y) * w + seed_x] = label;
+  stack[top++] = static_cast<std::int32_t>(packXy(seed_x, seed_y));
+  int count = 0, x_min = seed_x, x_max = seed_x, y_min = seed_y, y_max = seed_y;
+  int contour_end = contour_begin_[static_cast<std::size_t>(num_regions_)];
+  const std::uint32_t not_marker = frame_base_;
+  while (top > 0) {
+    const std::uint32_t p = static_cast<std::uint32_t>(stack[--top]);
+    const int x = unpackX(p), y = unpackY(p);
+    ++count;
+    x_min = std::min(x_min, x), x_max = std::max(x_max, x);
+    y_min = std::min(y_min, y), y_max = std::max(y_max, y);
+    bool boundary = false;
+    const int nx[4] = {x - 1, x + 1, x, x};
+    const int ny[4] = {y, y, y - 1, y + 1};
+    for (int k = 0; k < 4; ++k) {
+      if (nx[k] < 0 || nx[k] >= w || ny[k] < 0 || ny[k] >= h) {
+        boundary = true;
+        continue;
+      }
+      const std::size_t j = static_cast<std::size_t>(ny[k]) * w + nx[k];
+      const std::uint32_t l = labels[j];
+      if (l == label) continue;
+      // Any other label of this frame is "not marker colour": a 4-connected region is
+      // complete when its fill ends, so no other region can touch it.
+      if (l < not_marker && isMarkerPixel(nx[k], ny[k])) {
+        labels[j] = label;
+        stack[top++] = static_cast<std::int32_t>(packXy(nx[k], ny[k]));
+      } else {
+        if (l < not_marker) labels[j] = not_marker;
+        boundary = true;
+      }
+    }
+    if (boundary) contour_[static_cast<std::size_t>(contour_end++)] = static_cast<std::int32_t>(p);
+  }
+  info->pixel_count = count;
+  info->x_min = x_min, info->x_max = x_max, info->y_min = y_min, info->y_max = y_max;
+  info->contour_pixels = contour_end - contour_begin_[static_cast<std::size_t>(num_regions_)];
+  contour_begin_[static_cast<std::size_t>(num_regions_) + 1] = contour_end;
+}
+
+bool MarkerDetector::circleTest(int begin, int end, const RegionInfo& info, double* cx_out,
+                                double* cy_out, double* r_out, double* support_out) {
+  const int n = end - begin;
+  *support_out = 0;
+  if (n < 6) return false;
+  const std::int32_t* pts = contour_.data() + begin;
+  const int extent = std::max(info.x_max - info.x_min, info.y_max - info.y_min) + 1;
+  const double tol =
+      std::max(config_.rht_tolerance_px, config_.rht_relative_tolerance * 0.5 * extent);
+  // Triples of nearby points give wild circles; demand a spread of a quarter of the size.
+  const double min_sep2 = std::pow(0.25 * extent, 2);
+  const double max_r = 0.75 * extent + 2.0;
+  SplitMix64 rng{config_.seed ^
+                 (0x9E3779B97F4A7C15ull * (static_cast<std::uint64_t>(num_regions_) + 1))};
+  double* acc = rht_acc_.data();
+  int cells = 0;
+  for (int it = 0; it < config_.rht_iterations; ++it) {
+    const std::uint32_t pa = static_cast<std::uint32_t>(pts[rng.below(n)]);
+    const std::uint32_t pb = static_cast<std::uint32_t>(pts[rng.below(n)]);
+    const std::uint32_t pc = static_cast<std::uint32_t>(pts[rng.below(n)]);
+    const double ax = unpackX(pa), ay = unpackY(pa), bx = unpackX(pb), by = unpackY(pb);
+    const double qx = unpackX(pc), qy = unpackY(pc);
+    const auto d2 = [](double x0, double y0, double x1, double y1) {
+      return (x0 - x1) * (x0 - x1) + (y0 - y1) * (y0 - y1);
+    };
+    if (d2(ax, ay, bx, by) < min_sep2 || d2(ax, ay, qx, qy) < min_sep2 ||
+        d2(bx, by, qx, qy) < min_sep2)
+      continue;
+    const double den = 2.0 * (ax * (by - qy) + bx * (qy - ay) + qx * (ay - by));
+    if (std::abs(den) < 1e-9) continue;
+    const double a2 = ax * ax + ay * ay, b2 = bx * bx + by * by, q2 = qx * qx + qy * qy;
+    const double ux = (a2 * (by - qy) + b2 * (qy - ay) + q2 * (ay - by)) / den;
+    const double uy = (a2 * (qx - bx) + b2 * (ax - qx) + q2 * (bx - ax)) / den;
+    const double r = std::sqrt(d2(ux, uy, ax, ay));
+    if (!(r <= max_r) || r < 1.0) continue;
+    int cell = -1;
+    for (int c = 0; c < cells; ++c) {
+      const double* e = acc + 4 * c;
+      if (std::abs(e[0] - ux) <= tol && std::abs(e[1] - uy) <= tol && std::abs(e[2] - r) <= tol) {
+        cell = c;
+        break;
+      }
+    }
+    if (cell < 0) {
+      double* e = acc + 4 * cells++;
+      e[0] = ux, e[1] = uy, e[2] = r, e[3] = 1;
+    } else {
+      // Running mean keeps the cell centred on its votes.
+      double* e = acc + 4 * cell;
+      const double v = e[3] + 1;
+      e[0] += (ux - e[0]) / v, e[1] += (uy - e[1]) / v, e[2] += (r - e[2]) / v, e[3] = v;
+    }
+  }
+  if (cells == 0) return false;
+  int best = 0;
+  for (int c = 1; c < cells; ++c)
+    if (acc[4 * c + 3] > acc[4 * best + 3]) best = c;
+  const double cx = acc[4 * best], cy = acc[4 * best + 1], r = acc[4 * best + 2];
+  int inliers = 0;
+  for (int i = 0; i < n; ++i) {
+    const std::uint32_t p = static_cast<std::uint32_t>(pts[i]);
+    const double dx = unpackX(p) - cx, dy = unpackY(p) - cy;
+    if (std::abs(std::sqrt(dx * dx + dy * dy) - r) <= tol) ++inliers;
+  }
+  *support_out = static_cast<double>(inliers) / n;
+  *cx_out = cx, *cy_out = cy, *r_out = r;
+  return *support_out >= config_.min_circle_support;
+}
+
+void MarkerDetector::subpixelCentre(const Candidate& cand, const RegionInfo& info,
+                                    MarkerBlob* blob) {
+  const std::uint32_t lbl = static_cast<std::uint32_t>(cand.label);
+  const std::uint32_t* labels = labels_.data();
+  const int w = width_;
+  const double cx0 = cand.cx, cy0 = cand.cy, r0 = cand.r;
+  // Only edges whose normal is within 45 degrees of the scan direction measure well.
+  const double min_off = 0.7 * r0;
+  constexpr double kMinContrast = 12.0;
+  double* ex = edge_x_.data();
+  double* ey = edge_y_.data();
+  int n = 0;
+  const auto clamp01 = [](double a) { return a < 0 ? 0.0 : (a > 1 ? 1.0 : a); };
+  // Edge position from the coverage sum over a 4-pixel window that contains the whole
+  // anti-aliased (and demosaic-blurred) transition: exact for a straight edge.
+  const auto edge = [&](auto score, int first_in, int last_in, int dir, int limit_lo, int limit_hi,
+                        double* pos) {
+    // dir = -1: the outside is at lower coordinates.
+    const int out = first_in + 3 * dir;
+    if (out < limit_lo || out > limit_hi) return false;
+    const double s_out = score(out);
+    double s_in = score(first_in - dir);
+    if ((last_in - first_in) * (-dir) >= 2) s_in = std::max(s_in, score(first_in - 2 * dir));
+    if (s_in - s_out < kMinContrast) return false;
+    const double inv = 1.0 / (s_in - s_out);
+    double sum = 0;
+    for (int k = -2; k <= 1; ++k) sum += clamp01((score(first_in - k * dir) - s_out) * inv);
+    // Window spans first_in+2dir .. first_in-dir; its inner end lies at first_in-1.5dir.
+    *pos = first_in - 1.5 * dir + dir * sum;
+    return true;
+  };
+  // Raw Bayer: each sample is normalised by the local levels of its own channel, so the
+  // coverage is measured at every pixel (a demosaiced colour sees the red edge only at
+  // 2-px spacing). A channel without contrast (blue on a dark board) takes the mean of
+  // its two neighbours, which carry the other channel.
+  const auto edgeRaw = [&](auto raw, int first_in, int last_in, int dir, int limit_lo, int limit_hi,
+                           double* pos) {
+    // Offsets t along the outward direction: window -1..2, inside levels at -2/-3,
+    // outside levels at 3/4 (one of each Bayer parity).
+    const int far_out = first_in + 4 * dir;
+    if (far_out < limit_lo || far_out > limit_hi) return false;
+    if ((last_in - first_in) * (-dir) < 3) return false;
+    double fg[2], bg[2];
+    bool ok[2];
+    for (int t : {3, 4}) {
+      const int par = t & 1;
+      bg[par] = raw(first_in + t * dir);
+      fg[par] = raw(first_in + (t == 3 ? -3 : -2) * dir);
+      ok[par] = std::abs(fg[par] - bg[par]) >= kMinContrast;
+    }
+    if (!ok[0] && !ok[1]) return false;
+    double alpha[6];  // t = -2 .. 3
+    for (int t = -2; t <= 3; ++t) {
+      const int par = t & 1;
+      alpha[t + 2] =
+          ok[par] ? clamp01((raw(first_in + t * dir) - bg[par]) / (fg[par] - bg[par])) : -1.0;
+    }
+    double sum = 0;
+    for (int t = -1; t <= 2; ++t) {
+      double a = alpha[t + 2];
+      if (a < 0) a = 0.5 * (alpha[t + 1] + alpha[t + 3]);
+      sum += a;
+    }
+    *pos = first_in - 1.5 * dir + dir * sum;
+    return true;
+  };
+  const bool bayer = isBayer(image_.format);
+  for (int y = info.y_min; y <= info.y_max; ++y) {
+    const std::uint32_t* row = labels + static_cast<std::size_t>(y) * w;
+    int xl = info.x_min;
+    while (xl <= info.x_max && row[xl] != lbl) ++xl;
+    if (xl > info.x_max) continue;
+    int xr = info.x_max;
+    while (row[xr] != lbl) --xr;
+    if (xr - xl < 1) continue;
+    const std::uint8_t* img_row = image_.row(y);
+    const auto score = [&](int x) { return scoreAt(x, y); };
+    const auto raw = [img_row](int x) { return static_cast<double>(img_row[x]); };
+    double e;
+    for (int side = 0; side < 2; ++side) {
+      const int first = side == 0 ? xl : xr, last = side == 0 ? xr : xl, dir = side == 0 ? -1 : 1;
+      const bool got = bayer ? edgeRaw(raw, first, last, dir, 0, w - 1, &e)
+                             : edge(score, first, last, dir, 0, w - 1, &e);
+      if (got && std::abs(e - cx0) >= min_off) ex[n] = e, ey[n++] = y;
+    }
+  }
+  for (int x = info.x_min; x <= info.x_max; ++x) {
+    int yt = info.y_min;
+    while (yt <= info.y_max && labels[static_cast<std::size_t>(yt) * w + x] != lbl) ++yt;
+    if (yt > info.y_max) continue;
+    int yb = info.y_max;
+    while (labels[static_cast<std::size_t>(yb) * w + x] != lbl) --yb;
+    if (yb - yt < 1) continue;
+    const auto score = [&](int y) { return scoreAt(x, y); };
+    const auto raw = [this, x](int y) { return static_cast<double>(image_.row(y)[x]); };
+    double e;
+    for (int side = 0; side < 2; ++side) {
+      const int first = side == 0 ? yt : yb, last = side == 0 ? yb : yt, dir = side == 0 ? -1 : 1;
+      const bool got = bayer ? edgeRaw(raw, first, last, dir, 0, height_ - 1, &e)
+                             : edge(score, first, last, dir, 0, height_ - 1, &e);
+      if (got && std::abs(e - cy0) >= min_off) ex[n] = x, ey[n++] = e;
+    }
+  }
+  double cx, cy, r;
+  if (fitCircle(ex, ey, n, &cx, &cy, &r) && std::abs(cx - cx0) < r0 + 2 &&
+      std::abs(cy - cy0) < r0 + 2) {
+    blob->fitted_centre_px = Eigen::Vector2d(cx, cy);
+    blob->radius_px = r;
+    blob->subpixel_centre_px =
+        sphereCorrected(blob->fitted_centre_px, radialSemiAxis(ex, ey, n, cx, cy, r));
+    blob->subpixel_ok = true;
+  } else {
+    blob->fitted_centre_px = blob->bbox_centre_px;
+    blob->subpixel_centre_px = blob->bbox_centre_px;
+    blob->radius_px = r0;
+    blob->subpixel_ok = false;
+  }
+}
+
+// The silhouette is an ellipse elongated along the radial direction; the circle fit's
+// radius lies between its semi-axes. With the centre fixed at the circle fit's (the
+// ellipse is symmetric about it), x_u^2 / a^2 + x_v^2 / b^2 = 1 is linear in 1/a^2, 1/b^2.
+double MarkerDetector::radialSemiAxis(const double* xs, const double* ys, int n, double cx,
+                                      double cy, double r) const {
+  const Eigen::Vector2d nc = camera_.undistortPixel(Eigen::Vector2d(cx, cy));
+  if (!(nc.norm() > 1e-9) || n < 8) return r;
+  const Eigen::Vector2d u =
+      Eigen::Vector2d(camera_.fx_px * nc.x(), camera_.fy_px * nc.y()).normalized();
+  double s_uu = 0, s_uv = 0, s_vv = 0, s_u = 0, s_v = 0;
+  for (int i = 0; i < n; ++i) {
+    const double dx = xs[i] - cx, dy = ys[i] - cy;
+    const double pu = dx * u.x() + dy * u.y(), pv = -dx * u.y() + dy * u.x();
+    const double qu = pu * pu, qv = pv * pv;
+    s_uu += qu * qu, s_uv += qu * qv, s_vv += qv * qv, s_u += qu, s_v += qv;
+  }
+  const double det = s_uu * s_vv - s_uv * s_uv;
+  if (!(std::abs(det) > 1e-12 * s_uu * s_vv)) return r;
+  const double A = (s_u * s_vv - s_v * s_uv) / det;
+  if (!(A > 0)) return r;
+  const double a = 1.0 / std::sqrt(A);
+  return (a >= 0.8 * r && a <= 1.5 * r) ? a : r;
+}
+
+// A sphere's silhouette is the image of a circular cone around the ray to its centre. In
+// the plane of the optical axis and that ray, the cone's two extreme rays lie at
+// theta - alpha and theta + alpha from the axis, so the centre ray is at the mean of the
+// two extreme angles, whatever the ball's size. The image centre of the ellipse is not.
+Eigen::Vector2d MarkerDetector::sphereCorrected(const Eigen::Vector2d& c_px, double r_px) const {
+  const Eigen::Vector2d nc = camera_.undistortPixel(c_px);
+  const double len = nc.norm();
+  if (!(len > 1e-9) || !(r_px > 0)) return c_px;
+  const Eigen::Vector2d dir = nc / len;
+  const Eigen::Vector2d u_px =
+      Eigen::Vector2d(camera_.fx_px * dir.x(), camera_.fy_px * dir.y()).normalized();
+  const double rho1 = camera_.undistortPixel(c_px - r_px * u_px).dot(dir);
+  const double rho2 = camera_.undistortPixel(c_px + r_px * u_px).dot(dir);
+  const double phi = 0.5 * (std::atan(rho1) + std::atan(rho2));
+  const Eigen::Vector2d corrected = camera_.distortNormalized(std::tan(phi) * dir);
+  // (Extremes at c +- r_px u: r_px is the radial semi-axis, see radialSemiAxis.)
+  return corrected.allFinite() ? corrected : c_px;
+}
+
+void MarkerDetector::detect(const ImageView& image, DetectionResult* out) {
+  if (out == nullptr) return;
+  *out = DetectionResult{};
+  num_regions_ = 0;
+  if (image.data == nullptr) {
+    out->reason = "image has no data";
+    return;
+  }
+  if (image.width < 4 || image.height < 4) {
+    out->reason = "image smaller than 4 x 4 pixels";
+    return;
+  }
+  if (image.width > 0xFFFF || image.height > 0xFFFF) {
+    out->reason = "image larger than 65535 pixels";
+    return;
+  }
+  if (image.stride_bytes < image.width * image.channels()) {
+    out->reason = "image stride shorter than a row";
+    return;
+  }
+  if (image.width != camera_.width_px || image.height != camera_.height_px) {
+    out->reason = "image size differs from the camera model";
+    return;
+  }
+  const int fmt = static_cast<int>(image.format);
+  if (fmt < 0 || fmt > static_cast<int>(PixelFormat::kBgr)) {
+    out->reason = "unknown pixel format";
+    return;
+  }
+  image_ = image;
+  prepare(image.width, image.height);
+  const int w = width_, h = height_;
+  const int step = config_.grid_step_px;
+  const bool bayer = isBayer(image.format);
+  int ox = 0, oy = 0;
+  bool pretest = !bayer;
+  if (bayer) {
+    for (int c = 0; c < 4; ++c) bayer_channel_[c] = bayerChannel(image.format, c & 1, c >> 1);
+    // With an even step every grid point has the same Bayer site: put it on red, whose raw
+    // value is then the pixel's R estimate, for a one-load pre-test.
+    if (step % 2 == 0) {
+      for (int c = 0; c < 4; ++c)
+        if (bayer_channel_[c] == 2) ox = c & 1, oy = c >> 1;
+      pretest = true;
+    }
+  }
+  const int r_min = r_pretest_min_;
+  if (r_min > 255) {
+    out->reason = "colour thresholds accept no colour";
+    return;
+  }
+  std::uint32_t* labels = labels_.data();
+  contour_begin_[0] = 0;
+  int num_candidates = 0;
+  bool region_limit = false;
+  for (int y = oy; y < h && !region_limit; y += step) {
+    const std::uint8_t* row = image.row(y);
+    std::uint32_t* lrow = labels + static_cast<std::size_t>(y) * w;
+    for (int x = ox; x < w; x += step) {
+      if (pretest && (bayer ? row[x] : row[3 * x + 2]) < r_min) continue;
+      if (lrow[x] >= frame_base_) continue;
+      if (!isMarkerPixel(x, y)) {
+        lrow[x] = frame_base_;
+        continue;
+      }
+      if (num_regions_ == regions_.size()) {
+        region_limit = true;
+        break;
+      }
+      const std::uint32_t label = frame_base_ + 1 + static_cast<std::uint32_t>(num_regions_);
+      RegionInfo& info = regions_[num_regions_];
+      info = RegionInfo{};
+      floodFill(x, y, label, &info);
+      const int bw = info.x_max - info.x_min + 1, bh = info.y_max - info.y_min + 1;
+      const double aspect = static_cast<double>(std::max(bw, bh)) / std::min(bw, bh);
+      double cx = 0, cy = 0, r = 0, support = 0;
+      if (info.pixel_count < config_.min_region_pixels ||
+          info.pixel_count > config_.max_region_pixels || bw < config_.min_bbox_px ||
+          bh < config_.min_bbox_px) {
+        info.verdict = RegionVerdict::kRejectedSize;
+        ++out->rejected_size;
+      } else if (aspect > config_.max_aspect_ratio) {
+        info.verdict = RegionVerdict::kRejectedAspect;
+        ++out->rejected_aspect;
+      } else if (!circleTest(contour_begin_[num_regions_], contour_begin_[num_regions_ + 1], info,
+                             &cx, &cy, &r, &support)) {
+        info.circle_support = support;
+        info.verdict = RegionVerdict::kRejectedCircle;
+        ++out->rejected_circle;
+      } else {
+        info.circle_support = support;
+        info.verdict = RegionVerdict::kCircle;
+        Candidate& c = candidates_[static_cast<std::size_t>(num_candidates++)];
+        c.region = static_cast<int>(num_regions_);
+        c.label = static_cast<int>(label);
+        c.cx = cx, c.cy = cy, c.r = r;
+      }
+      ++num_regions_;
+    }
+  }
+  out->regions = static_cast<int>(num_regions_);
+  // The four largest circular regions, largest first; ties keep scan order.
+  const int keep = std::min(num_candidates, 4);
+  std::partial_sort(candidates_.begin(), candidates_.begin() + keep,
+                    candidates_.begin() + num_candidates,
+                    [this](const Candidate& a, const Candidate& b) {
+                      const int pa = regions_[static_cast<std::size_t>(a.region)].pixel_count;
+                      const int pb = regions_[static_cast<std::size_t>(b.region)].pixel_count;
+                      return pa != pb ? pa > pb : a.region < b.region;
+                    });
+  for (int i = 0; i < keep; ++i) {
+    const Candidate& c = candidates_[static_cast<std::size_t>(i)];
+    const RegionInfo& info = regions_[static_cast<std::size_t>(c.region)];
+    MarkerBlob& m = out->markers[static_cast<std::size_t>(i)];
+    m.pixel_count = info.pixel_count;
+    m.x_min = info.x_min, m.x_max = info.x_max, m.y_min = info.y_min, m.y_max = info.y_max;
+    m.circle_support = info.circle_support;
+    m.bbox_centre_px =
+        Eigen::Vector2d(0.5 * (info.x_min + info.x_max), 0.5 * (info.y_min + info.y_max));
+    subpixelCentre(c, info, &m);
+    m.centre_px = config_.centre_method == CentreMethod::kBoundingBox ? m.bbox_centre_px
+                                                                      : m.subpixel_centre_px;
+  }
+  out->num_markers = keep;
+  if (keep < 4) {
+    out->reason = region_limit ? "region limit reached before four circular regions were found"
+                               : "fewer than four circular orange regions";
+  }
+}
+
+}  // namespace pingpose
