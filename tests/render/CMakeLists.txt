@@ -1,0 +1,3 @@
+pingpose_add_test(test_render
+  SOURCES test_render.cpp
+  LIBS pingpose_render ${OpenCV_LIBS})
