@@ -1,0 +1,221 @@
+#pragma once
+// Messages of the agent <-> ground station link (PROTOCOL.md), in SI units and doubles. The
+// codec (codec.hpp) quantises them to the wire format; nothing here depends on Asio or Qt.
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace pingpose::protocol {
+
+inline constexpr std::uint8_t kProtocolVersion = 1;
+inline constexpr std::uint16_t kDefaultPort = 14650;
+// No datagram of this protocol is larger, so none is fragmented by IP on a 1280-byte MTU.
+inline constexpr std::size_t kMaxDatagramBytes = 1200;
+
+enum class MessageType : std::uint8_t {
+  kHeartbeat = 0x01,
+  kState = 0x02,
+  kEvent = 0x03,
+  kFragment = 0x04,
+  kCommand = 0x10,
+  kAck = 0x11,
+};
+
+// Wire values 0..6; lower-case names (toString) are used in JSON.
+enum class FlightState : std::uint8_t {
+  kIdle = 0,
+  kArmed = 1,
+  kTakingOff = 2,
+  kHovering = 3,
+  kLanding = 4,
+  kLanded = 5,
+  kFailsafe = 6,
+};
+inline constexpr int kFlightStateCount = 7;
+const char* toString(FlightState state);
+std::optional<FlightState> flightStateFromString(const std::string& name);
+
+// The paper's four loops: roll controls lateral y, pitch forward x, yaw the heading, thrust
+// the height z.
+enum class Axis : std::uint8_t { kRoll = 0, kPitch = 1, kYaw = 2, kThrust = 3 };
+inline constexpr int kAxisCount = 4;
+const char* toString(Axis axis);
+std::optional<Axis> axisFromString(const std::string& name);
+
+enum class Role : std::uint8_t { kAgent = 1, kGroundStation = 2 };
+
+struct Heartbeat {
+  Role role = Role::kGroundStation;
+  FlightState flight_state = FlightState::kIdle;  // the agent's; kIdle from ground stations
+  bool simulating = false;                        // agent flies the simulator
+  std::uint32_t uptime_ms = 0;                    // sender's time since start, wraps
+};
+
+struct PidTerms {
+  double p = 0, i = 0, d = 0, output = 0;
+};
+
+// The command sent to the vehicle's low-level board (pingpose::VehicleCommand's fields).
+struct VehicleCommandTerms {
+  double roll_rad = 0, pitch_rad = 0, yaw_rate_rad_s = 0, thrust_n = 0;
+  bool motors_on = false;
+};
+
+// Per-frame processing time of the agent's stages, microseconds (saturate at 65535).
+struct StageTiming {
+  double detect_us = 0, pose_us = 0, control_us = 0, total_us = 0;
+};
+
+// Agent -> ground stations at the camera rate. Positions in the world frame W (m), angles
+// roll/pitch/yaw (rad, ZYX, body FLU), velocity in W (m/s), marker pixels in image (u, v)
+// order L, M, R, S. Quantisation on the wire: see PROTOCOL.md ("State").
+struct StateMessage {
+  std::uint64_t time_us = 0;  // microseconds since the agent's start (48 bits on the wire)
+  FlightState flight_state = FlightState::kIdle;
+  bool pose_valid = false;
+  bool markers_valid = false;
+  double confidence = 0;  // [0, 1]
+  std::array<double, 3> position_m{0, 0, 0};
+  std::array<double, 3> rpy_rad{0, 0, 0};
+  std::array<double, 3> velocity_m_s{0, 0, 0};
+  std::array<std::array<double, 2>, 4> markers_px{};
+  std::array<double, 3> setpoint_position_m{0, 0, 0};
+  double setpoint_yaw_rad = 0;
+  std::array<PidTerms, kAxisCount> pid{};  // indexed by Axis
+  VehicleCommandTerms command;
+  StageTiming timing;
+  // Present only when simulating: the simulator's true pose.
+  struct Truth {
+    std::array<double, 3> position_m{0, 0, 0};
+    std::array<double, 3> rpy_rad{0, 0, 0};
+  };
+  std::optional<Truth> truth;
+};
+
+enum class Severity : std::uint8_t {
+  kDebug = 0,
+  kInfo = 1,
+  kWarning = 2,
+  kError = 3,
+  kCritical = 4
+};
+const char* toString(Severity severity);
+
+struct Event {
+  std::uint64_t time_us = 0;  // agent time, as StateMessage::time_us
+  Severity severity = Severity::kInfo;
+  std::string text;  // UTF-8; the encoder truncates it to fit one datagram
+};
+
+// Content carried by fragments (generic fragmentation of payloads larger than a datagram).
+enum class ContentType : std::uint8_t { kThumbnail = 1, kConfig = 2 };
+
+// One fragment of a blob; see fragment.hpp for splitting and reassembly.
+struct Fragment {
+  ContentType content = ContentType::kThumbnail;
+  std::uint16_t transfer_id = 0;
+  std::uint16_t index = 0;
+  std::uint16_t count = 1;
+  std::uint32_t offset = 0;      // byte offset of data in the blob
+  std::uint32_t total_size = 0;  // blob size, bytes
+  std::vector<std::uint8_t> data;
+};
+using ThumbnailFragment = Fragment;  // a Fragment with content == kThumbnail
+
+// A camera thumbnail: JPEG bytes of a downscaled frame (blob layout in PROTOCOL.md).
+struct Thumbnail {
+  std::uint64_t time_us = 0;
+  std::uint16_t width_px = 0, height_px = 0;
+  std::vector<std::uint8_t> jpeg;
+};
+
+// The agent's configuration, the reply to get_config (YAML text).
+struct ConfigText {
+  std::uint32_t command_id = 0;  // the get_config command it answers
+  std::string yaml;
+};
+
+// --- Commands (ground station -> agent) ---
+enum class CommandKind : std::uint8_t {
+  kArm = 1,
+  kDisarm = 2,
+  kTakeOff = 3,
+  kLand = 4,
+  kHold = 5,
+  kSetSetpoint = 6,
+  kSetGains = 7,
+  kGetConfig = 8,
+  kSetThumbnails = 9,
+  kSetColourThresholds = 10,
+  kEmergencyStop = 11,
+};
+const char* toString(CommandKind kind);  // e.g. "take_off"
+
+struct ArmCmd {};
+struct DisarmCmd {};
+struct TakeOffCmd {
+  double height_m = 0.8;
+};
+struct LandCmd {};
+struct HoldCmd {};
+struct SetSetpointCmd {  // world frame W
+  double x_m = 0, y_m = 0, z_m = 0, yaw_rad = 0;
+};
+struct SetGainsCmd {
+  Axis axis = Axis::kRoll;
+  double kp = 0, ki = 0, kd = 0;
+  // When false the three limits are not sent meaningfully and the agent keeps its own.
+  bool limits_given = false;
+  double output_min = 0, output_max = 0;  // controller output limits, output units
+  double integrator_limit = 0;            // |integral term| limit, output units
+};
+struct GetConfigCmd {};
+struct SetThumbnailsCmd {
+  double rate_hz = 10;  // 0 turns thumbnails off
+  std::uint16_t width_px = 160, height_px = 120;
+};
+struct SetColourThresholdsCmd {  // the detector's HSV thresholds (detector.colour.*)
+  double hue_min_deg = 6, hue_max_deg = 40, min_saturation = 0.6, min_value = 0.18;
+};
+struct EmergencyStopCmd {};
+
+// Alternative order matches CommandKind - 1.
+using CommandBody =
+    std::variant<ArmCmd, DisarmCmd, TakeOffCmd, LandCmd, HoldCmd, SetSetpointCmd, SetGainsCmd,
+                 GetConfigCmd, SetThumbnailsCmd, SetColourThresholdsCmd, EmergencyStopCmd>;
+
+struct Command {
+  std::uint32_t id = 0;  // chosen by the sender; a repeat of (sender, id) is not re-executed
+  CommandBody body;
+  CommandKind kind() const { return static_cast<CommandKind>(body.index() + 1); }
+};
+
+enum class AckStatus : std::uint8_t { kAccepted = 0, kRejected = 1, kInProgress = 2, kDone = 3 };
+const char* toString(AckStatus status);
+
+struct Ack {
+  std::uint32_t command_id = 0;
+  CommandKind kind = CommandKind::kArm;  // the acknowledged command's kind
+  AckStatus status = AckStatus::kAccepted;
+  std::string reason;  // why rejected (or progress text); <= 255 bytes on the wire
+  static Ack accepted(std::string reason = {}) {
+    return {0, CommandKind::kArm, AckStatus::kAccepted, std::move(reason)};
+  }
+  static Ack rejected(std::string reason) {
+    return {0, CommandKind::kArm, AckStatus::kRejected, std::move(reason)};
+  }
+  static Ack inProgress(std::string reason = {}) {
+    return {0, CommandKind::kArm, AckStatus::kInProgress, std::move(reason)};
+  }
+  static Ack done(std::string reason = {}) {
+    return {0, CommandKind::kArm, AckStatus::kDone, std::move(reason)};
+  }
+};
+
+using Message = std::variant<Heartbeat, StateMessage, Event, Fragment, Command, Ack>;
+MessageType messageType(const Message& message);
+
+}  // namespace pingpose::protocol

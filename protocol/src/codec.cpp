@@ -1,0 +1,625 @@
+#include "pingpose/protocol/codec.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+namespace pingpose::protocol {
+namespace {
+
+// Little-endian writer into a fixed span; sets ok_ = false instead of overrunning.
+class Writer {
+ public:
+  explicit Writer(std::span<std::uint8_t> out) : out_(out) {}
+  void u8(std::uint8_t v) { put(&v, 1); }
+  void u16(std::uint16_t v) {
+    std::uint8_t b[2] = {static_cast<std::uint8_t>(v), static_cast<std::uint8_t>(v >> 8)};
+    put(b, 2);
+  }
+  void u32(std::uint32_t v) {
+    std::uint8_t b[4];
+    for (int i = 0; i < 4; ++i) b[i] = static_cast<std::uint8_t>(v >> (8 * i));
+    put(b, 4);
+  }
+  void u48(std::uint64_t v) {
+    std::uint8_t b[6];
+    for (int i = 0; i < 6; ++i) b[i] = static_cast<std::uint8_t>(v >> (8 * i));
+    put(b, 6);
+  }
+  void i16(std::int16_t v) { u16(static_cast<std::uint16_t>(v)); }
+  void f32(double v) { u32(std::bit_cast<std::uint32_t>(static_cast<float>(v))); }
+  void f16(double v) { u16(floatToHalf(static_cast<float>(v))); }
+  void bytes(std::span<const std::uint8_t> b) { put(b.data(), b.size()); }
+  std::size_t size() const { return pos_; }
+  bool ok() const { return ok_; }
+  std::size_t remaining() const { return out_.size() - pos_; }
+
+ private:
+  void put(const std::uint8_t* p, std::size_t n) {
+    if (!ok_ || n > out_.size() - pos_) {
+      ok_ = false;
+      return;
+    }
+    if (n) std::memcpy(out_.data() + pos_, p, n);
+    pos_ += n;
+  }
+  std::span<std::uint8_t> out_;
+  std::size_t pos_ = 0;
+  bool ok_ = true;
+};
+
+class Reader {
+ public:
+  explicit Reader(std::span<const std::uint8_t> in) : in_(in) {}
+  std::uint8_t u8() { return static_cast<std::uint8_t>(get(1)); }
+  std::uint16_t u16() { return static_cast<std::uint16_t>(get(2)); }
+  std::uint32_t u32() { return static_cast<std::uint32_t>(get(4)); }
+  std::uint64_t u48() { return get(6); }
+  std::int16_t i16() { return static_cast<std::int16_t>(u16()); }
+  double f32() { return static_cast<double>(std::bit_cast<float>(u32())); }
+  double f16() { return static_cast<double>(halfToFloat(u16())); }
+  std::span<const std::uint8_t> rest() {
+    auto r = in_.subspan(pos_);
+    pos_ = in_.size();
+    return r;
+  }
+  std::size_t remaining() const { return in_.size() - pos_; }
+  bool ok() const { return ok_; }
+
+ private:
+  std::uint64_t get(std::size_t n) {
+    if (!ok_ || n > in_.size() - pos_) {
+      ok_ = false;
+      return 0;
+    }
+    std::uint64_t v = 0;
+    for (std::size_t i = 0; i < n; ++i) v |= static_cast<std::uint64_t>(in_[pos_ + i]) << (8 * i);
+    pos_ += n;
+    return v;
+  }
+  std::span<const std::uint8_t> in_;
+  std::size_t pos_ = 0;
+  bool ok_ = true;
+};
+
+constexpr std::int16_t kInvalidI16 = std::numeric_limits<std::int16_t>::min();
+
+// Fixed-point with saturation; NaN travels as the reserved value -32768.
+std::int16_t quantise(double v, double scale) {
+  if (std::isnan(v)) return kInvalidI16;
+  const double q = std::round(v * scale);
+  return static_cast<std::int16_t>(std::clamp(q, -32767.0, 32767.0));
+}
+double dequantise(std::int16_t q, double scale) {
+  if (q == kInvalidI16) return std::numeric_limits<double>::quiet_NaN();
+  return static_cast<double>(q) / scale;
+}
+std::uint16_t quantiseU16(double v, double scale) {
+  if (!(v >= 0)) return 0;  // NaN and negatives
+  return static_cast<std::uint16_t>(std::min(std::round(v * scale), 65535.0));
+}
+
+constexpr double kMm = 1000.0;      // metres -> millimetres
+constexpr double kAngle = 10000.0;  // radians -> 1e-4 rad
+constexpr double kPixel = 16.0;     // pixels -> 1/16 px
+
+void writeVec3(Writer& w, const std::array<double, 3>& v, double scale) {
+  for (double x : v) w.i16(quantise(x, scale));
+}
+std::array<double, 3> readVec3(Reader& r, double scale) {
+  std::array<double, 3> v{};
+  for (double& x : v) x = dequantise(r.i16(), scale);
+  return v;
+}
+
+constexpr std::uint8_t kStatePoseValid = 0x10;
+constexpr std::uint8_t kStateMarkersValid = 0x20;
+constexpr std::uint8_t kStateTruth = 0x40;
+constexpr std::uint8_t kStateMotorsOn = 0x80;
+
+void encodeState(Writer& w, const StateMessage& s) {
+  w.u48(s.time_us & 0xFFFFFFFFFFFFull);
+  std::uint8_t flags = static_cast<std::uint8_t>(s.flight_state) & 0x0F;
+  if (s.pose_valid) flags |= kStatePoseValid;
+  if (s.markers_valid) flags |= kStateMarkersValid;
+  if (s.truth) flags |= kStateTruth;
+  if (s.command.motors_on) flags |= kStateMotorsOn;
+  w.u8(flags);
+  const double c = std::isfinite(s.confidence) ? std::clamp(s.confidence, 0.0, 1.0) : 0.0;
+  w.u8(static_cast<std::uint8_t>(std::round(c * 255.0)));
+  writeVec3(w, s.position_m, kMm);
+  writeVec3(w, s.rpy_rad, kAngle);
+  writeVec3(w, s.velocity_m_s, kMm);
+  for (const auto& m : s.markers_px) {
+    w.u16(quantiseU16(m[0], kPixel));
+    w.u16(quantiseU16(m[1], kPixel));
+  }
+  writeVec3(w, s.setpoint_position_m, kMm);
+  w.i16(quantise(s.setpoint_yaw_rad, kAngle));
+  for (const auto& p : s.pid) {
+    w.f16(p.p);
+    w.f16(p.i);
+    w.f16(p.d);
+    w.f16(p.output);
+  }
+  w.f16(s.command.roll_rad);
+  w.f16(s.command.pitch_rad);
+  w.f16(s.command.yaw_rate_rad_s);
+  w.f16(s.command.thrust_n);
+  w.u16(quantiseU16(s.timing.detect_us, 1.0));
+  w.u16(quantiseU16(s.timing.pose_us, 1.0));
+  w.u16(quantiseU16(s.timing.control_us, 1.0));
+  w.u16(quantiseU16(s.timing.total_us, 1.0));
+  if (s.truth) {
+    writeVec3(w, s.truth->position_m, kMm);
+    writeVec3(w, s.truth->rpy_rad, kAngle);
+  }
+}
+
+constexpr std::size_t kStateBytes = 98;
+constexpr std::size_t kTruthBytes = 12;
+
+bool decodeState(Reader& r, StateMessage& s) {
+  if (r.remaining() != kStateBytes && r.remaining() != kStateBytes + kTruthBytes) return false;
+  s.time_us = r.u48();
+  const std::uint8_t flags = r.u8();
+  if ((flags & 0x0F) >= kFlightStateCount) return false;
+  s.flight_state = static_cast<FlightState>(flags & 0x0F);
+  s.pose_valid = flags & kStatePoseValid;
+  s.markers_valid = flags & kStateMarkersValid;
+  s.command.motors_on = flags & kStateMotorsOn;
+  const bool truth = flags & kStateTruth;
+  if (truth != (r.remaining() == kStateBytes - 7 + kTruthBytes)) return false;
+  s.confidence = r.u8() / 255.0;
+  s.position_m = readVec3(r, kMm);
+  s.rpy_rad = readVec3(r, kAngle);
+  s.velocity_m_s = readVec3(r, kMm);
+  for (auto& m : s.markers_px) {
+    m[0] = r.u16() / kPixel;
+    m[1] = r.u16() / kPixel;
+  }
+  s.setpoint_position_m = readVec3(r, kMm);
+  s.setpoint_yaw_rad = dequantise(r.i16(), kAngle);
+  for (auto& p : s.pid) {
+    p.p = r.f16();
+    p.i = r.f16();
+    p.d = r.f16();
+    p.output = r.f16();
+  }
+  s.command.roll_rad = r.f16();
+  s.command.pitch_rad = r.f16();
+  s.command.yaw_rate_rad_s = r.f16();
+  s.command.thrust_n = r.f16();
+  s.timing.detect_us = r.u16();
+  s.timing.pose_us = r.u16();
+  s.timing.control_us = r.u16();
+  s.timing.total_us = r.u16();
+  if (truth) {
+    StateMessage::Truth t;
+    t.position_m = readVec3(r, kMm);
+    t.rpy_rad = readVec3(r, kAngle);
+    s.truth = t;
+  } else {
+    s.truth.reset();
+  }
+  return r.ok() && r.remaining() == 0;
+}
+
+void writeText(Writer& w, const std::string& text, std::size_t max_bytes) {
+  std::size_t n = std::min({text.size(), max_bytes, w.remaining()});
+  // Do not cut a UTF-8 sequence in half.
+  if (n < text.size()) {
+    while (n > 0 && (static_cast<unsigned char>(text[n]) & 0xC0) == 0x80) --n;
+  }
+  w.bytes({reinterpret_cast<const std::uint8_t*>(text.data()), n});
+}
+std::string readText(Reader& r) {
+  auto b = r.rest();
+  return std::string(reinterpret_cast<const char*>(b.data()), b.size());
+}
+
+void encodeCommand(Writer& w, const Command& c) {
+  w.u32(c.id);
+  w.u8(static_cast<std::uint8_t>(c.kind()));
+  std::visit(
+      [&](const auto& b) {
+        using T = std::decay_t<decltype(b)>;
+        if constexpr (std::is_same_v<T, TakeOffCmd>) {
+          w.f32(b.height_m);
+        } else if constexpr (std::is_same_v<T, SetSetpointCmd>) {
+          w.f32(b.x_m);
+          w.f32(b.y_m);
+          w.f32(b.z_m);
+          w.f32(b.yaw_rad);
+        } else if constexpr (std::is_same_v<T, SetGainsCmd>) {
+          w.u8(static_cast<std::uint8_t>(b.axis));
+          w.u8(b.limits_given ? 1 : 0);
+          w.f32(b.kp);
+          w.f32(b.ki);
+          w.f32(b.kd);
+          w.f32(b.output_min);
+          w.f32(b.output_max);
+          w.f32(b.integrator_limit);
+        } else if constexpr (std::is_same_v<T, SetThumbnailsCmd>) {
+          w.f32(b.rate_hz);
+          w.u16(b.width_px);
+          w.u16(b.height_px);
+        } else if constexpr (std::is_same_v<T, SetColourThresholdsCmd>) {
+          w.f32(b.hue_min_deg);
+          w.f32(b.hue_max_deg);
+          w.f32(b.min_saturation);
+          w.f32(b.min_value);
+        }
+      },
+      c.body);
+}
+
+bool decodeCommand(Reader& r, Command& c) {
+  c.id = r.u32();
+  const std::uint8_t kind = r.u8();
+  if (!r.ok()) return false;
+  const std::size_t n = r.remaining();
+  switch (static_cast<CommandKind>(kind)) {
+    case CommandKind::kArm:
+      c.body = ArmCmd{};
+      return n == 0;
+    case CommandKind::kDisarm:
+      c.body = DisarmCmd{};
+      return n == 0;
+    case CommandKind::kLand:
+      c.body = LandCmd{};
+      return n == 0;
+    case CommandKind::kHold:
+      c.body = HoldCmd{};
+      return n == 0;
+    case CommandKind::kGetConfig:
+      c.body = GetConfigCmd{};
+      return n == 0;
+    case CommandKind::kEmergencyStop:
+      c.body = EmergencyStopCmd{};
+      return n == 0;
+    case CommandKind::kTakeOff: {
+      if (n != 4) return false;
+      c.body = TakeOffCmd{r.f32()};
+      return true;
+    }
+    case CommandKind::kSetSetpoint: {
+      if (n != 16) return false;
+      SetSetpointCmd s;
+      s.x_m = r.f32();
+      s.y_m = r.f32();
+      s.z_m = r.f32();
+      s.yaw_rad = r.f32();
+      c.body = s;
+      return true;
+    }
+    case CommandKind::kSetGains: {
+      if (n != 26) return false;
+      SetGainsCmd g;
+      const std::uint8_t axis = r.u8();
+      const std::uint8_t flags = r.u8();
+      if (axis >= kAxisCount || flags > 1) return false;
+      g.axis = static_cast<Axis>(axis);
+      g.limits_given = flags & 1;
+      g.kp = r.f32();
+      g.ki = r.f32();
+      g.kd = r.f32();
+      g.output_min = r.f32();
+      g.output_max = r.f32();
+      g.integrator_limit = r.f32();
+      c.body = g;
+      return true;
+    }
+    case CommandKind::kSetThumbnails: {
+      if (n != 8) return false;
+      SetThumbnailsCmd t;
+      t.rate_hz = r.f32();
+      t.width_px = r.u16();
+      t.height_px = r.u16();
+      c.body = t;
+      return true;
+    }
+    case CommandKind::kSetColourThresholds: {
+      if (n != 16) return false;
+      SetColourThresholdsCmd t;
+      t.hue_min_deg = r.f32();
+      t.hue_max_deg = r.f32();
+      t.min_saturation = r.f32();
+      t.min_value = r.f32();
+      c.body = t;
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+const char* toString(DropReason reason) {
+  switch (reason) {
+    case DropReason::kNone:
+      return "none";
+    case DropReason::kTooShort:
+      return "too_short";
+    case DropReason::kTooLong:
+      return "too_long";
+    case DropReason::kBadMagic:
+      return "bad_magic";
+    case DropReason::kBadVersion:
+      return "bad_version";
+    case DropReason::kBadTag:
+      return "bad_tag";
+    case DropReason::kReplayed:
+      return "replayed";
+    case DropReason::kMalformed:
+      return "malformed";
+    case DropReason::kUnknownType:
+      return "unknown_type";
+    case DropReason::kUnexpected:
+      return "unexpected";
+  }
+  return "?";
+}
+
+std::size_t encodeUnsigned(const Header& header, const Message& message,
+                           std::span<std::uint8_t> out) {
+  Writer w(out.subspan(0, std::min(out.size(), kMaxDatagramBytes - kTagBytes)));
+  w.u8(kMagic);
+  w.u8(header.version);
+  w.u8(static_cast<std::uint8_t>(messageType(message)));
+  w.u8(header.flags);
+  w.u16(header.sender_id);
+  w.u16(header.sequence);
+  w.u48(header.stamp_10us & 0xFFFFFFFFFFFFull);
+  std::visit(
+      [&](const auto& m) {
+        using T = std::decay_t<decltype(m)>;
+        if constexpr (std::is_same_v<T, Heartbeat>) {
+          w.u8(static_cast<std::uint8_t>(m.role));
+          w.u8(static_cast<std::uint8_t>(m.flight_state));
+          w.u8(m.simulating ? 1 : 0);
+          w.u8(0);
+          w.u32(m.uptime_ms);
+        } else if constexpr (std::is_same_v<T, StateMessage>) {
+          encodeState(w, m);
+        } else if constexpr (std::is_same_v<T, Event>) {
+          w.u48(m.time_us & 0xFFFFFFFFFFFFull);
+          w.u8(static_cast<std::uint8_t>(m.severity));
+          writeText(w, m.text, kMaxPayloadBytes);
+        } else if constexpr (std::is_same_v<T, Fragment>) {
+          w.u8(static_cast<std::uint8_t>(m.content));
+          w.u8(0);
+          w.u16(m.transfer_id);
+          w.u16(m.index);
+          w.u16(m.count);
+          w.u32(m.offset);
+          w.u32(m.total_size);
+          w.bytes(m.data);
+        } else if constexpr (std::is_same_v<T, Command>) {
+          encodeCommand(w, m);
+        } else if constexpr (std::is_same_v<T, Ack>) {
+          w.u32(m.command_id);
+          w.u8(static_cast<std::uint8_t>(m.kind));
+          w.u8(static_cast<std::uint8_t>(m.status));
+          writeText(w, m.reason, kMaxAckReasonBytes);
+        }
+      },
+      message);
+  return w.ok() ? w.size() : 0;
+}
+
+std::optional<Header> decodeHeader(std::span<const std::uint8_t> bytes, DropReason* why) {
+  auto fail = [&](DropReason r) -> std::optional<Header> {
+    if (why) *why = r;
+    return std::nullopt;
+  };
+  if (bytes.size() < kHeaderBytes) return fail(DropReason::kTooShort);
+  Reader r(bytes);
+  if (r.u8() != kMagic) return fail(DropReason::kBadMagic);
+  Header h;
+  h.version = r.u8();
+  if (h.version != kProtocolVersion) return fail(DropReason::kBadVersion);
+  h.type = static_cast<MessageType>(r.u8());
+  h.flags = r.u8();
+  h.sender_id = r.u16();
+  h.sequence = r.u16();
+  h.stamp_10us = r.u48();
+  if (why) *why = DropReason::kNone;
+  return h;
+}
+
+std::optional<Datagram> decodeUnsigned(std::span<const std::uint8_t> bytes, DropReason* why) {
+  DropReason reason = DropReason::kNone;
+  auto fail = [&](DropReason r) -> std::optional<Datagram> {
+    if (why) *why = r;
+    return std::nullopt;
+  };
+  if (bytes.size() > kMaxDatagramBytes - kTagBytes) return fail(DropReason::kTooLong);
+  auto header = decodeHeader(bytes, &reason);
+  if (!header) return fail(reason);
+  Reader r(bytes.subspan(kHeaderBytes));
+  Datagram d{*header, Heartbeat{}};
+  bool ok = false;
+  switch (header->type) {
+    case MessageType::kHeartbeat: {
+      if (r.remaining() != 8) return fail(DropReason::kMalformed);
+      Heartbeat hb;
+      const std::uint8_t role = r.u8();
+      if (role != static_cast<std::uint8_t>(Role::kAgent) &&
+          role != static_cast<std::uint8_t>(Role::kGroundStation))
+        return fail(DropReason::kMalformed);
+      hb.role = static_cast<Role>(role);
+      const std::uint8_t fs = r.u8();
+      if (fs >= kFlightStateCount) return fail(DropReason::kMalformed);
+      hb.flight_state = static_cast<FlightState>(fs);
+      hb.simulating = r.u8() & 1;
+      r.u8();
+      hb.uptime_ms = r.u32();
+      d.message = hb;
+      ok = r.ok();
+      break;
+    }
+    case MessageType::kState: {
+      StateMessage s;
+      ok = decodeState(r, s);
+      d.message = std::move(s);
+      break;
+    }
+    case MessageType::kEvent: {
+      Event e;
+      e.time_us = r.u48();
+      const std::uint8_t sev = r.u8();
+      if (!r.ok() || sev > static_cast<std::uint8_t>(Severity::kCritical))
+        return fail(DropReason::kMalformed);
+      e.severity = static_cast<Severity>(sev);
+      e.text = readText(r);
+      d.message = std::move(e);
+      ok = true;
+      break;
+    }
+    case MessageType::kFragment: {
+      Fragment f;
+      const std::uint8_t content = r.u8();
+      r.u8();
+      f.transfer_id = r.u16();
+      f.index = r.u16();
+      f.count = r.u16();
+      f.offset = r.u32();
+      f.total_size = r.u32();
+      if (!r.ok()) return fail(DropReason::kMalformed);
+      if (content != static_cast<std::uint8_t>(ContentType::kThumbnail) &&
+          content != static_cast<std::uint8_t>(ContentType::kConfig))
+        return fail(DropReason::kMalformed);
+      f.content = static_cast<ContentType>(content);
+      auto data = r.rest();
+      // Consistency of the fragment on its own; the reassembler checks it against its transfer.
+      if (f.count == 0 || f.index >= f.count || f.total_size > (1u << 20) ||
+          static_cast<std::uint64_t>(f.offset) + data.size() > f.total_size)
+        return fail(DropReason::kMalformed);
+      f.data.assign(data.begin(), data.end());
+      d.message = std::move(f);
+      ok = true;
+      break;
+    }
+    case MessageType::kCommand: {
+      Command c;
+      ok = decodeCommand(r, c);
+      d.message = std::move(c);
+      break;
+    }
+    case MessageType::kAck: {
+      Ack a;
+      a.command_id = r.u32();
+      const std::uint8_t kind = r.u8();
+      const std::uint8_t status = r.u8();
+      if (!r.ok() || kind < 1 || kind > static_cast<std::uint8_t>(CommandKind::kEmergencyStop) ||
+          status > static_cast<std::uint8_t>(AckStatus::kDone) ||
+          r.remaining() > kMaxAckReasonBytes)
+        return fail(DropReason::kMalformed);
+      a.kind = static_cast<CommandKind>(kind);
+      a.status = static_cast<AckStatus>(status);
+      a.reason = readText(r);
+      d.message = std::move(a);
+      ok = true;
+      break;
+    }
+    default:
+      return fail(DropReason::kUnknownType);
+  }
+  if (!ok) return fail(DropReason::kMalformed);
+  if (why) *why = DropReason::kNone;
+  return d;
+}
+
+std::uint16_t floatToHalf(float value) {
+  const std::uint32_t f = std::bit_cast<std::uint32_t>(value);
+  const std::uint16_t sign = static_cast<std::uint16_t>((f >> 16) & 0x8000);
+  const std::uint32_t exp = (f >> 23) & 0xFF;
+  std::uint32_t mant = f & 0x7FFFFF;
+  if (exp == 0xFF) {  // inf or NaN (keep NaN quiet and non-zero)
+    return static_cast<std::uint16_t>(sign | 0x7C00 | (mant ? 0x200 : 0));
+  }
+  const int e = static_cast<int>(exp) - 127 + 15;
+  if (e >= 31) return static_cast<std::uint16_t>(sign | 0x7C00);  // overflow -> inf
+  if (e <= 0) {
+    if (e < -10) return sign;  // underflow to zero
+    // Subnormal: shift the mantissa with its implicit bit into place, round to nearest even.
+    mant |= 0x800000;
+    const int shift = 14 - e;
+    std::uint32_t half_mant = mant >> shift;
+    const std::uint32_t rem = mant & ((1u << shift) - 1);
+    const std::uint32_t halfway = 1u << (shift - 1);
+    if (rem > halfway || (rem == halfway && (half_mant & 1))) ++half_mant;
+    return static_cast<std::uint16_t>(sign | half_mant);
+  }
+  std::uint32_t half = (static_cast<std::uint32_t>(e) << 10) | (mant >> 13);
+  const std::uint32_t rem = mant & 0x1FFF;
+  // Carry into the exponent is correct: it rounds up to the next binade (or to inf).
+  if (rem > 0x1000 || (rem == 0x1000 && (half & 1))) ++half;
+  return static_cast<std::uint16_t>(sign | half);
+}
+
+float halfToFloat(std::uint16_t h) {
+  const std::uint32_t sign = static_cast<std::uint32_t>(h & 0x8000) << 16;
+  const std::uint32_t exp = (h >> 10) & 0x1F;
+  std::uint32_t mant = h & 0x3FF;
+  std::uint32_t f;
+  if (exp == 0) {
+    if (mant == 0) {
+      f = sign;
+    } else {  // subnormal: normalise
+      int e = -1;
+      do {
+        ++e;
+        mant <<= 1;
+      } while ((mant & 0x400) == 0);
+      f = sign | (static_cast<std::uint32_t>(127 - 15 - e) << 23) | ((mant & 0x3FF) << 13);
+    }
+  } else if (exp == 0x1F) {
+    f = sign | 0x7F800000 | (mant << 13);
+  } else {
+    f = sign | ((exp - 15 + 127) << 23) | (mant << 13);
+  }
+  return std::bit_cast<float>(f);
+}
+
+std::string toHex(std::span<const std::uint8_t> bytes, bool spaced) {
+  static const char* kDigits = "0123456789abcdef";
+  std::string s;
+  for (std::size_t i = 0; i < bytes.size(); ++i) {
+    if (spaced && i) s += ' ';
+    s += kDigits[bytes[i] >> 4];
+    s += kDigits[bytes[i] & 0xF];
+  }
+  return s;
+}
+
+std::optional<std::vector<std::uint8_t>> fromHex(std::string_view hex) {
+  std::vector<std::uint8_t> out;
+  int nibble = -1;
+  for (char c : hex) {
+    int v;
+    if (c >= '0' && c <= '9')
+      v = c - '0';
+    else if (c >= 'a' && c <= 'f')
+      v = c - 'a' + 10;
+    else if (c >= 'A' && c <= 'F')
+      v = c - 'A' + 10;
+    else if (c == ' ' || c == '\n' || c == '\t' || c == '\r')
+      continue;
+    else
+      return std::nullopt;
+    if (nibble < 0) {
+      nibble = v;
+    } else {
+      out.push_back(static_cast<std::uint8_t>(nibble << 4 | v));
+      nibble = -1;
+    }
+  }
+  if (nibble >= 0) return std::nullopt;
+  return out;
+}
+
+}  // namespace pingpose::protocol
