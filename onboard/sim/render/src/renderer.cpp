@@ -241,14 +241,10 @@ void Renderer::bakeTextures() {
   std::vector<ClutterRect> patches;
   for (const ClutterPatch& c : config_.clutter_patches)
     patches.push_back({c.centre_wall_m, c.size_m, c.bgr});
-  // Without the room its tiles are never looked up; skip generating them.
-  TextureSet albedo;
-  if (config_.background) {
-    albedo = makeRoomTextures(config_.background_seed, patches, kWallTileSizeM);
-  } else {
-    for (auto* t : {&albedo.wall, &albedo.floor})
-      for (auto& c : *t) c.assign(static_cast<std::size_t>(kTile2), 0);
-  }
+  // Without the room its tiles are never looked up; they stay zero.
+  std::shared_ptr<const TextureSet> albedo;
+  if (config_.background)
+    albedo = sharedRoomTextures(config_.background_seed, patches, kWallTileSizeM);
   const double e = config_.exposure_scale;
   for (int ch = 0; ch < 3; ++ch) {
     std::vector<std::uint8_t>& t = tex_[ch];
@@ -263,9 +259,15 @@ void Renderer::bakeTextures() {
       wall_lut[i] = dn(a * shade_front * e);
       floor_lut[i] = dn(a * shade_floor * e);
     }
-    for (std::int32_t i = 0; i < kTile2; ++i) {
-      t[i] = wall_lut[albedo.wall[ch][i]];
-      t[kTile2 + i] = floor_lut[albedo.floor[ch][i]];
+    if (albedo) {
+      const std::uint16_t* wall = albedo->wall[ch].data();
+      const std::uint16_t* floor = albedo->floor[ch].data();
+      for (std::int32_t i = 0; i < kTile2; ++i) {
+        t[i] = wall_lut[wall[i]];
+        t[kTile2 + i] = floor_lut[floor[i]];
+      }
+    } else {
+      std::fill(t.begin(), t.begin() + 2 * kTile2, std::uint8_t{0});
     }
     t[kBoardCode] = dn(config_.board_bgr[ch] * shade_front * e);
     t[kVoidCode] = dn(config_.void_bgr[ch] * e);

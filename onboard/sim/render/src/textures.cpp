@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
+#include <mutex>
 #include <random>
 
 namespace pingpose::sim {
@@ -10,14 +12,20 @@ namespace {
 constexpr int kT = kTextureTileTexels;
 constexpr double kTwoPi = 6.283185307179586;
 
+std::uint16_t level(double albedo) {
+  return static_cast<std::uint16_t>(std::clamp(albedo, 0.0, 1.0) * (kAlbedoLevels - 1) + 0.5);
+}
+
+// Drawn straight into albedo levels: the tiles are large, and touching less memory keeps
+// construction fast.
 struct Canvas {
-  std::array<std::vector<float>, 3> ch;
-  Canvas() {
-    for (auto& c : ch) c.assign(static_cast<std::size_t>(kT) * kT, 0.0f);
+  std::array<std::vector<std::uint16_t>, 3>* ch;
+  explicit Canvas(std::array<std::vector<std::uint16_t>, 3>* out) : ch(out) {
+    for (auto& c : *ch) c.resize(static_cast<std::size_t>(kT) * kT);
   }
   void set(int a, int b, const Eigen::Vector3d& bgr) {
     const std::size_t i = static_cast<std::size_t>(b & (kT - 1)) * kT + (a & (kT - 1));
-    for (int c = 0; c < 3; ++c) ch[c][i] = static_cast<float>(bgr[c]);
+    for (int c = 0; c < 3; ++c) (*ch)[c][i] = level(bgr[c]);
   }
 };
 
@@ -85,23 +93,18 @@ void baseGradient(Canvas* cv, std::mt19937& rng, double lo, double hi) {
   const double g = lo + (hi - lo) * u(rng);
   base = 0.5 * base + Eigen::Vector3d::Constant(0.5 * g);
   const double pa = kTwoPi * u(rng), pb = kTwoPi * u(rng);
+  std::vector<double> ka(kT), kb(kT);
+  for (int i = 0; i < kT; ++i) {
+    ka[i] = 0.25 * std::cos(kTwoPi * i / kT + pa);
+    kb[i] = std::cos(kTwoPi * i / kT + pb);
+  }
   for (int b = 0; b < kT; ++b)
     for (int a = 0; a < kT; ++a) {
       // Periodic in both directions, so the tile is seamless.
-      const double k = 1.0 + 0.25 * std::cos(kTwoPi * a / kT + pa) * std::cos(kTwoPi * b / kT + pb);
-      cv->set(a, b, base * k);
+      const std::size_t i = static_cast<std::size_t>(b) * kT + a;
+      const double k = 1.0 + ka[a] * kb[b];
+      for (int c = 0; c < 3; ++c) (*cv->ch)[c][i] = level(base[c] * k);
     }
-}
-
-std::array<std::vector<std::uint16_t>, 3> quantise(const Canvas& cv) {
-  std::array<std::vector<std::uint16_t>, 3> out;
-  for (int c = 0; c < 3; ++c) {
-    out[c].resize(cv.ch[c].size());
-    for (std::size_t i = 0; i < cv.ch[c].size(); ++i)
-      out[c][i] = static_cast<std::uint16_t>(
-          std::lround(std::clamp(cv.ch[c][i], 0.0f, 1.0f) * (kAlbedoLevels - 1)));
-  }
-  return out;
 }
 
 int randomSize(std::mt19937& rng, double lo, double hi) {
@@ -118,7 +121,7 @@ TextureSet makeRoomTextures(std::uint32_t seed, const std::vector<ClutterRect>& 
   const double texels_per_m = kT / tile_size_m;
   TextureSet set;
   {
-    Canvas wall;
+    Canvas wall(&set.wall);
     baseGradient(&wall, rng, 0.15, 0.5);
     for (int i = 0; i < 260; ++i)
       drawRect(&wall, rng, pos(rng), pos(rng), randomSize(rng, 6, 260), randomSize(rng, 6, 260));
@@ -132,10 +135,9 @@ TextureSet makeRoomTextures(std::uint32_t seed, const std::vector<ClutterRect>& 
       for (int b = 0; b < std::min(wb, kT); ++b)
         for (int a = 0; a < std::min(wa, kT); ++a) wall.set(a0 + a, b0 + b, p.bgr);
     }
-    set.wall = quantise(wall);
   }
   {
-    Canvas floor;
+    Canvas floor(&set.floor);
     std::uniform_real_distribution<double> u(0.0, 1.0);
     // Floor tiles of 0.3 m with dark joints, then rugs and boxes.
     const int tile = std::max(4, static_cast<int>(std::lround(0.3 * texels_per_m)));
@@ -151,8 +153,40 @@ TextureSet makeRoomTextures(std::uint32_t seed, const std::vector<ClutterRect>& 
       }
     for (int i = 0; i < 40; ++i)
       drawRect(&floor, rng, pos(rng), pos(rng), randomSize(rng, 20, 300), randomSize(rng, 20, 300));
-    set.floor = quantise(floor);
   }
+  return set;
+}
+
+std::shared_ptr<const TextureSet> sharedRoomTextures(std::uint32_t seed,
+                                                     const std::vector<ClutterRect>& patches,
+                                                     double tile_size_m) {
+  struct Entry {
+    std::uint32_t seed;
+    std::vector<ClutterRect> patches;
+    double tile_size_m;
+    std::shared_ptr<const TextureSet> set;
+  };
+  static std::mutex mutex;
+  static std::deque<Entry> cache;
+  auto same = [&](const Entry& e) {
+    if (e.seed != seed || e.tile_size_m != tile_size_m || e.patches.size() != patches.size())
+      return false;
+    for (std::size_t i = 0; i < patches.size(); ++i)
+      if (e.patches[i].centre_m != patches[i].centre_m ||
+          e.patches[i].size_m != patches[i].size_m || e.patches[i].bgr != patches[i].bgr)
+        return false;
+    return true;
+  };
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    for (const Entry& e : cache)
+      if (same(e)) return e.set;
+  }
+  auto set = std::make_shared<const TextureSet>(makeRoomTextures(seed, patches, tile_size_m));
+  std::lock_guard<std::mutex> lock(mutex);
+  cache.push_back({seed, patches, tile_size_m, set});
+  constexpr std::size_t kKeep = 3;
+  if (cache.size() > kKeep) cache.pop_front();
   return set;
 }
 

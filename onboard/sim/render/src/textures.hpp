@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace pingpose::sim {
@@ -28,5 +29,11 @@ struct TextureSet {
 // wall last). tile_size_m is the side of a tile in metres.
 TextureSet makeRoomTextures(std::uint32_t seed, const std::vector<ClutterRect>& patches,
                             double tile_size_m);
+
+// Same, shared: the last few generated sets are kept process-wide (thread-safe), so many
+// renderers of the same room (tests, benchmarks) do not regenerate them.
+std::shared_ptr<const TextureSet> sharedRoomTextures(std::uint32_t seed,
+                                                     const std::vector<ClutterRect>& patches,
+                                                     double tile_size_m);
 
 }  // namespace pingpose::sim

@@ -9,7 +9,7 @@
 
 namespace {
 
-double medianMs(pingpose::sim::Renderer* r, int frames) {
+double medianMs(pingpose::sim::Renderer* r, int frames, bool moving = false) {
   using namespace pingpose;
   std::vector<double> ms;
   cv::Mat img;
@@ -20,8 +20,11 @@ double medianMs(pingpose::sim::Renderer* r, int frames) {
         makeT_world_body(Eigen::Vector3d(1.6 + 0.2 * std::sin(s), 0.1 * std::cos(1.3 * s), 0.8),
                          0.03 * std::sin(s), 0.02, kPi + 0.05 * std::sin(0.7 * s));
     const Eigen::Isometry3d T = sim::cameraFromVehicle(T_world_body);
+    // Moving: 1 m/s sideways over a 1/60 s exposure.
+    Eigen::Isometry3d T_close = T;
+    if (moving) T_close.translation().x() += 1.0 / 60.0;
     const auto t0 = std::chrono::steady_clock::now();
-    r->render(T, static_cast<std::uint64_t>(i), &img, &truth);
+    r->render(T, T_close, static_cast<std::uint64_t>(i), &img, &truth);
     const auto t1 = std::chrono::steady_clock::now();
     if (i >= 5) ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
   }
@@ -34,6 +37,13 @@ double medianMs(pingpose::sim::Renderer* r, int frames) {
 int main() {
   using namespace pingpose;
   const int frames = 205;
+  {
+    const auto t0 = std::chrono::steady_clock::now();
+    sim::Renderer r(CameraModel::defaultVga(), Pattern{}, sim::RenderConfig{});
+    const auto t1 = std::chrono::steady_clock::now();
+    std::printf("construction (VGA, with room textures): %.1f ms\n",
+                std::chrono::duration<double, std::milli>(t1 - t0).count());
+  }
   for (PixelFormat f : {PixelFormat::kRggb, PixelFormat::kBgr}) {
     sim::RenderConfig cfg;
     cfg.format = f;
@@ -42,8 +52,8 @@ int main() {
                 medianMs(&vga, frames));
     cfg.motion_blur_samples = 4;
     sim::Renderer blur(CameraModel::defaultVga(), Pattern{}, cfg);
-    std::printf("VGA %s, 4 blur samples (static pose => 1): median %.3f ms/frame\n",
-                std::string(pixelFormatName(f)).c_str(), medianMs(&blur, 25));
+    std::printf("VGA %s, moving, 4 blur samples: median %.3f ms/frame\n",
+                std::string(pixelFormatName(f)).c_str(), medianMs(&blur, 25, true));
     cfg.motion_blur_samples = 1;
     sim::Renderer hd(CameraModel::withOpeningAngle(1920, 1080, degToRad(48.0)), Pattern{}, cfg);
     std::printf("1920x1080 %s: median %.3f ms/frame\n", std::string(pixelFormatName(f)).c_str(),
