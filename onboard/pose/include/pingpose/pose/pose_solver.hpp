@@ -1,0 +1,94 @@
+#pragma once
+// The full P4P of the paper (section 3.2): sort the four detected markers along an image
+// axis, solve the paper's P3P on L, M, R, use S to pick the solution and to score it
+// (eps, confidence), optionally refine on all four markers.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
+#include <optional>
+#include <string>
+
+#include "pingpose/common/camera.hpp"
+#include "pingpose/common/pattern.hpp"
+
+namespace pingpose {
+
+// kPaper: the largest real root only (right when the camera is on M's side of the LR line,
+// wrong in most poses on the far side); kRobust: every real root, the best reprojection of S
+// wins.
+enum class RootPolicy { kPaper, kRobust };
+// The image axis and direction along which the markers appear in Pattern::sortOrder().
+enum class SortAxis { kUAscending, kUDescending, kVAscending, kVDescending };
+
+struct PoseConfig {
+  RootPolicy root_policy = RootPolicy::kRobust;
+  SortAxis sort_axis = SortAxis::kVAscending;  // the default vertical mount sorts along v
+  bool refine = true;                          // Gauss-Newton on all four markers
+  int refine_iterations = 6;
+  double sigma_px = 14.0;  // confidence c = exp(-eps^2 / sigma^2)
+  bool try_other_assignments = true;
+  double reassign_above_px = 8.0;  // eps above which other consistent assignments are tried
+  // Empty when valid, else a message naming the key.
+  std::optional<std::string> validate() const;
+};
+
+struct PoseEstimate {
+  bool valid = false;
+  const char* reason = "";  // static text; set when !valid
+  // Camera pose in the pattern frame P: X_pattern = T_pattern_camera * X_camera.
+  Eigen::Isometry3d T_pattern_camera = Eigen::Isometry3d::Identity();
+  double reprojection_error_px = 0;  // eps: sum over L, M, R, S of |detected - reprojected|
+  double confidence = 0;             // exp(-eps^2 / sigma^2)
+  std::array<Eigen::Vector2d, 4> image_px{};        // input points assigned to L, M, R, S
+  std::array<Eigen::Vector2d, 4> reprojected_px{};  // L, M, R, S through the pose (distorted)
+  std::array<int, 4> assignment{};                  // assignment[marker] = index into input
+  int num_p3p_solutions = 0;  // physically valid P3P solutions of the chosen assignment
+  bool reassigned = false;    // a swap of sort-neighbours beat the sorted assignment
+  bool refined = false;       // the Gauss-Newton result was kept (it lowered eps)
+};
+
+class PoseSolver {
+ public:
+  // camera, pattern and config must be valid (asserted); both are copied.
+  PoseSolver(const CameraModel& camera, const Pattern& pattern, const PoseConfig& config);
+
+  // points_px: four detected marker centres, distorted pixels, in any order. Undistorts,
+  // sorts along config.sort_axis, assigns them to pattern.sortOrder(), solves. Never
+  // throws, never returns a non-finite pose, no heap allocation: degenerate input (NaN or
+  // inf, coincident or collinear points, a pixel no ray in front of the camera maps to, no
+  // physical root) gives valid = false with a reason. When eps of the sorted assignment
+  // exceeds config.reassign_above_px, the consistent alternatives are tried: swaps of
+  // image neighbours along the sort axis whose separation is more across that axis than
+  // along it (each of the three neighbour pairs alone, or the two outer pairs together).
+  PoseEstimate solve(const std::array<Eigen::Vector2d, 4>& points_px) const;
+
+  void setConfig(const PoseConfig& c);  // c must be valid (asserted)
+  const PoseConfig& config() const { return config_; }
+  const CameraModel& camera() const { return camera_; }
+  const Pattern& pattern() const { return pattern_; }
+
+ private:
+  struct Candidate;
+  bool evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_px,
+                          const std::array<Eigen::Vector3d, 4>& bearings, Candidate* best) const;
+  double reprojectionError(const Eigen::Isometry3d& T_camera_pattern,
+                           const std::array<Eigen::Vector2d, 4>& image_px,
+                           std::array<Eigen::Vector2d, 4>* reprojected, bool* in_front) const;
+  bool refine(const std::array<Eigen::Vector2d, 4>& image_px, Eigen::Isometry3d* T_camera_pattern,
+              double* eps, std::array<Eigen::Vector2d, 4>* reprojected) const;
+
+  CameraModel camera_;
+  Pattern pattern_;
+  PoseConfig config_;
+  Eigen::Isometry3d T_pattern_canonical_;
+  std::array<int, 4> sort_order_{};
+  double half_base_m_ = 0;
+  double offset_m_ = 0;
+};
+
+// Pattern markers (L, M, R, S) through T_pattern_camera and the camera model into distorted
+// pixels; a marker that is not in front of the camera gives (NaN, NaN).
+std::array<Eigen::Vector2d, 4> reprojectPattern(const CameraModel& camera, const Pattern& pattern,
+                                                const Eigen::Isometry3d& T_pattern_camera);
+
+}  // namespace pingpose

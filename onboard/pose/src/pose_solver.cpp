@@ -1,0 +1,384 @@
+#include "pingpose/pose/pose_solver.hpp"
+
+#include <Eigen/Cholesky>
+#include <cassert>
+#include <cmath>
+#include <limits>
+
+#include "pingpose/pose/p3p.hpp"
+
+namespace pingpose {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Closer than this the two detections are one ball seen twice, or the pose is unusable.
+constexpr double kMinSeparationPx = 0.5;
+// All four within this of one line: the camera is (nearly) in the pattern plane.
+constexpr double kCollinearPx = 0.5;
+// Round trip of the undistortion; worse means the pixel has no preimage in front of the lens.
+constexpr double kUndistortTolerancePx = 1e-3;
+
+// Distorted pixel of normalised coordinates (x, y) and its 2x2 Jacobian, OpenCV's model
+// as in CameraModel::distortNormalized().
+void distortWithJacobian(const CameraModel& c, bool distorted, double x, double y,
+                         Eigen::Vector2d* uv, Eigen::Matrix2d* J) {
+  if (!distorted) {
+    *uv = Eigen::Vector2d(c.fx_px * x + c.cx_px, c.fy_px * y + c.cy_px);
+    *J << c.fx_px, 0.0, 0.0, c.fy_px;
+    return;
+  }
+  const auto& k = c.distortion;
+  const double r2 = x * x + y * y;
+  const double num = 1.0 + r2 * (k[0] + r2 * (k[1] + r2 * k[4]));
+  const double den = 1.0 + r2 * (k[5] + r2 * (k[6] + r2 * k[7]));
+  const double dnum = k[0] + r2 * (2.0 * k[1] + 3.0 * r2 * k[4]);
+  const double dden = k[5] + r2 * (2.0 * k[6] + 3.0 * r2 * k[7]);
+  const double radial = num / den;
+  const double dradial = (dnum * den - num * dden) / (den * den);  // d radial / d r2
+  const double p1 = k[2], p2 = k[3];
+  const double xd = x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x);
+  const double yd = y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y;
+  const double dxd_dx = radial + 2.0 * x * x * dradial + 2.0 * p1 * y + 6.0 * p2 * x;
+  const double dxd_dy = 2.0 * x * y * dradial + 2.0 * p1 * x + 2.0 * p2 * y;
+  const double dyd_dx = 2.0 * x * y * dradial + 2.0 * p1 * x + 2.0 * p2 * y;
+  const double dyd_dy = radial + 2.0 * y * y * dradial + 6.0 * p1 * y + 2.0 * p2 * x;
+  *uv = Eigen::Vector2d(c.fx_px * xd + c.cx_px, c.fy_px * yd + c.cy_px);
+  *J << c.fx_px * dxd_dx, c.fx_px * dxd_dy, c.fy_px * dyd_dx, c.fy_px * dyd_dy;
+}
+
+Eigen::Matrix3d expSo3(const Eigen::Vector3d& w) {
+  const double theta = w.norm();
+  if (theta < 1e-12) {
+    Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+    R(0, 1) = -w.z();
+    R(0, 2) = w.y();
+    R(1, 0) = w.z();
+    R(1, 2) = -w.x();
+    R(2, 0) = -w.y();
+    R(2, 1) = w.x();
+    return R;
+  }
+  return Eigen::AngleAxisd(theta, w / theta).toRotationMatrix();
+}
+
+Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d S;
+  S << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+  return S;
+}
+
+// Distance of point p from the line through a and b (a != b).
+double distanceFromLine(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
+                        const Eigen::Vector2d& b) {
+  const Eigen::Vector2d d = b - a;
+  const Eigen::Vector2d q = p - a;
+  return std::abs(d.x() * q.y() - d.y() * q.x()) / d.norm();
+}
+
+}  // namespace
+
+std::optional<std::string> PoseConfig::validate() const {
+  if (!(std::isfinite(sigma_px) && sigma_px > 0))
+    return std::string("pose.sigma_px: must be positive and finite");
+  if (refine_iterations < 0 || refine_iterations > 100)
+    return std::string("pose.refine_iterations: must be in 0..100");
+  if (!(std::isfinite(reassign_above_px) && reassign_above_px >= 0))
+    return std::string("pose.reassign_above_px: must be >= 0 and finite");
+  return std::nullopt;
+}
+
+struct PoseSolver::Candidate {
+  bool found = false;
+  Eigen::Isometry3d T_camera_pattern = Eigen::Isometry3d::Identity();
+  double eps = kInf;
+  std::array<Eigen::Vector2d, 4> reprojected{};
+  int num_solutions = 0;
+};
+
+PoseSolver::PoseSolver(const CameraModel& camera, const Pattern& pattern, const PoseConfig& config)
+    : camera_(camera), pattern_(pattern), config_(config) {
+  assert(!camera_.validate());
+  assert(!pattern_.validate());
+  assert(!config_.validate());
+  T_pattern_canonical_ = pattern_.T_pattern_canonical();
+  sort_order_ = pattern_.sortOrder();
+  const Eigen::Isometry3d T_canonical_pattern = T_pattern_canonical_.inverse();
+  half_base_m_ = 0.5 * (pattern_.marker(MarkerId::R) - pattern_.marker(MarkerId::L)).norm();
+  // validate() keeps M within 0.5 mm of the bisector; refinement absorbs the rest.
+  offset_m_ = (T_canonical_pattern * pattern_.marker(MarkerId::M)).x();
+}
+
+void PoseSolver::setConfig(const PoseConfig& c) {
+  assert(!c.validate());
+  config_ = c;
+}
+
+double PoseSolver::reprojectionError(const Eigen::Isometry3d& T_camera_pattern,
+                                     const std::array<Eigen::Vector2d, 4>& image_px,
+                                     std::array<Eigen::Vector2d, 4>* reprojected,
+                                     bool* in_front) const {
+  double eps = 0;
+  *in_front = true;
+  for (int i = 0; i < 4; ++i) {
+    if (!camera_.project(T_camera_pattern * pattern_.markers_m[i], &(*reprojected)[i])) {
+      *in_front = false;
+      return kInf;
+    }
+    eps += ((*reprojected)[i] - image_px[i]).norm();
+  }
+  return eps;
+}
+
+bool PoseSolver::evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_px,
+                                    const std::array<Eigen::Vector3d, 4>& bearings,
+                                    Candidate* best) const {
+  std::array<P3PSolution, 4> solutions;
+  const int n =
+      solveP3P(bearings[0], bearings[1], bearings[2], half_base_m_, offset_m_, &solutions);
+  const int considered = config_.root_policy == RootPolicy::kPaper ? std::min(n, 1) : n;
+  best->found = false;
+  best->num_solutions = n;
+  double best_s_px = kInf;
+  for (int k = 0; k < considered; ++k) {
+    Eigen::Isometry3d T_canonical_camera = Eigen::Isometry3d::Identity();
+    T_canonical_camera.linear() = solutions[k].R_canonical_camera;
+    T_canonical_camera.translation() = solutions[k].position_canonical_m;
+    const Eigen::Isometry3d T_camera_pattern =
+        (T_pattern_canonical_ * T_canonical_camera).inverse(Eigen::Isometry);
+    std::array<Eigen::Vector2d, 4> reprojected;
+    bool in_front = false;
+    const double eps = reprojectionError(T_camera_pattern, image_px, &reprojected, &in_front);
+    if (!in_front || !std::isfinite(eps)) continue;
+    // L, M and R reproject exactly for every P3P solution; S tells them apart.
+    const double s_px = (reprojected[3] - image_px[3]).norm();
+    if (s_px < best_s_px) {
+      best_s_px = s_px;
+      best->found = true;
+      best->T_camera_pattern = T_camera_pattern;
+      best->eps = eps;
+      best->reprojected = reprojected;
+    }
+  }
+  return best->found;
+}
+
+bool PoseSolver::refine(const std::array<Eigen::Vector2d, 4>& image_px,
+                        Eigen::Isometry3d* T_camera_pattern, double* eps,
+                        std::array<Eigen::Vector2d, 4>* reprojected) const {
+  Eigen::Matrix3d R = T_camera_pattern->linear();
+  Eigen::Vector3d t = T_camera_pattern->translation();
+  const double start_eps = *eps;
+  double best_eps = start_eps, prev_sse = kInf;
+  Eigen::Matrix3d best_R = R;
+  Eigen::Vector3d best_t = t;
+  std::array<Eigen::Vector2d, 4> best_reprojected = *reprojected;
+  const bool distorted = camera_.hasDistortion();
+  // Left perturbation X_c -> exp(w) X_c + d on the camera-frame points; the last pass only
+  // scores the last update.
+  for (int it = 0; it <= config_.refine_iterations; ++it) {
+    Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
+    std::array<Eigen::Vector2d, 4> uv;
+    double cur_eps = 0, sse = 0;
+    bool ok = true;
+    for (int i = 0; i < 4 && ok; ++i) {
+      const Eigen::Vector3d X = R * pattern_.markers_m[i] + t;
+      if (!(X.z() > 1e-9)) {
+        ok = false;
+        break;
+      }
+      const double iz = 1.0 / X.z();
+      const double xn = X.x() * iz, yn = X.y() * iz;
+      Eigen::Matrix2d Jd;
+      distortWithJacobian(camera_, distorted, xn, yn, &uv[i], &Jd);
+      const Eigen::Vector2d r = uv[i] - image_px[i];
+      cur_eps += r.norm();
+      sse += r.squaredNorm();
+      Eigen::Matrix<double, 2, 3> Jp;
+      Jp << iz, 0.0, -xn * iz, 0.0, iz, -yn * iz;
+      const Eigen::Matrix<double, 2, 3> Ju = Jd * Jp;
+      Eigen::Matrix<double, 2, 6> J;
+      J.leftCols<3>() = -Ju * skew(X);
+      J.rightCols<3>() = Ju;
+      H.noalias() += J.transpose() * J;
+      g.noalias() += J.transpose() * r;
+    }
+    if (!ok || !std::isfinite(cur_eps)) break;
+    if (cur_eps < best_eps) {
+      best_eps = cur_eps;
+      best_R = R;
+      best_t = t;
+      best_reprojected = uv;
+    }
+    // Gauss-Newton descends the squared error; eps (a sum of norms) may rise on the way
+    // even when the pose improves, so it only picks the iterate.
+    if (sse >= prev_sse || it == config_.refine_iterations) break;
+    prev_sse = sse;
+    const Eigen::Matrix<double, 6, 1> delta = -H.ldlt().solve(g);
+    if (!delta.allFinite()) break;
+    const Eigen::Matrix3d dR = expSo3(delta.head<3>());
+    R = dR * R;
+    t = dR * t + delta.tail<3>();
+    if (delta.squaredNorm() < 1e-24) break;  // converged; the updated pose is not re-scored
+  }
+  if (!(best_eps < start_eps)) return false;
+  T_camera_pattern->linear() = best_R;
+  T_camera_pattern->translation() = best_t;
+  *eps = best_eps;
+  *reprojected = best_reprojected;
+  return true;
+}
+
+PoseEstimate PoseSolver::solve(const std::array<Eigen::Vector2d, 4>& points_px) const {
+  PoseEstimate est;
+  for (const auto& p : points_px) {
+    if (!p.allFinite()) {
+      est.reason = "a marker position is not finite";
+      return est;
+    }
+  }
+  for (int i = 0; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j)
+      if ((points_px[i] - points_px[j]).norm() < kMinSeparationPx) {
+        est.reason = "two marker positions coincide";
+        return est;
+      }
+
+  // Undistorted normalised coordinates; a pixel the lens model cannot reach (beyond the
+  // fold of a strong barrel distortion, say) corresponds to no ray in front of the camera.
+  std::array<Eigen::Vector2d, 4> xy;
+  std::array<Eigen::Vector3d, 4> bearing_in;
+  const bool distorted = camera_.hasDistortion();
+  for (int i = 0; i < 4; ++i) {
+    xy[i] = camera_.undistortPixel(points_px[i]);
+    if (!xy[i].allFinite() ||
+        (distorted &&
+         !((camera_.distortNormalized(xy[i]) - points_px[i]).norm() <= kUndistortTolerancePx))) {
+      est.reason =
+          "a marker position maps to no ray in front of the camera (outside the lens model)";
+      return est;
+    }
+    bearing_in[i] = Eigen::Vector3d(xy[i].x(), xy[i].y(), 1.0).normalized();
+  }
+
+  // Collinear images: the camera is in the pattern plane and the P3P is degenerate. Measured
+  // in undistorted pixels from the line through the two points farthest apart.
+  {
+    int ia = 0, ib = 1;
+    double dmax = -1;
+    for (int i = 0; i < 4; ++i)
+      for (int j = i + 1; j < 4; ++j) {
+        const double d = (xy[i] - xy[j]).squaredNorm();
+        if (d > dmax) {
+          dmax = d;
+          ia = i;
+          ib = j;
+        }
+      }
+    double off = 0;
+    for (int i = 0; i < 4; ++i)
+      if (i != ia && i != ib) off = std::max(off, distanceFromLine(xy[i], xy[ia], xy[ib]));
+    if (off * camera_.fx_px < kCollinearPx) {
+      est.reason = "the marker positions are collinear (camera in the pattern plane)";
+      return est;
+    }
+  }
+
+  // Sort along the configured axis (ascending key).
+  const bool along_u =
+      config_.sort_axis == SortAxis::kUAscending || config_.sort_axis == SortAxis::kUDescending;
+  const double sign =
+      config_.sort_axis == SortAxis::kUDescending || config_.sort_axis == SortAxis::kVDescending
+          ? -1.0
+          : 1.0;
+  std::array<double, 4> key, across;
+  for (int i = 0; i < 4; ++i) {
+    key[i] = sign * (along_u ? xy[i].x() : xy[i].y());
+    across[i] = along_u ? xy[i].y() : xy[i].x();
+  }
+  std::array<int, 4> sorted{0, 1, 2, 3};
+  for (int i = 1; i < 4; ++i)
+    for (int j = i; j > 0 && key[sorted[j]] < key[sorted[j - 1]]; --j)
+      std::swap(sorted[j], sorted[j - 1]);
+
+  // sequence[k] = input index at sort position k; marker sort_order_[k] takes it.
+  auto evaluate = [&](const std::array<int, 4>& sequence, std::array<int, 4>* assignment,
+                      Candidate* cand) {
+    std::array<Eigen::Vector2d, 4> image;
+    std::array<Eigen::Vector3d, 4> bearings;
+    for (int k = 0; k < 4; ++k) {
+      const int marker = sort_order_[k];
+      (*assignment)[marker] = sequence[k];
+      image[marker] = points_px[sequence[k]];
+      bearings[marker] = bearing_in[sequence[k]];
+    }
+    return evaluateAssignment(image, bearings, cand);
+  };
+
+  Candidate best;
+  std::array<int, 4> best_assignment{};
+  const bool found = evaluate(sorted, &best_assignment, &best);
+  int num_solutions = best.num_solutions;
+
+  if (config_.try_other_assignments && (!found || best.eps > config_.reassign_above_px)) {
+    // A pair of sort neighbours whose separation is more across the sort axis than along it
+    // swaps order under an in-plane rotation of less than 45 degrees beyond its current one.
+    auto swappable = [&](int k) {
+      const int a = sorted[k], b = sorted[k + 1];
+      return std::abs(key[b] - key[a]) < std::abs(across[b] - across[a]);
+    };
+    const bool s01 = swappable(0), s12 = swappable(1), s23 = swappable(2);
+    const std::array<std::array<int, 2>, 4> swaps{{{0, -1}, {1, -1}, {2, -1}, {0, 2}}};
+    for (const auto& sw : swaps) {
+      const bool allowed = sw[1] < 0 ? (sw[0] == 0 ? s01 : sw[0] == 1 ? s12 : s23) : (s01 && s23);
+      if (!allowed) continue;
+      std::array<int, 4> seq = sorted;
+      std::swap(seq[sw[0]], seq[sw[0] + 1]);
+      if (sw[1] >= 0) std::swap(seq[sw[1]], seq[sw[1] + 1]);
+      Candidate cand;
+      std::array<int, 4> assignment{};
+      if (evaluate(seq, &assignment, &cand) && (!best.found || cand.eps < best.eps)) {
+        best = cand;
+        best_assignment = assignment;
+        num_solutions = cand.num_solutions;
+        est.reassigned = true;
+      }
+    }
+  }
+  if (!best.found) {
+    est.reason = num_solutions == 0
+                     ? "the P3P has no physical solution"
+                     : "no P3P solution puts all four markers in front of the camera";
+    return est;
+  }
+
+  for (int m = 0; m < 4; ++m) est.image_px[m] = points_px[best_assignment[m]];
+  if (config_.refine && config_.refine_iterations > 0)
+    est.refined = refine(est.image_px, &best.T_camera_pattern, &best.eps, &best.reprojected);
+
+  const Eigen::Isometry3d T_pattern_camera = best.T_camera_pattern.inverse(Eigen::Isometry);
+  if (!T_pattern_camera.matrix().allFinite() || !std::isfinite(best.eps)) {
+    est.reason = "the pose is not finite";
+    return est;
+  }
+  est.valid = true;
+  est.T_pattern_camera = T_pattern_camera;
+  est.reprojection_error_px = best.eps;
+  est.confidence = std::exp(-(best.eps * best.eps) / (config_.sigma_px * config_.sigma_px));
+  est.reprojected_px = best.reprojected;
+  est.assignment = best_assignment;
+  est.num_p3p_solutions = num_solutions;
+  return est;
+}
+
+std::array<Eigen::Vector2d, 4> reprojectPattern(const CameraModel& camera, const Pattern& pattern,
+                                                const Eigen::Isometry3d& T_pattern_camera) {
+  const Eigen::Isometry3d T_camera_pattern = T_pattern_camera.inverse(Eigen::Isometry);
+  std::array<Eigen::Vector2d, 4> out;
+  for (int i = 0; i < 4; ++i)
+    if (!camera.project(T_camera_pattern * pattern.markers_m[i], &out[i]))
+      out[i] = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  return out;
+}
+
+}  // namespace pingpose
