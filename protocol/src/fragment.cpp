@@ -91,18 +91,23 @@ std::optional<std::vector<std::uint8_t>> Reassembler::add(std::uint16_t sender_i
   }
   const auto key = std::make_pair(sender_id, static_cast<std::uint8_t>(f.content));
   auto it = transfers_.find(key);
-  if (it != transfers_.end() && it->second.transfer_id != f.transfer_id) {
-    // A newer transfer replaces an incomplete older one; a straggler from an older one
-    // (id "behind" in the 16-bit sequence) is ignored.
-    const auto ahead = static_cast<std::uint16_t>(f.transfer_id - it->second.transfer_id);
+  auto newest = newest_id_.find(key);
+  if (newest != newest_id_.end()) {
+    // Transfer ids increase (mod 2^16): a fragment of an older transfer, or of a newer one's
+    // already completed predecessor, must not start a transfer of its own.
+    const auto ahead = static_cast<std::uint16_t>(f.transfer_id - newest->second);
+    if (ahead == 0 && it == transfers_.end()) return std::nullopt;  // already completed
     if (ahead >= 0x8000) {
       ++stats_.rejected_fragments;
       return std::nullopt;
     }
-    ++stats_.dropped_incomplete;
+  }
+  if (it != transfers_.end() && it->second.transfer_id != f.transfer_id) {
+    ++stats_.dropped_incomplete;  // a newer transfer replaces an incomplete older one
     transfers_.erase(it);
     it = transfers_.end();
   }
+  newest_id_[key] = f.transfer_id;
   if (it == transfers_.end()) {
     Transfer t;
     t.transfer_id = f.transfer_id;

@@ -270,6 +270,7 @@ void AgentLink::onDatagram(std::size_t bytes) {
   auto cached = ack_cache_.find({sender_id, cmd->id});
   if (cached != ack_cache_.end()) {
     // A repeat: answer again, never execute again.
+    ++counters_.duplicate_commands;
     const Ack ack = cached->second;
     sendMessageLocked(ack, gs->second);
     if (cmd->kind() == CommandKind::kGetConfig && ack.status != AckStatus::kRejected) {

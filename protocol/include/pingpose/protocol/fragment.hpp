@@ -60,6 +60,7 @@ class Reassembler {
   };
   std::chrono::milliseconds timeout_;
   std::map<std::pair<std::uint16_t, std::uint8_t>, Transfer> transfers_;
+  std::map<std::pair<std::uint16_t, std::uint8_t>, std::uint16_t> newest_id_;
   ReassemblyStats stats_;
 };
 

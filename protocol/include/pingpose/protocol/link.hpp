@@ -98,6 +98,7 @@ struct LinkCounters {
   std::uint64_t accepted = 0;
   std::uint64_t sent = 0;
   std::uint64_t send_errors = 0;
+  std::uint64_t duplicate_commands = 0;  // repeats of a known (sender, id): answered, not run
   std::array<std::uint64_t, kDropReasonCount> dropped{};  // indexed by DropReason
   std::uint64_t droppedTotal() const;
   std::uint64_t droppedBy(DropReason r) const { return dropped[static_cast<int>(r)]; }

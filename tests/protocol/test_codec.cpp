@@ -1,0 +1,299 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "pingpose/protocol/codec.hpp"
+#include "pingpose/protocol/json.hpp"
+#include "pingpose/protocol/validate.hpp"
+#include "test_helpers.hpp"
+
+namespace pingpose::protocol {
+namespace {
+
+std::vector<std::uint8_t> encode(const Message& m) {
+  std::vector<std::uint8_t> buf(kMaxDatagramBytes);
+  Header h;
+  h.sender_id = 0x1234;
+  h.sequence = 7;
+  h.stamp_10us = 0x0000ABCDEF012345ull;
+  buf.resize(encodeUnsigned(h, m, buf));
+  return buf;
+}
+
+Message roundTrip(const Message& m) {
+  const auto bytes = encode(m);
+  EXPECT_GT(bytes.size(), 0u);
+  DropReason why = DropReason::kTooLong;
+  auto d = decodeUnsigned(bytes, &why);
+  EXPECT_TRUE(d.has_value()) << toString(why);
+  EXPECT_EQ(why, DropReason::kNone);
+  EXPECT_EQ(d->header.sender_id, 0x1234);
+  EXPECT_EQ(d->header.sequence, 7);
+  EXPECT_EQ(d->header.stamp_10us, 0x0000ABCDEF012345ull);
+  EXPECT_EQ(d->header.type, messageType(m));
+  return d->message;
+}
+
+TEST(Half, RepresentableValuesAreExact) {
+  for (float v : {0.0f, 1.0f, -2.5f, 0.099975586f, 65504.0f, -0.0001220703125f, 6.103515625e-05f,
+                  5.9604645e-08f /* smallest subnormal */}) {
+    EXPECT_EQ(halfToFloat(floatToHalf(v)), v) << v;
+  }
+}
+
+TEST(Half, RoundsToNearestEvenAndSaturatesToInfinity) {
+  EXPECT_EQ(floatToHalf(1.0f + 1.0f / 2048), floatToHalf(1.0f));  // halfway -> even
+  EXPECT_EQ(halfToFloat(floatToHalf(1.0f + 3.0f / 2048)), 1.0f + 4.0f / 2048);
+  EXPECT_TRUE(std::isinf(halfToFloat(floatToHalf(70000.0f))));
+  EXPECT_TRUE(std::isinf(halfToFloat(floatToHalf(-std::numeric_limits<float>::infinity()))));
+  EXPECT_TRUE(std::isnan(halfToFloat(floatToHalf(std::numeric_limits<float>::quiet_NaN()))));
+  EXPECT_EQ(halfToFloat(floatToHalf(1e-9f)), 0.0f);
+}
+
+TEST(Half, RelativeErrorBelowOneThousandthOverTheNormalRange) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> e(-14, 15);
+  for (int i = 0; i < 2000; ++i) {
+    const float v = std::pow(2.0f, e(rng)) * ((i & 1) ? -1.0f : 1.0f);
+    EXPECT_NEAR(halfToFloat(floatToHalf(v)), v, std::abs(v) * 4.9e-4f);
+  }
+}
+
+TEST(StateCodec, DatagramFitsEightKilobytesPerSecondAtSixtyHertz) {
+  const auto with_truth = encode(test::sampleState(true));
+  EXPECT_EQ(with_truth.size() + kTagBytes, 132u);
+  EXPECT_LE((with_truth.size() + kTagBytes) * 60, 8000u);
+  EXPECT_EQ(encode(test::sampleState(false)).size() + kTagBytes, 120u);
+}
+
+TEST(StateCodec, RoundTripWithinQuantisation) {
+  const StateMessage in = test::sampleState(true);
+  const auto out = std::get<StateMessage>(roundTrip(in));
+  EXPECT_EQ(out.time_us, in.time_us);
+  EXPECT_EQ(out.flight_state, FlightState::kHovering);
+  EXPECT_TRUE(out.pose_valid);
+  EXPECT_TRUE(out.markers_valid);
+  EXPECT_TRUE(out.command.motors_on);
+  EXPECT_NEAR(out.confidence, in.confidence, 0.5 / 255);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(out.position_m[i], in.position_m[i], 0.0005);
+    EXPECT_NEAR(out.rpy_rad[i], in.rpy_rad[i], 0.00005);
+    EXPECT_NEAR(out.velocity_m_s[i], in.velocity_m_s[i], 0.0005);
+    EXPECT_NEAR(out.setpoint_position_m[i], in.setpoint_position_m[i], 0.0005);
+    EXPECT_NEAR(out.truth->position_m[i], in.truth->position_m[i], 0.0005);
+    EXPECT_NEAR(out.truth->rpy_rad[i], in.truth->rpy_rad[i], 0.00005);
+  }
+  EXPECT_NEAR(out.setpoint_yaw_rad, M_PI, 0.00005);
+  for (int m = 0; m < 4; ++m)
+    for (int c = 0; c < 2; ++c) EXPECT_NEAR(out.markers_px[m][c], in.markers_px[m][c], 1.0 / 32);
+  for (int a = 0; a < kAxisCount; ++a) {
+    EXPECT_NEAR(out.pid[a].p, in.pid[a].p, std::abs(in.pid[a].p) * 1e-3 + 1e-7);
+    EXPECT_NEAR(out.pid[a].output, in.pid[a].output, std::abs(in.pid[a].output) * 1e-3 + 1e-7);
+  }
+  EXPECT_NEAR(out.command.thrust_n, 6.38, 6.38e-3);
+  EXPECT_EQ(out.timing.detect_us, 850);
+  EXPECT_EQ(out.timing.total_us, 1250);
+  EXPECT_FALSE(std::get<StateMessage>(roundTrip(test::sampleState(false))).truth.has_value());
+}
+
+TEST(StateCodec, NanTravelsAsNanAndLargeValuesSaturate) {
+  StateMessage s = test::sampleState(false);
+  s.position_m = {std::nan(""), 100.0, -100.0};
+  s.timing.detect_us = 1e9;
+  s.confidence = 7;
+  const auto out = std::get<StateMessage>(roundTrip(s));
+  EXPECT_TRUE(std::isnan(out.position_m[0]));
+  EXPECT_NEAR(out.position_m[1], 32.767, 1e-9);
+  EXPECT_NEAR(out.position_m[2], -32.767, 1e-9);
+  EXPECT_EQ(out.timing.detect_us, 65535);
+  EXPECT_EQ(out.confidence, 1.0);
+}
+
+TEST(CommandCodec, EveryKindRoundTrips) {
+  SetGainsCmd gains{Axis::kThrust, 1.5, 0.25, 0.125, true, -2.0, 4.0, 1.0};
+  const std::vector<CommandBody> bodies = {ArmCmd{},
+                                           DisarmCmd{},
+                                           TakeOffCmd{0.75},
+                                           LandCmd{},
+                                           HoldCmd{},
+                                           SetSetpointCmd{1.5, -0.25, 0.75, 3.0},
+                                           gains,
+                                           GetConfigCmd{},
+                                           SetThumbnailsCmd{5.0, 320, 240},
+                                           SetColourThresholdsCmd{-10, 30, 0.5, 0.25},
+                                           EmergencyStopCmd{}};
+  ASSERT_EQ(bodies.size(), 11u);
+  for (std::size_t i = 0; i < bodies.size(); ++i) {
+    Command c{static_cast<std::uint32_t>(1000 + i), bodies[i]};
+    const auto out = std::get<Command>(roundTrip(c));
+    EXPECT_EQ(out.id, c.id);
+    EXPECT_EQ(out.kind(), c.kind());
+    EXPECT_EQ(static_cast<int>(out.kind()), static_cast<int>(i) + 1);
+  }
+  const auto g = std::get<SetGainsCmd>(std::get<Command>(roundTrip(Command{1, gains})).body);
+  EXPECT_EQ(g.axis, Axis::kThrust);
+  EXPECT_DOUBLE_EQ(g.kp, 1.5);
+  EXPECT_TRUE(g.limits_given);
+  EXPECT_DOUBLE_EQ(g.output_min, -2.0);
+  EXPECT_DOUBLE_EQ(g.integrator_limit, 1.0);
+  const auto sp =
+      std::get<SetSetpointCmd>(std::get<Command>(roundTrip(Command{2, bodies[5]})).body);
+  EXPECT_DOUBLE_EQ(sp.y_m, -0.25);
+  const auto th =
+      std::get<SetThumbnailsCmd>(std::get<Command>(roundTrip(Command{3, bodies[8]})).body);
+  EXPECT_EQ(th.width_px, 320);
+  EXPECT_EQ(th.height_px, 240);
+}
+
+TEST(OtherCodecs, HeartbeatEventAckFragmentRoundTrip) {
+  const auto hb =
+      std::get<Heartbeat>(roundTrip(Heartbeat{Role::kAgent, FlightState::kLanding, true, 987654}));
+  EXPECT_EQ(hb.role, Role::kAgent);
+  EXPECT_EQ(hb.flight_state, FlightState::kLanding);
+  EXPECT_TRUE(hb.simulating);
+  EXPECT_EQ(hb.uptime_ms, 987654u);
+
+  const auto ev = std::get<Event>(roundTrip(Event{42, Severity::kWarning, "pose lost"}));
+  EXPECT_EQ(ev.time_us, 42u);
+  EXPECT_EQ(ev.severity, Severity::kWarning);
+  EXPECT_EQ(ev.text, "pose lost");
+
+  const auto ack = std::get<Ack>(roundTrip(
+      Ack{77, CommandKind::kSetSetpoint, AckStatus::kRejected, "z_m outside the volume"}));
+  EXPECT_EQ(ack.command_id, 77u);
+  EXPECT_EQ(ack.kind, CommandKind::kSetSetpoint);
+  EXPECT_EQ(ack.status, AckStatus::kRejected);
+  EXPECT_EQ(ack.reason, "z_m outside the volume");
+
+  Fragment f{ContentType::kConfig, 9, 1, 3, 1162, 2500, std::vector<std::uint8_t>(1162, 0xAA)};
+  const auto fo = std::get<Fragment>(roundTrip(f));
+  EXPECT_EQ(fo.transfer_id, 9);
+  EXPECT_EQ(fo.index, 1);
+  EXPECT_EQ(fo.count, 3);
+  EXPECT_EQ(fo.offset, 1162u);
+  EXPECT_EQ(fo.total_size, 2500u);
+  EXPECT_EQ(fo.data, f.data);
+}
+
+TEST(OtherCodecs, LongTextIsTruncatedToFitOneDatagramWithoutSplittingUtf8) {
+  std::string text;
+  while (text.size() < 3000) text += "\xc3\xa9";  // é
+  const auto bytes = encode(Event{1, Severity::kInfo, text});
+  EXPECT_LE(bytes.size() + kTagBytes, kMaxDatagramBytes);
+  const auto ev = std::get<Event>(roundTrip(Event{1, Severity::kInfo, text}));
+  EXPECT_EQ(ev.text.size() % 2, 0u);
+  const auto ack = std::get<Ack>(roundTrip(Ack{1, CommandKind::kArm, AckStatus::kRejected, text}));
+  EXPECT_LE(ack.reason.size(), kMaxAckReasonBytes);
+  EXPECT_EQ(ack.reason.size() % 2, 0u);
+}
+
+TEST(Decoder, EveryTruncationOfFixedLayoutsIsMalformed) {
+  const std::vector<Message> messages = {test::sampleState(true), test::sampleState(false),
+                                         Heartbeat{}, Command{5, SetGainsCmd{}},
+                                         Command{6, TakeOffCmd{1.0}}};
+  for (const auto& m : messages) {
+    const auto bytes = encode(m);
+    for (std::size_t n = 0; n < bytes.size(); ++n) {
+      DropReason why = DropReason::kNone;
+      const auto d = decodeUnsigned(std::span(bytes).first(n), &why);
+      // A state without its truth block is itself valid only when the flag says so.
+      EXPECT_FALSE(d.has_value()) << "length " << n << " of " << bytes.size();
+      EXPECT_EQ(why, n < kHeaderBytes ? DropReason::kTooShort : DropReason::kMalformed);
+    }
+  }
+}
+
+TEST(Decoder, BadMagicVersionTypeAndValuesAreRefused) {
+  auto bytes = encode(Heartbeat{});
+  DropReason why{};
+  auto b = bytes;
+  b[0] ^= 0xFF;
+  EXPECT_FALSE(decodeUnsigned(b, &why));
+  EXPECT_EQ(why, DropReason::kBadMagic);
+  b = bytes;
+  b[1] = 2;
+  EXPECT_FALSE(decodeUnsigned(b, &why));
+  EXPECT_EQ(why, DropReason::kBadVersion);
+  b = bytes;
+  b[2] = 0x7F;
+  EXPECT_FALSE(decodeUnsigned(b, &why));
+  EXPECT_EQ(why, DropReason::kUnknownType);
+  b = bytes;
+  b[kHeaderBytes + 1] = 9;  // flight state out of range
+  EXPECT_FALSE(decodeUnsigned(b, &why));
+  EXPECT_EQ(why, DropReason::kMalformed);
+  auto cmd = encode(Command{1, ArmCmd{}});
+  cmd[kHeaderBytes + 4] = 99;  // unknown command kind
+  EXPECT_FALSE(decodeUnsigned(cmd, &why));
+  EXPECT_EQ(why, DropReason::kMalformed);
+  std::vector<std::uint8_t> huge(kMaxDatagramBytes, 0);
+  EXPECT_FALSE(decodeUnsigned(huge, &why));
+  EXPECT_EQ(why, DropReason::kTooLong);
+}
+
+TEST(Decoder, RandomBytesNeverCrash) {
+  std::mt19937 rng(11);
+  std::vector<std::uint8_t> buf;
+  int decoded = 0;
+  for (int i = 0; i < 20000; ++i) {
+    buf.resize(rng() % 200);
+    for (auto& b : buf) b = static_cast<std::uint8_t>(rng());
+    if (buf.size() > 2) {
+      buf[0] = kMagic;
+      buf[1] = kProtocolVersion;
+      buf[2] = static_cast<std::uint8_t>(std::array{1, 2, 3, 4, 0x10, 0x11}[rng() % 6]);
+    }
+    if (decodeUnsigned(buf)) ++decoded;
+  }
+  EXPECT_GT(decoded, 0);  // some random events/acks are well-formed; nothing crashed
+}
+
+TEST(CheckCommand, OutOfRangeValuesAreRejectedWithAReasonNamingTheArgument) {
+  CommandBounds b;
+  EXPECT_FALSE(b.validate());
+  auto reason = [&](CommandBody body) { return checkCommand(Command{1, body}, b); };
+  EXPECT_FALSE(reason(SetSetpointCmd{1.6, 0, 0.8, M_PI}));
+  auto r = reason(SetSetpointCmd{1.6, 0, 5.0, 0});
+  ASSERT_TRUE(r);
+  EXPECT_NE(r->find("z_m"), std::string::npos) << *r;
+  r = reason(SetSetpointCmd{std::nan(""), 0, 0.8, 0});
+  ASSERT_TRUE(r);
+  EXPECT_NE(r->find("NaN"), std::string::npos) << *r;
+  EXPECT_TRUE(reason(TakeOffCmd{std::nan("")}));
+  EXPECT_TRUE(reason(TakeOffCmd{-1}));
+  EXPECT_FALSE(reason(TakeOffCmd{0.8}));
+  EXPECT_TRUE(reason(SetGainsCmd{Axis::kRoll, 2000, 0, 0}));
+  EXPECT_TRUE(reason(SetGainsCmd{Axis::kRoll, -1, 0, 0}));
+  EXPECT_FALSE(reason(SetGainsCmd{Axis::kRoll, 1, 0.1, 0.2}));
+  EXPECT_TRUE(reason(SetGainsCmd{Axis::kRoll, 1, 0.1, 0.2, true, 1, -1, 0.5}));
+  EXPECT_TRUE(reason(SetGainsCmd{Axis::kRoll, 1, 0.1, 0.2, true, -1, 1, std::nan("")}));
+  EXPECT_FALSE(reason(SetGainsCmd{Axis::kRoll, 1, 0.1, 0.2, true, -1, 1, 0.5}));
+  EXPECT_TRUE(reason(SetThumbnailsCmd{100, 160, 120}));
+  EXPECT_TRUE(reason(SetThumbnailsCmd{10, 4000, 120}));
+  EXPECT_FALSE(reason(SetThumbnailsCmd{0, 160, 120}));
+  EXPECT_TRUE(reason(SetColourThresholdsCmd{40, 6, 0.5, 0.2}));
+  EXPECT_TRUE(reason(SetColourThresholdsCmd{6, 40, 1.5, 0.2}));
+  EXPECT_FALSE(reason(SetColourThresholdsCmd{-10, 30, 0.6, 0.18}));
+  EXPECT_FALSE(reason(EmergencyStopCmd{}));
+}
+
+TEST(Json, StateHasLowerCaseStateNameAndSiKeys) {
+  const std::string j = stateToJson(test::sampleState(true));
+  EXPECT_EQ(j.front(), '{');
+  EXPECT_EQ(j.back(), '}');
+  EXPECT_NE(j.find("\"state\":\"hovering\""), std::string::npos) << j;
+  EXPECT_NE(j.find("\"time_us\":12345678"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"position\":[1.6012,-0.0034,0.7991]"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"rpy\":["), std::string::npos);
+  EXPECT_NE(j.find("\"truth\":{"), std::string::npos);
+  EXPECT_NE(stateToJson(test::sampleState(false)).find("\"truth\":null"), std::string::npos);
+  for (int i = 0; i < kFlightStateCount; ++i) {
+    const auto s = static_cast<FlightState>(i);
+    EXPECT_EQ(flightStateFromString(toString(s)), s);
+  }
+}
+
+}  // namespace
+}  // namespace pingpose::protocol
