@@ -1,0 +1,180 @@
+#pragma once
+// Flight states, commands and failsafes around the PositionController. A pure class: the
+// caller supplies the time, the pose estimate and whether the ground-station link is alive
+// each tick, and sends the returned VehicleCommand to the vehicle. Commands (arm, take_off,
+// ...) may be called between ticks; they take effect at once and act on the last tick's
+// pose. Nothing here throws, allocates per tick, or reads a clock.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <optional>
+#include <string>
+
+#include "pingpose/common/vehicle.hpp"
+#include "pingpose/control/position_controller.hpp"
+
+namespace pingpose {
+
+enum class FlightState { kIdle, kArmed, kTakingOff, kHovering, kLanding, kLanded, kFailsafe };
+const char* toString(FlightState state);
+
+// What the returned command does.
+enum class ControlMode {
+  kMotorsOff,        // motors_on = false
+  kMotorsIdle,       // armed on the ground: motors spinning at idle thrust, level
+  kPositionControl,  // the four PIDs on the pose estimate
+  kCoast,            // pose missing briefly: last command, then level at the hover trim
+  kLevelDescent,     // pose-loss failsafe: level attitude, open-loop descent
+};
+const char* toString(ControlMode mode);
+
+enum class FailsafeReason { kNone, kPoseLoss, kLinkLoss };
+
+// The pose estimate for this tick.
+struct PoseInput {
+  bool valid = false;  // false: no pose this tick (pattern not found)
+  Eigen::Isometry3d T_world_body = Eigen::Isometry3d::Identity();
+  double confidence = 0;  // [0, 1]; below FlightManagerConfig::min_confidence counts as none
+  // Body velocity in W if the estimator has one; else the position is differenced.
+  std::optional<Eigen::Vector3d> velocity_world_m_s;
+};
+
+// Outcome of a command. reason is a static string: why it was refused, or what happened.
+struct CommandResult {
+  bool accepted = false;
+  const char* reason = "";
+};
+
+struct FlightManagerConfig {
+  // Pose quality and loss.
+  double min_confidence = 0.5;
+  double pose_timeout_s = 0.5;  // no good pose this long while flying -> failsafe
+  double pose_coast_s = 0.1;    // hold the last command this long, then level at trim
+  double pose_recover_s = 0.2;  // good pose this long in pose failsafe -> controlled landing
+  // Ground-station link.
+  double link_timeout_s = 2.0;  // silent this long while flying -> hold
+  double link_hold_s = 5.0;     // then land
+  // Setpoint motion (the setpoint is slewed towards the commanded target).
+  double takeoff_rate_m_s = 0.4;
+  double landing_rate_m_s = 0.3;
+  double setpoint_speed_xy_m_s = 0.5;
+  double setpoint_yaw_rate_rad_s = 0.8;
+  double takeoff_tolerance_m = 0.05;  // take-off done when within this of the height
+  double min_takeoff_height_m = 0.2;  // take_off and set_setpoint height bounds, world Z, m
+  double max_height_m = 2.5;
+  double idle_thrust_n = 0.5;  // armed on the ground
+  // Landing: the setpoint descends to landing_push_below_m under the take-off height;
+  // touchdown when the estimated height is within touchdown_height_margin_m of the take-off
+  // height and |estimated vertical speed| < touchdown_speed_m_s for touchdown_time_s.
+  double landing_push_below_m = 0.1;
+  double touchdown_height_margin_m = 0.04;
+  double touchdown_speed_m_s = 0.1;
+  double touchdown_time_s = 0.3;
+  double velocity_filter_hz = 5.0;  // low-pass of the differenced position (touchdown check)
+  // Pose-loss failsafe: without a pose only time is known, so the descent is planned once:
+  // level attitude and a constant thrust below the learned hover trim (the vertical part of
+  // the thrust commanded under position control, low-passed with trim_filter_tau_s) by
+  // mass * a, with a chosen so that the vehicle reaches the floor (take-off
+  // height) at failsafe_touchdown_speed_m_s from the height and vertical speed last seen
+  // (a >= failsafe_min_descent_accel_m_s2). Drag only makes it slower. The motors are cut
+  // after failsafe_time_margin * (planned descent time) + 1 s, at most
+  // failsafe_max_descent_s: cutting late is harmless (below the weight it rests on the
+  // floor), cutting early is a fall.
+  double failsafe_touchdown_speed_m_s = 0.7;
+  double trim_filter_tau_s = 2.0;
+  double failsafe_min_descent_accel_m_s2 = 0.05;
+  double failsafe_time_margin = 2.0;
+  double failsafe_max_descent_s = 15.0;
+  // Tick timing: the first tick, and any gap longer than max_dt_s, uses nominal_dt_s.
+  double nominal_dt_s = 1.0 / 60.0;
+  double max_dt_s = 0.2;
+
+  // Empty when valid, else a message naming the key (flight.*).
+  std::optional<std::string> validate() const;
+};
+
+struct FlightOutput {
+  VehicleCommand command;
+  ControlMode mode = ControlMode::kMotorsOff;
+  FlightState state = FlightState::kIdle;
+  FailsafeReason failsafe = FailsafeReason::kNone;
+  PositionSetpoint setpoint;  // the slewed setpoint the controller tracks
+};
+
+class FlightManager {
+ public:
+  // Both configs must validate().
+  explicit FlightManager(const FlightManagerConfig& config = {},
+                         const PositionControllerConfig& control = {});
+
+  // Idle or landed -> armed.
+  CommandResult arm();
+  // Idle, armed or landed -> idle. Refused while flying (land, or emergency_stop).
+  CommandResult disarm();
+  // Armed -> taking off to world height height_m above the current x, y, keeping the yaw.
+  // Needs a good pose on the last tick.
+  CommandResult takeOff(double height_m);
+  // Taking off, hovering or link-loss hold -> landing straight down from the setpoint.
+  CommandResult land();
+  // Taking off, hovering or landing -> hovering at the current setpoint.
+  CommandResult hold();
+  // New target while taking off or hovering; the setpoint slews there. World frame, m, rad.
+  CommandResult setSetpoint(double x_m, double y_m, double z_m, double yaw_rad);
+  // Any state -> idle with the motors off at once.
+  CommandResult emergencyStop();
+
+  // One tick at time_s (seconds, any origin, increasing). link_alive: a message from the
+  // ground station arrived since the last tick (or the link is otherwise known alive).
+  FlightOutput update(double time_s, const PoseInput& pose, bool link_alive);
+
+  FlightState state() const { return state_; }
+  FailsafeReason failsafeReason() const { return failsafe_; }
+  const PositionSetpoint& setpoint() const { return setpoint_; }
+  const PositionSetpoint& target() const { return target_; }
+  const char* lastTransitionReason() const { return last_reason_; }
+  const FlightOutput& lastOutput() const { return output_; }
+  const PositionController& controller() const { return controller_; }
+  // For live gain changes.
+  PositionController& controller() { return controller_; }
+  const FlightManagerConfig& config() const { return config_; }
+
+ private:
+  void transition(FlightState next, const char* reason);
+  void enterPoseFailsafe();
+  void slewSetpoint(double dt_s);
+  VehicleCommand positionControl(const PoseInput& pose);
+  bool flying() const;
+
+  FlightManagerConfig config_;
+  PositionController controller_;
+  FlightState state_ = FlightState::kIdle;
+  FailsafeReason failsafe_ = FailsafeReason::kNone;
+  const char* last_reason_ = "start";
+  FlightOutput output_;
+  PositionSetpoint setpoint_;
+  PositionSetpoint target_;
+
+  double time_s_ = 0;
+  bool have_time_ = false;
+  // Pose bookkeeping.
+  bool pose_good_ = false;
+  bool ever_good_pose_ = false;
+  double last_good_pose_time_s_ = 0;
+  double good_since_s_ = 0;
+  Eigen::Isometry3d last_T_world_body_ = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d velocity_est_world_m_s_ = Eigen::Vector3d::Zero();
+  bool have_velocity_est_ = false;
+  double last_control_time_s_ = 0;
+  bool have_control_time_ = false;
+  // Link bookkeeping.
+  double last_link_time_s_ = 0;
+  // Take-off and landing.
+  double ground_z_m_ = 0;
+  double touchdown_since_s_ = -1;
+  // Failsafe.
+  double failsafe_start_s_ = 0;
+  double failsafe_thrust_n_ = 0;
+  double trim_thrust_n_ = 0;  // learned hover thrust, N
+  double failsafe_cut_s_ = 0;
+};
+
+}  // namespace pingpose

@@ -1,0 +1,408 @@
+#include "pingpose/control/flight_manager.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+
+#include "pingpose/common/transforms.hpp"
+
+namespace pingpose {
+
+namespace {
+
+bool positive(double x) {
+  return std::isfinite(x) && x > 0;
+}
+bool nonNegative(double x) {
+  return std::isfinite(x) && x >= 0;
+}
+
+CommandResult accept(const char* reason) {
+  return {true, reason};
+}
+CommandResult refuse(const char* reason) {
+  return {false, reason};
+}
+
+double yawOf(const Eigen::Isometry3d& T) {
+  const Eigen::Matrix3d& R = T.linear();
+  return std::atan2(R(1, 0), R(0, 0));
+}
+
+VehicleCommand level(double thrust_n) {
+  VehicleCommand c;
+  c.thrust_n = thrust_n;
+  c.motors_on = true;
+  return c;
+}
+
+}  // namespace
+
+const char* toString(FlightState s) {
+  switch (s) {
+    case FlightState::kIdle:
+      return "idle";
+    case FlightState::kArmed:
+      return "armed";
+    case FlightState::kTakingOff:
+      return "taking_off";
+    case FlightState::kHovering:
+      return "hovering";
+    case FlightState::kLanding:
+      return "landing";
+    case FlightState::kLanded:
+      return "landed";
+    case FlightState::kFailsafe:
+      return "failsafe";
+  }
+  return "?";
+}
+
+const char* toString(ControlMode m) {
+  switch (m) {
+    case ControlMode::kMotorsOff:
+      return "motors_off";
+    case ControlMode::kMotorsIdle:
+      return "motors_idle";
+    case ControlMode::kPositionControl:
+      return "position_control";
+    case ControlMode::kCoast:
+      return "coast";
+    case ControlMode::kLevelDescent:
+      return "level_descent";
+  }
+  return "?";
+}
+
+std::optional<std::string> FlightManagerConfig::validate() const {
+  auto bad = [](const char* msg) { return std::optional<std::string>(msg); };
+  if (!(nonNegative(min_confidence) && min_confidence <= 1))
+    return bad("flight.min_confidence: must be in [0, 1]");
+  if (!positive(pose_timeout_s)) return bad("flight.pose_timeout_s: must be > 0");
+  if (!(nonNegative(pose_coast_s) && pose_coast_s <= pose_timeout_s))
+    return bad("flight.pose_coast_s: must be in [0, pose_timeout_s]");
+  if (!nonNegative(pose_recover_s)) return bad("flight.pose_recover_s: must be >= 0");
+  if (!positive(link_timeout_s)) return bad("flight.link_timeout_s: must be > 0");
+  if (!nonNegative(link_hold_s)) return bad("flight.link_hold_s: must be >= 0");
+  if (!positive(takeoff_rate_m_s)) return bad("flight.takeoff_rate_m_s: must be > 0");
+  if (!positive(landing_rate_m_s)) return bad("flight.landing_rate_m_s: must be > 0");
+  if (!positive(setpoint_speed_xy_m_s)) return bad("flight.setpoint_speed_xy_m_s: must be > 0");
+  if (!positive(setpoint_yaw_rate_rad_s)) return bad("flight.setpoint_yaw_rate_rad_s: must be > 0");
+  if (!positive(takeoff_tolerance_m)) return bad("flight.takeoff_tolerance_m: must be > 0");
+  if (!positive(min_takeoff_height_m)) return bad("flight.min_takeoff_height_m: must be > 0");
+  if (!(std::isfinite(max_height_m) && max_height_m > min_takeoff_height_m))
+    return bad("flight.max_height_m: must exceed min_takeoff_height_m");
+  if (!nonNegative(idle_thrust_n)) return bad("flight.idle_thrust_n: must be >= 0");
+  if (!nonNegative(landing_push_below_m)) return bad("flight.landing_push_below_m: must be >= 0");
+  if (!positive(touchdown_height_margin_m))
+    return bad("flight.touchdown_height_margin_m: must be > 0");
+  if (!positive(touchdown_speed_m_s)) return bad("flight.touchdown_speed_m_s: must be > 0");
+  if (!nonNegative(touchdown_time_s)) return bad("flight.touchdown_time_s: must be >= 0");
+  if (!positive(velocity_filter_hz)) return bad("flight.velocity_filter_hz: must be > 0");
+  if (!positive(failsafe_touchdown_speed_m_s))
+    return bad("flight.failsafe_touchdown_speed_m_s: must be > 0");
+  if (!positive(failsafe_min_descent_accel_m_s2))
+    return bad("flight.failsafe_min_descent_accel_m_s2: must be > 0");
+  if (!positive(trim_filter_tau_s)) return bad("flight.trim_filter_tau_s: must be > 0");
+  if (!(std::isfinite(failsafe_time_margin) && failsafe_time_margin >= 1.0))
+    return bad("flight.failsafe_time_margin: must be >= 1");
+  if (!positive(failsafe_max_descent_s)) return bad("flight.failsafe_max_descent_s: must be > 0");
+  if (!positive(nominal_dt_s)) return bad("flight.nominal_dt_s: must be > 0");
+  if (!(std::isfinite(max_dt_s) && max_dt_s >= nominal_dt_s))
+    return bad("flight.max_dt_s: must be >= nominal_dt_s");
+  return std::nullopt;
+}
+
+FlightManager::FlightManager(const FlightManagerConfig& config,
+                             const PositionControllerConfig& control)
+    : config_(config), controller_(control) {
+  assert(!config_.validate());
+}
+
+bool FlightManager::flying() const {
+  return state_ == FlightState::kTakingOff || state_ == FlightState::kHovering ||
+         state_ == FlightState::kLanding || state_ == FlightState::kFailsafe;
+}
+
+void FlightManager::transition(FlightState next, const char* reason) {
+  if (next != FlightState::kFailsafe) failsafe_ = FailsafeReason::kNone;
+  state_ = next;
+  last_reason_ = reason;
+  touchdown_since_s_ = -1;
+}
+
+CommandResult FlightManager::arm() {
+  if (state_ != FlightState::kIdle && state_ != FlightState::kLanded)
+    return refuse("arm refused: only from idle or landed");
+  transition(FlightState::kArmed, "armed by command");
+  return accept(last_reason_);
+}
+
+CommandResult FlightManager::disarm() {
+  if (flying()) return refuse("disarm refused while flying: land or emergency_stop");
+  transition(FlightState::kIdle, "disarmed by command");
+  return accept(last_reason_);
+}
+
+CommandResult FlightManager::takeOff(double height_m) {
+  if (state_ != FlightState::kArmed) return refuse("take_off refused: only when armed");
+  if (!(std::isfinite(height_m) && height_m >= config_.min_takeoff_height_m &&
+        height_m <= config_.max_height_m))
+    return refuse("take_off refused: height outside [min_takeoff_height_m, max_height_m]");
+  if (!pose_good_) return refuse("take_off refused: no good pose");
+  const Eigen::Vector3d p = last_T_world_body_.translation();
+  if (height_m <= p.z() + config_.takeoff_tolerance_m)
+    return refuse("take_off refused: height not above the vehicle");
+  ground_z_m_ = p.z();
+  setpoint_.position_world_m = p;
+  setpoint_.yaw_rad = yawOf(last_T_world_body_);
+  target_ = setpoint_;
+  target_.position_world_m.z() = height_m;
+  controller_.reset();
+  trim_thrust_n_ = controller_.config().hoverThrust_n();
+  have_control_time_ = false;
+  transition(FlightState::kTakingOff, "take-off by command");
+  return accept(last_reason_);
+}
+
+CommandResult FlightManager::land() {
+  if (state_ == FlightState::kLanding) return accept("already landing");
+  const bool link_hold = state_ == FlightState::kFailsafe && failsafe_ == FailsafeReason::kLinkLoss;
+  if (state_ != FlightState::kTakingOff && state_ != FlightState::kHovering && !link_hold)
+    return refuse("land refused: not in a position-controlled flight");
+  target_ = setpoint_;
+  target_.position_world_m.z() = ground_z_m_ - config_.landing_push_below_m;
+  transition(FlightState::kLanding, "landing by command");
+  return accept(last_reason_);
+}
+
+CommandResult FlightManager::hold() {
+  if (state_ != FlightState::kTakingOff && state_ != FlightState::kHovering &&
+      state_ != FlightState::kLanding)
+    return refuse("hold refused: only while taking off, hovering or landing");
+  target_ = setpoint_;
+  transition(FlightState::kHovering, "hold by command");
+  return accept(last_reason_);
+}
+
+CommandResult FlightManager::setSetpoint(double x_m, double y_m, double z_m, double yaw_rad) {
+  if (state_ != FlightState::kTakingOff && state_ != FlightState::kHovering)
+    return refuse("set_setpoint refused: only while taking off or hovering");
+  if (!(std::isfinite(x_m) && std::isfinite(y_m) && std::isfinite(z_m) && std::isfinite(yaw_rad)))
+    return refuse("set_setpoint refused: not finite");
+  if (z_m < config_.min_takeoff_height_m || z_m > config_.max_height_m)
+    return refuse("set_setpoint refused: height outside [min_takeoff_height_m, max_height_m]");
+  target_.position_world_m = Eigen::Vector3d(x_m, y_m, z_m);
+  target_.yaw_rad = wrapAngle(yaw_rad);
+  return accept("setpoint set");
+}
+
+CommandResult FlightManager::emergencyStop() {
+  transition(FlightState::kIdle, "emergency stop: motors off");
+  output_.command = VehicleCommand{};
+  output_.mode = ControlMode::kMotorsOff;
+  output_.state = state_;
+  return accept(last_reason_);
+}
+
+void FlightManager::enterPoseFailsafe() {
+  failsafe_start_s_ = time_s_;
+  const double vz = have_velocity_est_ ? velocity_est_world_m_s_.z() : 0.0;
+  const double since_pose = time_s_ - last_good_pose_time_s_;
+  const double height =
+      std::max(0.01, last_T_world_body_.translation().z() + vz * since_pose - ground_z_m_);
+  // Impact speed^2 = vz^2 + 2 a h, whichever way the vehicle was moving.
+  const double v_t = config_.failsafe_touchdown_speed_m_s;
+  const double a =
+      std::max(config_.failsafe_min_descent_accel_m_s2, (v_t * v_t - vz * vz) / (2.0 * height));
+  const double descent_s = (vz + std::sqrt(vz * vz + 2.0 * a * height)) / a;
+  failsafe_thrust_n_ = trim_thrust_n_ - controller_.config().mass_kg * a;
+  failsafe_cut_s_ = time_s_ + std::min(config_.failsafe_max_descent_s,
+                                       config_.failsafe_time_margin * descent_s + 1.0);
+  failsafe_ = FailsafeReason::kPoseLoss;
+  transition(FlightState::kFailsafe, "failsafe: pose lost while flying, level descent");
+}
+
+void FlightManager::slewSetpoint(double dt) {
+  Eigen::Vector3d& sp = setpoint_.position_world_m;
+  const Eigen::Vector3d& tg = target_.position_world_m;
+  Eigen::Vector2d dxy = (tg - sp).head<2>();
+  const double max_xy = config_.setpoint_speed_xy_m_s * dt;
+  if (dxy.norm() > max_xy) dxy *= max_xy / dxy.norm();
+  sp.head<2>() += dxy;
+  const double dz = tg.z() - sp.z();
+  sp.z() += std::clamp(dz, -config_.landing_rate_m_s * dt, config_.takeoff_rate_m_s * dt);
+  const double max_yaw = config_.setpoint_yaw_rate_rad_s * dt;
+  setpoint_.yaw_rad =
+      wrapAngle(setpoint_.yaw_rad +
+                std::clamp(wrapAngle(target_.yaw_rad - setpoint_.yaw_rad), -max_yaw, max_yaw));
+}
+
+VehicleCommand FlightManager::positionControl(const PoseInput& pose) {
+  if (!pose_good_) {
+    // Keep the last command through a dropout of a frame or two; beyond that, level out so
+    // a stale tilt does not carry the vehicle away before the failsafe decides.
+    if (time_s_ - last_good_pose_time_s_ <= config_.pose_coast_s) return output_.command;
+    return level(trim_thrust_n_);
+  }
+  double dt_ctrl = config_.nominal_dt_s;
+  if (have_control_time_) {
+    dt_ctrl = time_s_ - last_control_time_s_;
+    if (dt_ctrl > config_.max_dt_s || !(dt_ctrl > 0)) {
+      controller_.resetDerivatives();
+      dt_ctrl = config_.nominal_dt_s;
+    }
+  }
+  last_control_time_s_ = time_s_;
+  have_control_time_ = true;
+  const VehicleCommand cmd =
+      controller_.update(pose.T_world_body, setpoint_, dt_ctrl, pose.velocity_world_m_s);
+  // Learn the hover trim from what actually holds the vehicle up (vertical thrust part).
+  if (state_ != FlightState::kTakingOff ||
+      pose.T_world_body.translation().z() > ground_z_m_ + 0.1) {
+    const Eigen::Vector3d rpy = rollPitchYaw(pose.T_world_body.linear());
+    const double vertical = cmd.thrust_n * std::cos(rpy.x()) * std::cos(rpy.y());
+    trim_thrust_n_ +=
+        (1.0 - std::exp(-dt_ctrl / config_.trim_filter_tau_s)) * (vertical - trim_thrust_n_);
+  }
+  return cmd;
+}
+
+FlightOutput FlightManager::update(double time_s, const PoseInput& pose, bool link_alive) {
+  if (!std::isfinite(time_s)) return output_;
+  double dt = config_.nominal_dt_s;
+  if (have_time_) {
+    dt = time_s - time_s_;
+    if (!(dt > 0)) return output_;  // time must advance
+    dt = std::min(dt, config_.max_dt_s);
+  } else {
+    last_link_time_s_ = time_s;
+  }
+  time_s_ = time_s;
+  have_time_ = true;
+
+  // Pose quality and a filtered velocity for touchdown detection.
+  const bool good = pose.valid && pose.confidence >= config_.min_confidence &&
+                    pose.T_world_body.matrix().allFinite() &&
+                    (!pose.velocity_world_m_s || pose.velocity_world_m_s->allFinite());
+  if (good) {
+    if (!pose_good_) good_since_s_ = time_s;
+    if (pose.velocity_world_m_s) {
+      velocity_est_world_m_s_ = *pose.velocity_world_m_s;
+      have_velocity_est_ = true;
+    } else if (ever_good_pose_ && time_s - last_good_pose_time_s_ <= config_.max_dt_s) {
+      const double gap = time_s - last_good_pose_time_s_;
+      const Eigen::Vector3d raw =
+          (pose.T_world_body.translation() - last_T_world_body_.translation()) / gap;
+      if (!have_velocity_est_) {
+        velocity_est_world_m_s_ = raw;
+      } else {
+        const double alpha = 1.0 - std::exp(-2.0 * kPi * config_.velocity_filter_hz * gap);
+        velocity_est_world_m_s_ += alpha * (raw - velocity_est_world_m_s_);
+      }
+      have_velocity_est_ = true;
+    } else {
+      have_velocity_est_ = false;
+    }
+    last_T_world_body_ = pose.T_world_body;
+    last_good_pose_time_s_ = time_s;
+    ever_good_pose_ = true;
+  }
+  pose_good_ = good;
+  if (link_alive) last_link_time_s_ = time_s;
+  const bool pose_lost =
+      !ever_good_pose_ || time_s - last_good_pose_time_s_ > config_.pose_timeout_s;
+  const bool link_lost = time_s - last_link_time_s_ > config_.link_timeout_s;
+
+  // Failsafe transitions.
+  if (state_ == FlightState::kTakingOff || state_ == FlightState::kHovering ||
+      state_ == FlightState::kLanding ||
+      (state_ == FlightState::kFailsafe && failsafe_ == FailsafeReason::kLinkLoss)) {
+    if (pose_lost) {
+      enterPoseFailsafe();
+    } else if (link_lost &&
+               (state_ == FlightState::kTakingOff || state_ == FlightState::kHovering)) {
+      target_ = setpoint_;
+      failsafe_ = FailsafeReason::kLinkLoss;
+      failsafe_start_s_ = time_s;
+      transition(FlightState::kFailsafe, "failsafe: link silent, holding position");
+    } else if (state_ == FlightState::kFailsafe) {
+      if (!link_lost) {
+        transition(FlightState::kHovering, "link restored: hovering");
+      } else if (time_s - failsafe_start_s_ > config_.link_hold_s) {
+        target_ = setpoint_;
+        target_.position_world_m.z() = ground_z_m_ - config_.landing_push_below_m;
+        transition(FlightState::kLanding, "failsafe: link silent after the hold time, landing");
+      }
+    }
+  } else if (state_ == FlightState::kFailsafe && failsafe_ == FailsafeReason::kPoseLoss) {
+    if (pose_good_ && time_s - good_since_s_ >= config_.pose_recover_s) {
+      // Land under position control from where the vehicle is, above the held x, y.
+      setpoint_.position_world_m.z() = last_T_world_body_.translation().z();
+      target_ = setpoint_;
+      target_.position_world_m.z() = ground_z_m_ - config_.landing_push_below_m;
+      controller_.resetDerivatives();
+      have_control_time_ = false;
+      transition(FlightState::kLanding, "pose back in failsafe: position-controlled landing");
+    } else if (time_s >= failsafe_cut_s_) {
+      transition(FlightState::kLanded, "failsafe descent time over: motors cut");
+    }
+  }
+
+  FlightOutput out;
+  switch (state_) {
+    case FlightState::kIdle:
+    case FlightState::kLanded:
+      out.mode = ControlMode::kMotorsOff;
+      break;
+    case FlightState::kArmed:
+      out.mode = ControlMode::kMotorsIdle;
+      out.command = level(config_.idle_thrust_n);
+      break;
+    case FlightState::kFailsafe:
+      if (failsafe_ == FailsafeReason::kPoseLoss) {
+        out.mode = ControlMode::kLevelDescent;
+        out.command = level(failsafe_thrust_n_);
+        break;
+      }
+      [[fallthrough]];
+    case FlightState::kTakingOff:
+    case FlightState::kHovering:
+    case FlightState::kLanding: {
+      slewSetpoint(dt);
+      out.mode = pose_good_ ? ControlMode::kPositionControl : ControlMode::kCoast;
+      out.command = positionControl(pose);
+      if (!pose_good_) break;
+      const Eigen::Vector3d p = pose.T_world_body.translation();
+      if (state_ == FlightState::kTakingOff &&
+          std::abs(setpoint_.position_world_m.z() - target_.position_world_m.z()) < 1e-9 &&
+          std::abs(p.z() - target_.position_world_m.z()) < config_.takeoff_tolerance_m) {
+        transition(FlightState::kHovering, "take-off height reached");
+      } else if (state_ == FlightState::kLanding) {
+        const bool low =
+            p.z() < ground_z_m_ + config_.touchdown_height_margin_m &&
+            setpoint_.position_world_m.z() < ground_z_m_ + config_.touchdown_height_margin_m;
+        const bool still = have_velocity_est_ &&
+                           std::abs(velocity_est_world_m_s_.z()) < config_.touchdown_speed_m_s;
+        if (low && still) {
+          if (touchdown_since_s_ < 0) touchdown_since_s_ = time_s;
+          if (time_s - touchdown_since_s_ >= config_.touchdown_time_s) {
+            transition(FlightState::kLanded, "touchdown: motors off");
+            out.mode = ControlMode::kMotorsOff;
+            out.command = VehicleCommand{};
+          }
+        } else {
+          touchdown_since_s_ = -1;
+        }
+      }
+      break;
+    }
+  }
+  out.state = state_;
+  out.failsafe = failsafe_;
+  out.setpoint = setpoint_;
+  output_ = out;
+  return out;
+}
+
+}  // namespace pingpose

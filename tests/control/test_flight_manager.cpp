@@ -1,0 +1,310 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <iostream>
+#include <set>
+
+#include "pingpose/common/transforms.hpp"
+#include "pingpose/control/flight_manager.hpp"
+#include "pingpose/sim/quadrotor.hpp"
+
+namespace pingpose {
+namespace {
+
+constexpr double kDt = 1.0 / 60;  // the camera's frame rate
+const Eigen::Vector3d kHover(1.6, 0.0, 0.8);
+
+// Closed loop in lockstep: the TRUE simulator state is the pose input (the camera and the
+// estimator are tested elsewhere).
+struct Flight {
+  explicit Flight(uint64_t seed = 7, const Eigen::Vector3d& start = Eigen::Vector3d(1.6, 0, 0),
+                  double yaw = kPi)
+      : sim(sim::QuadrotorParams{}, sim::WindParams{}, seed) {
+    sim.reset(start, yaw);
+  }
+
+  // One tick: pose (unless pose_ok is false), flight manager, simulator.
+  void tick() {
+    PoseInput pose;
+    pose.valid = pose_ok;
+    pose.confidence = confidence;
+    pose.T_world_body = sim.state().T_world_body();
+    out = fm.update(t, pose, link_ok);
+    visited.insert(out.state);
+    sim.step(out.command, kDt);
+    t += kDt;
+  }
+  void run(double seconds) {
+    for (int k = 0, n = static_cast<int>(std::round(seconds / kDt)); k < n; ++k) tick();
+  }
+  // Runs until pred or the time limit; returns whether pred became true.
+  bool runUntil(const std::function<bool()>& pred, double max_s) {
+    for (int k = 0, n = static_cast<int>(max_s / kDt); k < n; ++k) {
+      if (pred()) return true;
+      tick();
+    }
+    return pred();
+  }
+  bool reach(FlightState s, double max_s) {
+    return runUntil([&] { return fm.state() == s; }, max_s);
+  }
+  void takeOffToHover() {
+    tick();
+    ASSERT_TRUE(fm.arm().accepted);
+    run(0.2);
+    ASSERT_TRUE(fm.takeOff(kHover.z()).accepted);
+    ASSERT_TRUE(reach(FlightState::kHovering, 10.0));
+    ASSERT_TRUE(fm.setSetpoint(kHover.x(), kHover.y(), kHover.z(), kPi).accepted);
+    run(4.0);  // settle
+  }
+  const sim::VehicleState& truth() const { return sim.state(); }
+
+  sim::Quadrotor sim;
+  FlightManager fm;
+  FlightOutput out;
+  double t = 0;
+  bool pose_ok = true;
+  double confidence = 1.0;
+  bool link_ok = true;
+  std::set<FlightState> visited;
+};
+
+TEST(FlightManagerConfig, DefaultsValidateAndErrorsNameTheKey) {
+  EXPECT_FALSE(FlightManagerConfig{}.validate());
+  FlightManagerConfig c;
+  c.link_timeout_s = 0;
+  ASSERT_TRUE(c.validate());
+  EXPECT_NE(c.validate()->find("flight.link_timeout_s"), std::string::npos);
+}
+
+TEST(FlightManager, TakesOffHoversInWindAndLandsPrecisely) {
+  // Start off the hover point and turned, so the setpoint change and the yaw wrap are flown.
+  Flight f(7, Eigen::Vector3d(1.4, 0.2, 0.0), 2.9);
+  f.takeOffToHover();
+  double ex = 0, ey = 0, ez = 0, eyaw = 0;
+  int n = 0;
+  for (int k = 0; k < static_cast<int>(20.0 / kDt); ++k) {
+    f.tick();
+    ASSERT_EQ(f.fm.state(), FlightState::kHovering);
+    const Eigen::Vector3d e = f.truth().position_world_m - kHover;
+    ex += std::abs(e.x());
+    ey += std::abs(e.y());
+    ez += std::abs(e.z());
+    eyaw += std::abs(wrapAngle(rollPitchYaw(f.truth().q_world_body.toRotationMatrix()).z() - kPi));
+    ++n;
+  }
+  ex /= n, ey /= n, ez /= n, eyaw /= n;
+  std::cout << "hover mean |error|: x " << ex * 100 << " cm, y " << ey * 100 << " cm, z "
+            << ez * 100 << " cm, yaw " << radToDeg(eyaw) << " deg\n";
+  EXPECT_LT(ex, 0.025);
+  EXPECT_LT(ey, 0.025);
+  EXPECT_LT(ez, 0.01);
+  EXPECT_LT(radToDeg(eyaw), 1.0);
+
+  ASSERT_TRUE(f.fm.land().accepted);
+  ASSERT_TRUE(f.reach(FlightState::kLanded, 10.0));
+  f.run(0.5);
+  EXPECT_FALSE(f.truth().crashed) << f.truth().crash_reason;
+  EXPECT_TRUE(f.truth().on_ground);
+  EXPECT_FALSE(f.out.command.motors_on);
+  EXPECT_LT((f.truth().position_world_m - kHover).head<2>().norm(), 0.05);
+  for (FlightState s : {FlightState::kIdle, FlightState::kArmed, FlightState::kTakingOff,
+                        FlightState::kHovering, FlightState::kLanding, FlightState::kLanded})
+    EXPECT_EQ(f.visited.count(s), 1u) << toString(s);
+  // And it can fly again.
+  EXPECT_TRUE(f.fm.arm().accepted);
+  EXPECT_EQ(f.fm.state(), FlightState::kArmed);
+}
+
+TEST(FlightManager, TakeOffRampsTheSetpointAtTheConfiguredRate) {
+  Flight f;
+  f.tick();
+  f.fm.arm();
+  f.tick();
+  ASSERT_TRUE(f.fm.takeOff(0.8).accepted);
+  f.tick();
+  const double z0 = f.fm.setpoint().position_world_m.z();
+  f.run(1.0);
+  EXPECT_NEAR(f.fm.setpoint().position_world_m.z() - z0, f.fm.config().takeoff_rate_m_s * 1.0,
+              1e-9);
+  EXPECT_DOUBLE_EQ(f.fm.target().position_world_m.z(), 0.8);
+}
+
+TEST(FlightManager, PoseLossWhileHoveringDescendsLevelAndLandsWithoutCrash) {
+  Flight f(11);
+  f.takeOffToHover();
+  f.pose_ok = false;
+  ASSERT_TRUE(f.runUntil([&] { return f.fm.state() == FlightState::kFailsafe; }, 1.0));
+  EXPECT_GT(f.t, 0.0);
+  EXPECT_EQ(f.fm.failsafeReason(), FailsafeReason::kPoseLoss);
+  f.tick();
+  EXPECT_EQ(f.out.mode, ControlMode::kLevelDescent);
+  EXPECT_DOUBLE_EQ(f.out.command.roll_rad, 0.0);
+  EXPECT_DOUBLE_EQ(f.out.command.pitch_rad, 0.0);
+  ASSERT_TRUE(f.reach(FlightState::kLanded, f.fm.config().failsafe_max_descent_s + 1));
+  f.run(0.5);
+  EXPECT_FALSE(f.truth().crashed) << f.truth().crash_reason;
+  EXPECT_TRUE(f.truth().on_ground);
+  EXPECT_FALSE(f.out.command.motors_on);
+}
+
+TEST(FlightManager, LowConfidenceCountsAsPoseLoss) {
+  Flight f;
+  f.takeOffToHover();
+  f.confidence = 0.1;
+  f.run(0.6);
+  EXPECT_EQ(f.fm.state(), FlightState::kFailsafe);
+  EXPECT_EQ(f.fm.failsafeReason(), FailsafeReason::kPoseLoss);
+}
+
+TEST(FlightManager, ShortPoseDropoutIsRiddenOut) {
+  Flight f;
+  f.takeOffToHover();
+  f.pose_ok = false;
+  f.run(0.4);  // below the 0.5 s timeout
+  EXPECT_EQ(f.fm.state(), FlightState::kHovering);
+  f.pose_ok = true;
+  f.run(3.0);
+  EXPECT_EQ(f.fm.state(), FlightState::kHovering);
+  EXPECT_LT((f.truth().position_world_m - kHover).norm(), 0.1);
+}
+
+TEST(FlightManager, PoseBackDuringFailsafeResumesAPositionControlledLanding) {
+  Flight f;
+  f.takeOffToHover();
+  f.pose_ok = false;
+  f.run(1.0);
+  ASSERT_EQ(f.fm.state(), FlightState::kFailsafe);
+  f.pose_ok = true;
+  ASSERT_TRUE(f.reach(FlightState::kLanding, 1.0));
+  EXPECT_EQ(f.out.mode, ControlMode::kPositionControl);
+  ASSERT_TRUE(f.reach(FlightState::kLanded, 10.0));
+  f.run(0.5);
+  EXPECT_FALSE(f.truth().crashed) << f.truth().crash_reason;
+  EXPECT_LT((f.truth().position_world_m - kHover).head<2>().norm(), 0.1);
+}
+
+TEST(FlightManager, LinkLossHoldsPositionThenLands) {
+  Flight f;
+  f.takeOffToHover();
+  const double lost_at = f.t;
+  f.link_ok = false;
+  ASSERT_TRUE(f.reach(FlightState::kFailsafe, 3.0));
+  EXPECT_NEAR(f.t - lost_at, f.fm.config().link_timeout_s, 2 * kDt);
+  EXPECT_EQ(f.fm.failsafeReason(), FailsafeReason::kLinkLoss);
+  // Holding: position control, still at the hover point.
+  const double hold_start = f.t;
+  while (f.fm.state() == FlightState::kFailsafe && f.t < hold_start + 10) {
+    f.tick();
+    EXPECT_EQ(f.out.mode, ControlMode::kPositionControl);
+    EXPECT_LT((f.truth().position_world_m - kHover).norm(), 0.1);
+  }
+  EXPECT_EQ(f.fm.state(), FlightState::kLanding);
+  EXPECT_NEAR(f.t - hold_start, f.fm.config().link_hold_s, 2 * kDt);
+  ASSERT_TRUE(f.reach(FlightState::kLanded, 10.0));
+  f.run(0.5);
+  EXPECT_FALSE(f.truth().crashed) << f.truth().crash_reason;
+  EXPECT_LT((f.truth().position_world_m - kHover).head<2>().norm(), 0.05);
+}
+
+TEST(FlightManager, LinkBackDuringTheHoldReturnsToHovering) {
+  Flight f;
+  f.takeOffToHover();
+  f.link_ok = false;
+  ASSERT_TRUE(f.reach(FlightState::kFailsafe, 3.0));
+  f.run(1.0);
+  f.link_ok = true;
+  f.tick();
+  EXPECT_EQ(f.fm.state(), FlightState::kHovering);
+}
+
+TEST(FlightManager, RefusalLeavesStateUntouched) {
+  Flight f;
+  f.tick();
+  auto refused = [&](CommandResult r, FlightState expected) {
+    EXPECT_FALSE(r.accepted);
+    EXPECT_GT(std::string(r.reason).size(), 0u);
+    EXPECT_EQ(f.fm.state(), expected);
+  };
+  const PositionSetpoint before = f.fm.setpoint();
+  refused(f.fm.takeOff(0.8), FlightState::kIdle);  // not armed
+  refused(f.fm.land(), FlightState::kIdle);
+  refused(f.fm.hold(), FlightState::kIdle);
+  refused(f.fm.setSetpoint(1, 0, 1, 0), FlightState::kIdle);
+  EXPECT_EQ(f.fm.setpoint().position_world_m, before.position_world_m);
+  ASSERT_TRUE(f.fm.arm().accepted);
+  refused(f.fm.arm(), FlightState::kArmed);
+  refused(f.fm.takeOff(10.0), FlightState::kArmed);  // above max_height_m
+  refused(f.fm.takeOff(std::nan("")), FlightState::kArmed);
+  refused(f.fm.land(), FlightState::kArmed);
+  f.pose_ok = false;
+  f.tick();
+  refused(f.fm.takeOff(0.8), FlightState::kArmed);  // no pose
+  f.pose_ok = true;
+  f.tick();
+  ASSERT_TRUE(f.fm.takeOff(0.8).accepted);
+  f.reach(FlightState::kHovering, 10);
+  refused(f.fm.disarm(), FlightState::kHovering);
+  refused(f.fm.arm(), FlightState::kHovering);
+  refused(f.fm.takeOff(0.8), FlightState::kHovering);
+  refused(f.fm.setSetpoint(1, 0, 5.0, 0), FlightState::kHovering);
+  const char* reason = f.fm.lastTransitionReason();
+  refused(f.fm.setSetpoint(1, std::nan(""), 1, 0), FlightState::kHovering);
+  EXPECT_STREQ(f.fm.lastTransitionReason(), reason);
+}
+
+TEST(FlightManager, EmergencyStopCutsTheMotorsFromAnyState) {
+  // Drives a fresh flight into each state, then stops it.
+  auto stopIn = [](FlightState target) {
+    Flight f;
+    f.tick();
+    if (target != FlightState::kIdle) f.fm.arm();
+    f.tick();
+    if (target == FlightState::kTakingOff || target == FlightState::kHovering ||
+        target == FlightState::kLanding || target == FlightState::kFailsafe ||
+        target == FlightState::kLanded) {
+      f.fm.takeOff(0.8);
+      f.run(0.5);
+    }
+    if (target != FlightState::kTakingOff && target != FlightState::kIdle &&
+        target != FlightState::kArmed)
+      f.reach(FlightState::kHovering, 10);
+    if (target == FlightState::kLanding || target == FlightState::kLanded) f.fm.land();
+    if (target == FlightState::kLanding) f.run(0.5);
+    if (target == FlightState::kLanded) f.reach(FlightState::kLanded, 10);
+    if (target == FlightState::kFailsafe) {
+      f.link_ok = false;
+      f.reach(FlightState::kFailsafe, 3);
+    }
+    EXPECT_EQ(f.fm.state(), target) << toString(target);
+    EXPECT_TRUE(f.fm.emergencyStop().accepted);
+    EXPECT_EQ(f.fm.state(), FlightState::kIdle);
+    EXPECT_FALSE(f.fm.lastOutput().command.motors_on);
+    f.tick();
+    EXPECT_FALSE(f.out.command.motors_on);
+    EXPECT_EQ(f.out.mode, ControlMode::kMotorsOff);
+    f.run(0.5);
+    EXPECT_EQ(f.fm.state(), FlightState::kIdle);
+  };
+  for (FlightState s :
+       {FlightState::kIdle, FlightState::kArmed, FlightState::kTakingOff, FlightState::kHovering,
+        FlightState::kLanding, FlightState::kLanded, FlightState::kFailsafe})
+    stopIn(s);
+}
+
+TEST(FlightManager, HoldDuringLandingStopsTheDescent) {
+  Flight f;
+  f.takeOffToHover();
+  f.fm.land();
+  f.run(1.0);
+  ASSERT_TRUE(f.fm.hold().accepted);
+  EXPECT_EQ(f.fm.state(), FlightState::kHovering);
+  const double z = f.fm.setpoint().position_world_m.z();
+  EXPECT_LT(z, kHover.z() - 0.2);
+  f.run(3.0);
+  EXPECT_NEAR(f.truth().position_world_m.z(), z, 0.03);
+}
+
+}  // namespace
+}  // namespace pingpose
