@@ -1,3 +1,6 @@
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/gs/CMakeLists.txt")
+  add_subdirectory(gs)
+endif()
 find_package(benchmark QUIET)
 if(NOT benchmark_FOUND OR NOT TARGET pingpose_eval)
   message(STATUS "Benchmarks not built (Google Benchmark or the renderer missing)")
