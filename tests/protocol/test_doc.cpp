@@ -1,0 +1,128 @@
+// PROTOCOL.md's hex examples are checked byte for byte against the encoder, and decoded
+// from the document's own text.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "pingpose/protocol/auth.hpp"
+#include "pingpose/protocol/codec.hpp"
+#include "test_helpers.hpp"
+
+namespace pingpose::protocol {
+namespace {
+
+// 2024-01-01T00:00:00Z in 10 us units since 2015-01-01T00:00:00Z.
+constexpr std::uint64_t kExampleStamp = 28399680000000ull;
+constexpr std::uint16_t kGroundId = 0x2A01;
+constexpr std::uint16_t kAgentId = 0x0A0A;
+
+struct Example {
+  const char* name;
+  std::uint16_t sender;
+  std::uint16_t sequence;
+  std::uint64_t stamp;
+  Message message;
+};
+
+std::vector<Example> examples() {
+  return {
+      {"heartbeat", kGroundId, 0, kExampleStamp,
+       Heartbeat{Role::kGroundStation, FlightState::kIdle, false, 1500}},
+      {"command", kGroundId, 1, kExampleStamp + 1, Command{7, TakeOffCmd{0.8}}},
+      {"ack", kAgentId, 0, kExampleStamp + 35,
+       Ack{7, CommandKind::kTakeOff, AckStatus::kInProgress, "climbing"}},
+      {"state", kAgentId, 1, kExampleStamp + 1667, test::sampleState(true)},
+  };
+}
+
+std::vector<std::uint8_t> encodeExample(const Example& e) {
+  Signer signer(test::exampleKey(), e.sender);
+  std::vector<std::uint8_t> buf(kMaxDatagramBytes);
+  buf.resize(signer.seal(e.message, e.stamp, buf, e.sequence));
+  return buf;
+}
+
+// The hex in the fenced block after "<!-- example: NAME -->".
+std::optional<std::vector<std::uint8_t>> docExample(const std::string& doc,
+                                                    const std::string& name) {
+  const std::string marker = "<!-- example: " + name + " -->";
+  auto at = doc.find(marker);
+  if (at == std::string::npos) return std::nullopt;
+  auto open = doc.find("```", at);
+  auto body = doc.find('\n', open);
+  auto close = doc.find("```", body);
+  if (open == std::string::npos || close == std::string::npos) return std::nullopt;
+  return fromHex(doc.substr(body + 1, close - body - 1));
+}
+
+std::string readDoc() {
+  std::ifstream in(PINGPOSE_PROTOCOL_DOC);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// 16 bytes per line, as in the document.
+std::string hexBlock(const std::vector<std::uint8_t>& d) {
+  std::string out;
+  for (std::size_t i = 0; i < d.size(); i += 16)
+    out += toHex(std::span(d).subspan(i, std::min<std::size_t>(16, d.size() - i))) + "\n";
+  return out;
+}
+
+TEST(ProtocolDoc, HexExamplesMatchTheEncoderByteForByte) {
+  const std::string doc = readDoc();
+  ASSERT_FALSE(doc.empty()) << PINGPOSE_PROTOCOL_DOC;
+  for (const auto& e : examples()) {
+    const auto expected = encodeExample(e);
+    const auto in_doc = docExample(doc, e.name);
+    if (!in_doc) {
+      ADD_FAILURE() << "no example '" << e.name << "'; it should read:\n" << hexBlock(expected);
+      continue;
+    }
+    EXPECT_EQ(*in_doc, expected) << e.name << " should read:\n" << hexBlock(expected);
+  }
+}
+
+TEST(ProtocolDoc, ExamplesDecodeFromTheDocumentWithTheExampleKey) {
+  const std::string doc = readDoc();
+  Verifier verifier(test::exampleKey());
+  auto open = [&](const char* name, std::uint64_t now) {
+    auto bytes = docExample(doc, name);
+    EXPECT_TRUE(bytes) << name;
+    Verified v = verifier.open(bytes.value_or(std::vector<std::uint8_t>{}), now);
+    EXPECT_EQ(v.reason, DropReason::kNone) << name << ": " << toString(v.reason);
+    return v;
+  };
+  auto hb = open("heartbeat", kExampleStamp);
+  ASSERT_TRUE(hb.datagram);
+  EXPECT_EQ(hb.datagram->header.sender_id, kGroundId);
+  EXPECT_EQ(std::get<Heartbeat>(hb.datagram->message).uptime_ms, 1500u);
+
+  auto cmd = open("command", kExampleStamp);
+  ASSERT_TRUE(cmd.datagram);
+  const auto& c = std::get<Command>(cmd.datagram->message);
+  EXPECT_EQ(c.id, 7u);
+  EXPECT_NEAR(std::get<TakeOffCmd>(c.body).height_m, 0.8, 1e-7);
+
+  auto ack = open("ack", kExampleStamp);
+  ASSERT_TRUE(ack.datagram);
+  const auto& a = std::get<Ack>(ack.datagram->message);
+  EXPECT_EQ(a.command_id, 7u);
+  EXPECT_EQ(a.status, AckStatus::kInProgress);
+  EXPECT_EQ(a.reason, "climbing");
+
+  auto st = open("state", kExampleStamp);
+  ASSERT_TRUE(st.datagram);
+  const auto& s = std::get<StateMessage>(st.datagram->message);
+  EXPECT_EQ(s.flight_state, FlightState::kHovering);
+  EXPECT_NEAR(s.position_m[0], 1.601, 1e-9);  // 1601 mm, as the document's table says
+  EXPECT_NEAR(s.setpoint_yaw_rad, 3.1416, 1e-9);
+  EXPECT_EQ(st.datagram->header.stamp_10us, kExampleStamp + 1667);
+  // The document's replay example: the same state datagram again is refused.
+  EXPECT_EQ(verifier.open(*docExample(doc, "state"), kExampleStamp).reason, DropReason::kReplayed);
+}
+
+}  // namespace
+}  // namespace pingpose::protocol
