@@ -12,6 +12,9 @@ endif()
 option(PINGPOSE_WERROR "Treat warnings as errors" OFF)
 option(PINGPOSE_BUILD_TESTS "Build the tests" ON)
 option(PINGPOSE_BUILD_BENCHMARKS "Build the benchmarks" ON)
+# Modules to leave out of this build tree (e.g. "groundstation;session" on a machine without
+# Qt, or while one is being written).
+set(PINGPOSE_SKIP_MODULES "" CACHE STRING "Modules not to build")
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -52,11 +55,11 @@ add_subdirectory(common)
 if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/protocol/CMakeLists.txt")
   add_subdirectory(protocol)
 endif()
-if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/protocol/session/CMakeLists.txt")
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/protocol/session/CMakeLists.txt" AND NOT "session" IN_LIST PINGPOSE_SKIP_MODULES)
   add_subdirectory(protocol/session)
 endif()
 add_subdirectory(onboard)
-if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/groundstation/CMakeLists.txt")
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/groundstation/CMakeLists.txt" AND NOT "groundstation" IN_LIST PINGPOSE_SKIP_MODULES)
   add_subdirectory(groundstation)
 endif()
 
