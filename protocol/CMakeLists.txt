@@ -19,5 +19,5 @@ target_link_libraries(pingpose_protocol
   PRIVATE PkgConfig::SODIUM)
 
 # Size/rate/round-trip measurements (a quick program, not a test).
-#add_executable(pingpose-link-measure tools/measure_link.cpp)
-#target_link_libraries(pingpose-link-measure PRIVATE pingpose_protocol ${OpenCV_LIBS})
+add_executable(pingpose-link-measure tools/measure_link.cpp)
+target_link_libraries(pingpose-link-measure PRIVATE pingpose_protocol ${OpenCV_LIBS})

@@ -3,3 +3,17 @@ pingpose_add_test(test_protocol
   LIBS pingpose_protocol)
 target_compile_definitions(test_protocol PRIVATE
   PINGPOSE_PROTOCOL_DOC="${CMAKE_CURRENT_SOURCE_DIR}/../../protocol/PROTOCOL.md")
+if(TARGET pingpose-ctl)
+  target_sources(test_protocol PRIVATE test_ctl.cpp)
+  target_compile_definitions(test_protocol PRIVATE PINGPOSE_CTL_PATH="$<TARGET_FILE:pingpose-ctl>")
+  add_dependencies(test_protocol pingpose-ctl)
+endif()
+
+# libFuzzer on the decoder: built with clang++ directly (whatever compiler builds the
+# rest), a bounded run on generated seeds.
+find_program(PINGPOSE_CLANGXX NAMES clang++ clang++-14)
+add_test(NAME protocol_decode_fuzzer
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/../../protocol/fuzz/run_fuzzer.sh
+          ${CMAKE_CURRENT_SOURCE_DIR}/../.. ${CMAKE_CURRENT_BINARY_DIR}/fuzz 200000)
+set_tests_properties(protocol_decode_fuzzer PROPERTIES TIMEOUT 300
+  ENVIRONMENT "CLANGXX=$<IF:$<BOOL:${PINGPOSE_CLANGXX}>,${PINGPOSE_CLANGXX},clang++>")
