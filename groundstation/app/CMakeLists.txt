@@ -1,0 +1,19 @@
+# The GUI: a library (the QtTest and the benchmark drive the same widgets) and the program.
+set(CMAKE_AUTOMOC ON)
+add_library(pingpose_gs_gui STATIC
+  camera_view.cpp
+  commands_panel.cpp
+  gains_panel.cpp
+  main_window.cpp
+  plots_view.cpp
+  stats_panel.cpp
+  trajectory_view.cpp
+)
+target_include_directories(pingpose_gs_gui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pingpose_gs_gui PUBLIC pingpose_gs_core Qt6::Widgets
+  QCustomPlotQt6::QCustomPlotQt6)
+# QCustomPlot's headers are not warning-clean under -Wextra -Werror.
+target_compile_options(pingpose_gs_gui PUBLIC -Wno-deprecated-declarations)
+
+add_executable(pingpose-gs main.cpp)
+target_link_libraries(pingpose-gs PRIVATE pingpose_gs_gui)

@@ -1,0 +1,14 @@
+# Qt-free: unit tests drive it directly, and other ground stations can reuse it.
+add_library(pingpose_gs_core STATIC
+  src/address.cpp
+  src/command_tracker.cpp
+  src/gains.cpp
+  src/link_client.cpp
+  src/reprojection.cpp
+  src/session.cpp
+  src/statistics.cpp
+  src/telemetry_store.cpp
+)
+target_include_directories(pingpose_gs_core PUBLIC include)
+target_link_libraries(pingpose_gs_core PUBLIC pingpose_protocol pingpose_common Threads::Threads
+  PRIVATE yaml-cpp)
