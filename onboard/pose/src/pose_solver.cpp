@@ -1,6 +1,5 @@
 #include "pingpose/pose/pose_solver.hpp"
 
-#include <Eigen/Cholesky>
 #include <cassert>
 #include <cmath>
 #include <limits>
@@ -46,25 +45,55 @@ void distortWithJacobian(const CameraModel& c, bool distorted, double x, double 
   *J << c.fx_px * dxd_dx, c.fx_px * dxd_dy, c.fy_px * dyd_dx, c.fy_px * dyd_dy;
 }
 
-Eigen::Matrix3d expSo3(const Eigen::Vector3d& w) {
-  const double theta = w.norm();
-  if (theta < 1e-12) {
-    Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-    R(0, 1) = -w.z();
-    R(0, 2) = w.y();
-    R(1, 0) = w.z();
-    R(1, 2) = -w.x();
-    R(2, 0) = -w.y();
-    R(2, 1) = w.x();
-    return R;
+// x = -H^-1 g for symmetric positive definite H (LDL^T, no pivoting). Written out: Eigen's
+// LLT/LDLT run their dynamic-size block code even for a fixed 6x6 and cost several times more.
+bool solveCholesky6(const Eigen::Matrix<double, 6, 6>& H, const Eigen::Matrix<double, 6, 1>& g,
+                    Eigen::Matrix<double, 6, 1>* x) {
+  double L[6][6] = {};
+  double d[6], inv_d[6];
+  const double tiny = 1e-14 * H.diagonal().cwiseAbs().maxCoeff();
+  for (int j = 0; j < 6; ++j) {
+    double dj = H(j, j);
+    for (int k = 0; k < j; ++k) dj -= L[j][k] * L[j][k] * d[k];
+    if (!(dj > tiny)) return false;
+    d[j] = dj;
+    inv_d[j] = 1.0 / dj;
+    for (int i = j + 1; i < 6; ++i) {
+      double v = H(i, j);
+      for (int k = 0; k < j; ++k) v -= L[i][k] * L[j][k] * d[k];
+      L[i][j] = v * inv_d[j];
+    }
   }
-  return Eigen::AngleAxisd(theta, w / theta).toRotationMatrix();
+  double y[6];
+  for (int i = 0; i < 6; ++i) {
+    double v = -g[i];
+    for (int k = 0; k < i; ++k) v -= L[i][k] * y[k];
+    y[i] = v;
+  }
+  for (int i = 5; i >= 0; --i) {
+    double v = y[i] * inv_d[i];
+    for (int k = i + 1; k < 6; ++k) v -= L[k][i] * (*x)[k];
+    (*x)[i] = v;
+  }
+  return x->allFinite();
 }
 
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d S;
-  S << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
-  return S;
+// Rodrigues' formula; the series below 1e-2 rad (all later Gauss-Newton steps) is exact to
+// rounding and saves the sin/cos.
+Eigen::Matrix3d expSo3(const Eigen::Vector3d& w) {
+  const double t2 = w.squaredNorm();
+  double a, b;  // sin(t) / t and (1 - cos(t)) / t^2
+  if (t2 < 1e-4) {
+    a = 1.0 - t2 / 6.0 * (1.0 - t2 / 20.0);
+    b = 0.5 - t2 / 24.0 * (1.0 - t2 / 30.0);
+  } else {
+    const double t = std::sqrt(t2);
+    a = std::sin(t) / t;
+    b = (1.0 - std::cos(t)) / t2;
+  }
+  Eigen::Matrix3d W;
+  W << 0.0, -w.z(), w.y(), w.z(), 0.0, -w.x(), -w.y(), w.x(), 0.0;
+  return Eigen::Matrix3d::Identity() + a * W + b * (W * W);
 }
 
 // Distance of point p from the line through a and b (a != b).
@@ -176,12 +205,13 @@ bool PoseSolver::refine(const std::array<Eigen::Vector2d, 4>& image_px,
   // Left perturbation X_c -> exp(w) X_c + d on the camera-frame points; the last pass only
   // scores the last update.
   for (int it = 0; it <= config_.refine_iterations; ++it) {
-    Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
-    Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
+    // The 8x6 Jacobian row by row, then one fixed-size product for the normal equations.
+    Eigen::Matrix<double, 8, 6> J;
+    Eigen::Matrix<double, 8, 1> res;
     std::array<Eigen::Vector2d, 4> uv;
     double cur_eps = 0, sse = 0;
     bool ok = true;
-    for (int i = 0; i < 4 && ok; ++i) {
+    for (int i = 0; i < 4; ++i) {
       const Eigen::Vector3d X = R * pattern_.markers_m[i] + t;
       if (!(X.z() > 1e-9)) {
         ok = false;
@@ -192,16 +222,17 @@ bool PoseSolver::refine(const std::array<Eigen::Vector2d, 4>& image_px,
       Eigen::Matrix2d Jd;
       distortWithJacobian(camera_, distorted, xn, yn, &uv[i], &Jd);
       const Eigen::Vector2d r = uv[i] - image_px[i];
-      cur_eps += r.norm();
-      sse += r.squaredNorm();
-      Eigen::Matrix<double, 2, 3> Jp;
-      Jp << iz, 0.0, -xn * iz, 0.0, iz, -yn * iz;
-      const Eigen::Matrix<double, 2, 3> Ju = Jd * Jp;
-      Eigen::Matrix<double, 2, 6> J;
-      J.leftCols<3>() = -Ju * skew(X);
-      J.rightCols<3>() = Ju;
-      H.noalias() += J.transpose() * J;
-      g.noalias() += J.transpose() * r;
+      const double r2 = r.squaredNorm();
+      cur_eps += std::sqrt(r2);
+      sse += r2;
+      for (int k = 0; k < 2; ++k) {
+        // d uv_k / d X_c, then d X_c / d(w, d) = [-[X_c]x | I].
+        const double a0 = Jd(k, 0) * iz, a1 = Jd(k, 1) * iz;
+        const double a2 = -(a0 * xn + a1 * yn);
+        J.row(2 * i + k) << a2 * X.y() - a1 * X.z(), a0 * X.z() - a2 * X.x(),
+            a1 * X.x() - a0 * X.y(), a0, a1, a2;
+        res[2 * i + k] = r[k];
+      }
     }
     if (!ok || !std::isfinite(cur_eps)) break;
     if (cur_eps < best_eps) {
@@ -211,15 +242,24 @@ bool PoseSolver::refine(const std::array<Eigen::Vector2d, 4>& image_px,
       best_reprojected = uv;
     }
     // Gauss-Newton descends the squared error; eps (a sum of norms) may rise on the way
-    // even when the pose improves, so it only picks the iterate.
-    if (sse >= prev_sse || it == config_.refine_iterations) break;
+    // even when the pose improves, so it only picks the iterate. Stop once the last step
+    // gained less than 1e-4 of the squared error: the flat tilt direction of a small planar
+    // pattern makes the remaining convergence linear and the rest is far below the noise.
+    if (sse >= prev_sse * (1.0 - 1e-4) || it == config_.refine_iterations) break;
     prev_sse = sse;
-    const Eigen::Matrix<double, 6, 1> delta = -H.ldlt().solve(g);
-    if (!delta.allFinite()) break;
+    // lazyProduct: the default picks the blocked GEMM kernel at this size, 3x slower.
+    const Eigen::Matrix<double, 6, 6> H = J.transpose().lazyProduct(J);
+    const Eigen::Matrix<double, 6, 1> g = J.transpose().lazyProduct(res);
+    Eigen::Matrix<double, 6, 1> delta;
+    if (!solveCholesky6(H, g, &delta)) break;
+    // The linear model predicts a gain of g^T H^-1 g = -g.delta; below the stopping
+    // threshold the step is not worth a pass to score it.
+    if (-g.dot(delta) < 1e-4 * sse) break;
     const Eigen::Matrix3d dR = expSo3(delta.head<3>());
     R = dR * R;
     t = dR * t + delta.tail<3>();
-    if (delta.squaredNorm() < 1e-24) break;  // converged; the updated pose is not re-scored
+    // Converged (1e-9 rad / 1e-9 m); the last update is not worth another pass.
+    if (delta.squaredNorm() < 1e-18) break;
   }
   if (!(best_eps < start_eps)) return false;
   T_camera_pattern->linear() = best_R;
@@ -353,7 +393,8 @@ PoseEstimate PoseSolver::solve(const std::array<Eigen::Vector2d, 4>& points_px) 
   }
 
   for (int m = 0; m < 4; ++m) est.image_px[m] = points_px[best_assignment[m]];
-  if (config_.refine && config_.refine_iterations > 0)
+  // Below a micro-pixel there is nothing to refine (exact input).
+  if (config_.refine && config_.refine_iterations > 0 && best.eps > 1e-6)
     est.refined = refine(est.image_px, &best.T_camera_pattern, &best.eps, &best.reprojected);
 
   const Eigen::Isometry3d T_pattern_camera = best.T_camera_pattern.inverse(Eigen::Isometry);
