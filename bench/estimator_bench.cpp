@@ -47,7 +47,9 @@ ImageView viewOf(const cv::Mat& m, PixelFormat f) {
   return ImageView{m.data, m.cols, m.rows, static_cast<int>(m.step[0]), f};
 }
 
-int heightFor(int width) { return width == 640 ? 480 : width * 9 / 16; }
+int heightFor(int width) {
+  return width == 640 ? 480 : width * 9 / 16;
+}
 
 void BM_Detect(benchmark::State& state) {
   const int w = static_cast<int>(state.range(0));
@@ -126,8 +128,8 @@ const std::vector<PointSet>& pointSets() {
     std::normal_distribution<double> noise(0.0, 0.3);
     for (int i = 0; i < 256; ++i) {
       Eigen::Isometry3d Twb, Tcp;
-      if (!eval::samplePose(eval::OperatingRange{}, cam, pattern, CameraMount{},
-                            PatternPlacement{}, &rng, &Twb, &Tcp))
+      if (!eval::samplePose(eval::OperatingRange{}, cam, pattern, CameraMount{}, PatternPlacement{},
+                            &rng, &Twb, &Tcp))
         continue;
       PointSet s;
       for (int m = 0; m < 4; ++m) {
@@ -146,7 +148,8 @@ void BM_P3P(benchmark::State& state) {
   const CameraModel cam = CameraModel::defaultVga();
   const auto& sets = pointSets();
   std::vector<std::array<Eigen::Vector3d, 3>> bearings;
-  for (const auto& s : sets) bearings.push_back({cam.bearing(s.px[0]), cam.bearing(s.px[1]), cam.bearing(s.px[2])});
+  for (const auto& s : sets)
+    bearings.push_back({cam.bearing(s.px[0]), cam.bearing(s.px[1]), cam.bearing(s.px[2])});
   std::array<P3PSolution, 4> sol;
   std::size_t i = 0;
   for (auto _ : state) {
@@ -179,7 +182,8 @@ BENCHMARK(BM_P4P);
 void BM_SolvePnP(benchmark::State& state) {
   const int method = static_cast<int>(state.range(0));
   const CameraModel cam = CameraModel::defaultVga();
-  const cv::Mat K = (cv::Mat_<double>(3, 3) << cam.fx_px, 0, cam.cx_px, 0, cam.fy_px, cam.cy_px, 0, 0, 1);
+  const cv::Mat K =
+      (cv::Mat_<double>(3, 3) << cam.fx_px, 0, cam.cx_px, 0, cam.fy_px, cam.cy_px, 0, 0, 1);
   std::vector<cv::Point3d> object;
   for (const auto& m : Pattern{}.markers_m) object.emplace_back(m.x(), m.y(), m.z());
   const auto& sets = pointSets();
@@ -263,7 +267,8 @@ AprilTagScene* aprilTagScene(int width) {
   const double half = 0.5 * cells * cell_m;
   const Eigen::Isometry3d Twb = makeT_world_body({1.6, 0.0, 0.8}, 0.02, -0.03, kPi + 0.05);
   const Eigen::Isometry3d Tcp = sim::cameraFromVehicle(Twb);
-  std::vector<cv::Point2f> src = {{0, 0}, {float(cells), 0}, {float(cells), float(cells)}, {0, float(cells)}};
+  std::vector<cv::Point2f> src = {
+      {0, 0}, {float(cells), 0}, {float(cells), float(cells)}, {0, float(cells)}};
   std::vector<cv::Point2f> dst;
   for (const auto& c : src) {
     // Tag image x along pattern +y, image y along pattern +x (down in the world).

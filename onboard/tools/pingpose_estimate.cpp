@@ -141,7 +141,13 @@ int main(int argc, char** argv) {
       const Eigen::Vector3d p = e.T_pattern_camera.translation();
       const Eigen::Quaterniond q(e.T_pattern_camera.linear());
       w.key("position").beginArray().value(p.x()).value(p.y()).value(p.z()).endArray();
-      w.key("quaternion").beginArray().value(q.w()).value(q.x()).value(q.y()).value(q.z()).endArray();
+      w.key("quaternion")
+          .beginArray()
+          .value(q.w())
+          .value(q.x())
+          .value(q.y())
+          .value(q.z())
+          .endArray();
       w.key("markers").beginArray();
       for (const auto& m : e.pose.image_px) w.beginArray().value(m.x()).value(m.y()).endArray();
       w.endArray();

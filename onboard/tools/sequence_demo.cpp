@@ -99,8 +99,9 @@ int main(int argc, char** argv) {
   std::printf("\nframes %d, found %d (%.1f %%); position error median %.2f cm, max %.2f cm\n",
               frames, found, 100.0 * found / frames, median(err_cm),
               err_cm.empty() ? 0.0 : *std::max_element(err_cm.begin(), err_cm.end()));
-  std::printf("timing per frame: detection median %.1f us, pose median %.2f us (paper: 9 ms + 6 "
-              "ms on a 600 MHz Cortex-A8)\n",
-              median(detect_us), median(pose_us));
+  std::printf(
+      "timing per frame: detection median %.1f us, pose median %.2f us (paper: 9 ms + 6 "
+      "ms on a 600 MHz Cortex-A8)\n",
+      median(detect_us), median(pose_us));
   return found > frames / 2 ? 0 : 1;
 }

@@ -3,3 +3,8 @@ if(TARGET pingpose_eval)
     SOURCES test_estimator.cpp
     LIBS pingpose_eval)
 endif()
+if(TARGET pingpose_render)
+  pingpose_add_test(test_estimator_alloc
+    SOURCES test_estimator_alloc.cpp
+    LIBS pingpose_estimator pingpose_render)
+endif()

@@ -34,7 +34,8 @@ TEST(Estimator, SubpixelCentresBeatBoundingBoxCentres) {
   opt.frames = 80;
   EstimatorConfig bbox;
   bbox.detector.centre_method = CentreMethod::kBoundingBox;
-  const auto sub = eval::measureAccuracy(CameraModel::defaultVga(), Pattern{}, EstimatorConfig{}, opt);
+  const auto sub =
+      eval::measureAccuracy(CameraModel::defaultVga(), Pattern{}, EstimatorConfig{}, opt);
   const auto box = eval::measureAccuracy(CameraModel::defaultVga(), Pattern{}, bbox, opt);
   std::cout << eval::AccuracyReport::markdownHeader() << sub.markdownRow("sub-pixel")
             << box.markdownRow("bounding box") << std::endl;
@@ -90,8 +91,10 @@ TEST(Estimator, FifthLooseBallAndOrangeClutterDoNotFoolIt) {
   // A loose ball nearer to the camera than the pattern (so it looks larger than the
   // markers), and orange non-round clutter on the wall.
   rc.distractors.push_back({Eigen::Vector3d(0.35, -0.45, 0.5), 0.04, {0.02, 0.30, 0.95}});
-  rc.clutter_patches.push_back({Eigen::Vector2d(0.4, 0.9), Eigen::Vector2d(0.3, 0.12), {0.02, 0.30, 0.95}});
-  rc.clutter_patches.push_back({Eigen::Vector2d(-0.5, -1.0), Eigen::Vector2d(0.1, 0.4), {0.02, 0.35, 0.9}});
+  rc.clutter_patches.push_back(
+      {Eigen::Vector2d(0.4, 0.9), Eigen::Vector2d(0.3, 0.12), {0.02, 0.30, 0.95}});
+  rc.clutter_patches.push_back(
+      {Eigen::Vector2d(-0.5, -1.0), Eigen::Vector2d(0.1, 0.4), {0.02, 0.35, 0.9}});
   sim::Renderer renderer(cam, Pattern{}, rc);
   cv::Mat img;
   sim::RenderTruth truth;
@@ -105,9 +108,10 @@ TEST(Estimator, FifthLooseBallAndOrangeClutterDoNotFoolIt) {
 
 TEST(Estimator, NoPoseOnRealPhotographsWithoutThePattern) {
   const std::string dir = "/usr/share/doc/opencv-doc/examples/data/";
-  const char* names[] = {"smarties.png", "orange.jpg", "fruits.jpg", "baboon.jpg", "HappyFish.jpg",
-                         "butterfly.jpg", "messi5.jpg", "apple.jpg", "building.jpg", "lena.jpg",
-                         "board.jpg", "home.jpg", "pic1.png", "detect_blob.png", "ellipses.jpg"};
+  const char* names[] = {"smarties.png",  "orange.jpg",      "fruits.jpg",  "baboon.jpg",
+                         "HappyFish.jpg", "butterfly.jpg",   "messi5.jpg",  "apple.jpg",
+                         "building.jpg",  "lena.jpg",        "board.jpg",   "home.jpg",
+                         "pic1.png",      "detect_blob.png", "ellipses.jpg"};
   int tested = 0;
   for (const char* n : names) {
     const std::string path = dir + n;

@@ -47,13 +47,15 @@ class EstimateCli : public ::testing::Test {
     camera_ = std::string(PINGPOSE_RESOURCE_DIR) + "/cameras/default-vga.yaml";
     sim::Renderer r(CameraModel::defaultVga(), Pattern{}, sim::RenderConfig{});
     cv::Mat img;
-    r.render(sim::cameraFromVehicle(makeT_world_body({1.6, 0.1, 0.8}, 0, 0, kPi)), 1, &img, &truth_);
+    r.render(sim::cameraFromVehicle(makeT_world_body({1.6, 0.1, 0.8}, 0, 0, kPi)), 1, &img,
+             &truth_);
     raw_ = (dir_ / "hover_rggb.png").string();
     cv::imwrite(raw_, img);
     sim::RenderConfig bgr_config;
     bgr_config.format = PixelFormat::kBgr;
     sim::Renderer rb(CameraModel::defaultVga(), Pattern{}, bgr_config);
-    rb.render(sim::cameraFromVehicle(makeT_world_body({1.6, 0.1, 0.8}, 0, 0, kPi)), 1, &img, &truth_);
+    rb.render(sim::cameraFromVehicle(makeT_world_body({1.6, 0.1, 0.8}, 0, 0, kPi)), 1, &img,
+              &truth_);
     bgr_ = (dir_ / "hover_bgr.png").string();
     cv::imwrite(bgr_, img);
     black_ = (dir_ / "black.png").string();
@@ -72,9 +74,9 @@ TEST_F(EstimateCli, OneJsonLinePerImageWithTheContractFields) {
   std::vector<std::string> all;
   while (std::getline(lines, line)) all.push_back(line);
   ASSERT_EQ(all.size(), 3u) << r.out;
-  for (const char* key : {"\"image\":", "\"found\":", "\"confidence\":", "\"position\":",
-                          "\"quaternion\":", "\"markers\":", "\"reprojection_error_px\":",
-                          "\"time_us\":"}) {
+  for (const char* key :
+       {"\"image\":", "\"found\":", "\"confidence\":", "\"position\":", "\"quaternion\":",
+        "\"markers\":", "\"reprojection_error_px\":", "\"time_us\":"}) {
     EXPECT_NE(all[0].find(key), std::string::npos) << key << " in " << all[0];
   }
   EXPECT_NE(all[0].find("\"found\":true"), std::string::npos) << all[0];

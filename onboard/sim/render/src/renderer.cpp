@@ -437,9 +437,23 @@ void Renderer::render(const Eigen::Isometry3d& T_open, const Eigen::Isometry3d& 
   assert(image);
   const int w = camera_.width_px, h = camera_.height_px;
   image->create(h, w, channels_ == 1 ? CV_8UC1 : CV_8UC3);
+  // Blur samples where the image moves: about one per pixel of marker motion, at most
+  // motion_blur_samples. A vehicle hovering still needs one, which keeps lockstep fast.
   const bool moving = !(T_open.matrix() == T_close.matrix());
+  int num_samples = 1;
+  if (moving && config_.motion_blur_samples > 1) {
+    double motion_px = 0;
+    for (const Eigen::Vector3d& m : pattern_.markers_m) {
+      Eigen::Vector2d a, b;
+      if (camera_.project(T_open * m, &a) && camera_.project(T_close * m, &b))
+        motion_px = std::max(motion_px, (a - b).norm());
+      else
+        motion_px = 1e9;
+    }
+    num_samples = std::clamp(static_cast<int>(std::ceil(motion_px / kBlurSampleSpacingPx)), 1,
+                             config_.motion_blur_samples);
+  }
   const Eigen::Isometry3d T_mid = moving ? interpolatePose(T_open, T_close, 0.5) : T_open;
-  const int num_samples = moving ? config_.motion_blur_samples : 1;
   if (num_samples == 1) {
     preparePose(T_mid, &blur_poses_[0]);
     for (int y = 0; y < h; ++y) {

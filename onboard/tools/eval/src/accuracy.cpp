@@ -97,8 +97,10 @@ AccuracyReport measureAccuracy(const CameraModel& camera, const Pattern& pattern
     const Eigen::Vector3d rpy_est = rollPitchYaw(e.T_world_body.linear());
     const Eigen::Vector3d rpy_true = rollPitchYaw(Twb.linear());
     for (int k = 0; k < 3; ++k) errs[k].push_back(std::abs(dp[k]));
-    for (int k = 0; k < 3; ++k) errs[3 + k].push_back(std::abs(wrapAngle(rpy_est[k] - rpy_true[k])));
-    for (int m = 0; m < 4; ++m) centre_errs.push_back((e.pose.image_px[m] - truth.marker_px[m]).norm());
+    for (int k = 0; k < 3; ++k)
+      errs[3 + k].push_back(std::abs(wrapAngle(rpy_est[k] - rpy_true[k])));
+    for (int m = 0; m < 4; ++m)
+      centre_errs.push_back((e.pose.image_px[m] - truth.marker_px[m]).norm());
   }
   for (int k = 0; k < 6; ++k) accumulate(errs[k], &rep.error[k]);
   accumulate(centre_errs, &rep.centre_error_px);
@@ -117,15 +119,15 @@ std::string AccuracyReport::markdownHeader() {
 
 std::string AccuracyReport::markdownRow(const std::string& label) const {
   char buf[512];
-  std::snprintf(buf, sizeof buf,
-                "| %s | %d | %.1f %% | %d | %.2f ± %.2f | %.2f ± %.2f | %.2f ± %.2f | %.3f ± %.3f | "
-                "%.3f ± %.3f | %.3f ± %.3f | %.3f |\n",
-                label.c_str(), frames, frames ? 100.0 * found / frames : 0.0, wrong,
-                100 * error[0].mean, 100 * error[0].stddev, 100 * error[1].mean,
-                100 * error[1].stddev, 100 * error[2].mean, 100 * error[2].stddev,
-                radToDeg(error[3].mean), radToDeg(error[3].stddev), radToDeg(error[4].mean),
-                radToDeg(error[4].stddev), radToDeg(error[5].mean), radToDeg(error[5].stddev),
-                centre_error_px.mean);
+  std::snprintf(
+      buf, sizeof buf,
+      "| %s | %d | %.1f %% | %d | %.2f ± %.2f | %.2f ± %.2f | %.2f ± %.2f | %.3f ± %.3f | "
+      "%.3f ± %.3f | %.3f ± %.3f | %.3f |\n",
+      label.c_str(), frames, frames ? 100.0 * found / frames : 0.0, wrong, 100 * error[0].mean,
+      100 * error[0].stddev, 100 * error[1].mean, 100 * error[1].stddev, 100 * error[2].mean,
+      100 * error[2].stddev, radToDeg(error[3].mean), radToDeg(error[3].stddev),
+      radToDeg(error[4].mean), radToDeg(error[4].stddev), radToDeg(error[5].mean),
+      radToDeg(error[5].stddev), centre_error_px.mean);
   return buf;
 }
 

@@ -136,6 +136,8 @@ class FlightManager {
   // For live gain changes.
   PositionController& controller() { return controller_; }
   const FlightManagerConfig& config() const { return config_; }
+  // The velocity estimate from differenced, low-passed poses (W, m/s); zero before any pose.
+  const Eigen::Vector3d& velocityEstimate_world_m_s() const { return velocity_est_world_m_s_; }
 
  private:
   void transition(FlightState next, const char* reason);

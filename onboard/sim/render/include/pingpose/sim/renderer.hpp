@@ -56,7 +56,9 @@ struct RenderConfig {
   Eigen::Vector3d void_bgr{0.04, 0.04, 0.04};
   std::vector<Distractor> distractors;
   std::vector<ClutterPatch> clutter_patches;
-  int motion_blur_samples = 1;  // >= 1; poses interpolated between open and close
+  // >= 1; poses interpolated between open and close. Used where the markers move by more
+  // than kBlurSampleSpacingPx per exposure: one sample per that many pixels of motion.
+  int motion_blur_samples = 1;
   int edge_supersampling = 4;   // n x n samples in pixels on a sphere's edge, 1..8
   bool noise = true;
   double read_noise_dn = 1.5;             // std dev, 8-bit DN
@@ -74,6 +76,8 @@ struct RenderTruth {
   std::array<bool, 4> marker_visible{};      // centre in front of the camera and inside the image
   std::array<double, 4> marker_radius_px{};  // approximate apparent radius (0 if not in front)
 };
+
+inline constexpr double kBlurSampleSpacingPx = 0.75;
 
 // Side of the wall and floor texture tiles (they repeat with this period).
 inline constexpr double kWallTileSizeM = 5.12;

@@ -14,11 +14,11 @@ namespace pingpose::eval {
 
 // Vehicle poses in the world (CONVENTIONS.md default rig), uniformly sampled.
 struct OperatingRange {
-  double distance_min_m = 0.6, distance_max_m = 3.5;  // X_W, in front of the pattern
-  double lateral_max_m = 1.0;                          // |Y_W|
-  double height_min_m = 0.1, height_max_m = 1.4;       // Z_W
-  double yaw_max_rad = 30.0 * 3.14159265358979 / 180;  // from facing the pattern (yaw = pi)
-  double tilt_max_rad = 15.0 * 3.14159265358979 / 180; // |roll|, |pitch|
+  double distance_min_m = 0.6, distance_max_m = 3.5;    // X_W, in front of the pattern
+  double lateral_max_m = 1.0;                           // |Y_W|
+  double height_min_m = 0.1, height_max_m = 1.4;        // Z_W
+  double yaw_max_rad = 30.0 * 3.14159265358979 / 180;   // from facing the pattern (yaw = pi)
+  double tilt_max_rad = 15.0 * 3.14159265358979 / 180;  // |roll|, |pitch|
   // A sample counts only when every ball is inside the image by this margin (pixels).
   double image_margin_px = 4.0;
 };

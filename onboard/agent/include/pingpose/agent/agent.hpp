@@ -1,0 +1,110 @@
+#pragma once
+// The onboard agent's 60 Hz pipeline: frame -> estimator -> flight manager and the four
+// PIDs -> vehicle command, with per-stage timing. Never throws inside the loop: a bad frame
+// or a failed stage is held and reported, and the flight manager's failsafes take over.
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include "pingpose/agent/config.hpp"
+#include "pingpose/agent/interfaces.hpp"
+#include "pingpose/agent/stats.hpp"
+#include "pingpose/control/flight_manager.hpp"
+#include "pingpose/estimator/estimator.hpp"
+
+namespace pingpose::agent {
+
+// Everything one tick produced, for telemetry, logs and scenario reports.
+struct TickRecord {
+  std::uint64_t time_us = 0;           // agent clock at the start of the tick
+  std::uint64_t exposure_time_us = 0;  // of the frame used
+  std::uint64_t frame_sequence = 0;
+  bool pose_found = false;
+  double confidence = 0;
+  const char* estimator_reason = "";
+  Eigen::Isometry3d T_world_body_est = Eigen::Isometry3d::Identity();
+  std::array<Eigen::Vector2d, 4> markers_px{};                   // L, M, R, S when found
+  Eigen::Vector3d velocity_world_m_s = Eigen::Vector3d::Zero();  // flight manager's estimate
+  FlightOutput flight;                                           // state, setpoint, command, mode
+  PositionControlStatus control;                                 // each PID's P, I, D and output
+  // Stage times of this tick, microseconds.
+  double capture_us = 0, detect_us = 0, pose_us = 0, control_us = 0;
+  double latency_us = 0;  // frame available -> command sent
+};
+
+struct AgentTiming {
+  RunningStats capture, detect, pose, control, latency, period_jitter;
+};
+
+class Agent {
+ public:
+  // The parts are owned by the caller and outlive the agent.
+  Agent(const AgentConfig& config, CameraSource* camera, VehicleLink* vehicle, Clock* clock);
+
+  // One pipeline cycle: grab a frame, estimate, fly, command. false when the camera
+  // ended or failed (the vehicle then gets motors-off).
+  bool tick(bool link_alive = true);
+
+  // Commands from other threads (the link) take this lock around flight() calls; tick()
+  // holds it while it runs the flight manager.
+  std::mutex& commandMutex() { return command_mutex_; }
+  // Applied by the next tick, before its frame is processed (the detector is not
+  // thread-safe). Any thread.
+  void requestColourThresholds(const ColourThresholds& t);
+  // The same with commandMutex() already held by the caller.
+  void requestColourThresholdsLocked(const ColourThresholds& t) { pending_colour_ = t; }
+  const CameraFrame& lastFrame() const { return frame_; }
+
+  FlightManager& flight() { return flight_; }
+  const FlightManager& flight() const { return flight_; }
+  Estimator& estimator() { return estimator_; }
+  const TickRecord& last() const { return last_; }
+  const AgentTiming& timing() const { return timing_; }
+  void resetTiming() { timing_ = AgentTiming{}; }
+  const AgentConfig& config() const { return config_; }
+  // Called at the end of every tick with its record (telemetry, logging, scenarios).
+  void setTickObserver(std::function<void(const TickRecord&)> f) { observer_ = std::move(f); }
+
+ private:
+  AgentConfig config_;
+  CameraSource* camera_;
+  VehicleLink* vehicle_;
+  Clock* clock_;
+  Estimator estimator_;
+  FlightManager flight_;
+  CameraFrame frame_;
+  TickRecord last_;
+  AgentTiming timing_;
+  std::uint64_t last_tick_start_us_ = 0;
+  bool have_last_tick_ = false;
+  std::function<void(const TickRecord&)> observer_;
+  std::mutex command_mutex_;
+  std::optional<ColourThresholds> pending_colour_;
+};
+
+// Lockstep: time is whatever the simulator says; waiting jumps.
+class LockstepClock final : public Clock {
+ public:
+  std::uint64_t nowUs() const override { return now_us_; }
+  void waitUntilUs(std::uint64_t t) override { now_us_ = std::max(now_us_, t); }
+  bool realtime() const override { return false; }
+
+ private:
+  std::uint64_t now_us_ = 0;
+};
+
+// Wall clock (steady), zero at construction.
+class RealtimeClock final : public Clock {
+ public:
+  RealtimeClock();
+  std::uint64_t nowUs() const override;
+  void waitUntilUs(std::uint64_t t_us) override;
+  bool realtime() const override { return true; }
+
+ private:
+  std::int64_t start_ns_;
+};
+
+}  // namespace pingpose::agent

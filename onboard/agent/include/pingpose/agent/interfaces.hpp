@@ -1,0 +1,55 @@
+#pragma once
+// The swappable parts of the agent, so the same pipeline runs on the simulator and on
+// hardware: where frames come from, where commands go, and what time it is.
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "pingpose/common/image.hpp"
+#include "pingpose/common/vehicle.hpp"
+
+namespace pingpose::agent {
+
+struct CameraFrame {
+  cv::Mat image;  // CV_8UC1 raw Bayer (format) or CV_8UC3 BGR; owned by the source, reused
+  PixelFormat format = PixelFormat::kRggb;
+  std::uint64_t exposure_time_us = 0;  // agent clock, middle of the exposure
+  std::uint64_t sequence = 0;
+};
+
+class CameraSource {
+ public:
+  virtual ~CameraSource() = default;
+  // Waits for the next frame (a simulated source produces it at once). false: end of
+  // stream or a device error (see lastError()); the agent then stops.
+  virtual bool grab(CameraFrame* frame) = 0;
+  virtual std::string lastError() const { return {}; }
+  virtual std::string describe() const = 0;
+};
+
+class VehicleLink {
+ public:
+  virtual ~VehicleLink() = default;
+  // Sends the command for the next control period. Never blocks for long, never throws.
+  virtual void send(const VehicleCommand& command, std::uint64_t time_us) = 0;
+  virtual std::string describe() const = 0;
+};
+
+// Microseconds since the agent's start.
+class Clock {
+ public:
+  virtual ~Clock() = default;
+  virtual std::uint64_t nowUs() const = 0;
+  // Real time: sleeps until t. Lockstep: jumps to t at once.
+  virtual void waitUntilUs(std::uint64_t t_us) = 0;
+  virtual bool realtime() const = 0;
+};
+
+// No vehicle: estimate only.
+class NullVehicle final : public VehicleLink {
+ public:
+  void send(const VehicleCommand&, std::uint64_t) override {}
+  std::string describe() const override { return "none (estimate only)"; }
+};
+
+}  // namespace pingpose::agent

@@ -1,0 +1,71 @@
+#pragma once
+// The agent's side of the ground-station link (protocol/PROTOCOL.md): telemetry at the camera
+// rate, heartbeats, events and camera thumbnails out; authenticated commands in, executed on
+// the flight manager and acknowledged. The network runs on its own thread; the agent loop
+// never waits for it.
+#include <boost/asio/io_context.hpp>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "pingpose/agent/agent.hpp"
+#include "pingpose/agent/sim_world.hpp"
+#include "pingpose/common/result.hpp"
+#include "pingpose/protocol/link.hpp"
+
+namespace pingpose::agent {
+
+class LinkServer final : public protocol::CommandHandler {
+ public:
+  // Opens the socket (and the key file, created 0600 if missing) and starts the network
+  // thread. agent and sim (may be null) must outlive the server.
+  static Result<std::unique_ptr<LinkServer>> start(const LinkOptions& options, Agent* agent,
+                                                   SimWorld* sim);
+  ~LinkServer() override;
+
+  // Call after every agent tick (the agent loop's thread): sends the state message, and
+  // heartbeats, thumbnails, events and finished acks when due.
+  void afterTick(const TickRecord& record);
+  // A ground station was heard from recently.
+  bool linkAlive() const { return link_->linkAlive(); }
+  std::uint16_t port() const { return link_->localPort(); }
+  protocol::LinkCounters counters() const { return link_->counters(); }
+  void sendEvent(protocol::Severity severity, const std::string& text);
+
+  // protocol::CommandHandler (network thread).
+  protocol::Ack handle(const protocol::Command& command, const protocol::Sender& sender) override;
+  std::string configYaml() override;
+
+ private:
+  LinkServer(const LinkOptions& options, Agent* agent, SimWorld* sim);
+  void sendThumbnail(const TickRecord& record);
+
+  LinkOptions options_;
+  Agent* agent_;
+  SimWorld* sim_;
+  boost::asio::io_context io_;
+  std::unique_ptr<protocol::AgentLink> link_;
+  std::thread thread_;
+
+  std::mutex mutex_;  // guards the fields below (network thread vs agent loop)
+  struct PendingDone {
+    protocol::Sender sender;
+    protocol::Ack ack;
+    FlightState until;
+  };
+  std::vector<PendingDone> pending_done_;
+  double thumbnail_rate_hz_;
+  int thumbnail_w_, thumbnail_h_;
+
+  std::uint64_t last_heartbeat_us_ = 0, last_thumbnail_us_ = 0;
+  bool have_heartbeat_ = false, have_thumbnail_ = false;
+  FlightState last_state_ = FlightState::kIdle;
+  bool last_found_ = false, was_crashed_ = false;
+  cv::Mat bgr_, small_;
+  std::vector<std::uint8_t> jpeg_;
+};
+
+}  // namespace pingpose::agent

@@ -1,0 +1,86 @@
+#pragma once
+// The built-in simulator as the agent's camera and vehicle: quadrotor dynamics with wind,
+// and the rendered camera at the frame rate with exposure motion blur, noise and a fixed
+// frame latency. Lockstep: each grab() advances simulated time by one frame period, holding
+// the last command the vehicle received. Deterministic for a given seed.
+#include <deque>
+#include <memory>
+
+#include "pingpose/agent/config.hpp"
+#include "pingpose/agent/interfaces.hpp"
+#include "pingpose/sim/quadrotor.hpp"
+#include "pingpose/sim/renderer.hpp"
+
+namespace pingpose::agent {
+
+// Truth that belongs to one delivered frame.
+struct FrameTruth {
+  Eigen::Isometry3d T_world_body = Eigen::Isometry3d::Identity();  // mid exposure
+  sim::RenderTruth render;
+};
+
+class SimWorld {
+ public:
+  explicit SimWorld(const AgentConfig& config);
+
+  // Advances one frame period with the held command, renders the frame exposed during its
+  // last exposure_s, and delivers the frame from latency_frames periods ago.
+  void advanceFrame(CameraFrame* frame);
+  void setCommand(const VehicleCommand& c) { command_ = c; }
+
+  const sim::Quadrotor& vehicle() const { return quad_; }
+  // Truth of the frame last delivered by advanceFrame().
+  const FrameTruth& deliveredTruth() const { return delivered_truth_; }
+  double time_s() const { return quad_.state().time_s; }
+  double framePeriod_s() const { return period_s_; }
+
+  // Test and scenario hooks: cover the pattern with a black card (it is not seen) and
+  // set the wind model.
+  void setPatternHidden(bool hidden) { pattern_hidden_ = hidden; }
+  bool patternHidden() const { return pattern_hidden_; }
+
+ private:
+  struct Pending {
+    cv::Mat image;
+    FrameTruth truth;
+    std::uint64_t exposure_time_us = 0;
+  };
+  void coverPattern(cv::Mat* image, const sim::RenderTruth& truth) const;
+
+  AgentConfig config_;
+  sim::Quadrotor quad_;
+  sim::Renderer renderer_;
+  double period_s_;
+  VehicleCommand command_;
+  std::deque<Pending> queue_;  // frames rendered but not yet delivered; sized latency + 1
+  std::vector<Pending> pool_;  // recycled buffers, so no allocation per frame after warm-up
+  FrameTruth delivered_truth_;
+  cv::Mat delivered_image_;
+  std::uint64_t sequence_ = 0;
+  bool pattern_hidden_ = false;
+};
+
+class SimCamera final : public CameraSource {
+ public:
+  explicit SimCamera(SimWorld* world) : world_(world) {}
+  bool grab(CameraFrame* frame) override {
+    world_->advanceFrame(frame);
+    return true;
+  }
+  std::string describe() const override { return "simulator (rendered camera)"; }
+
+ private:
+  SimWorld* world_;
+};
+
+class SimVehicle final : public VehicleLink {
+ public:
+  explicit SimVehicle(SimWorld* world) : world_(world) {}
+  void send(const VehicleCommand& command, std::uint64_t) override { world_->setCommand(command); }
+  std::string describe() const override { return "simulator (quadrotor dynamics)"; }
+
+ private:
+  SimWorld* world_;
+};
+
+}  // namespace pingpose::agent

@@ -1,0 +1,112 @@
+#include "pingpose/agent/agent.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+namespace pingpose::agent {
+
+namespace {
+using SteadyClock = std::chrono::steady_clock;
+double usBetween(SteadyClock::time_point a, SteadyClock::time_point b) {
+  return std::chrono::duration<double, std::micro>(b - a).count();
+}
+std::int64_t steadyNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(SteadyClock::now().time_since_epoch())
+      .count();
+}
+}  // namespace
+
+RealtimeClock::RealtimeClock() : start_ns_(steadyNs()) {}
+
+std::uint64_t RealtimeClock::nowUs() const {
+  return static_cast<std::uint64_t>((steadyNs() - start_ns_) / 1000);
+}
+
+void RealtimeClock::waitUntilUs(std::uint64_t t_us) {
+  const auto target = SteadyClock::time_point(
+      std::chrono::nanoseconds(start_ns_ + static_cast<std::int64_t>(t_us) * 1000));
+  std::this_thread::sleep_until(target);
+}
+
+Agent::Agent(const AgentConfig& config, CameraSource* camera, VehicleLink* vehicle, Clock* clock)
+    : config_(config),
+      camera_(camera),
+      vehicle_(vehicle),
+      clock_(clock),
+      estimator_(config.camera_model, config.pattern, config.estimator),
+      flight_(config.flight, config.control) {}
+
+void Agent::requestColourThresholds(const ColourThresholds& t) {
+  std::lock_guard<std::mutex> lock(command_mutex_);
+  pending_colour_ = t;
+}
+
+bool Agent::tick(bool link_alive) {
+  TickRecord& r = last_;
+  r.time_us = clock_->nowUs();
+  const auto wall_start = SteadyClock::now();
+  if (have_last_tick_ && clock_->realtime()) {
+    const double period_us = 1e6 / config_.camera.rate_hz;
+    const double actual_us = static_cast<double>(r.time_us - last_tick_start_us_);
+    timing_.period_jitter.add(std::abs(actual_us - period_us));
+  }
+  last_tick_start_us_ = r.time_us;
+  have_last_tick_ = true;
+
+  if (!camera_->grab(&frame_)) {
+    VehicleCommand off;
+    vehicle_->send(off, clock_->nowUs());
+    return false;
+  }
+  const auto frame_ready = SteadyClock::now();
+  r.capture_us = usBetween(wall_start, frame_ready);
+  r.exposure_time_us = frame_.exposure_time_us;
+  r.frame_sequence = frame_.sequence;
+
+  {
+    std::lock_guard<std::mutex> lock(command_mutex_);
+    if (pending_colour_) {
+      estimator_.setColourThresholds(*pending_colour_);
+      pending_colour_.reset();
+    }
+  }
+  const ImageView view{frame_.image.data, frame_.image.cols, frame_.image.rows,
+                       static_cast<int>(frame_.image.step[0]), frame_.format};
+  const Estimate& e = estimator_.process(view);
+  r.detect_us = e.detect_us;
+  r.pose_us = e.pose_us;
+  r.pose_found = e.found;
+  r.confidence = e.confidence;
+  r.estimator_reason = e.reason;
+  if (e.found) {
+    r.T_world_body_est = e.T_world_body;
+    r.markers_px = e.pose.image_px;
+  }
+
+  const auto control_start = SteadyClock::now();
+  PoseInput pose;
+  pose.valid = e.found;
+  pose.confidence = e.confidence;
+  pose.T_world_body = e.T_world_body;
+  {
+    std::lock_guard<std::mutex> lock(command_mutex_);
+    r.flight = flight_.update(static_cast<double>(r.time_us) * 1e-6, pose, link_alive);
+    r.control = flight_.controller().status();
+    r.velocity_world_m_s = flight_.velocityEstimate_world_m_s();
+  }
+  vehicle_->send(r.flight.command, clock_->nowUs());
+  const auto sent = SteadyClock::now();
+  r.control_us = usBetween(control_start, sent);
+  r.latency_us = usBetween(frame_ready, sent);
+
+  timing_.capture.add(r.capture_us);
+  timing_.detect.add(r.detect_us);
+  timing_.pose.add(r.pose_us);
+  timing_.control.add(r.control_us);
+  timing_.latency.add(r.latency_us);
+  if (observer_) observer_(r);
+  return true;
+}
+
+}  // namespace pingpose::agent

@@ -1,0 +1,171 @@
+#include "pingpose/agent/runtime.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+namespace pingpose::agent {
+
+namespace {
+
+class VideoCaptureSource final : public CameraSource {
+ public:
+  VideoCaptureSource(std::string spec) : spec_(std::move(spec)) {}
+  bool open(std::string* error) {
+    bool ok = false;
+    if (spec_.rfind("v4l2:", 0) == 0) {
+      const std::string dev = spec_.substr(5);
+      ok = capture_.open(dev, cv::CAP_V4L2);
+    } else if (spec_.rfind("gstreamer:", 0) == 0) {
+      ok = capture_.open(spec_.substr(10), cv::CAP_GSTREAMER);
+    } else if (spec_.rfind("video:", 0) == 0) {
+      ok = capture_.open(spec_.substr(6));
+    }
+    if (!ok) *error = "camera.source: cannot open '" + spec_ + "'";
+    return ok;
+  }
+  bool grab(CameraFrame* frame) override {
+    if (!capture_.read(image_) || image_.empty()) {
+      error_ = "end of stream or read error on '" + spec_ + "'";
+      return false;
+    }
+    if (image_.channels() == 4) cv::cvtColor(image_, image_, cv::COLOR_BGRA2BGR);
+    if (image_.channels() == 1) {
+      frame->format = PixelFormat::kRggb;
+    } else {
+      frame->format = PixelFormat::kBgr;
+    }
+    frame->image = image_;
+    frame->sequence = sequence_++;
+    const auto now = std::chrono::steady_clock::now().time_since_epoch();
+    frame->exposure_time_us = static_cast<std::uint64_t>(
+        std::chrono::duration_cast<std::chrono::microseconds>(now).count());
+    return true;
+  }
+  std::string lastError() const override { return error_; }
+  std::string describe() const override { return "OpenCV VideoCapture " + spec_; }
+
+ private:
+  std::string spec_;
+  cv::VideoCapture capture_;
+  cv::Mat image_;
+  std::string error_;
+  std::uint64_t sequence_ = 0;
+};
+
+class ImageSequenceSource final : public CameraSource {
+ public:
+  ImageSequenceSource(std::vector<std::string> files, PixelFormat bayer, std::string dir)
+      : files_(std::move(files)), bayer_(bayer), dir_(std::move(dir)) {}
+  bool grab(CameraFrame* frame) override {
+    while (next_ < files_.size()) {
+      const std::string& f = files_[next_++];
+      image_ = cv::imread(f, cv::IMREAD_UNCHANGED);
+      if (image_.empty() || image_.depth() != CV_8U) {
+        error_ = f + ": unreadable or not an 8-bit image (skipped)";
+        continue;
+      }
+      if (image_.channels() == 4) cv::cvtColor(image_, image_, cv::COLOR_BGRA2BGR);
+      frame->format = image_.channels() == 1 ? bayer_ : PixelFormat::kBgr;
+      frame->image = image_;
+      frame->exposure_time_us = sequence_ * 16667;
+      frame->sequence = sequence_++;
+      return true;
+    }
+    if (error_.empty()) error_ = "end of image sequence";
+    return false;
+  }
+  std::string lastError() const override { return error_; }
+  std::string describe() const override {
+    return "image sequence " + dir_ + " (" + std::to_string(files_.size()) + " files)";
+  }
+
+ private:
+  std::vector<std::string> files_;
+  PixelFormat bayer_;
+  std::string dir_;
+  std::size_t next_ = 0;
+  cv::Mat image_;
+  std::string error_;
+  std::uint64_t sequence_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<CameraSource> makeVideoCaptureSource(const std::string& spec, std::string* error) {
+  auto s = std::make_unique<VideoCaptureSource>(spec);
+  if (!s->open(error)) return nullptr;
+  return s;
+}
+
+std::unique_ptr<CameraSource> makeImageSequenceSource(const std::string& dir, PixelFormat bayer,
+                                                      std::string* error) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) {
+    *error = "camera.source: images:" + dir + " is not a directory";
+    return nullptr;
+  }
+  std::vector<std::string> files;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    std::string ext = entry.path().extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+    if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp" || ext == ".pgm" ||
+        ext == ".ppm" || ext == ".tif" || ext == ".tiff")
+      files.push_back(entry.path().string());
+  }
+  std::sort(files.begin(), files.end());
+  if (files.empty()) {
+    *error = "camera.source: no image files in " + dir;
+    return nullptr;
+  }
+  return std::make_unique<ImageSequenceSource>(std::move(files), bayer, dir);
+}
+
+Result<std::unique_ptr<AgentRuntime>> AgentRuntime::create(const AgentConfig& config) {
+  using R = Result<std::unique_ptr<AgentRuntime>>;
+  std::unique_ptr<AgentRuntime> rt(new AgentRuntime(config));
+  if (config.clock == ClockMode::kRealtime)
+    rt->clock_ = std::make_unique<RealtimeClock>();
+  else
+    rt->clock_ = std::make_unique<LockstepClock>();
+  std::string error;
+  if (config.camera.source == "sim") {
+    rt->sim_ = std::make_unique<SimWorld>(config);
+    rt->camera_ = std::make_unique<SimCamera>(rt->sim_.get());
+  } else if (config.camera.source.rfind("images:", 0) == 0) {
+    rt->camera_ =
+        makeImageSequenceSource(config.camera.source.substr(7), config.camera.format, &error);
+  } else {
+    rt->camera_ = makeVideoCaptureSource(config.camera.source, &error);
+  }
+  if (!rt->camera_) return R::failure(error);
+  if (config.vehicle == "sim" && rt->sim_)
+    rt->vehicle_ = std::make_unique<SimVehicle>(rt->sim_.get());
+  else
+    rt->vehicle_ = std::make_unique<NullVehicle>();
+  rt->agent_ =
+      std::make_unique<Agent>(config, rt->camera_.get(), rt->vehicle_.get(), rt->clock_.get());
+  return R(std::move(rt));
+}
+
+bool AgentRuntime::step(bool link_alive) {
+  // Real cameras pace themselves (grab blocks); the simulator is paced by the clock.
+  if (sim_) {
+    next_tick_us_ = static_cast<std::uint64_t>(std::llround(ticks_ * 1e6 / config_.camera.rate_hz));
+    clock_->waitUntilUs(next_tick_us_);
+  }
+  ++ticks_;
+  return agent_->tick(link_alive);
+}
+
+std::string AgentRuntime::describe() const {
+  return "camera: " + camera_->describe() + "; vehicle: " + vehicle_->describe() +
+         "; clock: " + (clock_->realtime() ? "real time" : "lockstep");
+}
+
+}  // namespace pingpose::agent

@@ -1,0 +1,181 @@
+# pingpose-agent default configuration. SI units everywhere; the key's suffix names the
+# unit (_m metres, _rad radians, _s seconds, _hz hertz, _n newtons, _px pixels).
+# Every key is optional: a missing key keeps the built-in default shown here. An unknown
+# key, a wrong type or an out-of-range value stops the agent with a message naming the key.
+# Override any key from the command line: pingpose-agent --set control.roll.kp=0.8
+
+camera:
+  calibration_file: ""            # OpenCV or ROS calibration YAML; "" = default rig (640x480, 48 deg)
+  source: sim                     # sim | v4l2:/dev/video0 | gstreamer:PIPELINE | video:FILE | images:DIR
+  format: rggb                    # Bayer order of single-channel frames from real sources
+  rate_hz: 60                     # camera frame rate = control rate
+
+pattern:
+  file: ""                        # pattern YAML; "" = resources/patterns/default.yaml
+  origin_world_m: [0, 0, 1]       # pattern origin in the world (upright, facing +X)
+
+mount:                            # camera on the vehicle (docs/frames.md)
+  position_body_m: [0.06, 0, 0]
+  tilt_up_rad: 0.17453292519943295 # optical axis tilted 10 deg upwards
+
+estimator:
+  min_confidence: 0.5             # a pose counts as found at this confidence or above
+  detector:
+    grid_step_px: 4               # scan grid (the paper: balls are >= 3 px in radius)
+    colour:                       # HSV thresholds of the ball colour
+      hue_min_deg: 6
+      hue_max_deg: 40
+      min_saturation: 0.6
+      min_value: 0.18
+    min_region_pixels: 12
+    max_region_pixels: 20000
+    min_bbox_px: 5
+    max_aspect_ratio: 1.6         # bounding box long side / short side
+    rht_iterations: 48            # Randomized Hough Transform triples per region
+    rht_tolerance_px: 1
+    rht_relative_tolerance: 0.08
+    min_circle_support: 0.7
+    centre_method: subpixel       # subpixel | bbox (the paper's bounding-box centre)
+    max_regions: 64
+    seed: 1
+  pose:
+    root_policy: robust           # robust (every real root, S decides) | paper (largest root)
+    refine: true                  # Gauss-Newton on all four markers
+    refine_iterations: 6
+    sigma_px: 14                  # confidence = exp(-eps^2 / sigma^2)
+    try_other_assignments: true
+    reassign_above_px: 8
+
+control:                          # the paper's four PID loops
+  roll:                           # lateral y error (yaw-aligned frame) -> roll angle, rad per m
+    kp: 1
+    ki: 0.4
+    kd: 0.6
+    integral_limit: 0.1
+    derivative_cutoff_hz: 2
+  pitch:                          # forward x error -> pitch angle, rad per m
+    kp: 1
+    ki: 0.4
+    kd: 0.6
+    integral_limit: 0.1
+    derivative_cutoff_hz: 2
+  yaw:                            # yaw error -> yaw rate, rad/s per rad
+    kp: 2.5
+    ki: 0.2
+    kd: 0
+    integral_limit: 0.3
+    derivative_cutoff_hz: 0
+  thrust:                         # height error -> thrust on top of the hover feed-forward, N per m
+    kp: 6
+    ki: 3
+    kd: 3.5
+    integral_limit: 2
+    derivative_cutoff_hz: 2
+  mass_kg: 0.57                   # hover feed-forward = mass * gravity
+  gravity_m_s2: 9.81
+  max_tilt_rad: 0.35
+  max_yaw_rate_rad_s: 1
+  thrust_min_n: 1
+  thrust_max_n: 11
+  min_tilt_compensation_cos: 0.7
+
+flight:                           # flight manager: states, setpoint motion, failsafes
+  min_confidence: 0.5
+  pose_timeout_s: 0.5             # no pose this long while flying -> pose-loss failsafe
+  pose_coast_s: 0.1
+  pose_recover_s: 0.2
+  link_timeout_s: 2               # ground station silent this long while flying -> hold
+  link_hold_s: 5                  # ... then land
+  takeoff_rate_m_s: 0.4
+  landing_rate_m_s: 0.3
+  setpoint_speed_xy_m_s: 0.5
+  setpoint_yaw_rate_rad_s: 0.8
+  takeoff_tolerance_m: 0.05
+  min_takeoff_height_m: 0.2
+  max_height_m: 2.5
+  idle_thrust_n: 0.5
+  landing_push_below_m: 0.1
+  touchdown_height_margin_m: 0.04
+  touchdown_speed_m_s: 0.1
+  touchdown_time_s: 0.3
+  velocity_filter_hz: 5
+  failsafe_touchdown_speed_m_s: 0.7
+  trim_filter_tau_s: 2
+  failsafe_min_descent_accel_m_s2: 0.05
+  failsafe_time_margin: 2
+  failsafe_max_descent_s: 15
+  nominal_dt_s: 0.016666666666666666
+  max_dt_s: 0.2
+
+vehicle: sim                      # sim | none (estimate only)
+
+agent:
+  clock: lockstep                 # lockstep (as fast as the CPU allows) | realtime
+
+sim:                              # the built-in simulator
+  seed: 1                         # wind, camera noise
+  start_position_world_m: [1.6, 0, 0.05]
+  start_yaw_rad: 3.141592653589793
+  latency_frames: 1               # frames between exposure and delivery
+  exposure_s: 0.004               # shutter time (motion blur)
+  vehicle:                        # close to the AscTec Hummingbird
+    mass_kg: 0.57
+    inertia_kg_m2: [0.007, 0.007, 0.012]
+    gravity_m_s2: 9.81
+    arm_length_m: 0.17
+    yaw_torque_per_thrust_m: 0.016
+    thrust_to_weight: 2.5
+    motor_tau_up_s: 0.0125
+    motor_tau_down_s: 0.025
+    drag_body_n_s_m: [0.2, 0.2, 0.1]
+    attitude_kp_1_s2: 3000
+    attitude_kd_1_s: 130
+    yaw_rate_k_1_s: 20
+    max_angle_command_rad: 0.8
+    gear_height_m: 0.05
+    crash_touchdown_speed_m_s: 1
+    crash_tilt_rad: 1.0471975511965976
+    integration_rate_hz: 1000
+  wind:
+    mean_world_m_s: [0, 0, 0]
+    turbulence_sigma_m_s: [0.3, 0.3, 0.3]
+    turbulence_tau_s: 2
+    gust_rate_hz: 0.1
+    gust_max_m_s: 1
+    gust_min_duration_s: 1
+    gust_max_duration_s: 2
+    gust_horizontal_only: true
+  render:
+    format: rggb
+    ball_bgr: [0.02, 0.3, 0.95]
+    board_bgr: [0.03, 0.03, 0.03]
+    board_margin_m: 0.08
+    light_dir_pattern: [-0.5, 0.1, 0.86]
+    ambient: 0.35
+    diffuse: 0.65
+    exposure_scale: 1
+    background: true
+    background_seed: 1
+    wall_distance_m: 1.5
+    floor_distance_m: 1
+    motion_blur_samples: 3
+    edge_supersampling: 4
+    noise: true
+    read_noise_dn: 1.5
+    shot_noise_gain_e_per_dn: 8
+
+link:                             # the ground-station link (protocol/PROTOCOL.md)
+  listen: 0.0.0.0:14650           # HOST:PORT the agent listens on
+  key_file: ""                    # "" = $XDG_CONFIG_HOME/pingpose/link.key (created 0600)
+  thumbnail_rate_hz: 10           # camera thumbnails to ground stations; 0 = off
+  thumbnail_width_px: 160
+  thumbnail_height_px: 120
+  jpeg_quality: 70
+  flight_volume:                  # setpoints outside this box (world, m) are rejected
+    x_min_m: 0.3
+    x_max_m: 5
+    y_min_m: -3
+    y_max_m: 3
+    z_min_m: 0
+    z_max_m: 3
+  gain_max: 1000                  # kp, ki, kd above this are rejected
