@@ -243,9 +243,9 @@ bool PoseSolver::refine(const std::array<Eigen::Vector2d, 4>& image_px,
     }
     // Gauss-Newton descends the squared error; eps (a sum of norms) may rise on the way
     // even when the pose improves, so it only picks the iterate. Stop once the last step
-    // gained less than 1e-4 of the squared error: the flat tilt direction of a small planar
+    // gained less than 1e-3 of the squared error: the flat tilt direction of a small planar
     // pattern makes the remaining convergence linear and the rest is far below the noise.
-    if (sse >= prev_sse * (1.0 - 1e-4) || it == config_.refine_iterations) break;
+    if (sse >= prev_sse * (1.0 - 1e-3) || it == config_.refine_iterations) break;
     prev_sse = sse;
     // lazyProduct: the default picks the blocked GEMM kernel at this size, 3x slower.
     const Eigen::Matrix<double, 6, 6> H = J.transpose().lazyProduct(J);
@@ -254,7 +254,7 @@ bool PoseSolver::refine(const std::array<Eigen::Vector2d, 4>& image_px,
     if (!solveCholesky6(H, g, &delta)) break;
     // The linear model predicts a gain of g^T H^-1 g = -g.delta; below the stopping
     // threshold the step is not worth a pass to score it.
-    if (-g.dot(delta) < 1e-4 * sse) break;
+    if (-g.dot(delta) < 1e-3 * sse) break;
     const Eigen::Matrix3d dR = expSo3(delta.head<3>());
     R = dR * R;
     t = dR * t + delta.tail<3>();
