@@ -96,6 +96,13 @@ TEST(PoseSolver, ExactInputIsRecoveredWithConfidenceOne) {
   EXPECT_LE(bad, 1);
 }
 
+// Sum of squared reprojection errors: what the refinement minimises.
+double squaredError(const PoseEstimate& e) {
+  double sse = 0;
+  for (int i = 0; i < 4; ++i) sse += (e.reprojected_px[i] - e.image_px[i]).squaredNorm();
+  return sse;
+}
+
 TEST(PoseSolver, NoisyPixelsGiveSmallErrorsAndRefinementLowersEps) {
   const CameraModel cam = CameraModel::defaultVga();
   const Pattern pattern;
@@ -113,7 +120,7 @@ TEST(PoseSolver, NoisyPixelsGiveSmallErrorsAndRefinementLowersEps) {
     const PoseEstimate a = refined.solve(px);
     const PoseEstimate b = raw.solve(px);
     ASSERT_TRUE(a.valid && b.valid) << a.reason << b.reason;
-    EXPECT_LE(a.reprojection_error_px, b.reprojection_error_px + 1e-12);
+    EXPECT_LE(squaredError(a), squaredError(b) + 1e-12);
     refined_count += a.refined;
     err_ref.push_back(positionError(a, T_cp));
     err_raw.push_back(positionError(b, T_cp));
@@ -317,9 +324,9 @@ TEST(PoseSolver, RefinementThroughDistortionLowersEpsUnderNoise) {
     for (auto& p : px) p += Eigen::Vector2d(noise(rng), noise(rng));
     const PoseEstimate a = refined.solve(px), b = raw.solve(px);
     ASSERT_TRUE(a.valid && b.valid);
-    EXPECT_LE(a.reprojection_error_px, b.reprojection_error_px + 1e-12);
-    sum_ref += a.reprojection_error_px;
-    sum_raw += b.reprojection_error_px;
+    EXPECT_LE(squaredError(a), squaredError(b) + 1e-12);
+    sum_ref += squaredError(a);
+    sum_raw += squaredError(b);
   }
   EXPECT_LT(sum_ref, 0.97 * sum_raw);
 }

@@ -44,16 +44,21 @@ protocol::Ack fromResult(const CommandResult& r) {
 
 }  // namespace
 
-LinkServer::LinkServer(const LinkOptions& options, Agent* agent, SimWorld* sim)
+std::uint64_t AgentTimeClock::stamp10us() const {
+  return protocol::wallClockStamp10us();
+}
+
+LinkServer::LinkServer(const LinkOptions& options, Agent* agent, const Clock* clock, SimWorld* sim)
     : options_(options),
       agent_(agent),
       sim_(sim),
+      clock_(*clock),
       thumbnail_rate_hz_(options.thumbnail_rate_hz),
       thumbnail_w_(options.thumbnail_width_px),
       thumbnail_h_(options.thumbnail_height_px) {}
 
 Result<std::unique_ptr<LinkServer>> LinkServer::start(const LinkOptions& options, Agent* agent,
-                                                      SimWorld* sim) {
+                                                      const Clock* clock, SimWorld* sim) {
   using R = Result<std::unique_ptr<LinkServer>>;
   if (auto e = options.validate()) return R::failure(*e);
   const auto hp = parseHostPort(options.listen);
@@ -61,12 +66,12 @@ Result<std::unique_ptr<LinkServer>> LinkServer::start(const LinkOptions& options
       options.key_file.empty() ? protocol::defaultKeyPath() : options.key_file;
   auto key = protocol::loadOrCreateKeyFile(key_path);
   if (!key) return R::failure(key.error());
-  std::unique_ptr<LinkServer> s(new LinkServer(options, agent, sim));
+  std::unique_ptr<LinkServer> s(new LinkServer(options, agent, clock, sim));
   protocol::AgentLinkConfig lc;
   lc.listen_host = hp->first;
   lc.listen_port = hp->second;
   lc.bounds = options.bounds;
-  s->link_ = std::make_unique<protocol::AgentLink>(s->io_, lc, key.value(), *s);
+  s->link_ = std::make_unique<protocol::AgentLink>(s->io_, lc, key.value(), *s, s->clock_);
   if (auto err = s->link_->open()) return R::failure("link.listen " + options.listen + ": " + *err);
   s->thread_ = std::thread([srv = s.get()] {
     auto guard = boost::asio::make_work_guard(srv->io_);

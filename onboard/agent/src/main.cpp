@@ -146,7 +146,7 @@ int main(int argc, char** argv) {
   AgentRuntime& rt = *runtime.value();
   std::unique_ptr<LinkServer> link;
   if (!no_link) {
-    auto started = LinkServer::start(config->link, &rt.agent(), rt.sim());
+    auto started = LinkServer::start(config->link, &rt.agent(), &rt.clock(), rt.sim());
     if (!started) return fail(started.error());
     link = std::move(started.value());
     std::cout << "pingpose-agent: link on " << config->link.listen << " (port " << link->port()

@@ -1,5 +1,7 @@
 #include "pingpose/pose/p3p.hpp"
 
+#include <limits>
+
 #include <Eigen/Geometry>
 #include <cmath>
 
@@ -86,7 +88,8 @@ P3PQuartic p3pQuartic(const Eigen::Vector3d& f_L, const Eigen::Vector3d& f_M,
 }
 
 int solveP3P(const Eigen::Vector3d& f_L, const Eigen::Vector3d& f_M, const Eigen::Vector3d& f_R,
-             double half_base_m, double offset_m, std::array<P3PSolution, 4>* solutions) {
+             double half_base_m, double offset_m, std::array<P3PSolution, 4>* solutions,
+             bool include_near_roots) {
   const double h = half_base_m;
   const double r_w = offset_m;
   Setup s;
@@ -96,7 +99,11 @@ int solveP3P(const Eigen::Vector3d& f_L, const Eigen::Vector3d& f_M, const Eigen
   const std::array<double, 5> c = quarticInXm(s, h, r_w);
   // Every real root has |x_M| <= r_w (x_M^2 = r_w^2 - n^2 d^2), which brackets them all.
   std::array<double, 4> roots{};
-  const int num_roots = realQuarticRootsInInterval(c, -r_w, r_w, &roots);
+  double near_root = std::numeric_limits<double>::quiet_NaN();
+  int num_roots = realQuarticRootsInInterval(c, -r_w, r_w, &roots, nullptr,
+                                             include_near_roots ? &near_root : nullptr);
+  const int num_exact = num_roots;
+  if (std::isfinite(near_root) && num_roots < 4) roots[num_roots++] = near_root;
 
   // Camera-frame triad of I's in-plane direction P->R and its normal.
   const Eigen::Vector3d b_cam = ez_cam.cross(f_R);
@@ -107,6 +114,7 @@ int solveP3P(const Eigen::Vector3d& f_L, const Eigen::Vector3d& f_M, const Eigen
 
   int count = 0;
   for (int i = 0; i < num_roots; ++i) {
+    const bool exact = i < num_exact;
     const double x_M = roots[i];
     const double x = x_M - x_C;
     // P is the second intersection of line B M' with k: P = B + t (M' - B) with
@@ -129,7 +137,8 @@ int solveP3P(const Eigen::Vector3d& f_L, const Eigen::Vector3d& f_M, const Eigen
     const double d_pm = std::abs(k_pow) * std::sqrt(bm2);
     const double z_M = d_pm * n;
     const double r_M = std::sqrt(x_M * x_M + z_M * z_M);
-    if (!(std::abs(r_M - r_w) <= 1e-4 * r_w)) continue;  // not a root of the real problem
+    // Not a root of the real problem; a near root only has to be roughly on circle w.
+    if (!(std::abs(r_M - r_w) <= (exact ? 1e-4 : 0.25) * r_w)) continue;
     // delta = atan2(z_M, x_M): the canonical frame is I rotated about y so M = (r_w, 0, 0).
     const double cd = x_M / r_M, sd = z_M / r_M;
     Eigen::Matrix3d R_can_int;
@@ -141,6 +150,7 @@ int solveP3P(const Eigen::Vector3d& f_L, const Eigen::Vector3d& f_M, const Eigen
     out.R_canonical_camera = R_can_int * (A_int * A_cam.transpose());
     out.position_canonical_m = Eigen::Vector3d(p_x * cd, p_y, -p_x * sd);
     out.root = x;
+    out.exact = exact;
   }
   return count;
 }

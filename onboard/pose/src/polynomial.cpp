@@ -194,7 +194,9 @@ double positiveRootBound(double a3, double a2, double a1, double a0) {
 }  // namespace
 
 int realQuarticRootsInInterval(const std::array<double, 5>& c, double lo, double hi,
-                               std::array<double, 4>* roots, QuarticRootStats* stats) {
+                               std::array<double, 4>* roots, QuarticRootStats* stats,
+                               double* near_root) {
+  if (near_root) *near_root = std::numeric_limits<double>::quiet_NaN();
   QuarticRootStats local;
   QuarticRootStats& st = stats ? *stats : local;
   st = QuarticRootStats{};
@@ -232,6 +234,8 @@ int realQuarticRootsInInterval(const std::array<double, 5>& c, double lo, double
       const double t = -0.5 * q1 - std::copysign(std::sqrt(disc), q1);
       r[n++] = polish(p, t, scale);
       if (t != 0.0) r[n++] = polish(p, q0 / t, scale);
+    } else if (near_root && -0.5 * q1 >= lo && -0.5 * q1 <= hi) {
+      *near_root = -0.5 * q1;
     }
   }
   if (!converged) {

@@ -118,6 +118,7 @@ std::optional<std::string> PoseConfig::validate() const {
 
 struct PoseSolver::Candidate {
   bool found = false;
+  bool refined = false;
   Eigen::Isometry3d T_camera_pattern = Eigen::Isometry3d::Identity();
   double eps = kInf;
   std::array<Eigen::Vector2d, 4> reprojected{};
@@ -161,31 +162,53 @@ double PoseSolver::reprojectionError(const Eigen::Isometry3d& T_camera_pattern,
 bool PoseSolver::evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_px,
                                     const std::array<Eigen::Vector3d, 4>& bearings,
                                     Candidate* best) const {
+  const bool robust = config_.root_policy == RootPolicy::kRobust;
   std::array<P3PSolution, 4> solutions;
-  const int n =
-      solveP3P(bearings[0], bearings[1], bearings[2], half_base_m_, offset_m_, &solutions);
-  const int considered = config_.root_policy == RootPolicy::kPaper ? std::min(n, 1) : n;
+  const int n = solveP3P(bearings[0], bearings[1], bearings[2], half_base_m_, offset_m_, &solutions,
+                         /*include_near_roots=*/robust);
+  int exact = 0;
+  for (int k = 0; k < n; ++k) exact += solutions[k].exact;
+  const int considered = robust ? n : std::min(exact, 1);
   best->found = false;
-  best->num_solutions = n;
+  best->num_solutions = exact;
+  // Every solution's pose and its reprojection; L, M and R reproject exactly for an exact
+  // P3P solution, so S tells them apart.
+  std::array<Candidate, 4> cands;
+  std::array<double, 4> s_px;
+  int num = 0;
   double best_s_px = kInf;
   for (int k = 0; k < considered; ++k) {
     Eigen::Isometry3d T_canonical_camera = Eigen::Isometry3d::Identity();
     T_canonical_camera.linear() = solutions[k].R_canonical_camera;
     T_canonical_camera.translation() = solutions[k].position_canonical_m;
-    const Eigen::Isometry3d T_camera_pattern =
-        (T_pattern_canonical_ * T_canonical_camera).inverse(Eigen::Isometry);
-    std::array<Eigen::Vector2d, 4> reprojected;
+    Candidate& c = cands[num];
+    c.T_camera_pattern = (T_pattern_canonical_ * T_canonical_camera).inverse(Eigen::Isometry);
     bool in_front = false;
-    const double eps = reprojectionError(T_camera_pattern, image_px, &reprojected, &in_front);
-    if (!in_front || !std::isfinite(eps)) continue;
-    // L, M and R reproject exactly for every P3P solution; S tells them apart.
-    const double s_px = (reprojected[3] - image_px[3]).norm();
-    if (s_px < best_s_px) {
-      best_s_px = s_px;
-      best->found = true;
-      best->T_camera_pattern = T_camera_pattern;
-      best->eps = eps;
-      best->reprojected = reprojected;
+    c.eps = reprojectionError(c.T_camera_pattern, image_px, &c.reprojected, &in_front);
+    if (!in_front || !std::isfinite(c.eps)) continue;
+    c.found = true;
+    s_px[num] = solutions[k].exact ? (c.reprojected[3] - image_px[3]).norm() : c.eps;
+    best_s_px = std::min(best_s_px, s_px[num]);
+    ++num;
+  }
+  if (num == 0) return false;
+  const bool refining = config_.refine && config_.refine_iterations > 0;
+  // Under pixel noise two solutions can reproject S almost equally well (a small planar
+  // pattern seen from afar), and a near solution is no exact P3P solution at all: refine
+  // every plausible candidate on all four markers and keep the smallest squared error.
+  double best_sse = kInf;
+  for (int k = 0; k < num; ++k) {
+    Candidate& c = cands[k];
+    if (refining && robust && !(s_px[k] <= 3.0 * best_s_px + 3.0)) continue;
+    if (!refining && s_px[k] > best_s_px) continue;
+    if (refining) c.refined = refine(image_px, &c.T_camera_pattern, &c.eps, &c.reprojected);
+    double sse = 0;
+    for (int i = 0; i < 4; ++i) sse += (c.reprojected[i] - image_px[i]).squaredNorm();
+    if (sse < best_sse) {
+      best_sse = sse;
+      const int num_solutions = best->num_solutions;
+      *best = c;
+      best->num_solutions = num_solutions;
     }
   }
   return best->found;
@@ -196,8 +219,9 @@ bool PoseSolver::refine(const std::array<Eigen::Vector2d, 4>& image_px,
                         std::array<Eigen::Vector2d, 4>* reprojected) const {
   Eigen::Matrix3d R = T_camera_pattern->linear();
   Eigen::Vector3d t = T_camera_pattern->translation();
-  const double start_eps = *eps;
-  double best_eps = start_eps, prev_sse = kInf;
+  double start_sse = 0;
+  for (int i = 0; i < 4; ++i) start_sse += ((*reprojected)[i] - image_px[i]).squaredNorm();
+  double best_sse = start_sse, best_eps = *eps, prev_sse = kInf;
   Eigen::Matrix3d best_R = R;
   Eigen::Vector3d best_t = t;
   std::array<Eigen::Vector2d, 4> best_reprojected = *reprojected;
@@ -235,14 +259,16 @@ bool PoseSolver::refine(const std::array<Eigen::Vector2d, 4>& image_px,
       }
     }
     if (!ok || !std::isfinite(cur_eps)) break;
-    if (cur_eps < best_eps) {
+    // Gauss-Newton minimises the squared error, the maximum-likelihood criterion for
+    // Gaussian pixel noise; eps (a sum of distances) is only reported.
+    if (sse < best_sse) {
+      best_sse = sse;
       best_eps = cur_eps;
       best_R = R;
       best_t = t;
       best_reprojected = uv;
     }
-    // Gauss-Newton descends the squared error; eps (a sum of norms) may rise on the way
-    // even when the pose improves, so it only picks the iterate. Stop once the last step
+    // Stop once the last step
     // gained less than 1e-3 of the squared error: the flat tilt direction of a small planar
     // pattern makes the remaining convergence linear and the rest is far below the noise.
     if (sse >= prev_sse * (1.0 - 1e-3) || it == config_.refine_iterations) break;
@@ -261,7 +287,7 @@ bool PoseSolver::refine(const std::array<Eigen::Vector2d, 4>& image_px,
     // Converged (1e-9 rad / 1e-9 m); the last update is not worth another pass.
     if (delta.squaredNorm() < 1e-18) break;
   }
-  if (!(best_eps < start_eps)) return false;
+  if (!(best_sse < start_sse)) return false;
   T_camera_pattern->linear() = best_R;
   T_camera_pattern->translation() = best_t;
   *eps = best_eps;
@@ -393,9 +419,7 @@ PoseEstimate PoseSolver::solve(const std::array<Eigen::Vector2d, 4>& points_px) 
   }
 
   for (int m = 0; m < 4; ++m) est.image_px[m] = points_px[best_assignment[m]];
-  // Below a micro-pixel there is nothing to refine (exact input).
-  if (config_.refine && config_.refine_iterations > 0 && best.eps > 1e-6)
-    est.refined = refine(est.image_px, &best.T_camera_pattern, &best.eps, &best.reprojected);
+  est.refined = best.refined;
 
   const Eigen::Isometry3d T_pattern_camera = best.T_camera_pattern.inverse(Eigen::Isometry);
   if (!T_pattern_camera.matrix().allFinite() || !std::isfinite(best.eps)) {

@@ -18,12 +18,28 @@
 
 namespace pingpose::agent {
 
+// The link's timeouts run on the agent's clock, so a lockstep run measures link silence in
+// simulated time like every other timeout; signing stamps stay on the wall clock.
+class AgentTimeClock final : public protocol::Clock {
+ public:
+  explicit AgentTimeClock(const agent::Clock& clock) : agent_clock_(clock) {}
+  protocol::SteadyTime steadyNow() const override {
+    return protocol::SteadyTime(std::chrono::microseconds(agent_clock_.nowUs()));
+  }
+  std::uint64_t stamp10us() const override;
+
+ private:
+  const agent::Clock& agent_clock_;
+};
+
 class LinkServer final : public protocol::CommandHandler {
  public:
   // Opens the socket (and the key file, created 0600 if missing) and starts the network
-  // thread. agent and sim (may be null) must outlive the server.
+  // thread. agent, clock and sim (may be null) must outlive the server.
   static Result<std::unique_ptr<LinkServer>> start(const LinkOptions& options, Agent* agent,
-                                                   SimWorld* sim);
+                                                   const Clock* clock, SimWorld* sim);
+  // For tests: the link itself (loss filters, counters).
+  protocol::AgentLink& link() { return *link_; }
   ~LinkServer() override;
 
   // Call after every agent tick (the agent loop's thread): sends the state message, and
@@ -40,12 +56,13 @@ class LinkServer final : public protocol::CommandHandler {
   std::string configYaml() override;
 
  private:
-  LinkServer(const LinkOptions& options, Agent* agent, SimWorld* sim);
+  LinkServer(const LinkOptions& options, Agent* agent, const Clock* clock, SimWorld* sim);
   void sendThumbnail(const TickRecord& record);
 
   LinkOptions options_;
   Agent* agent_;
   SimWorld* sim_;
+  AgentTimeClock clock_;
   boost::asio::io_context io_;
   std::unique_ptr<protocol::AgentLink> link_;
   std::thread thread_;

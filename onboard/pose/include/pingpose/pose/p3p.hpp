@@ -13,6 +13,9 @@ struct P3PSolution {
   Eigen::Vector3d position_canonical_m = Eigen::Vector3d::Zero();
   // The quartic's root x = x_M - x_C (metres) this solution came from.
   double root = 0;
+  // false for a near solution: from the real part of a complex root pair (see
+  // solveP3P's include_near_roots), not an exact solution of the three correspondences.
+  bool exact = true;
 };
 
 // f_L, f_M, f_R: unit bearing vectors in the camera frame towards L, M, R. The canonical
@@ -22,8 +25,13 @@ struct P3PSolution {
 // their number (0..4), sorted by root descending, so solutions[0] is the paper's
 // "largest root" choice. Returns 0 for degenerate bearings (l parallel to r, or m
 // perpendicular to the plane of l and r). No heap allocation.
+//
+// include_near_roots: also return, after the exact ones, the approximate solution of a
+// complex root pair that pixel noise made out of two close real roots (e.g. near a frontal
+// view). It reprojects L, M, R only approximately and is meant to seed a refinement.
 int solveP3P(const Eigen::Vector3d& f_L, const Eigen::Vector3d& f_M, const Eigen::Vector3d& f_R,
-             double half_base_m, double offset_m, std::array<P3PSolution, 4>* solutions);
+             double half_base_m, double offset_m, std::array<P3PSolution, 4>* solutions,
+             bool include_near_roots = false);
 
 // The quartic solveP3P builds, for tests and the documentation; c[i] multiplies the i-th
 // power. paper_x is the paper's form in x = x_M - x_C with the corrected coefficients

@@ -19,7 +19,12 @@ struct QuarticRootStats {
 // a Newton run does not converge (no real root, or a double root), a Newton-bisection
 // search over the intervals between the roots of the derivatives takes over; it needs no
 // convergence luck and is only slower. No heap allocation.
+//
+// near_root (optional): when the quadratic left over has a complex pair, the pair's real
+// part, if it lies in [lo, hi] (else NaN). Pixel noise turns two close real roots of a
+// P3P into such a pair; the near root then seeds the refinement where the solution was.
 int realQuarticRootsInInterval(const std::array<double, 5>& c, double lo, double hi,
-                               std::array<double, 4>* roots, QuarticRootStats* stats = nullptr);
+                               std::array<double, 4>* roots, QuarticRootStats* stats = nullptr,
+                               double* near_root = nullptr);
 
 }  // namespace pingpose
