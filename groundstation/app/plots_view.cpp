@@ -29,8 +29,8 @@ struct WindowChoice {
   const char* label;
   double seconds;
 };
-constexpr WindowChoice kWindows[] = {{"10 s", 10},  {"30 s", 30},     {"1 min", 60},
-                                     {"2 min", 120}, {"5 min", 300},  {"10 min", 600},
+constexpr WindowChoice kWindows[] = {{"10 s", 10},     {"30 s", 30},        {"1 min", 60},
+                                     {"2 min", 120},   {"5 min", 300},      {"10 min", 600},
                                      {"30 min", 1800}, {"whole session", 0}};
 
 }  // namespace
@@ -47,8 +47,9 @@ PlotsView::PlotsView(QWidget* parent) : QWidget(parent) {
   controls->addWidget(window_combo_);
   pause_box_ = new QCheckBox(tr("Pause"));
   pause_box_->setObjectName("plotPauseBox");
-  pause_box_->setToolTip(tr("Freeze the plots; scroll back with the bar below. Dragging or "
-                            "zooming a plot pauses too."));
+  pause_box_->setToolTip(
+      tr("Freeze the plots; scroll back with the bar below. Dragging or "
+         "zooming a plot pauses too."));
   controls->addWidget(pause_box_);
   autoscale_button_ = new QPushButton(tr("Autoscale"));
   autoscale_button_->setObjectName("plotAutoscaleButton");
@@ -111,9 +112,9 @@ PlotsView::PlotsView(QWidget* parent) : QWidget(parent) {
                         {{tr("truth"), S::kTruthYaw, kDeg, kTruth, false, true},
                          {tr("setpoint"), S::kSetpointYaw, kDeg, kSetpoint, true, false},
                          {tr("estimate"), S::kYaw, kDeg, kEstimate, false, false}});
-    Plot conf = makePlot(w, tr("confidence"),
-                         {{tr("confidence"), S::kConfidence, 1.0, QColor(148, 103, 189), false,
-                           false}});
+    Plot conf =
+        makePlot(w, tr("confidence"),
+                 {{tr("confidence"), S::kConfidence, 1.0, QColor(148, 103, 189), false, false}});
     for (Plot* p : {&roll, &pitch, &yaw, &conf}) {
       v->addWidget(p->plot);
       pages_.back().push_back(*p);

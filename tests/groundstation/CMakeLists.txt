@@ -6,3 +6,20 @@ pingpose_add_test(test_gs_core
   SOURCES test_store.cpp test_statistics.cpp test_gains.cpp test_reprojection.cpp
           test_session.cpp test_link_client.cpp
   LIBS pingpose_gs_core)
+
+# The GUI end to end (QtTest, offscreen): the real agent on the simulator, started by the
+# test on a free port with a temporary key file.
+if(TARGET pingpose_gs_gui AND TARGET pingpose-agent)
+  find_package(Qt6 QUIET COMPONENTS Test)
+  if(Qt6Test_FOUND)
+    set(CMAKE_AUTOMOC ON)
+    add_executable(test_gs_gui test_gui.cpp)
+    target_link_libraries(test_gs_gui PRIVATE pingpose_gs_gui Qt6::Test)
+    target_compile_definitions(test_gs_gui PRIVATE
+      PINGPOSE_AGENT_BIN="$<TARGET_FILE:pingpose-agent>")
+    add_dependencies(test_gs_gui pingpose-agent)
+    add_test(NAME test_gs_gui COMMAND test_gs_gui)
+    set_tests_properties(test_gs_gui PROPERTIES TIMEOUT 120
+      ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+  endif()
+endif()

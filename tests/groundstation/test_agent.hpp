@@ -21,7 +21,8 @@ class TestHandler final : public protocol::CommandHandler {
     using FS = protocol::FlightState;
     switch (command.kind()) {
       case protocol::CommandKind::kArm:
-        if (state_ != FS::kIdle && state_ != FS::kLanded) return protocol::Ack::rejected("not idle");
+        if (state_ != FS::kIdle && state_ != FS::kLanded)
+          return protocol::Ack::rejected("not idle");
         state_ = FS::kArmed;
         return protocol::Ack::accepted();
       case protocol::CommandKind::kTakeOff:

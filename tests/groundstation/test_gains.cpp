@@ -62,8 +62,8 @@ TEST(Gains, PresetErrorsNameTheKey) {
 }
 
 TEST(Gains, PercentStepsScaleGainsNotLimits) {
-  AxisGains a{.kp = 1.0, .ki = 0.5, .kd = 0.2, .output_min = -1, .output_max = 1,
-              .integrator_limit = 0.3};
+  AxisGains a{
+      .kp = 1.0, .ki = 0.5, .kd = 0.2, .output_min = -1, .output_max = 1, .integrator_limit = 0.3};
   const AxisGains up = scaleGains(a, 10);
   EXPECT_DOUBLE_EQ(up.kp, 1.1);
   EXPECT_DOUBLE_EQ(up.ki, 0.55);

@@ -71,7 +71,8 @@ class LinkClientTest : public ::testing::Test {
 
 TEST_F(LinkClientTest, TelemetryAndCommandsFlowBothWays) {
   // The agent sends telemetry only after it heard from us (the first heartbeat).
-  ASSERT_TRUE(waitFor([&] { return agent_->link().groundStationCount(std::chrono::steady_clock::now()) > 0; }));
+  ASSERT_TRUE(waitFor(
+      [&] { return agent_->link().groundStationCount(std::chrono::steady_clock::now()) > 0; }));
   sendStates(30, protocol::FlightState::kIdle);
   agent_->link().sendEvent({5, protocol::Severity::kInfo, "hello"});
   ASSERT_TRUE(waitFor([&] { return session_.store().size() >= 25 && !session_.events().empty(); }));
@@ -106,8 +107,8 @@ TEST_F(LinkClientTest, TelemetryAndCommandsFlowBothWays) {
   EXPECT_EQ(session_.commands().find(take_off)->reason, "climbing");
   EXPECT_EQ(agent_->handler().state(), protocol::FlightState::kHovering);
 
-  const std::uint64_t gains = client_->sendCommand(protocol::SetGainsCmd{
-      protocol::Axis::kThrust, 6.5, 3.0, 3.5, true, -4.0, 5.0, 2.0});
+  const std::uint64_t gains = client_->sendCommand(
+      protocol::SetGainsCmd{protocol::Axis::kThrust, 6.5, 3.0, 3.5, true, -4.0, 5.0, 2.0});
   ASSERT_TRUE(waitFor([&] {
     const auto* r = session_.commands().find(gains);
     return r && r->phase == CommandPhase::kAccepted;
@@ -128,7 +129,8 @@ TEST_F(LinkClientTest, TelemetryAndCommandsFlowBothWays) {
 }
 
 TEST_F(LinkClientTest, LinkLossIsReportedAndStopDisconnects) {
-  ASSERT_TRUE(waitFor([&] { return agent_->link().groundStationCount(std::chrono::steady_clock::now()) > 0; }));
+  ASSERT_TRUE(waitFor(
+      [&] { return agent_->link().groundStationCount(std::chrono::steady_clock::now()) > 0; }));
   sendStates(5, protocol::FlightState::kIdle);
   ASSERT_TRUE(waitFor([&] { return session_.link().state == LinkStatus::State::kConnected; }));
   agent_.reset();  // the agent goes silent
@@ -145,8 +147,8 @@ TEST(LinkClient, RefusesAnUnusableKeyFile) {
     std::ofstream f(path);
     f << "short";
   }
-  std::filesystem::permissions(path, std::filesystem::perms::owner_read |
-                                         std::filesystem::perms::owner_write);
+  std::filesystem::permissions(
+      path, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
   LinkClientConfig c;
   c.key_path = path.string();
   LinkClient client(c);

@@ -7,12 +7,18 @@ namespace pingpose::gs {
 
 const char* toString(CommandPhase phase) {
   switch (phase) {
-    case CommandPhase::kSent: return "sent";
-    case CommandPhase::kAccepted: return "accepted";
-    case CommandPhase::kInProgress: return "in progress";
-    case CommandPhase::kDone: return "done";
-    case CommandPhase::kRejected: return "rejected";
-    case CommandPhase::kTimedOut: return "no answer";
+    case CommandPhase::kSent:
+      return "sent";
+    case CommandPhase::kAccepted:
+      return "accepted";
+    case CommandPhase::kInProgress:
+      return "in progress";
+    case CommandPhase::kDone:
+      return "done";
+    case CommandPhase::kRejected:
+      return "rejected";
+    case CommandPhase::kTimedOut:
+      return "no answer";
   }
   return "?";
 }
@@ -71,10 +77,18 @@ void CommandTracker::apply(const CommandUpdate& update) {
   }
   CommandPhase phase = CommandPhase::kSent;
   switch (update.ack.status) {
-    case protocol::AckStatus::kAccepted: phase = CommandPhase::kAccepted; break;
-    case protocol::AckStatus::kRejected: phase = CommandPhase::kRejected; break;
-    case protocol::AckStatus::kInProgress: phase = CommandPhase::kInProgress; break;
-    case protocol::AckStatus::kDone: phase = CommandPhase::kDone; break;
+    case protocol::AckStatus::kAccepted:
+      phase = CommandPhase::kAccepted;
+      break;
+    case protocol::AckStatus::kRejected:
+      phase = CommandPhase::kRejected;
+      break;
+    case protocol::AckStatus::kInProgress:
+      phase = CommandPhase::kInProgress;
+      break;
+    case protocol::AckStatus::kDone:
+      phase = CommandPhase::kDone;
+      break;
   }
   // Repeats of an older status (answers to retries) must not move a command backwards.
   if (isFinal(record->phase) && record->phase != CommandPhase::kTimedOut) return;

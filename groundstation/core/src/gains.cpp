@@ -12,17 +12,22 @@ namespace pingpose::gs {
 
 namespace {
 
-constexpr const char* kKeys[] = {"kp", "ki", "kd", "output_min", "output_max",
-                                 "integrator_limit"};
+constexpr const char* kKeys[] = {"kp", "ki", "kd", "output_min", "output_max", "integrator_limit"};
 
 double* field(AxisGains& g, int k) {
   switch (k) {
-    case 0: return &g.kp;
-    case 1: return &g.ki;
-    case 2: return &g.kd;
-    case 3: return &g.output_min;
-    case 4: return &g.output_max;
-    default: return &g.integrator_limit;
+    case 0:
+      return &g.kp;
+    case 1:
+      return &g.ki;
+    case 2:
+      return &g.kd;
+    case 3:
+      return &g.output_min;
+    case 4:
+      return &g.output_max;
+    default:
+      return &g.integrator_limit;
   }
 }
 
@@ -92,7 +97,8 @@ Result<GainSet> gainsFromAgentConfig(const std::string& yaml) {
   } catch (const YAML::Exception& e) {
     return Result<GainSet>::failure(std::string("agent configuration: ") + e.what());
   }
-  if (auto e = out.validate()) return Result<GainSet>::failure("agent configuration: control." + *e);
+  if (auto e = out.validate())
+    return Result<GainSet>::failure("agent configuration: control." + *e);
   return out;
 }
 

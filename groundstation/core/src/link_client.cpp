@@ -28,7 +28,9 @@ std::optional<std::string> LinkClientConfig::validate() const {
 
 LinkClient::LinkClient(LinkClientConfig config) : config_(std::move(config)) {}
 
-LinkClient::~LinkClient() { stop(); }
+LinkClient::~LinkClient() {
+  stop();
+}
 
 std::optional<std::string> LinkClient::start() {
   if (running_) return "link already running";
@@ -96,9 +98,9 @@ void LinkClient::publishStatus() {
   LinkStatus status;
   const bool alive = link_->agentAlive();
   if (alive) ever_connected_ = true;
-  status.state = alive ? LinkStatus::State::kConnected
-                       : (ever_connected_ ? LinkStatus::State::kLost
-                                          : LinkStatus::State::kConnecting);
+  status.state =
+      alive ? LinkStatus::State::kConnected
+            : (ever_connected_ ? LinkStatus::State::kLost : LinkStatus::State::kConnecting);
   status.state_rate_hz = s.state_rate_hz;
   status.loss_percent = s.loss_percent;
   status.rtt_ms = s.last_rtt_ms;

@@ -33,7 +33,8 @@ Result<RigModel> rigFromAgentConfig(const std::string& yaml) {
   try {
     const YAML::Node root = YAML::Load(yaml);
     if (const YAML::Node mount = root["mount"]) {
-      if (mount["position_body_m"] && !readVector3(mount["position_body_m"], &rig.mount.position_body_m))
+      if (mount["position_body_m"] &&
+          !readVector3(mount["position_body_m"], &rig.mount.position_body_m))
         return Result<RigModel>::failure("mount.position_body_m: expected [x, y, z]");
       if (mount["tilt_up_rad"]) rig.mount.tilt_up_rad = mount["tilt_up_rad"].as<double>();
     }
@@ -82,8 +83,7 @@ ThumbnailOverlay computeOverlay(const protocol::StateMessage& state, const RigMo
     }
   }
   if (state.pose_valid) {
-    const Eigen::Vector3d position(state.position_m[0], state.position_m[1],
-                                   state.position_m[2]);
+    const Eigen::Vector3d position(state.position_m[0], state.position_m[1], state.position_m[2]);
     if (!position.allFinite()) return out;
     const Eigen::Isometry3d T_world_camera =
         makeT_world_body(position, state.rpy_rad[0], state.rpy_rad[1], state.rpy_rad[2]) *

@@ -6,10 +6,14 @@ namespace pingpose::gs {
 
 const char* toString(LinkStatus::State state) {
   switch (state) {
-    case LinkStatus::State::kDisconnected: return "disconnected";
-    case LinkStatus::State::kConnecting: return "connecting";
-    case LinkStatus::State::kConnected: return "connected";
-    case LinkStatus::State::kLost: return "LINK LOST";
+    case LinkStatus::State::kDisconnected:
+      return "disconnected";
+    case LinkStatus::State::kConnecting:
+      return "connecting";
+    case LinkStatus::State::kConnected:
+      return "connected";
+    case LinkStatus::State::kLost:
+      return "LINK LOST";
   }
   return "?";
 }
@@ -55,8 +59,7 @@ std::optional<std::string> GroundSessionConfig::validate() const {
   return std::nullopt;
 }
 
-GroundSession::GroundSession(GroundSessionConfig config)
-    : config_(config), store_(config.store) {}
+GroundSession::GroundSession(GroundSessionConfig config) : config_(config), store_(config.store) {}
 
 void GroundSession::logLocal(protocol::Severity severity, const std::string& text) {
   protocol::Event e;

@@ -14,8 +14,8 @@ constexpr std::array<Series, 4> kSetpointSeries = {Series::kSetpointX, Series::k
                                                    Series::kSetpointZ, Series::kSetpointYaw};
 constexpr std::array<Series, 4> kEstimateSeries = {Series::kX, Series::kY, Series::kZ,
                                                    Series::kYaw};
-constexpr std::array<Series, 4> kTruthSeries = {Series::kTruthX, Series::kTruthY,
-                                                Series::kTruthZ, Series::kTruthYaw};
+constexpr std::array<Series, 4> kTruthSeries = {Series::kTruthX, Series::kTruthY, Series::kTruthZ,
+                                                Series::kTruthYaw};
 
 double error(ErrorAxis axis, double setpoint, double value) {
   const double e = setpoint - value;
@@ -120,9 +120,9 @@ std::optional<StepResponse> latestStepResponse(const TelemetryStore& store, Erro
       const double v = store.value(pose, k);
       return sign * (is_yaw ? wrapAngle(v - from) : v - from) / mag;
     };
-    const double band =
-        std::max(options.settle_band_fraction * mag,
-                 is_yaw ? options.settle_band_min_rad : options.settle_band_min_m) / mag;
+    const double band = std::max(options.settle_band_fraction * mag,
+                                 is_yaw ? options.settle_band_min_rad : options.settle_band_min_m) /
+                        mag;
     std::optional<double> t10, t90;
     double peak = -1e300;
     std::optional<std::size_t> last_outside;
@@ -139,9 +139,9 @@ std::optional<StepResponse> latestStepResponse(const TelemetryStore& store, Erro
     if (!any) return r;
     if (t10 && t90) r.rise_time_s = *t90 - *t10;
     if (t90) r.overshoot_percent = std::max(0.0, (peak - 1.0) * 100.0);
-    const double settle_from =
-        last_outside ? (*last_outside + 1 < n ? store.time(*last_outside + 1) : -1.0)
-                     : store.time(ramp_start);
+    const double settle_from = last_outside
+                                   ? (*last_outside + 1 < n ? store.time(*last_outside + 1) : -1.0)
+                                   : store.time(ramp_start);
     if (settle_from >= 0 && store.lastTime() - settle_from >= options.settle_hold_s)
       r.settling_time_s = settle_from - r.step_time_s;
     return r;

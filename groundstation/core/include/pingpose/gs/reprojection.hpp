@@ -32,7 +32,7 @@ Result<RigModel> rigFromAgentConfig(const std::string& yaml);
 struct ThumbnailOverlay {
   bool measured_valid = false;
   std::array<Eigen::Vector2d, 4> measured_px{};     // thumbnail pixels, L M R S
-  bool reprojected_valid = false;                    // pose valid and all four in front
+  bool reprojected_valid = false;                   // pose valid and all four in front
   std::array<Eigen::Vector2d, 4> reprojected_px{};  // thumbnail pixels, L M R S
   double confidence = 0;
 };

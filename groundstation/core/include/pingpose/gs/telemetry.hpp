@@ -19,12 +19,12 @@ namespace pingpose::gs {
 struct LinkStatus {
   enum class State { kDisconnected, kConnecting, kConnected, kLost };
   State state = State::kDisconnected;
-  std::string detail;         // e.g. the error that stopped the link
-  double state_rate_hz = 0;   // state messages per second (last second)
-  double loss_percent = 0;    // from gaps in the agent's sequence numbers
-  double rtt_ms = -1;         // last command round trip; -1: none yet
+  std::string detail;             // e.g. the error that stopped the link
+  double state_rate_hz = 0;       // state messages per second (last second)
+  double loss_percent = 0;        // from gaps in the agent's sequence numbers
+  double rtt_ms = -1;             // last command round trip; -1: none yet
   double since_heartbeat_s = -1;  // -1: no agent heartbeat yet
-  bool simulating = false;    // the agent flies the simulator (from its heartbeat)
+  bool simulating = false;        // the agent flies the simulator (from its heartbeat)
   std::uint64_t states_received = 0;
 };
 const char* toString(LinkStatus::State state);
@@ -37,7 +37,7 @@ struct CommandUpdate {
   std::uint32_t command_id = 0;
   protocol::CommandKind kind = protocol::CommandKind::kArm;
   Phase phase = Phase::kSent;
-  protocol::Ack ack;  // phase == kAck
+  protocol::Ack ack;        // phase == kAck
   std::string description;  // phase == kSent: e.g. "take_off 0.80 m"
 };
 

@@ -13,22 +13,34 @@
 namespace pingpose::gs {
 
 enum class Series : int {
-  kX, kY, kZ,                         // estimated position in W, m
-  kSetpointX, kSetpointY, kSetpointZ, // m
-  kSetpointYaw,                       // rad
-  kRoll, kPitch, kYaw,                // estimated attitude, rad
-  kVx, kVy, kVz,                      // m/s
-  kConfidence,                        // [0, 1]
-  kPidFirst,                          // 16 series: axis (roll, pitch, yaw, thrust) x (p, i, d, output)
-  kCommandRoll = kPidFirst + 16,      // rad
-  kCommandPitch,                      // rad
-  kCommandYawRate,                    // rad/s
-  kCommandThrust,                     // N
-  kTruthX, kTruthY, kTruthZ,          // simulator truth, m (NaN when absent)
-  kTruthRoll, kTruthPitch, kTruthYaw, // rad (NaN when absent)
-  kFlightState,                       // protocol::FlightState as a number
-  kPoseValid,                         // 0 / 1
-  kTotalTimeUs,                       // agent's per-frame processing time
+  kX,
+  kY,
+  kZ,  // estimated position in W, m
+  kSetpointX,
+  kSetpointY,
+  kSetpointZ,    // m
+  kSetpointYaw,  // rad
+  kRoll,
+  kPitch,
+  kYaw,  // estimated attitude, rad
+  kVx,
+  kVy,
+  kVz,                            // m/s
+  kConfidence,                    // [0, 1]
+  kPidFirst,                      // 16 series: axis (roll, pitch, yaw, thrust) x (p, i, d, output)
+  kCommandRoll = kPidFirst + 16,  // rad
+  kCommandPitch,                  // rad
+  kCommandYawRate,                // rad/s
+  kCommandThrust,                 // N
+  kTruthX,
+  kTruthY,
+  kTruthZ,  // simulator truth, m (NaN when absent)
+  kTruthRoll,
+  kTruthPitch,
+  kTruthYaw,     // rad (NaN when absent)
+  kFlightState,  // protocol::FlightState as a number
+  kPoseValid,    // 0 / 1
+  kTotalTimeUs,  // agent's per-frame processing time
   kCount
 };
 inline constexpr int kSeriesCount = static_cast<int>(Series::kCount);
@@ -60,9 +72,7 @@ class TelemetryStore {
   bool empty() const { return size_ == 0; }
   // Sample i, 0 = oldest kept. i < size().
   double time(std::size_t i) const { return time_s_[physical(i)]; }
-  float value(Series s, std::size_t i) const {
-    return values_[static_cast<int>(s)][physical(i)];
-  }
+  float value(Series s, std::size_t i) const { return values_[static_cast<int>(s)][physical(i)]; }
   double firstTime() const { return time(0); }  // store must not be empty
   double lastTime() const { return time(size_ - 1); }
   // Index of the first sample with time >= t_s (size() if none).
@@ -79,8 +89,8 @@ class TelemetryStore {
   // time order (each bucket contributes its minimum and maximum, in the order they occur).
   // A bucket with NaN samples emits a NaN point so plots show the gap. out_t/out_v are
   // cleared first; their capacity is reused.
-  void decimate(Series s, double t0_s, double t1_s, std::size_t buckets,
-                std::vector<double>& out_t, std::vector<double>& out_v) const;
+  void decimate(Series s, double t0_s, double t1_s, std::size_t buckets, std::vector<double>& out_t,
+                std::vector<double>& out_v) const;
 
  private:
   std::size_t physical(std::size_t i) const {

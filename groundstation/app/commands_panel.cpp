@@ -1,0 +1,175 @@
+#include "commands_panel.hpp"
+
+#include <QDoubleSpinBox>
+#include <QFormLayout>
+#include <QGridLayout>
+#include <QGroupBox>
+#include <QLabel>
+#include <QListWidget>
+#include <QPushButton>
+#include <QVBoxLayout>
+
+namespace pingpose::gs::ui {
+
+namespace {
+constexpr double kDeg = 180.0 / 3.14159265358979323846;
+}
+
+QColor phaseColour(CommandPhase phase) {
+  switch (phase) {
+    case CommandPhase::kSent:
+      return QColor(110, 110, 110);
+    case CommandPhase::kInProgress:
+      return QColor(30, 100, 200);
+    case CommandPhase::kAccepted:
+    case CommandPhase::kDone:
+      return QColor(20, 140, 50);
+    case CommandPhase::kRejected:
+    case CommandPhase::kTimedOut:
+      return QColor(200, 30, 30);
+  }
+  return Qt::black;
+}
+
+CommandsPanel::CommandsPanel(SendFn send_fn, ConfirmFn* confirm, QWidget* parent)
+    : QWidget(parent), send_(std::move(send_fn)), confirm_(confirm) {
+  auto* layout = new QVBoxLayout(this);
+  auto* flight = new QGroupBox(tr("Flight"));
+  auto* grid = new QGridLayout(flight);
+  grid->setColumnStretch(2, 1);
+  int row = 0;
+  auto add_button = [&](const QString& text, const char* name, protocol::CommandKind kind,
+                        QWidget* extra = nullptr) {
+    auto* b = new QPushButton(text);
+    b->setObjectName(name);
+    b->setMinimumHeight(30);
+    grid->addWidget(b, row, 0);
+    if (extra) grid->addWidget(extra, row, 1);
+    grid->addWidget(statusLabel(kind), row, 2);
+    ++row;
+    return b;
+  };
+  QPushButton* arm = add_button(tr("Arm"), "armButton", protocol::CommandKind::kArm);
+  QPushButton* disarm = add_button(tr("Disarm"), "disarmButton", protocol::CommandKind::kDisarm);
+  take_off_height_ = new QDoubleSpinBox;
+  take_off_height_->setObjectName("takeOffHeight");
+  take_off_height_->setRange(0.0, 5.0);
+  take_off_height_->setSingleStep(0.1);
+  take_off_height_->setDecimals(2);
+  take_off_height_->setValue(0.8);
+  take_off_height_->setSuffix(" m");
+  QPushButton* take_off = add_button(tr("Take-off"), "takeOffButton",
+                                     protocol::CommandKind::kTakeOff, take_off_height_);
+  QPushButton* land = add_button(tr("Land"), "landButton", protocol::CommandKind::kLand);
+  QPushButton* hold = add_button(tr("Hold"), "holdButton", protocol::CommandKind::kHold);
+  hold->setToolTip(tr("Hover where the vehicle is now"));
+  layout->addWidget(flight);
+
+  auto* sp_box = new QGroupBox(tr("Setpoint (world frame)"));
+  auto* form = new QGridLayout(sp_box);
+  const char* names[4] = {"x", "y", "z", "yaw"};
+  const char* objects[4] = {"setpointX", "setpointY", "setpointZ", "setpointYaw"};
+  const double defaults[4] = {1.6, 0.0, 0.8, 180.0};
+  for (int i = 0; i < 4; ++i) {
+    sp_[i] = new QDoubleSpinBox;
+    sp_[i]->setObjectName(objects[i]);
+    // Wide ranges on purpose: the agent checks the flight volume and says why it refuses.
+    sp_[i]->setRange(i == 3 ? -360 : -20, i == 3 ? 360 : 20);
+    sp_[i]->setDecimals(i == 3 ? 1 : 2);
+    sp_[i]->setSingleStep(i == 3 ? 5 : 0.1);
+    sp_[i]->setSuffix(i == 3 ? QString::fromUtf8(" °") : QString(" m"));
+    sp_[i]->setValue(defaults[i]);
+    form->addWidget(new QLabel(names[i]), i / 2, (i % 2) * 2);
+    form->addWidget(sp_[i], i / 2, (i % 2) * 2 + 1);
+  }
+  auto* sp_send = new QPushButton(tr("Send setpoint"));
+  sp_send->setObjectName("setpointButton");
+  auto* sp_current = new QPushButton(tr("From current"));
+  sp_current->setObjectName("setpointFromCurrentButton");
+  sp_current->setToolTip(tr("Fill in the agent's current setpoint"));
+  form->addWidget(sp_send, 2, 0, 1, 2);
+  form->addWidget(sp_current, 2, 2, 1, 2);
+  form->addWidget(statusLabel(protocol::CommandKind::kSetSetpoint), 3, 0, 1, 4);
+  layout->addWidget(sp_box);
+
+  auto* log_box = new QGroupBox(tr("Command log"));
+  auto* log_layout = new QVBoxLayout(log_box);
+  log_ = new QListWidget;
+  log_->setObjectName("commandLog");
+  log_->setWordWrap(true);
+  log_layout->addWidget(log_);
+  layout->addWidget(log_box, 1);
+
+  connect(arm, &QPushButton::clicked, this, [this] {
+    if (!(*confirm_)(tr("Arm"), tr("Arm the vehicle? The motors will start at idle."))) return;
+    send(protocol::ArmCmd{});
+  });
+  connect(disarm, &QPushButton::clicked, this, [this] { send(protocol::DisarmCmd{}); });
+  connect(take_off, &QPushButton::clicked, this, [this] {
+    const double h = take_off_height_->value();
+    if (!(*confirm_)(tr("Take-off"), tr("Take off to %1 m?").arg(h, 0, 'f', 2))) return;
+    send(protocol::TakeOffCmd{h});
+  });
+  connect(land, &QPushButton::clicked, this, [this] { send(protocol::LandCmd{}); });
+  connect(hold, &QPushButton::clicked, this, [this] { send(protocol::HoldCmd{}); });
+  connect(sp_send, &QPushButton::clicked, this, [this] {
+    send(protocol::SetSetpointCmd{sp_[0]->value(), sp_[1]->value(), sp_[2]->value(),
+                                  sp_[3]->value() / kDeg});
+  });
+  connect(sp_current, &QPushButton::clicked, this, [this] {
+    if (!last_session_ || !last_session_->store().latest()) return;
+    const auto& s = *last_session_->store().latest();
+    for (int i = 0; i < 3; ++i)
+      sp_[i]->setValue(s.setpoint_position_m[static_cast<std::size_t>(i)]);
+    sp_[3]->setValue(s.setpoint_yaw_rad * kDeg);
+  });
+}
+
+QLabel* CommandsPanel::statusLabel(protocol::CommandKind kind) {
+  auto* l = new QLabel;
+  l->setObjectName(QString("status_%1").arg(protocol::toString(kind)));
+  l->setWordWrap(true);
+  l->setMinimumWidth(120);
+  status_[kind] = l;
+  return l;
+}
+
+void CommandsPanel::send(const protocol::CommandBody& body) {
+  if (send_(body) == 0) {
+    const auto kind = protocol::Command{0, body}.kind();
+    if (auto it = status_.find(kind); it != status_.end()) {
+      it->second->setText(tr("not connected"));
+      it->second->setStyleSheet("color: rgb(200,30,30);");
+    }
+  }
+}
+
+void CommandsPanel::refresh(const GroundSession& session) {
+  last_session_ = &session;
+  const CommandTracker& t = session.commands();
+  if (t.version() == drawn_version_) return;
+  drawn_version_ = t.version();
+  for (auto& [kind, label] : status_) {
+    const CommandRecord* r = t.latest(kind);
+    if (!r) continue;
+    QString text = QString::fromUtf8(toString(r->phase));
+    if (!r->reason.empty()) text += ": " + QString::fromStdString(r->reason);
+    label->setText(text);
+    label->setToolTip(QString::fromStdString(describe(*r)));
+    const QColor c = phaseColour(r->phase);
+    label->setStyleSheet(QString("color: rgb(%1,%2,%3); font-weight: bold;")
+                             .arg(c.red())
+                             .arg(c.green())
+                             .arg(c.blue()));
+  }
+  log_->clear();
+  const auto& records = t.records();
+  const std::size_t first = records.size() > 200 ? records.size() - 200 : 0;
+  for (std::size_t i = records.size(); i-- > first;) {
+    auto* item = new QListWidgetItem(QString::fromStdString(describe(records[i])));
+    item->setForeground(phaseColour(records[i].phase));
+    log_->addItem(item);
+  }
+}
+
+}  // namespace pingpose::gs::ui

@@ -1,0 +1,228 @@
+#include "gains_panel.hpp"
+
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QFileDialog>
+#include <QGridLayout>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QPushButton>
+#include <QVBoxLayout>
+
+namespace pingpose::gs::ui {
+
+namespace {
+const char* kColumns[6] = {"kp", "ki", "kd", "out min", "out max", "I limit"};
+const char* kUnits[protocol::kAxisCount] = {"rad per m", "rad per m", "rad/s per rad", "N per m"};
+
+double get(const AxisGains& g, int k) {
+  const double v[6] = {g.kp, g.ki, g.kd, g.output_min, g.output_max, g.integrator_limit};
+  return v[k];
+}
+void set(AxisGains& g, int k, double v) {
+  double* f[6] = {&g.kp, &g.ki, &g.kd, &g.output_min, &g.output_max, &g.integrator_limit};
+  *f[k] = v;
+}
+}  // namespace
+
+GainsPanel::GainsPanel(SendFn send, QWidget* parent) : QWidget(parent), send_(std::move(send)) {
+  auto* layout = new QVBoxLayout(this);
+  auto* grid = new QGridLayout;
+  grid->addWidget(new QLabel(tr("<b>loop</b>")), 0, 0);
+  for (int k = 0; k < 6; ++k) {
+    auto* h = new QLabel(QString("<b>%1</b>").arg(kColumns[k]));
+    h->setAlignment(Qt::AlignCenter);
+    grid->addWidget(h, 0, k + 1);
+  }
+  for (int a = 0; a < protocol::kAxisCount; ++a) {
+    const auto axis = static_cast<protocol::Axis>(a);
+    auto* name = new QLabel(QString("%1").arg(protocol::toString(axis)));
+    name->setToolTip(tr("gain units: %1 (limits in output units)").arg(kUnits[a]));
+    grid->addWidget(name, a + 1, 0);
+    for (int k = 0; k < 6; ++k) {
+      auto* f = new QDoubleSpinBox;
+      f->setObjectName(QString("gain_%1_%2").arg(protocol::toString(axis)).arg(k));
+      f->setDecimals(4);
+      f->setRange(k >= 3 && k <= 4 ? -1e4 : 0.0, 1e4);
+      f->setSingleStep(k < 3 ? 0.05 : 0.1);
+      f->setMinimumWidth(80);
+      grid->addWidget(f, a + 1, k + 1);
+      fields_[a][k] = f;
+    }
+    auto* apply = new QPushButton(tr("Apply"));
+    apply->setObjectName(QString("applyGains_%1").arg(protocol::toString(axis)));
+    grid->addWidget(apply, a + 1, 7);
+    status_[a] = new QLabel;
+    status_[a]->setObjectName(QString("gainStatus_%1").arg(protocol::toString(axis)));
+    status_[a]->setMinimumWidth(160);
+    status_[a]->setWordWrap(true);
+    grid->addWidget(status_[a], a + 1, 8);
+    connect(apply, &QPushButton::clicked, this, [this, axis] { applyAxis(axis); });
+  }
+  grid->setColumnStretch(8, 1);
+  layout->addLayout(grid);
+
+  auto* buttons = new QHBoxLayout;
+  auto* apply_all = new QPushButton(tr("Apply all"));
+  apply_all->setObjectName("applyAllGains");
+  auto* revert_b = new QPushButton(tr("Revert"));
+  revert_b->setObjectName("revertGains");
+  revert_b->setToolTip(tr("Back to the values the agent last accepted"));
+  auto* fetch = new QPushButton(tr("Read from agent"));
+  fetch->setObjectName("fetchGains");
+  step_axis_ = new QComboBox;
+  step_axis_->addItem(tr("all loops"), -1);
+  for (int a = 0; a < protocol::kAxisCount; ++a)
+    step_axis_->addItem(protocol::toString(static_cast<protocol::Axis>(a)), a);
+  step_percent_ = new QDoubleSpinBox;
+  step_percent_->setRange(1, 100);
+  step_percent_->setValue(10);
+  step_percent_->setSuffix(" %");
+  auto* plus = new QPushButton(tr("+ step"));
+  plus->setObjectName("gainStepUp");
+  auto* minus = new QPushButton(tr("- step"));
+  minus->setObjectName("gainStepDown");
+  auto* save = new QPushButton(tr("Save preset..."));
+  auto* load = new QPushButton(tr("Load preset..."));
+  for (QWidget* w : std::initializer_list<QWidget*>{apply_all, revert_b, fetch})
+    buttons->addWidget(w);
+  buttons->addSpacing(16);
+  buttons->addWidget(new QLabel(tr("kp/ki/kd of")));
+  buttons->addWidget(step_axis_);
+  buttons->addWidget(step_percent_);
+  buttons->addWidget(plus);
+  buttons->addWidget(minus);
+  buttons->addSpacing(16);
+  buttons->addWidget(save);
+  buttons->addWidget(load);
+  buttons->addStretch(1);
+  layout->addLayout(buttons);
+  message_ = new QLabel;
+  message_->setObjectName("gainsMessage");
+  layout->addWidget(message_);
+  layout->addStretch(1);
+
+  connect(apply_all, &QPushButton::clicked, this, [this] { applyAll(); });
+  connect(revert_b, &QPushButton::clicked, this, [this] { revert(); });
+  connect(fetch, &QPushButton::clicked, this, [this] { emit fetchRequested(); });
+  connect(plus, &QPushButton::clicked, this, [this] { step(step_percent_->value()); });
+  connect(minus, &QPushButton::clicked, this, [this] { step(-step_percent_->value()); });
+  connect(save, &QPushButton::clicked, this, [this] {
+    const QString path = QFileDialog::getSaveFileName(this, tr("Save gain preset"), QString(),
+                                                      tr("YAML (*.yaml *.yml)"));
+    if (!path.isEmpty()) savePreset(path);
+  });
+  connect(load, &QPushButton::clicked, this, [this] {
+    const QString path = QFileDialog::getOpenFileName(this, tr("Load gain preset"), QString(),
+                                                      tr("YAML (*.yaml *.yml)"));
+    if (!path.isEmpty()) loadPreset(path);
+  });
+}
+
+void GainsPanel::showMessage(const QString& text, bool error) {
+  message_->setText(text);
+  message_->setStyleSheet(error ? "color: rgb(200,30,30);" : "color: rgb(20,120,40);");
+}
+
+GainSet GainsPanel::editorGains() const {
+  GainSet g;
+  for (int a = 0; a < protocol::kAxisCount; ++a)
+    for (int k = 0; k < 6; ++k) set(g.axes[static_cast<std::size_t>(a)], k, fields_[a][k]->value());
+  return g;
+}
+
+void GainsPanel::setEditorGains(const GainSet& gains) {
+  for (int a = 0; a < protocol::kAxisCount; ++a)
+    for (int k = 0; k < 6; ++k)
+      fields_[a][k]->setValue(get(gains.axes[static_cast<std::size_t>(a)], k));
+}
+
+void GainsPanel::setAgentGains(const GainSet& gains) {
+  applied_ = gains;
+  have_applied_ = true;
+  setEditorGains(gains);
+  showMessage(tr("gains read from the agent's configuration"), false);
+}
+
+bool GainsPanel::applyAxis(protocol::Axis axis) {
+  const int a = static_cast<int>(axis);
+  const AxisGains g = editorGains().axes[static_cast<std::size_t>(a)];
+  if (auto e = g.validate()) {
+    status_[a]->setText(tr("not sent: %1").arg(QString::fromStdString(*e)));
+    status_[a]->setStyleSheet("color: rgb(200,30,30);");
+    return false;
+  }
+  const std::uint64_t ticket = send_(toCommand(axis, g));
+  if (ticket == 0) {
+    status_[a]->setText(tr("not connected"));
+    status_[a]->setStyleSheet("color: rgb(200,30,30);");
+    return false;
+  }
+  in_flight_[ticket] = {axis, g};
+  status_[a]->setText(tr("sent"));
+  status_[a]->setStyleSheet("color: rgb(110,110,110);");
+  return true;
+}
+
+void GainsPanel::applyAll() {
+  for (int a = 0; a < protocol::kAxisCount; ++a) applyAxis(static_cast<protocol::Axis>(a));
+}
+
+void GainsPanel::revert() {
+  setEditorGains(applied_);
+  showMessage(tr("reverted to the gains the agent last accepted"), false);
+}
+
+void GainsPanel::step(double percent) {
+  GainSet g = editorGains();
+  const int which = step_axis_->currentData().toInt();
+  for (int a = 0; a < protocol::kAxisCount; ++a)
+    if (which < 0 || which == a)
+      g.axes[static_cast<std::size_t>(a)] =
+          scaleGains(g.axes[static_cast<std::size_t>(a)], percent);
+  setEditorGains(g);
+}
+
+std::optional<std::string> GainsPanel::savePreset(const QString& path) {
+  auto e = saveGainPreset(path.toStdString(), editorGains());
+  showMessage(e ? QString::fromStdString(*e) : tr("saved %1").arg(path), e.has_value());
+  return e;
+}
+
+std::optional<std::string> GainsPanel::loadPreset(const QString& path) {
+  auto g = loadGainPreset(path.toStdString());
+  if (!g) {
+    showMessage(QString::fromStdString(g.error()), true);
+    return g.error();
+  }
+  setEditorGains(g.value());
+  showMessage(tr("loaded %1 (not applied yet)").arg(path), false);
+  return std::nullopt;
+}
+
+void GainsPanel::refresh(const GroundSession& session) {
+  const CommandTracker& t = session.commands();
+  if (t.version() == drawn_version_) return;
+  drawn_version_ = t.version();
+  for (auto it = in_flight_.begin(); it != in_flight_.end();) {
+    const CommandRecord* r = t.find(it->first);
+    const int a = static_cast<int>(it->second.first);
+    if (!r) {
+      ++it;
+      continue;
+    }
+    QString text = QString::fromUtf8(toString(r->phase));
+    if (!r->reason.empty()) text += ": " + QString::fromStdString(r->reason);
+    status_[a]->setText(text);
+    const QColor c = phaseColour(r->phase);
+    status_[a]->setStyleSheet(QString("color: rgb(%1,%2,%3); font-weight: bold;")
+                                  .arg(c.red())
+                                  .arg(c.green())
+                                  .arg(c.blue()));
+    if (r->phase == CommandPhase::kAccepted || r->phase == CommandPhase::kDone)
+      applied_.axes[static_cast<std::size_t>(a)] = it->second.second;
+    it = isFinal(r->phase) ? in_flight_.erase(it) : std::next(it);
+  }
+}
+
+}  // namespace pingpose::gs::ui

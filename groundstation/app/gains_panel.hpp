@@ -1,0 +1,58 @@
+#pragma once
+// Gains of the four loops: kp, ki, kd and limits per axis; apply (one acked set_gains per
+// axis), revert to the last values the agent accepted, +-percentage steps, and presets as
+// YAML files.
+#include <QWidget>
+#include <map>
+
+#include "commands_panel.hpp"
+#include "pingpose/gs/gains.hpp"
+
+class QDoubleSpinBox;
+class QLabel;
+class QComboBox;
+
+namespace pingpose::gs::ui {
+
+class GainsPanel : public QWidget {
+  Q_OBJECT
+ public:
+  GainsPanel(SendFn send, QWidget* parent = nullptr);
+  // Takes the agent's gains (from its configuration) as the applied values and the editor's.
+  void setAgentGains(const GainSet& gains);
+  bool hasAgentGains() const { return have_applied_; }
+  GainSet editorGains() const;
+  void setEditorGains(const GainSet& gains);
+  const GainSet& appliedGains() const { return applied_; }
+  // Sends set_gains for one axis / every axis; false when not connected or invalid (the
+  // reason shows in the axis's status label).
+  bool applyAxis(protocol::Axis axis);
+  void applyAll();
+  void revert();
+  // percent > 0 raises kp, ki, kd of the axis chosen in the combo box (or all).
+  void step(double percent);
+  // Empty on success, else the error (also shown in the panel).
+  std::optional<std::string> savePreset(const QString& path);
+  std::optional<std::string> loadPreset(const QString& path);
+  void refresh(const GroundSession& session);
+
+ signals:
+  void fetchRequested();
+
+ private:
+  void showMessage(const QString& text, bool error);
+
+  SendFn send_;
+  QDoubleSpinBox* fields_[protocol::kAxisCount][6] = {};
+  QLabel* status_[protocol::kAxisCount] = {};
+  QComboBox* step_axis_ = nullptr;
+  QDoubleSpinBox* step_percent_ = nullptr;
+  QLabel* message_ = nullptr;
+  GainSet applied_;
+  bool have_applied_ = false;
+  // ticket -> (axis, gains sent)
+  std::map<std::uint64_t, std::pair<protocol::Axis, AxisGains>> in_flight_;
+  std::uint64_t drawn_version_ = ~std::uint64_t{0};
+};
+
+}  // namespace pingpose::gs::ui

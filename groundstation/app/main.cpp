@@ -1,0 +1,54 @@
+// pingpose-gs [--connect HOST:PORT] [--key FILE] [--screenshot FILE --screenshot-after S]
+#include <QApplication>
+#include <QCommandLineParser>
+#include <QTimer>
+#include <cstdio>
+
+#include "main_window.hpp"
+#include "plots_view.hpp"
+
+int main(int argc, char** argv) {
+  QApplication app(argc, argv);
+  QApplication::setOrganizationName("pingpose");
+  QApplication::setApplicationName("pingpose-gs");
+  QCommandLineParser parser;
+  parser.setApplicationDescription(
+      "pingpose ground station: the operator's window for flight tests");
+  parser.addHelpOption();
+  QCommandLineOption connect_opt("connect", "Connect to the agent at HOST:PORT at start.",
+                                 "HOST:PORT");
+  QCommandLineOption key_opt("key",
+                             "Link key file (default: the remembered one, else "
+                             "$XDG_CONFIG_HOME/pingpose/link.key).",
+                             "FILE");
+  QCommandLineOption shot_opt("screenshot", "Save a PNG of the main window and quit.", "FILE");
+  QCommandLineOption after_opt("screenshot-after", "Seconds before the screenshot (default 5).",
+                               "S", "5");
+  parser.addOptions({connect_opt, key_opt, shot_opt, after_opt});
+  parser.process(app);
+
+  pingpose::gs::ui::MainWindowOptions options;
+  options.address = parser.value(connect_opt);
+  options.key_path = parser.value(key_opt);
+  options.connect = parser.isSet(connect_opt);
+  pingpose::gs::ui::MainWindow window(options);
+  window.show();
+
+  if (parser.isSet(shot_opt)) {
+    bool ok = false;
+    const double after_s = parser.value(after_opt).toDouble(&ok);
+    if (!ok || after_s < 0) {
+      std::fprintf(stderr, "pingpose-gs: --screenshot-after takes seconds >= 0\n");
+      return 2;
+    }
+    const QString file = parser.value(shot_opt);
+    QTimer::singleShot(static_cast<int>(after_s * 1000), &window, [&window, file] {
+      window.onFrame();
+      window.plots()->replotNow();
+      const bool saved = window.grab().save(file, "PNG");
+      if (!saved) std::fprintf(stderr, "pingpose-gs: cannot write %s\n", qPrintable(file));
+      QApplication::exit(saved ? 0 : 1);
+    });
+  }
+  return app.exec();
+}
