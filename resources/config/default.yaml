@@ -46,6 +46,16 @@ estimator:
     try_other_assignments: true
     reassign_above_px: 8
 
+filter:                           # constant-velocity Kalman filter between estimator and controller
+  enabled: true
+  accel_noise_m_s2: 3             # process noise (white acceleration), per axis
+  yaw_accel_noise_rad_s2: 3
+  position_noise_m: 0.006         # measurement noise of the estimate, per axis
+  yaw_noise_rad: 0.006
+  gate_sigma: 5                   # estimates beyond this many sigma are refused (ambiguity flips)
+  max_refused: 3                  # refusals in a row before the filter restarts from the estimates
+  max_gap_s: 0.5                  # no estimate this long: restart on the next one
+
 control:                          # the paper's four PID loops
   roll:                           # lateral y error (yaw-aligned frame) -> roll angle, rad per m
     kp: 1

@@ -35,6 +35,7 @@ Agent::Agent(const AgentConfig& config, CameraSource* camera, VehicleLink* vehic
       vehicle_(vehicle),
       clock_(clock),
       estimator_(config.camera_model, config.pattern, config.estimator),
+      filter_(config.filter),
       flight_(config.flight, config.control) {}
 
 void Agent::requestColourThresholds(const ColourThresholds& t) {
@@ -86,12 +87,25 @@ bool Agent::tick(bool link_alive) {
 
   const auto control_start = SteadyClock::now();
   PoseInput pose;
-  pose.valid = e.found;
   pose.confidence = e.confidence;
-  pose.T_world_body = e.T_world_body;
+  const double now_s = static_cast<double>(r.time_us) * 1e-6;
+  if (config_.filter.enabled) {
+    r.filter_accepted =
+        e.found && filter_.update(static_cast<double>(r.exposure_time_us) * 1e-6, e.T_world_body);
+    const FilteredPose fp = filter_.predict(now_s);
+    pose.valid = r.filter_accepted && fp.valid;
+    pose.T_world_body = fp.T_world_body;
+    pose.velocity_world_m_s = fp.velocity_world_m_s;
+    r.T_world_body_filtered = fp.T_world_body;
+  } else {
+    r.filter_accepted = e.found;
+    pose.valid = e.found;
+    pose.T_world_body = e.T_world_body;
+    r.T_world_body_filtered = e.T_world_body;
+  }
   {
     std::lock_guard<std::mutex> lock(command_mutex_);
-    r.flight = flight_.update(static_cast<double>(r.time_us) * 1e-6, pose, link_alive);
+    r.flight = flight_.update(now_s, pose, link_alive);
     r.control = flight_.controller().status();
     r.velocity_world_m_s = flight_.velocityEstimate_world_m_s();
   }

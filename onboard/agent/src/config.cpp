@@ -243,6 +243,17 @@ void visitAgent(V v, AgentConfig& c) {
     visitDetector(est.child("detector"), c.estimator.detector);
     visitPose(est.child("pose"), c.estimator.pose);
   }
+  {
+    auto f = v.child("filter");
+    f.boolean("enabled", c.filter.enabled);
+    f.number("accel_noise_m_s2", c.filter.accel_noise_m_s2, 1e-6);
+    f.number("yaw_accel_noise_rad_s2", c.filter.yaw_accel_noise_rad_s2, 1e-6);
+    f.number("position_noise_m", c.filter.position_noise_m, 1e-9);
+    f.number("yaw_noise_rad", c.filter.yaw_noise_rad, 1e-9);
+    f.number("gate_sigma", c.filter.gate_sigma, 1e-3);
+    f.integer("max_refused", c.filter.max_refused, 0, 1000);
+    f.number("max_gap_s", c.filter.max_gap_s, 1e-3);
+  }
   visitControl(v.child("control"), c.control);
   visitFlight(v.child("flight"), c.flight);
   v.text("vehicle", c.vehicle);
@@ -340,6 +351,7 @@ std::optional<std::string> AgentConfig::validate() const {
   if (vehicle == "sim" && camera.source != "sim")
     return "vehicle: the simulated vehicle needs camera.source sim";
   if (auto e = estimator.validate()) return "estimator: " + *e;
+  if (auto e = filter.validate()) return e;
   if (auto e = control.validate()) return e;
   if (auto e = flight.validate()) return e;
   if (auto e = sim.vehicle.validate()) return e;

@@ -13,6 +13,7 @@
 #include "pingpose/agent/stats.hpp"
 #include "pingpose/control/flight_manager.hpp"
 #include "pingpose/estimator/estimator.hpp"
+#include "pingpose/estimator/pose_filter.hpp"
 
 namespace pingpose::agent {
 
@@ -25,7 +26,10 @@ struct TickRecord {
   double confidence = 0;
   const char* estimator_reason = "";
   Eigen::Isometry3d T_world_body_est = Eigen::Isometry3d::Identity();
-  std::array<Eigen::Vector2d, 4> markers_px{};                   // L, M, R, S when found
+  std::array<Eigen::Vector2d, 4> markers_px{};  // L, M, R, S when found
+  // The pose filter's output, predicted to this tick's time; what the controller flies on.
+  bool filter_accepted = false;  // the estimate passed the filter's gate
+  Eigen::Isometry3d T_world_body_filtered = Eigen::Isometry3d::Identity();
   Eigen::Vector3d velocity_world_m_s = Eigen::Vector3d::Zero();  // flight manager's estimate
   FlightOutput flight;                                           // state, setpoint, command, mode
   PositionControlStatus control;                                 // each PID's P, I, D and output
@@ -73,6 +77,7 @@ class Agent {
   VehicleLink* vehicle_;
   Clock* clock_;
   Estimator estimator_;
+  PoseFilter filter_;
   FlightManager flight_;
   CameraFrame frame_;
   TickRecord last_;

@@ -12,6 +12,7 @@
 #include "pingpose/common/result.hpp"
 #include "pingpose/control/flight_manager.hpp"
 #include "pingpose/estimator/estimator.hpp"
+#include "pingpose/estimator/pose_filter.hpp"
 #include "pingpose/protocol/validate.hpp"
 #include "pingpose/sim/quadrotor.hpp"
 #include "pingpose/sim/renderer.hpp"
@@ -61,6 +62,7 @@ struct AgentConfig {
   CameraSection camera;
   std::string pattern_file;  // empty: resources/patterns/default.yaml
   EstimatorConfig estimator;
+  PoseFilterConfig filter;
   PositionControllerConfig control;
   FlightManagerConfig flight;
   std::string vehicle = "sim";  // sim | none
