@@ -265,6 +265,38 @@ TEST(CircleTest, KeepsTheFourLargestLargestFirst) {
   for (int i = 0; i < 3; ++i) EXPECT_GT(r.markers[i].pixel_count, r.markers[i + 1].pixel_count);
 }
 
+TEST(CircleTest, CandidatesListEveryCircularRegionLargestFirstUpToTheLimit) {
+  MarkerDetector d(DetectorConfig{}, CameraModel::defaultVga());
+  constexpr int kMax = DetectionResult::kMaxCandidates;
+  for (int discs : {3, 6, kMax, kMax + 3}) {
+    cv::Mat img = board();
+    std::vector<Eigen::Vector3d> truth;  // x, y, r
+    for (int i = 0; i < discs; ++i) {
+      truth.emplace_back(50.3 + 50 * (i % 12), 120.6 + 200 * (i / 12),
+                         5.0 + 1.3 * ((i * 7) % discs));
+      drawDisc(img, truth.back().x(), truth.back().y(), truth.back().z(), kOrange);
+    }
+    cv::rectangle(img, cv::Rect(300, 380, 40, 40), cv::Scalar(kOrange), cv::FILLED);
+    const DetectionResult r = run(d, img);
+    EXPECT_EQ(r.circular_regions, discs);
+    ASSERT_EQ(r.num_candidates, std::min(discs, kMax));
+    EXPECT_EQ(r.num_markers, std::min(discs, 4));
+    std::sort(truth.begin(), truth.end(),
+              [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return a.z() > b.z(); });
+    for (int i = 0; i < r.num_candidates; ++i) {
+      const MarkerBlob& c = r.candidates[static_cast<std::size_t>(i)];
+      EXPECT_LT((c.centre_px - truth[static_cast<std::size_t>(i)].head<2>()).norm(), 0.1)
+          << discs << " discs, candidate " << i;
+      if (i + 1 < r.num_candidates) {
+        EXPECT_GT(c.pixel_count, r.candidates[static_cast<std::size_t>(i) + 1].pixel_count);
+      }
+      if (i < 4) {
+        EXPECT_EQ(c.centre_px, r.markers[static_cast<std::size_t>(i)].centre_px);
+      }
+    }
+  }
+}
+
 TEST(Centre, SubpixelBeatsBoundingBoxOnAntiAliasedDiscs) {
   MarkerDetector d(DetectorConfig{}, CameraModel::defaultVga());
   std::mt19937 rng(7);
@@ -522,6 +554,11 @@ TEST(Allocation, NoHeapAllocationAfterWarmUp) {
   cv::rectangle(img, cv::Rect(300, 20, 40, 40), cv::Scalar(kOrange), cv::FILLED);
   const cv::Mat raw = mosaic(img, PixelFormat::kGrbg);
   cv::Mat all(480, 640, CV_8UC3, cv::Scalar(kOrange));
+  // More circular regions than the candidate list holds.
+  cv::Mat many = board();
+  for (int i = 0; i < DetectionResult::kMaxCandidates + 4; ++i)
+    drawDisc(many, 30.5 + 50 * (i % 12), 300.2 + 60 * (i / 12), 6 + i % 5, kOrange);
+  const cv::Mat many_raw = mosaic(many, PixelFormat::kRggb);
   DetectionResult r;
   d.detect(viewOf(img, PixelFormat::kBgr), &r);  // warm-up at this size
   g_allocations = 0;
@@ -530,9 +567,12 @@ TEST(Allocation, NoHeapAllocationAfterWarmUp) {
     d.detect(viewOf(img, PixelFormat::kBgr), &r);
     d.detect(viewOf(raw, PixelFormat::kGrbg), &r);
     d.detect(viewOf(all, PixelFormat::kBgr), &r);
+    d.detect(viewOf(many_raw, PixelFormat::kRggb), &r);
   }
   g_count_allocations = false;
   EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(r.num_candidates, DetectionResult::kMaxCandidates);
+  EXPECT_EQ(r.circular_regions, DetectionResult::kMaxCandidates + 4);
   d.detect(viewOf(img, PixelFormat::kBgr), &r);
   EXPECT_EQ(r.num_markers, 4);
 }

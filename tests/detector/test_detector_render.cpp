@@ -144,5 +144,133 @@ TEST(Rendered, SubpixelBeatsBoundingBoxOverManyPoses) {
   EXPECT_LT(e.max_sub, e.max_bbox);
 }
 
+// Moving hover frames as the closed-loop simulator renders them (onboard/agent sim_world):
+// shutter open and close 4 ms apart, three motion-blur samples, tilt up to 10 degrees.
+// Every frame whose balls lie wholly inside the image must give exactly the four balls.
+// (Before the RHT circle was refined by least squares, about 0.7 % of these frames lost a
+// ball to a support of 0.6 against the 0.7 threshold.)
+TEST(Rendered, MovingHoverFramesAlwaysGiveFourMarkers) {
+  const CameraModel cam = CameraModel::defaultVga();
+  MarkerDetector d(DetectorConfig{}, cam);
+  sim::RenderConfig rc = renderConfig(PixelFormat::kRggb);
+  rc.motion_blur_samples = 3;
+  sim::Renderer renderer(cam, test::defaultPattern(), rc);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  cv::Mat img;
+  int frames = 0;
+  double max_err = 0;
+  for (int k = 0; k < 300; ++k) {
+    const Eigen::Vector3d p(1.6 + 0.15 * u(rng), 0.15 * u(rng), 0.8 + 0.1 * u(rng));
+    const double yaw = kPi + 0.1 * u(rng), roll = 0.17 * u(rng), pitch = 0.17 * u(rng);
+    const Eigen::Vector3d v(0.5 * u(rng), 0.5 * u(rng), 0.3 * u(rng));  // m/s
+    const Eigen::Vector3d w(1.0 * u(rng), 1.0 * u(rng), 0.5 * u(rng));  // rad/s
+    const double dt = 0.004;
+    const Eigen::Isometry3d T_open = makeT_world_body(p, roll, pitch, yaw);
+    const Eigen::Isometry3d T_close =
+        makeT_world_body(p + v * dt, roll + w.x() * dt, pitch + w.y() * dt, yaw + w.z() * dt);
+    sim::RenderTruth truth;
+    renderer.render(sim::cameraFromVehicle(T_open), sim::cameraFromVehicle(T_close), 7000 + k, &img,
+                    &truth);
+    bool inside = true;
+    for (int m = 0; m < 4; ++m) {
+      const double margin = truth.marker_radius_px[m] + 1.5;
+      const Eigen::Vector2d& c = truth.marker_px[m];
+      inside = inside && truth.marker_visible[m] && c.x() > margin && c.y() > margin &&
+               c.x() < cam.width_px - 1 - margin && c.y() < cam.height_px - 1 - margin;
+    }
+    if (!inside) continue;
+    ++frames;
+    DetectionResult r;
+    d.detect(viewOf(img, rc.format), &r);
+    ASSERT_EQ(r.num_markers, 4) << "frame " << k << ": " << r.reason;
+    EXPECT_EQ(r.num_candidates, 4) << "frame " << k;
+    test::CentreErrors e;
+    e.add(r, truth);
+    max_err = std::max(max_err, e.max_sub);
+  }
+  std::printf("moving hover: %d frames with four markers, max centre error %.3f px\n", frames,
+              max_err);
+  EXPECT_GE(frames, 250);
+  EXPECT_LT(max_err, 0.6);
+}
+
+// A loose ball between the camera and the pattern images larger than the pattern's balls:
+// it takes first place, so markers[] is not the pattern, but the candidates hold all five.
+TEST(Rendered, FifthBallIsAmongTheCandidates) {
+  const CameraModel cam = CameraModel::defaultVga();
+  MarkerDetector d(DetectorConfig{}, cam);
+  sim::RenderConfig rc = renderConfig(PixelFormat::kRggb);
+  sim::Distractor loose;
+  loose.centre_pattern_m = Eigen::Vector3d(-0.1, 0.0, 0.5);  // 0.5 m in front of the board
+  rc.distractors.push_back(loose);
+  sim::Renderer renderer(cam, test::defaultPattern(), rc);
+  int frame = 0;
+  for (double dy : {-0.1, 0.0, 0.1}) {
+    cv::Mat img;
+    sim::RenderTruth truth;
+    renderer.render(vehiclePose(1.6, dy, 0.8), ++frame, &img, &truth);
+    Eigen::Vector2d loose_px;
+    ASSERT_TRUE(cam.project(truth.T_camera_pattern * loose.centre_pattern_m, &loose_px));
+    DetectionResult r;
+    d.detect(viewOf(img, rc.format), &r);
+    ASSERT_EQ(r.num_candidates, 5) << "dy " << dy;
+    EXPECT_EQ(r.circular_regions, 5);
+    ASSERT_EQ(r.num_markers, 4);
+    for (int i = 0; i < 4; ++i) EXPECT_EQ(r.markers[i].centre_px, r.candidates[i].centre_px);
+    for (int i = 0; i + 1 < r.num_candidates; ++i)
+      EXPECT_GE(r.candidates[i].pixel_count, r.candidates[i + 1].pixel_count);
+    // The loose ball is the largest; each pattern ball is found once, near its truth.
+    EXPECT_LT((r.candidates[0].centre_px - loose_px).norm(), 1.0) << "dy " << dy;
+    for (int m = 0; m < 4; ++m) {
+      int hits = 0;
+      for (int i = 1; i < r.num_candidates; ++i)
+        hits += (r.candidates[i].centre_px - truth.marker_px[m]).norm() < 0.5;
+      EXPECT_EQ(hits, 1) << "dy " << dy << " marker " << m;
+    }
+  }
+}
+
+// Flat orange squares and rectangles on the back wall are not round: never candidates.
+// (From 18 px up; a 6-12 px square with soft, texture-filtered corners can pass as a disc,
+// which the detector before this test accepted too.)
+TEST(Rendered, OrangeRectanglesOnTheWallAreNoCandidates) {
+  const CameraModel cam = CameraModel::defaultVga();
+  MarkerDetector d(DetectorConfig{}, cam);
+  sim::RenderConfig rc = renderConfig(PixelFormat::kRggb);
+  const double sizes[][2] = {{0.08, 0.08}, {0.12, 0.12}, {0.07, 0.09}, {0.10, 0.07},
+                             {0.09, 0.09}, {0.15, 0.10}, {0.08, 0.11}};
+  for (int i = 0; i < 7; ++i) {
+    sim::ClutterPatch patch;
+    // Spread around the pattern as seen from the hover, clear of the board.
+    patch.centre_wall_m =
+        Eigen::Vector2d(-0.45 + 0.15 * (i % 4), (i < 4 ? -0.7 : 0.75) + 0.12 * (i % 2));
+    patch.size_m = Eigen::Vector2d(sizes[i][0], sizes[i][1]);
+    rc.clutter_patches.push_back(patch);
+  }
+  rc.background = true;
+  sim::Renderer renderer(cam, test::defaultPattern(), rc);
+  int frame = 0;
+  for (double dy : {-0.15, 0.0, 0.15})
+    for (double dz : {-0.1, 0.1}) {
+      cv::Mat img;
+      sim::RenderTruth truth;
+      renderer.render(vehiclePose(1.6, dy, 0.8 + dz), ++frame, &img, &truth);
+      DetectionResult r;
+      d.detect(viewOf(img, rc.format), &r);
+      int rejected = 0;
+      for (const RegionInfo& ri : d.lastRegions())
+        rejected += ri.verdict != RegionVerdict::kCircle && ri.pixel_count > 40;
+      EXPECT_GE(rejected, 3) << "the patches must be in view";
+      EXPECT_EQ(r.num_candidates, 4) << "dy " << dy << " dz " << dz;
+      for (int i = 0; i < r.num_candidates; ++i) {
+        double best = 1e9;
+        for (int m = 0; m < 4; ++m)
+          best = std::min(best, (r.candidates[i].centre_px - truth.marker_px[m]).norm());
+        EXPECT_LT(best, 0.5);
+      }
+    }
+}
+
 }  // namespace
 }  // namespace pingpose

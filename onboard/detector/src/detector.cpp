@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 namespace pingpose {
 namespace {
@@ -139,6 +140,12 @@ std::optional<std::string> DetectorConfig::validate() const {
     return std::string("detector.rht_relative_tolerance must be in [0, 1)");
   if (!(min_circle_support >= 0.0 && min_circle_support <= 1.0))
     return std::string("detector.min_circle_support must lie in 0..1");
+  if (!(min_disc_area_ratio >= 0.0 && min_disc_area_ratio <= 1.0))
+    return std::string("detector.min_disc_area_ratio must lie in 0..1");
+  if (!(max_disc_area_ratio >= 1.0 && max_disc_area_ratio <= 100.0))
+    return std::string("detector.max_disc_area_ratio must lie in 1..100");
+  if (!(max_bbox_fill > 0.0 && max_bbox_fill <= 1.0))
+    return std::string("detector.max_bbox_fill must lie in (0, 1]");
   if (max_regions < 4 || max_regions > 100000)
     return std::string("detector.max_regions must be in 4..100000");
   return std::nullopt;
@@ -342,7 +349,30 @@ bool MarkerDetector::circleTest(int begin, int end, const RegionInfo& info, doub
   int best = 0;
   for (int c = 1; c < cells; ++c)
     if (acc[4 * c + 3] > acc[4 * best + 3]) best = c;
-  const double cx = acc[4 * best], cy = acc[4 * best + 1], r = acc[4 * best + 2];
+  // The best cell is the running mean of a few noisy triples, easily half a pixel off on a
+  // ragged (noisy, demosaiced) edge, which then pushes good contour points out of the band.
+  // Refine it by least squares on the points near it before measuring the support.
+  double cx = acc[4 * best], cy = acc[4 * best + 1], r = acc[4 * best + 2];
+  for (int pass = 0; pass < 2; ++pass) {
+    double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0, sxz = 0, syz = 0, sz = 0;
+    int m = 0;
+    for (int i = 0; i < n; ++i) {
+      const std::uint32_t p = static_cast<std::uint32_t>(pts[i]);
+      const double x = unpackX(p) - cx, y = unpackY(p) - cy;
+      if (std::abs(std::sqrt(x * x + y * y) - r) > 2 * tol) continue;
+      const double z = x * x + y * y;
+      sx += x, sy += y, sxx += x * x, syy += y * y, sxy += x * y, sxz += x * z, syz += y * z,
+          sz += z, ++m;
+    }
+    if (m < 6) break;
+    Eigen::Matrix3d A;
+    A << sxx, sxy, sx, sxy, syy, sy, sx, sy, m;
+    const Eigen::Vector3d sol = A.ldlt().solve(-Eigen::Vector3d(sxz, syz, sz));
+    if (!sol.allFinite()) break;
+    const double a = -0.5 * sol[0], b = -0.5 * sol[1], rr = a * a + b * b - sol[2];
+    if (!(rr > 1.0)) break;
+    cx += a, cy += b, r = std::sqrt(rr);
+  }
   int inliers = 0;
   for (int i = 0; i < n; ++i) {
     const std::uint32_t p = static_cast<std::uint32_t>(pts[i]);
@@ -351,7 +381,16 @@ bool MarkerDetector::circleTest(int begin, int end, const RegionInfo& info, doub
   }
   *support_out = static_cast<double>(inliers) / n;
   *cx_out = cx, *cy_out = cy, *r_out = r;
-  return *support_out >= config_.min_circle_support;
+  if (*support_out < config_.min_circle_support) return false;
+  // A contour near a circle is not enough: small squares and blobs whose boundary wanders
+  // within the band pass that. The region must also fill the circle like a disc (boundary
+  // pixel centres lie half a pixel inside the edge, hence r + 0.5) and fill its box like
+  // one (pi/4; a square fills all of it).
+  const int bw = info.x_max - info.x_min + 1, bh = info.y_max - info.y_min + 1;
+  const double disc_ratio = info.pixel_count / (std::numbers::pi * (r + 0.5) * (r + 0.5));
+  const double bbox_fill = static_cast<double>(info.pixel_count) / (bw * bh);
+  return disc_ratio >= config_.min_disc_area_ratio && disc_ratio <= config_.max_disc_area_ratio &&
+         bbox_fill <= config_.max_bbox_fill;
 }
 
 void MarkerDetector::subpixelCentre(const Candidate& cand, const RegionInfo& info,
@@ -617,8 +656,8 @@ void MarkerDetector::detect(const ImageView& image, DetectionResult* out) {
     }
   }
   out->regions = static_cast<int>(num_regions_);
-  // The four largest circular regions, largest first; ties keep scan order.
-  const int keep = std::min(num_candidates, 4);
+  // The largest circular regions, largest first; ties keep scan order.
+  const int keep = std::min(num_candidates, DetectionResult::kMaxCandidates);
   std::partial_sort(candidates_.begin(), candidates_.begin() + keep,
                     candidates_.begin() + num_candidates,
                     [this](const Candidate& a, const Candidate& b) {
@@ -629,7 +668,7 @@ void MarkerDetector::detect(const ImageView& image, DetectionResult* out) {
   for (int i = 0; i < keep; ++i) {
     const Candidate& c = candidates_[static_cast<std::size_t>(i)];
     const RegionInfo& info = regions_[static_cast<std::size_t>(c.region)];
-    MarkerBlob& m = out->markers[static_cast<std::size_t>(i)];
+    MarkerBlob& m = out->candidates[static_cast<std::size_t>(i)];
     m.pixel_count = info.pixel_count;
     m.x_min = info.x_min, m.x_max = info.x_max, m.y_min = info.y_min, m.y_max = info.y_max;
     m.circle_support = info.circle_support;
@@ -638,8 +677,11 @@ void MarkerDetector::detect(const ImageView& image, DetectionResult* out) {
     subpixelCentre(c, info, &m);
     m.centre_px = config_.centre_method == CentreMethod::kBoundingBox ? m.bbox_centre_px
                                                                       : m.subpixel_centre_px;
+    if (i < 4) out->markers[static_cast<std::size_t>(i)] = m;
   }
-  out->num_markers = keep;
+  out->num_candidates = keep;
+  out->circular_regions = num_candidates;
+  out->num_markers = std::min(keep, 4);
   if (keep < 4) {
     out->reason = region_limit ? "region limit reached before four circular regions were found"
                                : "fewer than four circular orange regions";

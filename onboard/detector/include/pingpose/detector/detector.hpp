@@ -34,7 +34,7 @@ enum class CentreMethod { kBoundingBox, kSubpixel };
 struct DetectorConfig {
   int grid_step_px = 4;  // the paper's 4x4 grid: balls are assumed >= 3 px in radius
   ColourThresholds colour;
-  int min_region_pixels = 12;
+  int min_region_pixels = 20;  // a disc of r 2.5 px: below, any blob passes the circle test
   int max_region_pixels = 20000;
   int min_bbox_px = 5;                   // both bbox sides at least this (radius 3 px -> 5..7)
   double max_aspect_ratio = 1.6;         // bbox long side / short side
@@ -43,6 +43,10 @@ struct DetectorConfig {
   double rht_relative_tolerance = 0.08;  // ...or this fraction of the radius if larger: a
                                          // near ball far off-axis images as an ellipse
   double min_circle_support = 0.7;       // fraction of contour pixels near the best circle
+  // Disc test after the circle test: pixel count / (pi (r + 0.5)^2) of the fitted circle...
+  double min_disc_area_ratio = 0.8;
+  double max_disc_area_ratio = 1.25;
+  double max_bbox_fill = 0.9;  // ...and pixel count / bbox area (a disc pi/4, a square 1)
   CentreMethod centre_method = CentreMethod::kSubpixel;
   int max_regions = 64;    // colour regions examined per frame; the scan stops there
   std::uint64_t seed = 1;  // RHT sampling; reseeded per frame, so results repeat
@@ -63,8 +67,15 @@ struct MarkerBlob {
 };
 
 struct DetectionResult {
-  int num_markers = 0;  // 0..4, the largest circular regions, largest first
-  std::array<MarkerBlob, 4> markers;
+  static constexpr int kMaxCandidates = 8;
+  int num_markers = 0;                // 0..4, the largest circular regions, largest first
+  std::array<MarkerBlob, 4> markers;  // = candidates[0 .. num_markers - 1]
+  // Every circular region (the pattern's balls, loose balls, other round orange things), up
+  // to kMaxCandidates, largest first, each with its centres computed. When more than four
+  // are in view, the pattern need not be the four largest: a pose solver may try subsets.
+  int num_candidates = 0;
+  std::array<MarkerBlob, kMaxCandidates> candidates;
+  int circular_regions = 0;  // all regions that passed the circle test (may exceed the list)
   int regions = 0, rejected_size = 0, rejected_aspect = 0, rejected_circle = 0;
   const char* reason = "";  // static text when num_markers < 4
 };
