@@ -1,6 +1,7 @@
 // pingpose-ctl: commands and telemetry from the command line; a ground station like the GUI
 // (it sends heartbeats while it runs). Exit status: 0 acked as accepted (or in progress /
 // done), 1 rejected (reason on stderr), 2 timeout or bad arguments.
+#include <unistd.h>
 #include <boost/asio/io_context.hpp>
 
 #include <atomic>
@@ -17,6 +18,7 @@
 #include "pingpose/protocol/auth.hpp"
 #include "pingpose/protocol/json.hpp"
 #include "pingpose/protocol/link.hpp"
+#include "pingpose/session/writer.hpp"
 
 namespace pp = pingpose::protocol;
 
@@ -42,6 +44,7 @@ const char* kUsage =
     "  colour HMIN HMAX SMIN VMIN  marker colour thresholds (degrees, [0,1])\n"
     "  get-config                  print the agent's configuration (YAML)\n"
     "  watch [--json] [--seconds N]  print state messages (N seconds, or until Ctrl-C)\n"
+    "  record FILE [--seconds N]   record telemetry to a session file (docs/session-format.md)\n"
     "defaults: --agent 127.0.0.1:14650, --key $XDG_CONFIG_HOME/pingpose/link.key\n"
     "exit status: 0 accepted, 1 rejected, 2 timeout or bad arguments\n";
 
@@ -134,7 +137,7 @@ int main(int argc, char** argv) {
   const std::string cmd = opt.words[0];
   std::vector<double> nums;
   for (std::size_t i = 1; i < opt.words.size(); ++i) {
-    if (cmd == "gains" && i == 1) continue;
+    if ((cmd == "gains" || cmd == "record") && i == 1) continue;
     auto n = parseNumber(opt.words[i]);
     if (!n) return badArgs(cmd + ": '" + opt.words[i] + "' is not a number");
     nums.push_back(*n);
@@ -145,6 +148,8 @@ int main(int argc, char** argv) {
   std::optional<pp::CommandBody> body;
   if (cmd == "status" || cmd == "watch") {
     if (!wantArgs(0)) return badArgs(cmd + " takes no arguments");
+  } else if (cmd == "record") {
+    if (!wantArgs(1)) return badArgs("record takes the session FILE");
   } else if (cmd == "arm" || cmd == "disarm" || cmd == "land" || cmd == "hold" || cmd == "estop" ||
              cmd == "get-config") {
     if (!wantArgs(0)) return badArgs(cmd + " takes no arguments");
@@ -245,6 +250,68 @@ int main(int argc, char** argv) {
                     : SteadyClock::time_point::max();
     pump(deadline, [] { return false; });
     if (printed == 0) {
+      std::cerr << "pingpose-ctl: no state from " << opt.host << ":" << opt.port << "\n";
+      return kExitTimeout;
+    }
+    return kExitAccepted;
+  }
+
+  if (cmd == "record") {
+    // Records what the link delivers (decoded messages, reassembled thumbnails), stamped
+    // with the receive time; the writer hands records to the kernel within 0.5 s, so a
+    // killed recorder loses at most that.
+    namespace ps = pingpose::session;
+    ps::SessionWriterConfig wcfg;
+    wcfg.writer_name = "pingpose-ctl";
+    auto created = ps::SessionWriter::create(opt.words[1], wcfg);
+    if (!created) {
+      std::cerr << "pingpose-ctl: " << created.error() << "\n";
+      return kExitTimeout;
+    }
+    ps::SessionWriter& w = *created.value();
+    char host[256] = "";
+    ::gethostname(host, sizeof host - 1);
+    w.writeMetadata(w.nowUs(), {{"role", "ground_station"},
+                                {"host", host},
+                                {"agent_address", opt.host + ":" + std::to_string(opt.port)}});
+    std::uint64_t states = 0, thumbnails = 0, events = 0;
+    link.onState([&](const pp::StateMessage& s) {
+      w.writeMessage(w.nowUs(), s);
+      ++states;
+    });
+    link.onEvent([&](const pp::Event& e) {
+      w.writeMessage(w.nowUs(), e);
+      ++events;
+    });
+    link.onThumbnail([&](const pp::Thumbnail& t) {
+      w.writeThumbnail(w.nowUs(), t);
+      ++thumbnails;
+    });
+    link.onConfig([&](const pp::ConfigText& c) { w.writeConfig(w.nowUs(), c); });
+    link.onAnyAck([&](const pp::Ack& a) { w.writeMessage(w.nowUs(), a); });
+    // The agent's configuration belongs to the session: ask for it once.
+    const pp::CommandBody get_config = pp::GetConfigCmd{};
+    const std::uint64_t sent_us = w.nowUs();
+    std::uint32_t config_id = 0;
+    config_id = link.sendCommand(get_config, [&](const std::optional<pp::Ack>& a) {
+      if (!a) w.writeCommandTimeout(w.nowUs(), config_id);
+    });
+    w.writeCommand(sent_us, pp::Command{config_id, get_config});
+    const auto deadline =
+        opt.seconds ? SteadyClock::now() +
+                          std::chrono::microseconds(static_cast<std::int64_t>(*opt.seconds * 1e6))
+                    : SteadyClock::time_point::max();
+    pump(deadline, [] { return false; });
+    w.close();
+    const auto failed = w.stats().failed_records;
+    std::cerr << "pingpose-ctl: recorded " << states << " states, " << events << " events, "
+              << thumbnails << " thumbnails to " << opt.words[1] << "\n";
+    if (failed > 0) {
+      std::cerr << "pingpose-ctl: " << failed
+                << " records not written: " << w.lastError().value_or("?") << "\n";
+      return kExitTimeout;
+    }
+    if (states == 0) {
       std::cerr << "pingpose-ctl: no state from " << opt.host << ":" << opt.port << "\n";
       return kExitTimeout;
     }

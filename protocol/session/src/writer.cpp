@@ -8,6 +8,7 @@
 #include <cstring>
 
 #include "bytes.hpp"
+#include "pingpose/protocol/fragment.hpp"
 
 namespace pingpose::session {
 
@@ -131,6 +132,21 @@ bool SessionWriter::writeThumbnail(std::uint64_t time_us, const protocol::Thumbn
   putLe(prefix.data() + 8, t.height_px, 2);
   std::lock_guard lock(mutex_);
   return appendLocked(RecordType::kThumbnail, time_us, {prefix, t.jpeg});
+}
+
+bool SessionWriter::writeConfig(std::uint64_t time_us, const protocol::ConfigText& config) {
+  const auto fragments = protocol::splitBlob(protocol::ContentType::kConfig,
+                                             static_cast<std::uint16_t>(config.command_id),
+                                             protocol::encodeConfigBlob(config));
+  if (fragments.empty()) {
+    std::lock_guard lock(mutex_);
+    ++stats_.failed_records;
+    error_ = "config text too large";
+    return false;
+  }
+  bool ok = true;
+  for (const auto& f : fragments) ok = writeMessage(time_us, f) && ok;
+  return ok;
 }
 
 bool SessionWriter::writeCommand(std::uint64_t time_us, const protocol::Command& command) {

@@ -78,6 +78,9 @@ class SessionWriter {
   bool writeMessage(std::uint64_t time_us, const protocol::Message& message,
                     const protocol::Header& header = {});
   bool writeThumbnail(std::uint64_t time_us, const protocol::Thumbnail& thumbnail);
+  // The agent's configuration text, as the fragment messages the link sends it in (so the
+  // reader has one path for it); allocates, meant for rare records.
+  bool writeConfig(std::uint64_t time_us, const protocol::ConfigText& config);
   bool writeCommand(std::uint64_t time_us, const protocol::Command& command);
   bool writeCommandTimeout(std::uint64_t time_us, std::uint32_t command_id);
   bool writeGainChange(std::uint64_t time_us, const GainChange& change);
