@@ -170,6 +170,7 @@ void MarkerDetector::setColourThresholds(const ColourThresholds& t) {
   config_.colour = t;
   const bool valid = !t.validate().has_value();
   r_pretest_min_ = 256;
+  rg_any_.fill(0);
   for (int bi = 0; bi < 32; ++bi)
     for (int gi = 0; gi < 32; ++gi)
       for (int ri = 0; ri < 32; ++ri) {
@@ -177,6 +178,7 @@ void MarkerDetector::setColourThresholds(const ColourThresholds& t) {
         const bool in = valid && classify(bi * 8 + 3.5, gi * 8 + 3.5, ri * 8 + 3.5, t);
         lut_[(bi << 10) | (gi << 5) | ri] = in ? 1 : 0;
         if (in) r_pretest_min_ = std::min(r_pretest_min_, ri * 8);
+        if (in) rg_any_[static_cast<std::size_t>((ri << 5) | gi)] = 1;
       }
 }
 
@@ -186,7 +188,7 @@ void MarkerDetector::prepare(int width, int height) {
     width_ = width;
     height_ = height;
     labels_.assign(n, 0);
-    stack_.resize(n);
+    stack_.resize(2 * n);  // runs: at most one per pixel
     contour_.resize(n);
     // Edge points: at most two per row and two per column of one region.
     edge_x_.resize(4 * static_cast<std::size_t>(width + height));
@@ -219,18 +221,13 @@ inline void MarkerDetector::colourAt(int x, int y, int* b, int* g, int* r) const
   const std::uint8_t* r0 = image_.row(ym);
   const std::uint8_t* r1 = image_.row(y);
   const std::uint8_t* r2 = image_.row(yp);
-  int c[3];
-  const int own = bayer_channel_[((y & 1) << 1) | (x & 1)];
-  c[own] = r1[x];
-  if (own == 1) {
-    const int hch = bayer_channel_[((y & 1) << 1) | ((x + 1) & 1)];
-    c[hch] = (r1[xm] + r1[xp] + 1) >> 1;
-    c[2 - hch] = (r0[x] + r2[x] + 1) >> 1;
-  } else {
-    c[1] = (r0[x] + r2[x] + r1[xm] + r1[xp] + 2) >> 2;
-    c[2 - own] = (r0[xm] + r0[xp] + r2[xm] + r2[xp] + 2) >> 2;
-  }
-  *b = c[0], *g = c[1], *r = c[2];
+  // All five estimates, then a table pick: the Bayer site alternates from pixel to pixel
+  // in the flood fill, so a branch on it would be mispredicted half the time.
+  const int hs = r1[xm] + r1[xp], vs = r0[x] + r2[x];
+  const int v[5] = {r1[x], (hs + 1) >> 1, (vs + 1) >> 1, (hs + vs + 2) >> 2,
+                    (r0[xm] + r0[xp] + r2[xm] + r2[xp] + 2) >> 2};
+  const std::array<std::uint8_t, 3>& pick = bayer_pick_[((y & 1) << 1) | (x & 1)];
+  *b = v[pick[0]], *g = v[pick[1]], *r = v[pick[2]];
 }
 
 inline bool MarkerDetector::isMarkerPixel(int x, int y) const {
@@ -247,44 +244,69 @@ inline double MarkerDetector::scoreAt(int x, int y) const {
   return r - 0.5 * (g + b);
 }
 
+// Scan-line fill: a region is a set of maximal runs of marker pixels, 4-connected from
+// row to row. The runs array is the work list and the record at once, so the pass for the
+// boundary pixels afterwards costs the region's size, not its bounding box's. Every pixel
+// is colour-tested at most once (a tested non-marker pixel is labelled not_marker).
 void MarkerDetector::floodFill(int seed_x, int seed_y, std::uint32_t label, RegionInfo* info) {
   const int w = width_, h = height_;
-  std::int32_t* stack = stack_.data();
+  std::int32_t* runs = stack_.data();  // pairs: packXy(x_left, y), x_right
   std::uint32_t* labels = labels_.data();
-  int top = 0;
-  labels[static_cast<std::size_t>(seed_y) * w + seed_x] = label;
-  stack[top++] = static_cast<std::int32_t>(packXy(seed_x, seed_y));
-  int count = 0, x_min = seed_x, x_max = seed_x, y_min = seed_y, y_max = seed_y;
-  int contour_end = contour_begin_[static_cast<std::size_t>(num_regions_)];
   const std::uint32_t not_marker = frame_base_;
-  while (top > 0) {
-    const std::uint32_t p = static_cast<std::uint32_t>(stack[--top]);
-    const int x = unpackX(p), y = unpackY(p);
-    ++count;
-    x_min = std::min(x_min, x), x_max = std::max(x_max, x);
-    y_min = std::min(y_min, y), y_max = std::max(y_max, y);
-    bool boundary = false;
-    const int nx[4] = {x - 1, x + 1, x, x};
-    const int ny[4] = {y, y, y - 1, y + 1};
-    for (int k = 0; k < 4; ++k) {
-      if (nx[k] < 0 || nx[k] >= w || ny[k] < 0 || ny[k] >= h) {
-        boundary = true;
-        continue;
-      }
-      const std::size_t j = static_cast<std::size_t>(ny[k]) * w + nx[k];
-      const std::uint32_t l = labels[j];
-      if (l == label) continue;
-      // Any other label of this frame is "not marker colour": a 4-connected region is
-      // complete when its fill ends, so no other region can touch it.
-      if (l < not_marker && isMarkerPixel(nx[k], ny[k])) {
-        labels[j] = label;
-        stack[top++] = static_cast<std::int32_t>(packXy(nx[k], ny[k]));
-      } else {
-        if (l < not_marker) labels[j] = not_marker;
-        boundary = true;
-      }
+  const auto claim = [&](int x, std::uint32_t* lrow, int y) {
+    std::uint32_t& l = lrow[x];
+    // Any other label of this frame is "not marker colour" or this region: a 4-connected
+    // region is complete when its fill ends, so no other region can touch it.
+    if (l >= not_marker) return false;
+    if (isMarkerPixel(x, y)) {
+      l = label;
+      return true;
     }
-    if (boundary) contour_[static_cast<std::size_t>(contour_end++)] = static_cast<std::int32_t>(p);
+    l = not_marker;
+    return false;
+  };
+  int count = 0, x_min = seed_x, x_max = seed_x, y_min = seed_y, y_max = seed_y;
+  int num_runs = 0;
+  // Extends the run through (x, y), which is claimed already, and records it.
+  const auto addRun = [&](int x, int y) {
+    std::uint32_t* lrow = labels + static_cast<std::size_t>(y) * w;
+    int a = x, b = x;
+    while (a > 0 && claim(a - 1, lrow, y)) --a;
+    while (b < w - 1 && claim(b + 1, lrow, y)) ++b;
+    runs[2 * num_runs] = static_cast<std::int32_t>(packXy(a, y));
+    runs[2 * num_runs + 1] = b;
+    ++num_runs;
+    count += b - a + 1;
+    x_min = std::min(x_min, a), x_max = std::max(x_max, b);
+    y_min = std::min(y_min, y), y_max = std::max(y_max, y);
+    return b;
+  };
+  labels[static_cast<std::size_t>(seed_y) * w + seed_x] = label;
+  addRun(seed_x, seed_y);
+  for (int k = 0; k < num_runs; ++k) {
+    const std::uint32_t p = static_cast<std::uint32_t>(runs[2 * k]);
+    const int xl = unpackX(p), y = unpackY(p), xr = runs[2 * k + 1];
+    for (int ny = y - 1; ny <= y + 1; ny += 2) {
+      if (ny < 0 || ny >= h) continue;
+      std::uint32_t* lrow = labels + static_cast<std::size_t>(ny) * w;
+      for (int x = xl; x <= xr; ++x)
+        if (claim(x, lrow, ny)) x = addRun(x, ny) + 1;
+    }
+  }
+  // Boundary pixels: run ends, image borders, and pixels whose upper or lower neighbour is
+  // outside the region.
+  int contour_end = contour_begin_[static_cast<std::size_t>(num_regions_)];
+  std::int32_t* contour = contour_.data();
+  for (int k = 0; k < num_runs; ++k) {
+    const std::uint32_t p = static_cast<std::uint32_t>(runs[2 * k]);
+    const int xl = unpackX(p), y = unpackY(p), xr = runs[2 * k + 1];
+    const std::uint32_t* up = y > 0 ? labels + static_cast<std::size_t>(y - 1) * w : nullptr;
+    const std::uint32_t* dn = y < h - 1 ? labels + static_cast<std::size_t>(y + 1) * w : nullptr;
+    for (int x = xl; x <= xr; ++x) {
+      const bool boundary =
+          x == xl || x == xr || up == nullptr || dn == nullptr || up[x] != label || dn[x] != label;
+      if (boundary) contour[contour_end++] = static_cast<std::int32_t>(packXy(x, y));
+    }
   }
   info->pixel_count = count;
   info->x_min = x_min, info->x_max = x_max, info->y_min = y_min, info->y_max = y_max;
@@ -593,6 +615,19 @@ void MarkerDetector::detect(const ImageView& image, DetectionResult* out) {
   bool pretest = !bayer;
   if (bayer) {
     for (int c = 0; c < 4; ++c) bayer_channel_[c] = bayerChannel(image.format, c & 1, c >> 1);
+    for (int c = 0; c < 4; ++c) {
+      std::array<std::uint8_t, 3>& pick = bayer_pick_[static_cast<std::size_t>(c)];
+      const int own = bayer_channel_[static_cast<std::size_t>(c)];
+      pick[static_cast<std::size_t>(own)] = 0;
+      if (own == 1) {
+        const int hch = bayer_channel_[static_cast<std::size_t>(c ^ 1)];  // left/right
+        pick[static_cast<std::size_t>(hch)] = 1;
+        pick[static_cast<std::size_t>(2 - hch)] = 2;
+      } else {
+        pick[1] = 3;
+        pick[static_cast<std::size_t>(2 - own)] = 4;
+      }
+    }
     // With an even step every grid point has the same Bayer site: put it on red, whose raw
     // value is then the pixel's R estimate, for a one-load pre-test.
     if (step % 2 == 0) {
@@ -610,16 +645,35 @@ void MarkerDetector::detect(const ImageView& image, DetectionResult* out) {
   contour_begin_[0] = 0;
   int num_candidates = 0;
   bool region_limit = false;
+  const std::uint8_t* rg_any = rg_any_.data();
+  const std::uint8_t* lut = lut_.data();
   for (int y = oy; y < h && !region_limit; y += step) {
     const std::uint8_t* row = image.row(y);
-    std::uint32_t* lrow = labels + static_cast<std::size_t>(y) * w;
+    const std::uint8_t* row_up = image.row(y > 0 ? y - 1 : y + 1);
+    const std::uint8_t* row_dn = image.row(y < h - 1 ? y + 1 : y - 1);
+    const std::uint32_t* lrow = labels + static_cast<std::size_t>(y) * w;
     for (int x = ox; x < w; x += step) {
-      if (pretest && (bayer ? row[x] : row[3 * x + 2]) < r_min) continue;
-      if (lrow[x] >= frame_base_) continue;
-      if (!isMarkerPixel(x, y)) {
-        lrow[x] = frame_base_;
+      // Colour first, cheapest test first; the label (a cache miss more often than not)
+      // only for marker colour. Most background fails on R alone or on (R, G).
+      if (pretest && bayer && x > 0 && x < w - 1) {
+        // Red site: R is the raw value, G and B the centred averages of colourAt().
+        const int r = row[x];
+        if (r < r_min) continue;
+        const int g = (row[x - 1] + row[x + 1] + row_up[x] + row_dn[x] + 2) >> 2;
+        if (!rg_any[((r >> 3) << 5) | (g >> 3)]) continue;
+        const int b = (row_up[x - 1] + row_up[x + 1] + row_dn[x - 1] + row_dn[x + 1] + 2) >> 2;
+        if (!lut[lutIndex(static_cast<std::uint8_t>(b), static_cast<std::uint8_t>(g),
+                          static_cast<std::uint8_t>(r))])
+          continue;
+      } else if (!bayer) {
+        const std::uint8_t* p = row + 3 * x;
+        if (p[2] < r_min || !rg_any[((p[2] >> 3) << 5) | (p[1] >> 3)] ||
+            !lut[lutIndex(p[0], p[1], p[2])])
+          continue;
+      } else if ((pretest && row[x] < r_min) || !isMarkerPixel(x, y)) {
         continue;
       }
+      if (lrow[x] >= frame_base_) continue;  // inside a region filled already
       if (num_regions_ == regions_.size()) {
         region_limit = true;
         break;

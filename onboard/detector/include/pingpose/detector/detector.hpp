@@ -143,11 +143,17 @@ class MarkerDetector {
   CameraModel camera_;
   std::vector<std::uint8_t> lut_;
   int r_pretest_min_ = 0;  // no marker-colour bin has R below this
+  // (R >> 3, G >> 3) -> some B makes the colour marker colour: lets the grid scan reject
+  // most background before it averages the four blue samples.
+  std::array<std::uint8_t, 32 * 32> rg_any_{};
 
   // Per-frame state; sized at the first detect() for an image size.
   ImageView image_;
   int width_ = 0, height_ = 0;
   std::array<int, 4> bayer_channel_{};  // channel of the 2x2 cell position (y&1)*2+(x&1)
+  // Per cell position: which 3x3 estimate (own, horizontal pair, vertical pair, cross of
+  // four, diagonal four) gives B, G and R, so colourAt() has no data-dependent branch.
+  std::array<std::array<std::uint8_t, 3>, 4> bayer_pick_{};
   std::vector<std::uint32_t> labels_;
   std::uint32_t frame_base_ = 0;
   std::vector<std::int32_t> stack_;
