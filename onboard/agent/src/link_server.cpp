@@ -71,6 +71,9 @@ Result<std::unique_ptr<LinkServer>> LinkServer::start(const LinkOptions& options
   lc.listen_host = hp->first;
   lc.listen_port = hp->second;
   lc.bounds = options.bounds;
+  // "Heard since the last tick": the flight manager measures the silence itself
+  // (flight.link_timeout_s), so the link's own window is just over one frame.
+  lc.link_timeout_s = 1.5 / agent->config().camera.rate_hz;
   s->link_ = std::make_unique<protocol::AgentLink>(s->io_, lc, key.value(), *s, s->clock_);
   if (auto err = s->link_->open()) return R::failure("link.listen " + options.listen + ": " + *err);
   s->thread_ = std::thread([srv = s.get()] {
@@ -277,6 +280,17 @@ void LinkServer::afterTick(const TickRecord& r) {
   }
   // Finish take-off / land acks.
   std::lock_guard<std::mutex> l(mutex_);
+  for (auto it = resends_.begin(); it != resends_.end();) {
+    if (r.time_us >= it->next_us) {
+      link_->updateAck(it->sender, it->ack);
+      it->next_us = r.time_us + 100000;
+      if (--it->left == 0) {
+        it = resends_.erase(it);
+        continue;
+      }
+    }
+    ++it;
+  }
   for (auto it = pending_done_.begin(); it != pending_done_.end();) {
     const bool reached =
         r.flight.state == it->until || (it->until == pingpose::FlightState::kLanded &&
@@ -292,6 +306,7 @@ void LinkServer::afterTick(const TickRecord& r) {
         a.reason = std::string("interrupted: ") + toString(r.flight.state);
       }
       link_->updateAck(it->sender, a);
+      resends_.push_back({it->sender, a, 3, r.time_us + 100000});
       it = pending_done_.erase(it);
     } else {
       ++it;

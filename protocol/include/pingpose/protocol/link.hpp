@@ -212,7 +212,7 @@ class AgentLink {
 struct GroundLinkConfig {
   std::string agent_host = "127.0.0.1";
   std::uint16_t agent_port = kDefaultPort;
-  double heartbeat_period_s = 1.0;
+  double heartbeat_period_s = 0.2;  // 5 Hz: robust to datagram loss (PROTOCOL.md)
   double retry_interval_s = 0.2;  // resend an unacknowledged command after this
   int max_attempts = 12;          // sends per command before giving up
   double agent_timeout_s = 3.0;   // agentAlive() window

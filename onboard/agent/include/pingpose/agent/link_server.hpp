@@ -74,6 +74,15 @@ class LinkServer final : public protocol::CommandHandler {
     FlightState until;
   };
   std::vector<PendingDone> pending_done_;
+  // Final acks are sent a few times, 0.1 s apart: unlike commands they are not retried by
+  // the ground station, and one lost datagram would leave it waiting.
+  struct Resend {
+    protocol::Sender sender;
+    protocol::Ack ack;
+    int left = 0;
+    std::uint64_t next_us = 0;
+  };
+  std::vector<Resend> resends_;
   double thumbnail_rate_hz_;
   int thumbnail_w_, thumbnail_h_;
 
