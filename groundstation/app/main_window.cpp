@@ -204,8 +204,11 @@ void MainWindow::buildUi() {
   events_->horizontalHeader()->setStretchLastSection(true);
   events_->verticalHeader()->setVisible(false);
   events_->setEditTriggers(QAbstractItemView::NoEditTriggers);
-  events_->setColumnWidth(0, 110);
-  events_->setColumnWidth(1, 80);
+  events_->setColumnWidth(0, 105);
+  events_->setColumnWidth(1, 95);
+  events_->verticalHeader()->setDefaultSectionSize(22);
+  events_->setWordWrap(false);
+  events_->setTextElideMode(Qt::ElideRight);
   auto* events_dock = new QDockWidget(tr("Events"), this);
   events_dock->setObjectName("eventsDock");
   events_dock->setWidget(events_);
@@ -230,7 +233,8 @@ void MainWindow::buildUi() {
   addDockWidget(Qt::BottomDockWidgetArea, gains_dock);
   tabifyDockWidget(stats_dock, gains_dock);
   stats_dock->raise();
-  resizeDocks({events_dock}, {300}, Qt::Vertical);
+  resizeDocks({events_dock}, {290}, Qt::Vertical);
+  resizeDocks({events_dock, stats_dock}, {700, 900}, Qt::Horizontal);
   resizeDocks({commands_dock}, {330}, Qt::Horizontal);
   connect(gains_, &GainsPanel::fetchRequested, this,
           [this] { sendCommand(protocol::GetConfigCmd{}); });
@@ -367,6 +371,7 @@ void MainWindow::updateEvents() {
         new QTableWidgetItem(e.local ? QString("gs %1").arg(protocol::toString(e.event.severity))
                                      : QString(protocol::toString(e.event.severity)));
     auto* x = new QTableWidgetItem(QString::fromStdString(e.event.text));
+    x->setToolTip(x->text());
     for (auto* item : {t, s, x}) item->setForeground(severityColour(e.event.severity));
     events_->setItem(row, 0, t);
     events_->setItem(row, 1, s);

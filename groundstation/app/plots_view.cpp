@@ -174,12 +174,18 @@ PlotsView::Plot PlotsView::makePlot(
   p.plot->legend->setRowSpacing(-3);
   p.plot->axisRect()->insetLayout()->setInsetAlignment(0, Qt::AlignTop | Qt::AlignRight);
   p.plot->setInteractions(QCP::iRangeDrag | QCP::iRangeZoom);
+  p.plot->setPlottingHint(QCP::phFastPolylines, true);
+  // Up to two points per pixel column: antialiasing them costs more than it shows.
+  p.plot->setNotAntialiasedElements(QCP::aePlottables);
   for (const auto& [name, series, scale, colour, dashed, truth] : graphs) {
     QCPGraph* g = p.plot->addGraph();
     g->setName(name);
-    QPen pen(colour, truth ? 2.5 : 1.6);
+    // Thin cosmetic pens keep the raster engine on its fast line path: a wide or dashed
+    // stroke of thousands of noisy points costs tens of milliseconds per plot.
+    QPen pen(colour, 1.0);
+    pen.setCosmetic(true);
     if (dashed) pen.setStyle(Qt::DashLine);
-    if (truth) pen.setColor(QColor(colour.red(), colour.green(), colour.blue(), 110));
+    if (truth) pen.setColor(QColor(colour.red(), colour.green(), colour.blue(), 170));
     g->setPen(pen);
     g->setAdaptiveSampling(true);
     p.traces.push_back({series, scale});

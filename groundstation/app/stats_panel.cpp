@@ -50,9 +50,9 @@ StatsPanel::StatsPanel(QWidget* parent) : QWidget(parent) {
   table_->setHorizontalHeaderLabels({"X [cm]", "Y [cm]", "Z [cm]", "yaw [deg]"});
   table_->setVerticalHeaderLabels({tr("mean"), tr("std. deviation")});
   table_->horizontalHeader()->setSectionResizeMode(QHeaderView::Stretch);
-  table_->verticalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
+  table_->verticalHeader()->setDefaultSectionSize(24);
   table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
-  table_->setFixedHeight(table_->horizontalHeader()->sizeHint().height() + 2 * 30 + 4);
+  table_->setFixedHeight(table_->horizontalHeader()->sizeHint().height() + 2 * 24 + 4);
   layout->addWidget(table_);
   caption_ = new QLabel;
   caption_->setObjectName("statsCaption");
@@ -67,6 +67,8 @@ StatsPanel::StatsPanel(QWidget* parent) : QWidget(parent) {
   steps_->setVerticalHeaderLabels({"X", "Y", "Z", "yaw"});
   steps_->horizontalHeader()->setSectionResizeMode(QHeaderView::Stretch);
   steps_->setEditTriggers(QAbstractItemView::NoEditTriggers);
+  steps_->verticalHeader()->setDefaultSectionSize(22);
+  steps_->setMinimumHeight(steps_->horizontalHeader()->sizeHint().height() + 4 * 22 + 4);
   layout->addWidget(steps_, 1);
 }
 

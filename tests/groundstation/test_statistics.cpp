@@ -108,6 +108,20 @@ TEST(StepResponse, MeasuresRiseOvershootAndSettling) {
   EXPECT_FALSE(latestStepResponse(store, ErrorAxis::kX));
 }
 
+TEST(StepResponse, SetpointInitialisedOnTheGroundIsNoStep) {
+  TelemetryStore store;
+  for (int i = 0; i < 300; ++i) {
+    const double t = i / 60.0;
+    // Idle with setpoint 0, then hovering with the setpoint at the hover point.
+    auto s = hover(t, 0, 0, 0, 0,
+                   t < 1 ? protocol::FlightState::kArmed : protocol::FlightState::kHovering);
+    if (t < 1) s.setpoint_position_m = {0, 0, 0};
+    store.add(s);
+  }
+  EXPECT_FALSE(latestStepResponse(store, ErrorAxis::kX));
+  EXPECT_FALSE(latestStepResponse(store, ErrorAxis::kZ));
+}
+
 TEST(StepResponse, ARampIsOneStepAndNotSettledWhileOutside) {
   TelemetryStore store;
   const double dt = 1.0 / 60;

@@ -103,7 +103,14 @@ std::optional<StepResponse> latestStepResponse(const TelemetryStore& store, Erro
     }
     const double from = sp(ramp_start - 1), to = sp(ramp_end);
     const double step = is_yaw ? wrapAngle(to - from) : to - from;
-    if (std::abs(step) < min_step) {
+    // On the ground the agent re-initialises its setpoint (idle, armed): a jump there is no
+    // commanded step. A step starts from a setpoint held in flight.
+    const auto state_before =
+        static_cast<protocol::FlightState>(store.value(Series::kFlightState, ramp_start - 1));
+    const bool flying = state_before == protocol::FlightState::kTakingOff ||
+                        state_before == protocol::FlightState::kHovering ||
+                        state_before == protocol::FlightState::kLanding;
+    if (std::abs(step) < min_step || !flying) {
       i = ramp_start - 1;
       continue;
     }

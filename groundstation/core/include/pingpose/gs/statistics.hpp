@@ -58,7 +58,9 @@ struct StepResponse {
   std::optional<double> settling_time_s;    // from step_time_s until it stays in the band
 };
 
-// The latest setpoint step of the axis in the store, if any.
+// The latest setpoint step of the axis in the store, if any. Only changes from a setpoint
+// held in flight (taking off, hovering, landing) count: the jump when the agent initialises
+// its setpoint on the ground is not a step.
 std::optional<StepResponse> latestStepResponse(const TelemetryStore& store, ErrorAxis axis,
                                                const StepResponseOptions& options = {});
 
