@@ -477,6 +477,7 @@ std::size_t GroundLink::poll() {
 void GroundLink::onDatagram(std::size_t bytes) {
   ++counters_.received;
   Verified v = verifier_.open({rx_buffer_.data(), bytes}, clock_.stamp10us());
+  if (on_datagram_) on_datagram_({rx_buffer_.data(), bytes}, rx_from_, v.reason);
   if (v.reason != DropReason::kNone) {
     ++counters_.dropped[static_cast<int>(v.reason)];
     return;

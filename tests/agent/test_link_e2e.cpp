@@ -22,6 +22,7 @@ struct Rig {
   protocol::LossyFilter agent_loss{{0.3, 0.0, 0.0, 11}};
   protocol::LossyFilter gs_loss{{0.3, 0.0, 0.0, 12}};
   std::unique_ptr<AgentRuntime> rt;
+  std::unique_ptr<TelemetryBuilder> telemetry;
   std::unique_ptr<LinkServer> server;
   boost::asio::io_context io;
   protocol::ManualClock gs_clock;
@@ -40,7 +41,8 @@ struct Rig {
     auto made = AgentRuntime::create(cfg);
     EXPECT_TRUE(made.ok());
     rt = std::move(made.value());
-    auto started = LinkServer::start(cfg.link, &rt->agent(), &rt->clock(), rt->sim());
+    telemetry = std::make_unique<TelemetryBuilder>(&rt->agent(), rt->sim(), 10.0, 160, 120, 70);
+    auto started = LinkServer::start(cfg.link, &rt->agent(), &rt->clock(), telemetry.get());
     EXPECT_TRUE(started.ok()) << started.error();
     server = std::move(started.value());
     auto k = protocol::loadKeyFile(key.string());
@@ -60,7 +62,7 @@ struct Rig {
   void tick() {
     ++ticks;
     rt->step(server->linkAlive());
-    server->afterTick(rt->agent().last());
+    server->afterTick(rt->agent().last(), telemetry->build(rt->agent().last()));
     gs_clock.advance(std::chrono::microseconds(16667));
     if (gs_alive) {
       io.run_for(2ms);

@@ -10,34 +10,6 @@ namespace pingpose::agent {
 
 namespace {
 
-protocol::FlightState toWire(FlightState s) {
-  switch (s) {
-    case pingpose::FlightState::kIdle:
-      return protocol::FlightState::kIdle;
-    case pingpose::FlightState::kArmed:
-      return protocol::FlightState::kArmed;
-    case pingpose::FlightState::kTakingOff:
-      return protocol::FlightState::kTakingOff;
-    case pingpose::FlightState::kHovering:
-      return protocol::FlightState::kHovering;
-    case pingpose::FlightState::kLanding:
-      return protocol::FlightState::kLanding;
-    case pingpose::FlightState::kLanded:
-      return protocol::FlightState::kLanded;
-    case pingpose::FlightState::kFailsafe:
-      return protocol::FlightState::kFailsafe;
-  }
-  return protocol::FlightState::kIdle;
-}
-
-std::array<double, 3> arr(const Eigen::Vector3d& v) {
-  return {v.x(), v.y(), v.z()};
-}
-
-protocol::PidTerms terms(const PidStatus& s) {
-  return {s.p, s.i, s.d, s.output};
-}
-
 protocol::Ack fromResult(const CommandResult& r) {
   return r.accepted ? protocol::Ack::accepted(r.reason) : protocol::Ack::rejected(r.reason);
 }
@@ -48,17 +20,13 @@ std::uint64_t AgentTimeClock::stamp10us() const {
   return protocol::wallClockStamp10us();
 }
 
-LinkServer::LinkServer(const LinkOptions& options, Agent* agent, const Clock* clock, SimWorld* sim)
-    : options_(options),
-      agent_(agent),
-      sim_(sim),
-      clock_(*clock),
-      thumbnail_rate_hz_(options.thumbnail_rate_hz),
-      thumbnail_w_(options.thumbnail_width_px),
-      thumbnail_h_(options.thumbnail_height_px) {}
+LinkServer::LinkServer(const LinkOptions& options, Agent* agent, const Clock* clock,
+                       TelemetryBuilder* telemetry)
+    : options_(options), agent_(agent), telemetry_(telemetry), clock_(*clock) {}
 
 Result<std::unique_ptr<LinkServer>> LinkServer::start(const LinkOptions& options, Agent* agent,
-                                                      const Clock* clock, SimWorld* sim) {
+                                                      const Clock* clock,
+                                                      TelemetryBuilder* telemetry) {
   using R = Result<std::unique_ptr<LinkServer>>;
   if (auto e = options.validate()) return R::failure(*e);
   const auto hp = parseHostPort(options.listen);
@@ -66,7 +34,7 @@ Result<std::unique_ptr<LinkServer>> LinkServer::start(const LinkOptions& options
       options.key_file.empty() ? protocol::defaultKeyPath() : options.key_file;
   auto key = protocol::loadOrCreateKeyFile(key_path);
   if (!key) return R::failure(key.error());
-  std::unique_ptr<LinkServer> s(new LinkServer(options, agent, clock, sim));
+  std::unique_ptr<LinkServer> s(new LinkServer(options, agent, clock, telemetry));
   protocol::AgentLinkConfig lc;
   lc.listen_host = hp->first;
   lc.listen_port = hp->second;
@@ -89,15 +57,14 @@ LinkServer::~LinkServer() {
   link_->close();
 }
 
-void LinkServer::sendEvent(protocol::Severity severity, const std::string& text) {
-  protocol::Event e;
-  e.time_us = agent_->last().time_us;
-  e.severity = severity;
-  e.text = text;
-  link_->sendEvent(e);
+protocol::Ack LinkServer::handle(const protocol::Command& command, const protocol::Sender& sender) {
+  protocol::Ack ack = execute(command, sender);
+  if (command_observer_) command_observer_(command, ack);
+  return ack;
 }
 
-protocol::Ack LinkServer::handle(const protocol::Command& command, const protocol::Sender& sender) {
+protocol::Ack LinkServer::execute(const protocol::Command& command,
+                                  const protocol::Sender& sender) {
   using namespace protocol;
   std::lock_guard<std::mutex> lock(agent_->commandMutex());
   FlightManager& fm = agent_->flight();
@@ -148,10 +115,7 @@ protocol::Ack LinkServer::handle(const protocol::Command& command, const protoco
         } else if constexpr (std::is_same_v<T, GetConfigCmd>) {
           return Ack::accepted();
         } else if constexpr (std::is_same_v<T, SetThumbnailsCmd>) {
-          std::lock_guard<std::mutex> l(mutex_);
-          thumbnail_rate_hz_ = c.rate_hz;
-          thumbnail_w_ = c.width_px;
-          thumbnail_h_ = c.height_px;
+          telemetry_->setThumbnails(c.rate_hz, c.width_px, c.height_px);
           return Ack::accepted();
         } else if constexpr (std::is_same_v<T, SetColourThresholdsCmd>) {
           ColourThresholds t;
@@ -184,100 +148,12 @@ std::string LinkServer::configYaml() {
   return dumpAgentConfig(c);
 }
 
-void LinkServer::sendThumbnail(const TickRecord& r) {
-  const CameraFrame& f = agent_->lastFrame();
-  if (f.image.empty()) return;
-  int w, h;
-  {
-    std::lock_guard<std::mutex> l(mutex_);
-    w = thumbnail_w_;
-    h = thumbnail_h_;
-  }
-  if (f.image.channels() == 1) {
-    cv::cvtColor(f.image, bgr_, sim::bayerToBgrCode(f.format));
-  } else {
-    bgr_ = f.image;
-  }
-  cv::resize(bgr_, small_, cv::Size(w, h), 0, 0, cv::INTER_AREA);
-  cv::imencode(".jpg", small_, jpeg_, {cv::IMWRITE_JPEG_QUALITY, options_.jpeg_quality});
-  protocol::Thumbnail t;
-  t.time_us = r.exposure_time_us;
-  t.width_px = static_cast<std::uint16_t>(w);
-  t.height_px = static_cast<std::uint16_t>(h);
-  t.jpeg = jpeg_;
-  link_->sendThumbnail(t);
-}
-
-void LinkServer::afterTick(const TickRecord& r) {
+void LinkServer::afterTick(const TickRecord& r, const TelemetryOutput& t) {
   using namespace protocol;
-  StateMessage m;
-  m.time_us = r.time_us;
-  m.flight_state = toWire(r.flight.state);
-  m.pose_valid = r.pose_found;
-  m.markers_valid = r.pose_found;
-  m.confidence = r.confidence;
-  m.position_m = arr(r.T_world_body_est.translation());
-  m.rpy_rad = arr(rollPitchYaw(r.T_world_body_est.linear()));
-  m.velocity_m_s = arr(r.velocity_world_m_s);
-  for (int i = 0; i < 4; ++i) m.markers_px[i] = {r.markers_px[i].x(), r.markers_px[i].y()};
-  m.setpoint_position_m = arr(r.flight.setpoint.position_world_m);
-  m.setpoint_yaw_rad = r.flight.setpoint.yaw_rad;
-  m.pid[static_cast<int>(protocol::Axis::kRoll)] = terms(r.control.roll);
-  m.pid[static_cast<int>(protocol::Axis::kPitch)] = terms(r.control.pitch);
-  m.pid[static_cast<int>(protocol::Axis::kYaw)] = terms(r.control.yaw);
-  m.pid[static_cast<int>(protocol::Axis::kThrust)] = terms(r.control.thrust);
-  const VehicleCommand& c = r.flight.command;
-  m.command = {c.roll_rad, c.pitch_rad, c.yaw_rate_rad_s, c.thrust_n, c.motors_on};
-  m.timing = {r.detect_us, r.pose_us, r.control_us, r.capture_us + r.latency_us};
-  if (sim_) {
-    const auto& st = sim_->vehicle().state();
-    StateMessage::Truth t;
-    t.position_m = arr(st.position_world_m);
-    t.rpy_rad = arr(rollPitchYaw(st.q_world_body.toRotationMatrix()));
-    m.truth = t;
-  }
-  link_->sendState(m);
-
-  if (!have_heartbeat_ || r.time_us >= last_heartbeat_us_ + 1000000) {
-    Heartbeat hb;
-    hb.role = Role::kAgent;
-    hb.flight_state = m.flight_state;
-    hb.simulating = sim_ != nullptr;
-    hb.uptime_ms = static_cast<std::uint32_t>(r.time_us / 1000);
-    link_->sendHeartbeat(hb);
-    last_heartbeat_us_ = r.time_us;
-    have_heartbeat_ = true;
-  }
-  double rate;
-  {
-    std::lock_guard<std::mutex> l(mutex_);
-    rate = thumbnail_rate_hz_;
-  }
-  if (rate > 0 && (!have_thumbnail_ || r.time_us >= last_thumbnail_us_ + 1e6 / rate)) {
-    sendThumbnail(r);
-    last_thumbnail_us_ = r.time_us;
-    have_thumbnail_ = true;
-  }
-
-  if (r.flight.state != last_state_) {
-    std::string text = std::string("flight state ") + toString(last_state_) + " -> " +
-                       toString(r.flight.state) + " (" + agent_->flight().lastTransitionReason() +
-                       ")";
-    sendEvent(
-        r.flight.state == pingpose::FlightState::kFailsafe ? Severity::kWarning : Severity::kInfo,
-        text);
-    last_state_ = r.flight.state;
-  }
-  if (r.pose_found != last_found_) {
-    sendEvent(r.pose_found ? Severity::kInfo : Severity::kWarning,
-              r.pose_found ? "pattern found" : std::string("pattern lost: ") + r.estimator_reason);
-    last_found_ = r.pose_found;
-  }
-  if (sim_ && sim_->vehicle().state().crashed && !was_crashed_) {
-    sendEvent(Severity::kCritical,
-              std::string("simulator: crash: ") + sim_->vehicle().state().crash_reason);
-    was_crashed_ = true;
-  }
+  link_->sendState(t.state);
+  if (t.heartbeat) link_->sendHeartbeat(*t.heartbeat);
+  if (t.thumbnail) link_->sendThumbnail(*t.thumbnail);
+  for (const auto& e : t.events) link_->sendEvent(e);
   // Finish take-off / land acks.
   std::lock_guard<std::mutex> l(mutex_);
   for (auto it = resends_.begin(); it != resends_.end();) {

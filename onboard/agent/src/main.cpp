@@ -10,6 +10,7 @@
 #include <csignal>
 
 #include "pingpose/agent/link_server.hpp"
+#include "pingpose/agent/onboard_log.hpp"
 #include "pingpose/agent/runtime.hpp"
 #include "pingpose/agent/scenario.hpp"
 
@@ -25,6 +26,9 @@ constexpr const char* kUsage = R"(usage: pingpose-agent [options]
                        --scenario only)
   --key FILE           link key (default $XDG_CONFIG_HOME/pingpose/link.key, created 0600)
   --no-link            run without the ground-station link
+  --log FILE           onboard log (session file; default
+                       $XDG_STATE_HOME/pingpose/logs/agent-UTC.ppsession, without --scenario)
+  --no-log             no onboard log
   --seconds N          stop after N seconds of agent time (no scenario)
   --scenario NAME      paper-hover | paper-manual | pattern-loss | link-loss
   --flights N          flights of the scenario (default 10, link/pattern-loss 1)
@@ -47,7 +51,8 @@ int main(int argc, char** argv) {
   std::string config_path = defaultConfigPath(), scenario, report_path;
   std::vector<std::string> overrides;
   ScenarioOptions options;
-  bool flights_given = false, hover_given = false, dump = false, no_link = false;
+  bool flights_given = false, hover_given = false, dump = false, no_link = false, no_log = false;
+  std::string log_path;
   std::optional<bool> realtime;
   double seconds = 0;
   for (int i = 1; i < argc; ++i) {
@@ -87,6 +92,10 @@ int main(int argc, char** argv) {
       overrides.push_back("link.key_file=" + value("a file"));
     } else if (a == "--no-link") {
       no_link = true;
+    } else if (a == "--log") {
+      log_path = value("a file");
+    } else if (a == "--no-log") {
+      no_log = true;
     } else if (a == "--realtime") {
       realtime = true;
     } else if (a == "--seconds") {
@@ -144,11 +153,25 @@ int main(int argc, char** argv) {
   auto runtime = AgentRuntime::create(config.value());
   if (!runtime) return fail(runtime.error());
   AgentRuntime& rt = *runtime.value();
+  const LinkOptions& lo = config->link;
+  TelemetryBuilder telemetry(&rt.agent(), rt.sim(), lo.thumbnail_rate_hz, lo.thumbnail_width_px,
+                             lo.thumbnail_height_px, lo.jpeg_quality);
+  std::unique_ptr<OnboardLog> log;
+  if (!no_log) {
+    auto made = OnboardLog::create(log_path.empty() ? defaultLogPath() : log_path, config.value());
+    if (!made) return fail(made.error());
+    log = std::move(made.value());
+    std::cout << "pingpose-agent: onboard log " << log->path() << std::endl;
+  }
   std::unique_ptr<LinkServer> link;
   if (!no_link) {
-    auto started = LinkServer::start(config->link, &rt.agent(), &rt.clock(), rt.sim());
+    auto started = LinkServer::start(config->link, &rt.agent(), &rt.clock(), &telemetry);
     if (!started) return fail(started.error());
     link = std::move(started.value());
+    if (log)
+      link->setCommandObserver([l = log.get()](const protocol::Command& c, const protocol::Ack&) {
+        l->writeCommand(c);
+      });
     std::cout << "pingpose-agent: link on " << config->link.listen << " (port " << link->port()
               << "), key " << (config->link.key_file.empty() ? "default" : config->link.key_file)
               << std::endl;
@@ -163,9 +186,15 @@ int main(int argc, char** argv) {
       std::cerr << "pingpose-agent: camera stopped" << std::endl;
       break;
     }
-    if (link) link->afterTick(rt.agent().last());
+    const TelemetryOutput& out = telemetry.build(rt.agent().last());
+    if (link) link->afterTick(rt.agent().last(), out);
+    if (log) log->write(out);
   }
   link.reset();
+  if (log)
+    std::cout << "pingpose-agent: onboard log " << log->path() << ": " << log->stats().records
+              << " records" << std::endl;
+  log.reset();
   const AgentTiming& tm = rt.agent().timing();
   std::printf(
       "timing (us): detect median %.1f p99 %.1f; pose median %.2f; latency median %.1f p99 "

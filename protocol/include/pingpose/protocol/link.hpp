@@ -213,9 +213,9 @@ struct GroundLinkConfig {
   std::string agent_host = "127.0.0.1";
   std::uint16_t agent_port = kDefaultPort;
   double heartbeat_period_s = 0.2;  // 5 Hz: robust to datagram loss (PROTOCOL.md)
-  double retry_interval_s = 0.2;  // resend an unacknowledged command after this
-  int max_attempts = 12;          // sends per command before giving up
-  double agent_timeout_s = 3.0;   // agentAlive() window
+  double retry_interval_s = 0.2;    // resend an unacknowledged command after this
+  int max_attempts = 12;            // sends per command before giving up
+  double agent_timeout_s = 3.0;     // agentAlive() window
   VerifierConfig verifier;
   std::optional<std::uint16_t> sender_id;  // random if unset
   std::optional<std::string> validate() const;
@@ -265,6 +265,11 @@ class GroundLink {
   void onConfig(std::function<void(const ConfigText&)> fn) { on_config_ = std::move(fn); }
   // Every ack received, including repeats and later status updates (in_progress -> done).
   void onAnyAck(std::function<void(const Ack&)> fn) { on_any_ack_ = std::move(fn); }
+  // Every datagram as received (before verification), with its source and what the
+  // verifier made of it (DropReason::kNone: accepted): for session recording.
+  using DatagramFn =
+      std::function<void(std::span<const std::uint8_t>, const Endpoint&, DropReason)>;
+  void onDatagram(DatagramFn fn) { on_datagram_ = std::move(fn); }
 
   const std::optional<StateMessage>& latestState() const { return latest_state_; }
   bool agentAlive() const;
@@ -310,6 +315,7 @@ class GroundLink {
   std::function<void(const Thumbnail&)> on_thumbnail_;
   std::function<void(const ConfigText&)> on_config_;
   std::function<void(const Ack&)> on_any_ack_;
+  DatagramFn on_datagram_;
   SteadyTime started_;
   std::optional<SteadyTime> last_heartbeat_sent_;
   std::optional<SteadyTime> last_agent_heartbeat_;

@@ -4,6 +4,7 @@
 // the flight manager and acknowledged. The network runs on its own thread; the agent loop
 // never waits for it.
 #include <boost/asio/io_context.hpp>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -13,6 +14,7 @@
 
 #include "pingpose/agent/agent.hpp"
 #include "pingpose/agent/sim_world.hpp"
+#include "pingpose/agent/telemetry.hpp"
 #include "pingpose/common/result.hpp"
 #include "pingpose/protocol/link.hpp"
 
@@ -35,37 +37,44 @@ class AgentTimeClock final : public protocol::Clock {
 class LinkServer final : public protocol::CommandHandler {
  public:
   // Opens the socket (and the key file, created 0600 if missing) and starts the network
-  // thread. agent, clock and sim (may be null) must outlive the server.
+  // thread. agent, clock and telemetry (whose thumbnail settings set_thumbnails changes)
+  // must outlive the server.
   static Result<std::unique_ptr<LinkServer>> start(const LinkOptions& options, Agent* agent,
-                                                   const Clock* clock, SimWorld* sim);
+                                                   const Clock* clock, TelemetryBuilder* telemetry);
   // For tests: the link itself (loss filters, counters).
   protocol::AgentLink& link() { return *link_; }
   ~LinkServer() override;
 
-  // Call after every agent tick (the agent loop's thread): sends the state message, and
-  // heartbeats, thumbnails, events and finished acks when due.
-  void afterTick(const TickRecord& record);
+  // Call after every agent tick (the agent loop's thread) with its telemetry: sends it,
+  // and finishes take-off and land acks.
+  void afterTick(const TickRecord& record, const TelemetryOutput& telemetry);
   // A ground station was heard from recently.
   bool linkAlive() const { return link_->linkAlive(); }
   std::uint16_t port() const { return link_->localPort(); }
   protocol::LinkCounters counters() const { return link_->counters(); }
-  void sendEvent(protocol::Severity severity, const std::string& text);
+
+  // Called on the network thread for every command executed (not for repeats), with its ack.
+  void setCommandObserver(std::function<void(const protocol::Command&, const protocol::Ack&)> f) {
+    command_observer_ = std::move(f);
+  }
 
   // protocol::CommandHandler (network thread).
   protocol::Ack handle(const protocol::Command& command, const protocol::Sender& sender) override;
   std::string configYaml() override;
 
  private:
-  LinkServer(const LinkOptions& options, Agent* agent, const Clock* clock, SimWorld* sim);
-  void sendThumbnail(const TickRecord& record);
+  LinkServer(const LinkOptions& options, Agent* agent, const Clock* clock,
+             TelemetryBuilder* telemetry);
+  protocol::Ack execute(const protocol::Command& command, const protocol::Sender& sender);
 
   LinkOptions options_;
   Agent* agent_;
-  SimWorld* sim_;
+  TelemetryBuilder* telemetry_;
   AgentTimeClock clock_;
   boost::asio::io_context io_;
   std::unique_ptr<protocol::AgentLink> link_;
   std::thread thread_;
+  std::function<void(const protocol::Command&, const protocol::Ack&)> command_observer_;
 
   std::mutex mutex_;  // guards the fields below (network thread vs agent loop)
   struct PendingDone {
@@ -83,15 +92,6 @@ class LinkServer final : public protocol::CommandHandler {
     std::uint64_t next_us = 0;
   };
   std::vector<Resend> resends_;
-  double thumbnail_rate_hz_;
-  int thumbnail_w_, thumbnail_h_;
-
-  std::uint64_t last_heartbeat_us_ = 0, last_thumbnail_us_ = 0;
-  bool have_heartbeat_ = false, have_thumbnail_ = false;
-  FlightState last_state_ = FlightState::kIdle;
-  bool last_found_ = false, was_crashed_ = false;
-  cv::Mat bgr_, small_;
-  std::vector<std::uint8_t> jpeg_;
 };
 
 }  // namespace pingpose::agent
