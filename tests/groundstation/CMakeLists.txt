@@ -7,6 +7,19 @@ pingpose_add_test(test_gs_core
           test_session.cpp test_link_client.cpp
   LIBS pingpose_gs_core)
 
+# The widgets alone (QtTest, offscreen).
+if(TARGET pingpose_gs_gui)
+  find_package(Qt6 QUIET COMPONENTS Test)
+  if(Qt6Test_FOUND)
+    set(CMAKE_AUTOMOC ON)
+    add_executable(test_gs_widgets test_widgets.cpp)
+    target_link_libraries(test_gs_widgets PRIVATE pingpose_gs_gui Qt6::Test)
+    add_test(NAME test_gs_widgets COMMAND test_gs_widgets)
+    set_tests_properties(test_gs_widgets PROPERTIES TIMEOUT 60
+      ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+  endif()
+endif()
+
 # The GUI end to end (QtTest, offscreen): the real agent on the simulator, started by the
 # test on a free port with a temporary key file.
 if(TARGET pingpose_gs_gui AND TARGET pingpose-agent)

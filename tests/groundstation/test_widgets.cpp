@@ -1,0 +1,145 @@
+// The GUI's widgets without an agent (offscreen): plot windows and pause, gain editing and
+// presets, confirmations before commands.
+#include <QDoubleSpinBox>
+#include <QLabel>
+#include <QPushButton>
+#include <QTemporaryDir>
+#include <QtTest>
+
+#include "commands_panel.hpp"
+#include "gains_panel.hpp"
+#include "plots_view.hpp"
+
+using namespace pingpose;
+using namespace pingpose::gs;
+
+namespace {
+protocol::StateMessage sample(std::uint64_t i) {
+  protocol::StateMessage s;
+  s.time_us = i * 16667;
+  s.pose_valid = true;
+  s.position_m = {1.6 + 0.01 * std::sin(i * 0.01), 0, 0.8};
+  s.setpoint_position_m = {1.6, 0, 0.8};
+  return s;
+}
+}  // namespace
+
+class WidgetsTest : public QObject {
+  Q_OBJECT
+ private slots:
+  void plotsFollowTheWindowAndPause();
+  void gainsStepRevertAndPresets();
+  void commandsAskBeforeArmingAndTakeOff();
+};
+
+void WidgetsTest::plotsFollowTheWindowAndPause() {
+  TelemetryStore store;
+  std::uint64_t i = 0;
+  for (; i < 120 * 60; ++i) store.add(sample(i));
+  ui::PlotsView view;
+  view.resize(900, 700);
+  view.show();
+  view.showTab(0);
+  view.setWindowSeconds(10);
+  QVERIFY(view.refresh(store));
+  // 10 s of 60 Hz: every sample is drawn (no decimation needed).
+  QVERIFY(std::abs(view.pointCount(0, 2) - 601) <= 1);
+  // The whole session is decimated to at most two points per bucket.
+  view.setWindowSeconds(0);
+  QVERIFY(view.refresh(store));
+  QVERIFY(view.pointCount(0, 2) < 120 * 60);
+  QVERIFY(view.pointCount(0, 2) > 400);
+  // Nothing changed: no redraw.
+  QVERIFY(!view.refresh(store));
+  // Paused: new data does not move the view.
+  view.setWindowSeconds(10);
+  view.setPaused(true);
+  QVERIFY(view.refresh(store));
+  const int before = view.pointCount(0, 2);
+  for (int k = 0; k < 600; ++k) store.add(sample(i++));
+  QVERIFY(!view.refresh(store));
+  QCOMPARE(view.pointCount(0, 2), before);
+  view.setPaused(false);
+  QVERIFY(view.refresh(store));
+  // No truth in the store: the truth traces are empty and hidden.
+  QCOMPARE(view.pointCount(0, 0), 0);
+}
+
+void WidgetsTest::gainsStepRevertAndPresets() {
+  std::vector<protocol::CommandBody> sent;
+  std::uint64_t next = 0;  // 0: "not connected" for the first apply
+  ui::GainsPanel panel([&](const protocol::CommandBody& b) {
+    sent.push_back(b);
+    return next;
+  });
+  GainSet g;
+  for (int a = 0; a < protocol::kAxisCount; ++a)
+    g.axes[static_cast<std::size_t>(a)] = {1.0 + a, 0.5, 0.25, -1, 1, 0.1};
+  panel.setAgentGains(g);
+  QCOMPARE(panel.editorGains(), g);
+  panel.step(10);
+  QCOMPARE(panel.editorGains()[protocol::Axis::kYaw].kp, 3.0 * 1.1);
+  QCOMPARE(panel.editorGains()[protocol::Axis::kYaw].output_max, 1.0);
+  panel.revert();
+  QCOMPARE(panel.editorGains(), g);
+
+  QVERIFY(!panel.applyAxis(protocol::Axis::kRoll));
+  QCOMPARE(panel.findChild<QLabel*>("gainStatus_roll")->text(), QString("not connected"));
+  next = 7;
+  QVERIFY(panel.applyAxis(protocol::Axis::kPitch));
+  const auto& cmd = std::get<protocol::SetGainsCmd>(sent.back());
+  QCOMPARE(cmd.axis, protocol::Axis::kPitch);
+  QCOMPARE(cmd.kp, 2.0);
+  QVERIFY(cmd.limits_given);
+  // An invalid editor value is not sent.
+  panel.findChild<QDoubleSpinBox*>("gain_thrust_3")->setValue(5);  // out min above out max
+  const std::size_t count = sent.size();
+  QVERIFY(!panel.applyAxis(protocol::Axis::kThrust));
+  QCOMPARE(sent.size(), count);
+  QVERIFY(panel.findChild<QLabel*>("gainStatus_thrust")->text().contains("output_min"));
+
+  QTemporaryDir dir;
+  panel.revert();
+  panel.step(-20);
+  const GainSet stepped = panel.editorGains();
+  QVERIFY(!panel.savePreset(dir.filePath("p.yaml")));
+  panel.revert();
+  QVERIFY(!panel.loadPreset(dir.filePath("p.yaml")));
+  QCOMPARE(panel.editorGains(), stepped);
+  const auto err = panel.loadPreset(dir.filePath("missing.yaml"));
+  QVERIFY(err.has_value());
+  QVERIFY(panel.findChild<QLabel*>("gainsMessage")->text().contains("missing.yaml"));
+}
+
+void WidgetsTest::commandsAskBeforeArmingAndTakeOff() {
+  std::vector<protocol::CommandBody> sent;
+  QStringList asked;
+  bool answer = false;
+  ui::ConfirmFn confirm = [&](const QString& title, const QString&) {
+    asked << title;
+    return answer;
+  };
+  ui::CommandsPanel panel(
+      [&](const protocol::CommandBody& b) {
+        sent.push_back(b);
+        return std::uint64_t{1};
+      },
+      &confirm);
+  QTest::mouseClick(panel.findChild<QPushButton*>("armButton"), Qt::LeftButton);
+  QTest::mouseClick(panel.findChild<QPushButton*>("takeOffButton"), Qt::LeftButton);
+  QCOMPARE(asked, (QStringList{"Arm", "Take-off"}));
+  QVERIFY(sent.empty());
+  answer = true;
+  panel.findChild<QDoubleSpinBox*>("takeOffHeight")->setValue(1.1);
+  QTest::mouseClick(panel.findChild<QPushButton*>("takeOffButton"), Qt::LeftButton);
+  QCOMPARE(sent.size(), std::size_t{1});
+  QCOMPARE(std::get<protocol::TakeOffCmd>(sent[0]).height_m, 1.1);
+  // Landing and hold need no confirmation.
+  QTest::mouseClick(panel.findChild<QPushButton*>("landButton"), Qt::LeftButton);
+  QCOMPARE(asked.size(), 3);
+  QCOMPARE(sent.size(), std::size_t{2});
+  QVERIFY(std::holds_alternative<protocol::LandCmd>(sent[1]));
+}
+
+QTEST_MAIN(WidgetsTest)
+#include "test_widgets.moc"
