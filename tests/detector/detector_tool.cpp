@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
     d.detect(test::viewOf(img, PixelFormat::kBgr), &r);
     if (r.regions == 0) continue;
     std::printf("%-28s %4dx%-4d regions %3d circular %d (size %d aspect %d circle %d)\n",
-                p.filename().string().c_str(), img.cols, img.rows, r.regions, r.num_markers,
+                p.filename().string().c_str(), img.cols, img.rows, r.regions, r.circular_regions,
                 r.rejected_size, r.rejected_aspect, r.rejected_circle);
   }
   return 0;

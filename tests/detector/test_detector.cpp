@@ -469,10 +469,11 @@ TEST(Bayer, OddSizesAndBordersAreHandled) {
     // The two whole discs are found precisely; balls cut by the border may or may not
     // pass the circle test, but the single orange corner pixel never does.
     EXPECT_GE(r.num_markers, 2) << pixelFormatName(f);
+    // Flat discs, not spheres: compare the circle fit, before the sphere-offset shift.
     for (const Eigen::Vector2d& t : inner) {
       double best = 1e9;
       for (int i = 0; i < r.num_markers; ++i)
-        best = std::min(best, (r.markers[i].centre_px - t).norm());
+        best = std::min(best, (r.markers[i].fitted_centre_px - t).norm());
       EXPECT_LT(best, 0.2) << pixelFormatName(f);
     }
     for (int i = 0; i < r.num_markers; ++i) EXPECT_GT(r.markers[i].pixel_count, 20);

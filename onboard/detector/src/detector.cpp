@@ -437,7 +437,8 @@ void MarkerDetector::subpixelCentre(const Candidate& cand, const RegionInfo& inf
     if (out < limit_lo || out > limit_hi) return false;
     const double s_out = score(out);
     double s_in = score(first_in - dir);
-    if ((last_in - first_in) * (-dir) >= 2) s_in = std::max(s_in, score(first_in - 2 * dir));
+    if ((last_in - first_in) * (-dir) >= 2 && s_in < s_out + kMinContrast)
+      s_in = score(first_in - 2 * dir);
     if (s_in - s_out < kMinContrast) return false;
     const double inv = 1.0 / (s_in - s_out);
     double sum = 0;
@@ -450,9 +451,14 @@ void MarkerDetector::subpixelCentre(const Candidate& cand, const RegionInfo& inf
   // coverage is measured at every pixel (a demosaiced colour sees the red edge only at
   // 2-px spacing). A channel without contrast (blue on a dark board) takes the mean of
   // its two neighbours, which carry the other channel.
+  // The inside levels come from the nearest samples of each channel that are fully covered: a
+  // shaded ball darkens towards its limb, so a level taken deeper inside is too bright
+  // and puts the edge too far in (a +0.1..0.2 px centre bias away from the shaded side).
+  // (The pixel next to the first region pixel is fully covered when the anti-aliased band
+  // is about a pixel wide; a wider blur makes both sides' edges move outwards alike.)
   const auto edgeRaw = [&](auto raw, int first_in, int last_in, int dir, int limit_lo, int limit_hi,
                            double* pos) {
-    // Offsets t along the outward direction: window -1..2, inside levels at -2/-3,
+    // Offsets t along the outward direction: window -1..2, inside levels at -1/-2,
     // outside levels at 3/4 (one of each Bayer parity).
     const int far_out = first_in + 4 * dir;
     if (far_out < limit_lo || far_out > limit_hi) return false;
@@ -462,7 +468,7 @@ void MarkerDetector::subpixelCentre(const Candidate& cand, const RegionInfo& inf
     for (int t : {3, 4}) {
       const int par = t & 1;
       bg[par] = raw(first_in + t * dir);
-      fg[par] = raw(first_in + (t == 3 ? -3 : -2) * dir);
+      fg[par] = raw(first_in + (t == 3 ? -1 : -2) * dir);
       ok[par] = std::abs(fg[par] - bg[par]) >= kMinContrast;
     }
     if (!ok[0] && !ok[1]) return false;
