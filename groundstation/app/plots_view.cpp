@@ -22,7 +22,7 @@ constexpr int kLeftMargin = 72;
 
 const QColor kEstimate(31, 119, 180);
 const QColor kSetpoint(214, 39, 40);
-const QColor kTruth(90, 90, 90);
+const QColor kTruth(0, 0, 0);
 const QColor kP(31, 119, 180), kI(44, 160, 44), kD(255, 127, 14), kOut(20, 20, 20);
 
 struct WindowChoice {
@@ -91,9 +91,9 @@ PlotsView::PlotsView(QWidget* parent) : QWidget(parent) {
     const S tr_[] = {S::kTruthX, S::kTruthY, S::kTruthZ};
     for (int i = 0; i < 3; ++i) {
       Plot p = makePlot(w, QString("%1 [m]").arg(names[i]),
-                        {{tr("truth"), tr_[i], 1.0, kTruth, false, true},
+                        {{tr("estimate"), est[i], 1.0, kEstimate, false, false},
                          {tr("setpoint"), sp[i], 1.0, kSetpoint, true, false},
-                         {tr("estimate"), est[i], 1.0, kEstimate, false, false}});
+                         {tr("truth"), tr_[i], 1.0, kTruth, false, true}});
       v->addWidget(p.plot);
       pages_.back().push_back(p);
     }
@@ -101,17 +101,17 @@ PlotsView::PlotsView(QWidget* parent) : QWidget(parent) {
   {
     auto [w, v] = page(tr("Attitude"));
     Plot roll = makePlot(w, tr("roll [deg]"),
-                         {{tr("truth"), S::kTruthRoll, kDeg, kTruth, false, true},
-                          {tr("estimate"), S::kRoll, kDeg, kEstimate, false, false},
-                          {tr("command"), S::kCommandRoll, kDeg, kSetpoint, true, false}});
+                         {{tr("estimate"), S::kRoll, kDeg, kEstimate, false, false},
+                          {tr("command"), S::kCommandRoll, kDeg, kSetpoint, true, false},
+                          {tr("truth"), S::kTruthRoll, kDeg, kTruth, false, true}});
     Plot pitch = makePlot(w, tr("pitch [deg]"),
-                          {{tr("truth"), S::kTruthPitch, kDeg, kTruth, false, true},
-                           {tr("estimate"), S::kPitch, kDeg, kEstimate, false, false},
-                           {tr("command"), S::kCommandPitch, kDeg, kSetpoint, true, false}});
+                          {{tr("estimate"), S::kPitch, kDeg, kEstimate, false, false},
+                           {tr("command"), S::kCommandPitch, kDeg, kSetpoint, true, false},
+                           {tr("truth"), S::kTruthPitch, kDeg, kTruth, false, true}});
     Plot yaw = makePlot(w, tr("yaw [deg]"),
-                        {{tr("truth"), S::kTruthYaw, kDeg, kTruth, false, true},
+                        {{tr("estimate"), S::kYaw, kDeg, kEstimate, false, false},
                          {tr("setpoint"), S::kSetpointYaw, kDeg, kSetpoint, true, false},
-                         {tr("estimate"), S::kYaw, kDeg, kEstimate, false, false}});
+                         {tr("truth"), S::kTruthYaw, kDeg, kTruth, false, true}});
     Plot conf =
         makePlot(w, tr("confidence"),
                  {{tr("confidence"), S::kConfidence, 1.0, QColor(148, 103, 189), false, false}});
@@ -170,7 +170,7 @@ PlotsView::Plot PlotsView::makePlot(
   p.plot->axisRect()->setMargins(QMargins(kLeftMargin, 0, 0, 0));
   p.plot->legend->setVisible(true);
   p.plot->legend->setFont(small);
-  p.plot->legend->setBrush(QColor(255, 255, 255, 200));
+  p.plot->legend->setBrush(QColor(255, 255, 255, 170));
   p.plot->legend->setRowSpacing(-3);
   p.plot->axisRect()->insetLayout()->setInsetAlignment(0, Qt::AlignTop | Qt::AlignRight);
   p.plot->setInteractions(QCP::iRangeDrag | QCP::iRangeZoom);

@@ -5,6 +5,7 @@
 #include <boost/asio/ip/udp.hpp>
 
 #include <QDoubleSpinBox>
+#include <QElapsedTimer>
 #include <QLabel>
 #include <QProcess>
 #include <QPushButton>
@@ -59,10 +60,21 @@ void GuiTest::initTestCase() {
         io, boost::asio::ip::udp::endpoint(boost::asio::ip::make_address("127.0.0.1"), 0));
     port_ = probe.local_endpoint().port();
   }
-  agent_.setProcessChannelMode(QProcess::ForwardedErrorChannel);
+  agent_.setProcessChannelMode(QProcess::MergedChannels);
   agent_.start(PINGPOSE_AGENT_BIN, {"--sim", "--realtime", "--listen",
                                     QString("127.0.0.1:%1").arg(port_), "--key", key_path_});
   QVERIFY2(agent_.waitForStarted(10000), "pingpose-agent did not start");
+  // The agent says when its link is up; if it exits instead, show why.
+  QByteArray output;
+  QElapsedTimer timer;
+  timer.start();
+  while (!output.contains("link on") && timer.elapsed() < 20000 &&
+         agent_.state() == QProcess::Running) {
+    agent_.waitForReadyRead(200);
+    output += agent_.readAll();
+  }
+  QVERIFY2(output.contains("link on"),
+           qPrintable("pingpose-agent did not open its link:\n" + QString::fromUtf8(output)));
 }
 
 void GuiTest::cleanupTestCase() {

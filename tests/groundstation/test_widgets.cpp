@@ -43,26 +43,26 @@ void WidgetsTest::plotsFollowTheWindowAndPause() {
   view.setWindowSeconds(10);
   QVERIFY(view.refresh(store));
   // 10 s of 60 Hz: every sample is drawn (no decimation needed).
-  QVERIFY(std::abs(view.pointCount(0, 2) - 601) <= 1);
+  QVERIFY(std::abs(view.pointCount(0, 0) - 601) <= 1);
   // The whole session is decimated to at most two points per bucket.
   view.setWindowSeconds(0);
   QVERIFY(view.refresh(store));
-  QVERIFY(view.pointCount(0, 2) < 120 * 60);
-  QVERIFY(view.pointCount(0, 2) > 400);
+  QVERIFY(view.pointCount(0, 0) < 120 * 60);
+  QVERIFY(view.pointCount(0, 0) > 400);
   // Nothing changed: no redraw.
   QVERIFY(!view.refresh(store));
   // Paused: new data does not move the view.
   view.setWindowSeconds(10);
   view.setPaused(true);
   QVERIFY(view.refresh(store));
-  const int before = view.pointCount(0, 2);
+  const int before = view.pointCount(0, 0);
   for (int k = 0; k < 600; ++k) store.add(sample(i++));
   QVERIFY(!view.refresh(store));
-  QCOMPARE(view.pointCount(0, 2), before);
+  QCOMPARE(view.pointCount(0, 0), before);
   view.setPaused(false);
   QVERIFY(view.refresh(store));
   // No truth in the store: the truth traces are empty and hidden.
-  QCOMPARE(view.pointCount(0, 0), 0);
+  QCOMPARE(view.pointCount(0, 2), 0);
 }
 
 void WidgetsTest::gainsStepRevertAndPresets() {
