@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
     RootPolicy policy;
     CentreMethod centre;
     bool refine;
+    PixelFormat format = PixelFormat::kRggb;
   };
   const Variant variants[] = {
       {"default: robust roots, sub-pixel centre, refined", RootPolicy::kRobust,
@@ -38,9 +39,11 @@ int main(int argc, char** argv) {
        CentreMethod::kBoundingBox, true},
       {"paper: largest root, bounding-box centre, no refinement", RootPolicy::kPaper,
        CentreMethod::kBoundingBox, false},
+      {"default on BGR frames (a demosaicing camera)", RootPolicy::kRobust, CentreMethod::kSubpixel,
+       true, PixelFormat::kBgr},
   };
   std::cout << "Operating range: distance 0.6-3.5 m, lateral +-1 m, height 0.1-1.4 m, yaw +-30 "
-               "deg, roll/pitch +-15 deg; VGA, nominal noise; "
+               "deg, roll/pitch +-15 deg; VGA rggb unless noted, nominal noise; "
             << opt.frames << " frames, seed " << opt.seed << "\n\n"
             << eval::AccuracyReport::markdownHeader();
   for (const Variant& v : variants) {
@@ -48,7 +51,9 @@ int main(int argc, char** argv) {
     config.pose.root_policy = v.policy;
     config.pose.refine = v.refine;
     config.detector.centre_method = v.centre;
-    const eval::AccuracyReport r = eval::measureAccuracy(camera, pattern, config, opt);
+    eval::AccuracyOptions o = opt;
+    o.render.format = v.format;
+    const eval::AccuracyReport r = eval::measureAccuracy(camera, pattern, config, o);
     std::cout << r.markdownRow(v.label) << std::flush;
   }
   return 0;

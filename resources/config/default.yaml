@@ -27,7 +27,7 @@ estimator:
       hue_max_deg: 40
       min_saturation: 0.6
       min_value: 0.18
-    min_region_pixels: 12
+    min_region_pixels: 20
     max_region_pixels: 20000
     min_bbox_px: 5
     max_aspect_ratio: 1.6         # bounding box long side / short side
@@ -35,6 +35,9 @@ estimator:
     rht_tolerance_px: 1
     rht_relative_tolerance: 0.08
     min_circle_support: 0.7
+    min_disc_area_ratio: 0.8      # region pixels over the fitted circle's area: a disc, not a ring or blob
+    max_disc_area_ratio: 1.25
+    max_bbox_fill: 0.9            # a disc fills pi/4 of its bounding box, a square all of it
     centre_method: subpixel       # subpixel | bbox (the paper's bounding-box centre)
     max_regions: 64
     seed: 1

@@ -102,6 +102,9 @@ void visitDetector(V v, DetectorConfig& d) {
   v.number("rht_tolerance_px", d.rht_tolerance_px, 0.0);
   v.number("rht_relative_tolerance", d.rht_relative_tolerance, 0.0, 1.0);
   v.number("min_circle_support", d.min_circle_support, 0.0, 1.0);
+  v.number("min_disc_area_ratio", d.min_disc_area_ratio, 0.0, 10.0);
+  v.number("max_disc_area_ratio", d.max_disc_area_ratio, 0.0, 10.0);
+  v.number("max_bbox_fill", d.max_bbox_fill, 0.0, 1.0);
   v.enumeration("centre_method", d.centre_method,
                 {{"subpixel", CentreMethod::kSubpixel}, {"bbox", CentreMethod::kBoundingBox}});
   v.integer("max_regions", d.max_regions, 1, 100000);

@@ -83,6 +83,22 @@ const Estimate& Estimator::process(const ImageView& image) {
   std::array<Eigen::Vector2d, 4> points;
   for (int i = 0; i < 4; ++i) points[i] = e.detection.markers[i].centre_px;
   e.pose = solver_.solve(points);
+  // A fifth ball, or other round orange things, can push a marker out of the four largest
+  // regions: then try the other four-subsets of the circular candidates (at most 70 for 8)
+  // and keep the one that reprojects best.
+  const int n = e.detection.num_candidates;
+  if (n > 4 && (!e.pose.valid || e.pose.confidence < config_.min_confidence)) {
+    std::array<int, 4> idx{};
+    for (idx[0] = 0; idx[0] < n; ++idx[0])
+      for (idx[1] = idx[0] + 1; idx[1] < n; ++idx[1])
+        for (idx[2] = idx[1] + 1; idx[2] < n; ++idx[2])
+          for (idx[3] = idx[2] + 1; idx[3] < n; ++idx[3]) {
+            if (idx[3] < 4) continue;  // the first subset, tried above
+            for (int i = 0; i < 4; ++i) points[i] = e.detection.candidates[idx[i]].centre_px;
+            const PoseEstimate p = solver_.solve(points);
+            if (p.valid && (!e.pose.valid || p.confidence > e.pose.confidence)) e.pose = p;
+          }
+  }
   e.pose_us = microsecondsSince(t1);
   if (!e.pose.valid) {
     e.reason = e.pose.reason;
