@@ -113,6 +113,8 @@ flight:                           # flight manager: states, setpoint motion, fai
   touchdown_time_s: 0.3
   velocity_filter_hz: 5
   failsafe_touchdown_speed_m_s: 0.7
+  failsafe_descent_speed_m_s: 0.35 # with the vehicle's accelerometer: held descent rate
+  failsafe_descent_gain_1_s: 3    # thrust = trim + mass * gain * (rate error)
   trim_filter_tau_s: 2
   failsafe_min_descent_accel_m_s2: 0.05
   failsafe_time_margin: 2

@@ -30,6 +30,7 @@ struct Flight {
     pose.valid = pose_ok;
     pose.confidence = confidence;
     pose.T_world_body = sim.state().T_world_body();
+    if (inertial) pose.inertial_vertical_velocity_m_s = sim.state().velocity_world_m_s.z() + 0.02;
     out = fm.update(t, pose, link_ok);
     visited.insert(out.state);
     sim.step(out.command, kDt);
@@ -67,6 +68,7 @@ struct Flight {
   bool pose_ok = true;
   double confidence = 1.0;
   bool link_ok = true;
+  bool inertial = false;  // report a (slightly biased) inertial vertical speed
   std::set<FlightState> visited;
 };
 
@@ -147,6 +149,24 @@ TEST(FlightManager, PoseLossWhileHoveringDescendsLevelAndLandsWithoutCrash) {
   EXPECT_FALSE(f.truth().crashed) << f.truth().crash_reason;
   EXPECT_TRUE(f.truth().on_ground);
   EXPECT_FALSE(f.out.command.motors_on);
+}
+
+TEST(FlightManager, InertialPoseLossDescentHoldsItsRate) {
+  Flight f(13);
+  f.inertial = true;
+  f.takeOffToHover();
+  f.pose_ok = false;
+  ASSERT_TRUE(f.reach(FlightState::kFailsafe, 1.0));
+  double max_down = 0;
+  while (f.fm.state() == FlightState::kFailsafe && f.t < 60) {
+    f.tick();
+    if (!f.truth().on_ground) max_down = std::max(max_down, -f.truth().velocity_world_m_s.z());
+  }
+  EXPECT_EQ(f.fm.state(), FlightState::kLanded);
+  EXPECT_FALSE(f.truth().crashed) << f.truth().crash_reason;
+  // The descent holds about the configured rate (the reported speed is 2 cm/s off).
+  EXPECT_LT(max_down, f.fm.config().failsafe_descent_speed_m_s + 0.15);
+  EXPECT_GT(max_down, 0.2);
 }
 
 TEST(FlightManager, LowConfidenceCountsAsPoseLoss) {

@@ -103,6 +103,18 @@ bool Agent::tick(bool link_alive) {
     pose.T_world_body = e.T_world_body;
     r.T_world_body_filtered = e.T_world_body;
   }
+  // Vertical speed for the pose-loss failsafe: the pose's while there is one, then
+  // dead-reckoned from the vehicle's accelerometer.
+  if (const auto acc = vehicle_->accelerationWorld_m_s2()) {
+    if (pose.valid) {
+      inertial_vz_m_s_ = pose.velocity_world_m_s ? pose.velocity_world_m_s->z()
+                                                 : flight_.velocityEstimate_world_m_s().z();
+      have_inertial_vz_ = true;
+    } else if (have_inertial_vz_) {
+      inertial_vz_m_s_ += acc->z() / config_.camera.rate_hz;
+    }
+    if (have_inertial_vz_) pose.inertial_vertical_velocity_m_s = inertial_vz_m_s_;
+  }
   {
     std::lock_guard<std::mutex> lock(command_mutex_);
     r.flight = flight_.update(now_s, pose, link_alive);

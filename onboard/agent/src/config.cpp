@@ -159,6 +159,8 @@ void visitFlight(V v, FlightManagerConfig& f) {
   v.number("touchdown_time_s", f.touchdown_time_s, 0.0);
   v.number("velocity_filter_hz", f.velocity_filter_hz, 0.0);
   v.number("failsafe_touchdown_speed_m_s", f.failsafe_touchdown_speed_m_s, 0.0);
+  v.number("failsafe_descent_speed_m_s", f.failsafe_descent_speed_m_s, 1e-3);
+  v.number("failsafe_descent_gain_1_s", f.failsafe_descent_gain_1_s, 0.0);
   v.number("trim_filter_tau_s", f.trim_filter_tau_s, 0.0);
   v.number("failsafe_min_descent_accel_m_s2", f.failsafe_min_descent_accel_m_s2, 0.0);
   v.number("failsafe_time_margin", f.failsafe_time_margin, 0.0);

@@ -12,6 +12,15 @@ SimWorld::SimWorld(const AgentConfig& config)
       renderer_(config.camera_model, config.pattern, config.sim.render),
       period_s_(1.0 / config.camera.rate_hz) {
   quad_.reset(config.sim.start_position_world_m, config.sim.start_yaw_rad);
+  imu_rng_.seed(config.sim.seed ^ 0xA5A5A5A5ULL);
+  std::uniform_real_distribution<double> bias(-0.03, 0.03);
+  imu_bias_m_s2_ = Eigen::Vector3d(bias(imu_rng_), bias(imu_rng_), bias(imu_rng_));
+}
+
+Eigen::Vector3d SimWorld::imuAcceleration_world_m_s2() {
+  std::normal_distribution<double> noise(0.0, 0.05);
+  return quad_.state().acceleration_world_m_s2 + imu_bias_m_s2_ +
+         Eigen::Vector3d(noise(imu_rng_), noise(imu_rng_), noise(imu_rng_));
 }
 
 void SimWorld::coverPattern(cv::Mat* image, const sim::RenderTruth& truth) const {

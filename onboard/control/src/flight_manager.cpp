@@ -79,6 +79,10 @@ std::optional<std::string> FlightManagerConfig::validate() const {
   if (!(nonNegative(min_confidence) && min_confidence <= 1))
     return bad("flight.min_confidence: must be in [0, 1]");
   if (!positive(pose_timeout_s)) return bad("flight.pose_timeout_s: must be > 0");
+  if (!positive(failsafe_descent_speed_m_s))
+    return bad("flight.failsafe_descent_speed_m_s: must be > 0");
+  if (!nonNegative(failsafe_descent_gain_1_s))
+    return bad("flight.failsafe_descent_gain_1_s: must be >= 0");
   if (!(nonNegative(pose_coast_s) && pose_coast_s <= pose_timeout_s))
     return bad("flight.pose_coast_s: must be in [0, pose_timeout_s]");
   if (!nonNegative(pose_recover_s)) return bad("flight.pose_recover_s: must be >= 0");
@@ -219,6 +223,12 @@ void FlightManager::enterPoseFailsafe() {
   failsafe_thrust_n_ = trim_thrust_n_ - controller_.config().mass_kg * a;
   failsafe_cut_s_ = time_s_ + std::min(config_.failsafe_max_descent_s,
                                        config_.failsafe_time_margin * descent_s + 1.0);
+  if (failsafe_inertial_) {
+    // Closed loop on the inertial vertical speed: the descent time follows from the rate.
+    const double inertial_s = height / config_.failsafe_descent_speed_m_s;
+    failsafe_cut_s_ = time_s_ + std::min(config_.failsafe_max_descent_s,
+                                         config_.failsafe_time_margin * inertial_s + 1.0);
+  }
   failsafe_ = FailsafeReason::kPoseLoss;
   transition(FlightState::kFailsafe, "failsafe: pose lost while flying, level descent");
 }
@@ -280,6 +290,7 @@ FlightOutput FlightManager::update(double time_s, const PoseInput& pose, bool li
   }
   time_s_ = time_s;
   have_time_ = true;
+  failsafe_inertial_ = pose.inertial_vertical_velocity_m_s.has_value();
 
   // Pose quality and a filtered velocity for touchdown detection.
   const bool good = pose.valid && pose.confidence >= config_.min_confidence &&
@@ -362,7 +373,16 @@ FlightOutput FlightManager::update(double time_s, const PoseInput& pose, bool li
     case FlightState::kFailsafe:
       if (failsafe_ == FailsafeReason::kPoseLoss) {
         out.mode = ControlMode::kLevelDescent;
-        out.command = level(failsafe_thrust_n_);
+        double thrust = failsafe_thrust_n_;
+        if (pose.inertial_vertical_velocity_m_s &&
+            std::isfinite(*pose.inertial_vertical_velocity_m_s)) {
+          const PositionControllerConfig& cc = controller_.config();
+          const double err =
+              -config_.failsafe_descent_speed_m_s - *pose.inertial_vertical_velocity_m_s;
+          thrust = std::clamp(trim_thrust_n_ + cc.mass_kg * config_.failsafe_descent_gain_1_s * err,
+                              cc.thrust_min_n, cc.thrust_max_n);
+        }
+        out.command = level(thrust);
         break;
       }
       [[fallthrough]];

@@ -87,6 +87,8 @@ class Agent {
   std::function<void(const TickRecord&)> observer_;
   std::mutex command_mutex_;
   std::optional<ColourThresholds> pending_colour_;
+  double inertial_vz_m_s_ = 0;
+  bool have_inertial_vz_ = false;
 };
 
 // Lockstep: time is whatever the simulator says; waiting jumps.

@@ -1,8 +1,10 @@
 #pragma once
 // The swappable parts of the agent, so the same pipeline runs on the simulator and on
 // hardware: where frames come from, where commands go, and what time it is.
+#include <Eigen/Core>
 #include <cstdint>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 
 #include "pingpose/common/image.hpp"
@@ -33,6 +35,9 @@ class VehicleLink {
   // Sends the command for the next control period. Never blocks for long, never throws.
   virtual void send(const VehicleCommand& command, std::uint64_t time_us) = 0;
   virtual std::string describe() const = 0;
+  // The vehicle's inertial acceleration in the world frame (gravity removed), from its IMU
+  // and attitude estimate, if the vehicle reports one (the AscTec low-level board does).
+  virtual std::optional<Eigen::Vector3d> accelerationWorld_m_s2() const { return std::nullopt; }
 };
 
 // Microseconds since the agent's start.

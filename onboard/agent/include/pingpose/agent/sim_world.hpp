@@ -5,6 +5,7 @@
 // the last command the vehicle received. Deterministic for a given seed.
 #include <deque>
 #include <memory>
+#include <random>
 
 #include "pingpose/agent/config.hpp"
 #include "pingpose/agent/interfaces.hpp"
@@ -27,6 +28,9 @@ class SimWorld {
   // last exposure_s, and delivers the frame from latency_frames periods ago.
   void advanceFrame(CameraFrame* frame);
   void setCommand(const VehicleCommand& c) { command_ = c; }
+  // An accelerometer-derived world acceleration: truth plus seeded white noise (0.05 m/s^2)
+  // and a constant bias (up to 0.03 m/s^2 per axis), as a low-level board reports it.
+  Eigen::Vector3d imuAcceleration_world_m_s2();
 
   const sim::Quadrotor& vehicle() const { return quad_; }
   // Truth of the frame last delivered by advanceFrame().
@@ -58,6 +62,8 @@ class SimWorld {
   cv::Mat delivered_image_;
   std::uint64_t sequence_ = 0;
   bool pattern_hidden_ = false;
+  std::mt19937_64 imu_rng_;
+  Eigen::Vector3d imu_bias_m_s2_ = Eigen::Vector3d::Zero();
 };
 
 class SimCamera final : public CameraSource {
@@ -78,6 +84,9 @@ class SimVehicle final : public VehicleLink {
   explicit SimVehicle(SimWorld* world) : world_(world) {}
   void send(const VehicleCommand& command, std::uint64_t) override { world_->setCommand(command); }
   std::string describe() const override { return "simulator (quadrotor dynamics)"; }
+  std::optional<Eigen::Vector3d> accelerationWorld_m_s2() const override {
+    return world_->imuAcceleration_world_m_s2();
+  }
 
  private:
   SimWorld* world_;

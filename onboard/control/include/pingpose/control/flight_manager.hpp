@@ -36,6 +36,10 @@ struct PoseInput {
   double confidence = 0;  // [0, 1]; below FlightManagerConfig::min_confidence counts as none
   // Body velocity in W if the estimator has one; else the position is differenced.
   std::optional<Eigen::Vector3d> velocity_world_m_s;
+  // Vertical speed from the vehicle's inertial sensors, dead-reckoned from the last pose
+  // (W, m/s). When present, the pose-loss failsafe holds its descent rate on it instead of
+  // flying a planned open-loop thrust.
+  std::optional<double> inertial_vertical_velocity_m_s;
 };
 
 // Outcome of a command. reason is a static string: why it was refused, or what happened.
@@ -80,6 +84,9 @@ struct FlightManagerConfig {
   // failsafe_max_descent_s: cutting late is harmless (below the weight it rests on the
   // floor), cutting early is a fall.
   double failsafe_touchdown_speed_m_s = 0.7;
+  // With inertial vertical speed: descend at this rate, thrust = trim + mass * gain * error.
+  double failsafe_descent_speed_m_s = 0.35;
+  double failsafe_descent_gain_1_s = 3.0;
   double trim_filter_tau_s = 2.0;
   double failsafe_min_descent_accel_m_s2 = 0.05;
   double failsafe_time_margin = 2.0;
@@ -177,6 +184,7 @@ class FlightManager {
   double failsafe_thrust_n_ = 0;
   double trim_thrust_n_ = 0;  // learned hover thrust, N
   double failsafe_cut_s_ = 0;
+  bool failsafe_inertial_ = false;
 };
 
 }  // namespace pingpose
