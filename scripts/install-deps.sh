@@ -9,9 +9,15 @@ PACKAGES=(
   libopencv-dev opencv-doc libeigen3-dev libboost-dev libyaml-cpp-dev
   qt6-base-dev libqcustomplot-dev libgl-dev
   libgtest-dev libgmock-dev libbenchmark-dev libapriltag-dev libsodium-dev libzstd-dev
-  libclang-rt-14-dev nodejs npm
+  libclang-rt-14-dev
   xvfb xauth
 )
+
+# Node.js and npm run the MCAP conformance check; a machine may already have them from
+# another packager (whose nodejs bundles npm and conflicts with Debian's npm package).
+if ! command -v node > /dev/null || ! command -v npm > /dev/null; then
+  PACKAGES+=(nodejs npm)
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -101,12 +101,12 @@ Result<Key> loadOrCreateKeyFile(const std::string& path) {
   const std::filesystem::path parent = std::filesystem::path(path).parent_path();
   if (!parent.empty()) {
     std::error_code ec;
-    std::filesystem::create_directories(parent, ec);
+    const bool created = std::filesystem::create_directories(parent, ec);
     if (ec)
       return Result<Key>::failure("cannot create directory " + parent.string() + " for key file " +
                                   path + ": " + ec.message());
-    // Only the directories we may have just created are tightened; an existing one is left.
-    ::chmod(parent.c_str(), 0700);
+    // Only a directory made here is tightened: an existing one (say /tmp) is left alone.
+    if (created) ::chmod(parent.c_str(), 0700);
   }
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
   if (fd < 0) {

@@ -39,6 +39,21 @@ TEST_F(KeyFileTest, CreatedWithMode0600AndReadBackUnchanged) {
   EXPECT_NE(created.value(), Key{});  // random, not zeros
 }
 
+TEST_F(KeyFileTest, AnExistingDirectoryKeepsItsPermissions) {
+  // A key created in an existing shared directory (say /tmp) must not tighten it.
+  fs::create_directories(dir_);
+  ::chmod(dir_.c_str(), 01777);
+  auto created = loadOrCreateKeyFile((dir_ / "link.key").string());
+  ASSERT_TRUE(created) << created.error();
+  struct stat st {};
+  ASSERT_EQ(::stat(dir_.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 07777, 01777u);
+  // A directory it had to make is private.
+  ASSERT_TRUE(loadOrCreateKeyFile((dir_ / "made" / "link.key").string()));
+  ASSERT_EQ(::stat((dir_ / "made").c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0700u);
+}
+
 TEST_F(KeyFileTest, ReadableByOthersIsRefusedNamingTheFile) {
   const std::string path = (dir_ / "link.key").string();
   ASSERT_TRUE(loadOrCreateKeyFile(path));
