@@ -4,7 +4,7 @@ if(NOT TARGET pingpose_gs_core)
 endif()
 pingpose_add_test(test_gs_core
   SOURCES test_store.cpp test_statistics.cpp test_gains.cpp test_reprojection.cpp
-          test_session.cpp test_link_client.cpp
+          test_session.cpp test_link_client.cpp test_recording.cpp test_replay.cpp
   LIBS pingpose_gs_core)
 
 # The widgets alone (QtTest, offscreen).

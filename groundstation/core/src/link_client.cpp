@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "pingpose/gs/command_tracker.hpp"
+#include "pingpose/gs/recording.hpp"
 #include "pingpose/protocol/auth.hpp"
 
 namespace pingpose::gs {
@@ -46,6 +47,10 @@ std::optional<std::string> LinkClient::start() {
   link_config.agent_port = config_.agent_port;
   link_config.agent_timeout_s = config_.agent_timeout_s;
   link_ = std::make_unique<protocol::GroundLink>(*io_, link_config, key.value());
+  link_->onDatagram([this](std::span<const std::uint8_t> datagram, const protocol::Endpoint& from,
+                           protocol::DropReason drop) {
+    if (auto r = recorder()) r->writeDatagram(r->nowUs(), datagram, toSourceAddress(from), drop);
+  });
   link_->onState([this](const protocol::StateMessage& s) { queue_.push(s); });
   link_->onEvent([this](const protocol::Event& e) { queue_.push(e); });
   link_->onThumbnail([this](const protocol::Thumbnail& t) { queue_.push(t); });
@@ -132,16 +137,26 @@ std::uint64_t LinkClient::sendCommand(const protocol::CommandBody& body) {
   const std::uint64_t ticket = next_ticket_++;
   boost::asio::post(*io_, [this, ticket, body] {
     const protocol::CommandKind kind = protocol::Command{0, body}.kind();
-    const std::uint32_t id =
-        link_->sendCommand(body, [this, ticket, kind](const std::optional<protocol::Ack>& ack) {
+    // The timeout callback runs later on this thread, after the id is known.
+    auto id_of = std::make_shared<std::uint32_t>(0);
+    const std::uint32_t id = link_->sendCommand(
+        body, [this, ticket, kind, id_of](const std::optional<protocol::Ack>& ack) {
           if (ack) return;  // answers arrive through onAnyAck
+          if (auto r = recorder()) r->writeCommandTimeout(r->nowUs(), *id_of);
           CommandUpdate u;
           u.ticket = ticket;
           u.kind = kind;
           u.phase = CommandUpdate::Phase::kTimedOut;
           queue_.push(std::move(u));
         });
+    *id_of = id;
     ticket_of_command_[id] = ticket;
+    if (auto r = recorder()) {
+      const std::uint64_t now_us = r->nowUs();
+      r->writeCommand(now_us, protocol::Command{id, body});
+      if (const auto* gains = std::get_if<protocol::SetGainsCmd>(&body))
+        r->writeGainChange(now_us, session::GainChange{id, *gains});
+    }
     // Ticket order is send order, so the tracker sees "sent" before any answer: answers are
     // processed by this thread only after this handler returns.
     CommandUpdate u;
@@ -153,6 +168,20 @@ std::uint64_t LinkClient::sendCommand(const protocol::CommandBody& body) {
     queue_.push(std::move(u));
   });
   return ticket;
+}
+
+}  // namespace pingpose::gs
+
+namespace pingpose::gs {
+
+void LinkClient::setRecorder(std::shared_ptr<session::SessionWriter> writer) {
+  std::lock_guard<std::mutex> lock(recorder_mutex_);
+  recorder_ = std::move(writer);
+}
+
+std::shared_ptr<session::SessionWriter> LinkClient::recorder() const {
+  std::lock_guard<std::mutex> lock(recorder_mutex_);
+  return recorder_;
 }
 
 }  // namespace pingpose::gs

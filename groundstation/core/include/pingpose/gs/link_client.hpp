@@ -11,12 +11,14 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
 
 #include "pingpose/gs/telemetry.hpp"
 #include "pingpose/protocol/link.hpp"
+#include "pingpose/session/writer.hpp"
 
 namespace pingpose::gs {
 
@@ -49,6 +51,13 @@ class LinkClient final : public TelemetrySource {
   // returns its ticket, or 0 when the link is not running.
   std::uint64_t sendCommand(const protocol::CommandBody& body);
 
+  // Thread-safe. While a writer is set, the link thread records into it every datagram the
+  // link receives (raw, with its source and the verifier's verdict), every command it sends
+  // (with the id the link gave it), a gain change for each set_gains, and commands that went
+  // unanswered. nullptr stops recording; the caller closes the writer.
+  void setRecorder(std::shared_ptr<session::SessionWriter> writer);
+  std::shared_ptr<session::SessionWriter> recorder() const;
+
   void drain(std::vector<TelemetryItem>& out) override { queue_.drainInto(out); }
   bool live() const override { return true; }
   const LinkClientConfig& config() const { return config_; }
@@ -65,6 +74,8 @@ class LinkClient final : public TelemetrySource {
   std::thread thread_;
   std::atomic<bool> running_{false};
   std::atomic<std::uint64_t> next_ticket_{1};
+  mutable std::mutex recorder_mutex_;
+  std::shared_ptr<session::SessionWriter> recorder_;
   // Link thread only.
   std::map<std::uint32_t, std::uint64_t> ticket_of_command_;
   std::chrono::steady_clock::time_point last_status_{};
