@@ -7,12 +7,14 @@ if(NOT benchmark_FOUND OR NOT TARGET pingpose_eval)
   return()
 endif()
 find_library(APRILTAG_LIBRARY apriltag)
+# Debian's libapriltag exports the detector; image and matrix helpers are in -utils.
+find_library(APRILTAG_UTILS_LIBRARY apriltag-utils)
 find_path(APRILTAG_INCLUDE_DIR apriltag/apriltag.h)
-if(NOT APRILTAG_LIBRARY OR NOT APRILTAG_INCLUDE_DIR)
+if(NOT APRILTAG_LIBRARY OR NOT APRILTAG_UTILS_LIBRARY OR NOT APRILTAG_INCLUDE_DIR)
   message(FATAL_ERROR "libapriltag-dev is needed for the benchmark baseline (scripts/install-deps.sh)")
 endif()
 
 add_executable(pingpose-bench-estimator estimator_bench.cpp)
 target_include_directories(pingpose-bench-estimator PRIVATE ${APRILTAG_INCLUDE_DIR})
 target_link_libraries(pingpose-bench-estimator PRIVATE
-  pingpose_eval benchmark::benchmark ${APRILTAG_LIBRARY} ${OpenCV_LIBS})
+  pingpose_eval benchmark::benchmark ${APRILTAG_LIBRARY} ${APRILTAG_UTILS_LIBRARY} ${OpenCV_LIBS})

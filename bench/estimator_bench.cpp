@@ -10,6 +10,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
@@ -311,8 +312,9 @@ void BM_AprilTag(benchmark::State& state) {
       s->info.det = det;
       apriltag_pose_t pose;
       benchmark::DoNotOptimize(estimate_tag_pose(&s->info, &pose));
-      matd_destroy(pose.R);
-      matd_destroy(pose.t);
+      // Debian's libapriltag does not export matd_destroy; a matd_t is one calloc'd block.
+      free(pose.R);
+      free(pose.t);
     }
     apriltag_detections_destroy(detections);
   }

@@ -15,17 +15,17 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Run {
+struct CliRun {
   int status = -1;
   std::string out, err;
 };
 
-Run run(const std::string& args) {
+CliRun run(const std::string& args) {
   const fs::path dir = fs::temp_directory_path() / "pingpose_cli";
   fs::create_directories(dir);
   const std::string err_path = (dir / "stderr.txt").string();
   const std::string cmd = std::string(PINGPOSE_ESTIMATE_BIN) + " " + args + " 2>" + err_path;
-  Run r;
+  CliRun r;
   FILE* p = popen(cmd.c_str(), "r");
   char buf[4096];
   std::size_t n;
@@ -67,7 +67,7 @@ class EstimateCli : public ::testing::Test {
 };
 
 TEST_F(EstimateCli, OneJsonLinePerImageWithTheContractFields) {
-  const Run r = run("--camera " + camera_ + " " + raw_ + " " + bgr_ + " " + black_);
+  const CliRun r = run("--camera " + camera_ + " " + raw_ + " " + bgr_ + " " + black_);
   ASSERT_EQ(r.status, 0) << r.err;
   std::istringstream lines(r.out);
   std::string line;
@@ -87,14 +87,15 @@ TEST_F(EstimateCli, OneJsonLinePerImageWithTheContractFields) {
   double x, y, z;
   const auto pos = all[0].find("\"position\":[");
   ASSERT_EQ(std::sscanf(all[0].c_str() + pos, "\"position\":[%lf,%lf,%lf]", &x, &y, &z), 3);
-  EXPECT_NEAR(z, 1.6 + 0.06 * std::cos(degToRad(10)), 0.03);
+  // The camera sits 6 cm in front of the body origin, which faces the pattern.
+  EXPECT_NEAR(z, 1.6 - 0.06, 0.01);
 }
 
 TEST_F(EstimateCli, PaperModeAndOtherBayerOrderAccepted) {
-  const Run r = run("--camera " + camera_ + " --mode paper --bayer rggb " + raw_);
+  const CliRun r = run("--camera " + camera_ + " --mode paper --bayer rggb " + raw_);
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("\"found\":true"), std::string::npos);
-  const Run wrong = run("--camera " + camera_ + " --bayer gbrg " + raw_);
+  const CliRun wrong = run("--camera " + camera_ + " --bayer gbrg " + raw_);
   EXPECT_EQ(wrong.status, 0);
   EXPECT_NE(wrong.out.find("\"found\":false"), std::string::npos);
 }
@@ -102,7 +103,7 @@ TEST_F(EstimateCli, PaperModeAndOtherBayerOrderAccepted) {
 TEST_F(EstimateCli, UnreadableImageExitsTwoNamingTheFile) {
   const std::string bogus = (dir_ / "not_an_image.png").string();
   std::ofstream(bogus) << "garbage";
-  const Run r = run("--camera " + camera_ + " " + bogus);
+  const CliRun r = run("--camera " + camera_ + " " + bogus);
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find(bogus), std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
@@ -111,7 +112,7 @@ TEST_F(EstimateCli, UnreadableImageExitsTwoNamingTheFile) {
 TEST_F(EstimateCli, InvalidCameraOrPatternFileExitsTwoNamingTheFile) {
   const std::string cam = (dir_ / "bad_camera.yaml").string();
   std::ofstream(cam) << "image_width: 640\n";
-  Run r = run("--camera " + cam + " " + raw_);
+  CliRun r = run("--camera " + cam + " " + raw_);
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find(cam), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("image_height"), std::string::npos) << r.err;
