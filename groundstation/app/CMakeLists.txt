@@ -3,6 +3,7 @@ set(CMAKE_AUTOMOC ON)
 add_library(pingpose_gs_gui STATIC
   camera_view.cpp
   commands_panel.cpp
+  export_runner.cpp
   gains_panel.cpp
   main_window.cpp
   plots_view.cpp

@@ -1,4 +1,5 @@
-// pingpose-gs [--connect HOST:PORT] [--key FILE] [--screenshot FILE --screenshot-after S]
+// pingpose-gs [--connect HOST:PORT] [--key FILE] [--replay FILE [--seek S] [--play]]
+//             [--record] [--screenshot FILE --screenshot-after S]
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QTimer>
@@ -24,7 +25,12 @@ int main(int argc, char** argv) {
   QCommandLineOption shot_opt("screenshot", "Save a PNG of the main window and quit.", "FILE");
   QCommandLineOption after_opt("screenshot-after", "Seconds before the screenshot (default 5).",
                                "S", "5");
-  parser.addOptions({connect_opt, key_opt, shot_opt, after_opt});
+  QCommandLineOption replay_opt("replay", "Open a recorded session for replay.", "FILE");
+  QCommandLineOption seek_opt("seek", "Replay: start S seconds into the session.", "S", "0");
+  QCommandLineOption play_opt("play", "Replay: start playing.");
+  QCommandLineOption record_opt("record", "Record the session from the start.");
+  parser.addOptions(
+      {connect_opt, key_opt, replay_opt, seek_opt, play_opt, record_opt, shot_opt, after_opt});
   parser.process(app);
 
   pingpose::gs::ui::MainWindowOptions options;
@@ -33,6 +39,23 @@ int main(int argc, char** argv) {
   options.connect = parser.isSet(connect_opt);
   pingpose::gs::ui::MainWindow window(options);
   window.show();
+  if (parser.isSet(record_opt)) window.startRecording();
+  if (parser.isSet(replay_opt)) {
+    if (!window.openSession(parser.value(replay_opt))) {
+      std::fprintf(stderr, "pingpose-gs: cannot open %s\n", qPrintable(parser.value(replay_opt)));
+      return 1;
+    }
+    bool ok = false;
+    const double seek_s = parser.value(seek_opt).toDouble(&ok);
+    if (!ok || seek_s < 0) {
+      std::fprintf(stderr, "pingpose-gs: --seek takes seconds >= 0\n");
+      return 2;
+    }
+    auto* replay = window.replay();
+    replay->seek(replay->startUs() + static_cast<std::uint64_t>(seek_s * 1e6));
+    if (parser.isSet(play_opt)) replay->play();
+    window.onFrame();
+  }
 
   if (parser.isSet(shot_opt)) {
     bool ok = false;

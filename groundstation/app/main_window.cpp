@@ -1,15 +1,21 @@
 #include "main_window.hpp"
 
 #include <QAction>
+#include <QComboBox>
+#include <QDir>
 #include <QDockWidget>
+#include <QElapsedTimer>
 #include <QFileDialog>
 #include <QHBoxLayout>
 #include <QHeaderView>
 #include <QLabel>
 #include <QLineEdit>
+#include <QMenuBar>
 #include <QMessageBox>
+#include <QProgressDialog>
 #include <QPushButton>
 #include <QSettings>
+#include <QSlider>
 #include <QSplitter>
 #include <QStatusBar>
 #include <QTableWidget>
@@ -21,6 +27,7 @@
 #include "gains_panel.hpp"
 #include "pingpose/gs/address.hpp"
 #include "pingpose/gs/gains.hpp"
+#include "pingpose/gs/recording.hpp"
 #include "pingpose/protocol/auth.hpp"
 #include "plots_view.hpp"
 #include "stats_panel.hpp"
@@ -112,6 +119,7 @@ MainWindow::MainWindow(const MainWindowOptions& options, QWidget* parent)
 
 MainWindow::~MainWindow() {
   if (link_) link_->stop();
+  stopRecording();
 }
 
 void MainWindow::buildUi() {
@@ -259,10 +267,21 @@ void MainWindow::buildUi() {
   flight_label_->setMinimumWidth(220);
   flight_label_->setAlignment(Qt::AlignCenter);
   sb->addPermanentWidget(flight_label_);
+  rec_label_ = new QLabel;
+  rec_label_->setObjectName("recLabel");
+  rec_label_->setStyleSheet(
+      "QLabel { font-size: 11pt; font-weight: bold; color: white; background: #c81e1e; "
+      "padding: 2px 8px; border-radius: 3px; }");
+  rec_label_->hide();
+  sb->insertPermanentWidget(0, rec_label_);
+
+  buildMenus();
+  buildReplayBar();
 }
 
 bool MainWindow::connectToAgent(const QString& address, const QString& key_path) {
   if (link_) disconnectFromAgent();
+  if (replay_) closeReplay();
   const auto hp = parseHostPort(address.toStdString(), protocol::kDefaultPort);
   if (!hp) {
     statusBar()->showMessage(tr("agent address '%1' is not HOST:PORT").arg(address), 10000);
@@ -281,6 +300,7 @@ bool MainWindow::connectToAgent(const QString& address, const QString& key_path)
     return false;
   }
   link_ = std::move(link);
+  link_->setRecorder(recorder_);
   config_requested_ = false;
   QSettings settings;
   settings.setValue("agent/address", QString::fromStdString(formatHostPort(*hp)));
@@ -326,6 +346,14 @@ void MainWindow::onFrame() {
     link_->drain(items_);
     session_->ingest(items_);
   }
+  if (replay_) {
+    replay_->advance(static_cast<double>(replay_clock_->restart()) * 1e-3);
+    if (replay_->takeReset()) resetView();
+    items_.clear();
+    replay_->drain(items_);
+    session_->ingest(items_);
+    updateReplayBar();
+  }
   // The rig and the gains come from the agent's configuration, asked for once linked.
   if (link_ && !config_requested_ && session_->link().state == LinkStatus::State::kConnected) {
     config_requested_ = true;
@@ -339,6 +367,13 @@ void MainWindow::onFrame() {
       trajectory_->setRig(rig_);
     }
     if (auto g = gainsFromAgentConfig(yaml)) gains_->setAgentGains(g.value());
+    config_recorded_ = false;
+  }
+  // The agent's configuration goes into the recording's metadata too (the raw config
+  // datagrams are recorded anyway; metadata is what a reader looks at first).
+  if (recorder_ && !config_recorded_ && session_->config()) {
+    config_recorded_ = true;
+    recorder_->writeMetadata(recorder_->nowUs(), {{"config", session_->config()->yaml}});
   }
   if (session_->thumbnailVersion() != thumbnail_drawn_ && session_->thumbnail()) {
     thumbnail_drawn_ = session_->thumbnailVersion();
@@ -346,9 +381,10 @@ void MainWindow::onFrame() {
     camera_->setThumbnail(th, session_->stateNear(th.time_us), rig_);
   }
   const TelemetryStore& store = session_->store();
-  plots_->refresh(store);
-  if (frames_ % 2 == 0) trajectory_->refresh(store);
-  if (frames_ % 15 == 0) stats_->refresh(store);
+  const bool force = std::exchange(force_redraw_, false);
+  plots_->refresh(store, force);
+  if (force || frames_ % 2 == 0) trajectory_->refresh(store, force);
+  if (force || frames_ % 15 == 0) stats_->refresh(store);
   commands_->refresh(*session_);
   gains_->refresh(*session_);
   updateEvents();
@@ -385,7 +421,10 @@ void MainWindow::updateStatusBar() {
   const LinkStatus& l = session_->link();
   QString colour = "#6c757d";
   QString text = QString::fromUtf8(toString(l.state));
-  if (!link_) {
+  if (replay_) {
+    colour = "#1f6fd1";
+    text = tr("REPLAY");
+  } else if (!link_) {
     text = tr("disconnected");
   } else if (l.state == LinkStatus::State::kConnected) {
     colour = "#1e9e48";
@@ -409,9 +448,332 @@ void MainWindow::updateStatusBar() {
   heartbeat_label_->setText(live && l.since_heartbeat_s >= 0
                                 ? tr("heartbeat %1 s ago").arg(l.since_heartbeat_s, 0, 'f', 1)
                                 : tr("no heartbeat"));
+  if (recorder_) {
+    const auto s = static_cast<long long>(recorder_->nowUs() / 1000000);
+    rec_label_->setText(
+        QString("REC %1:%2").arg(s / 60, 2, 10, QChar('0')).arg(s % 60, 2, 10, QChar('0')));
+  }
+  rec_label_->setVisible(recorder_ != nullptr);
   const auto fs = session_->flightState();
   flight_label_->setText(flightStateText(fs));
   flight_label_->setStyleSheet(flightStateStyle(fs));
+}
+
+namespace {
+QString formatSeconds(double s) {
+  const auto whole = static_cast<long long>(s);
+  return QString("%1:%2.%3")
+      .arg(whole / 60, 2, 10, QChar('0'))
+      .arg(whole % 60, 2, 10, QChar('0'))
+      .arg(static_cast<int>((s - static_cast<double>(whole)) * 10));
+}
+constexpr double kSpeeds[] = {0.25, 0.5, 1, 2, 4, 8};
+}  // namespace
+
+void MainWindow::buildMenus() {
+  QMenu* file = menuBar()->addMenu(tr("&File"));
+  record_action_ = file->addAction(tr("&Record"));
+  record_action_->setObjectName("recordAction");
+  record_action_->setCheckable(true);
+  record_action_->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_R));
+  record_action_->setToolTip(tr("Record everything the link receives and sends to a session file"));
+  connect(record_action_, &QAction::triggered, this, [this](bool on) {
+    if (on)
+      startRecording();
+    else
+      stopRecording();
+  });
+  auto* open = file->addAction(tr("&Open session..."));
+  open->setObjectName("openSessionAction");
+  open->setShortcut(QKeySequence::Open);
+  connect(open, &QAction::triggered, this, [this] {
+    const QString f = QFileDialog::getOpenFileName(this, tr("Open session"), sessionFolder(),
+                                                   tr("Sessions (*.ppsession);;All files (*)"));
+    if (f.isEmpty()) return;
+    QSettings().setValue("session/folder", QFileInfo(f).absolutePath());
+    openSession(f);
+  });
+  auto* close = file->addAction(tr("&Close replay"));
+  close->setObjectName("closeReplayAction");
+  connect(close, &QAction::triggered, this, &MainWindow::closeReplay);
+  file->addSeparator();
+  auto add_export = [&](const QString& text, ExportKind kind) {
+    auto* a = file->addAction(text);
+    connect(a, &QAction::triggered, this, [this, kind] { exportFromMenu(kind); });
+  };
+  add_export(tr("Export &CSV..."), ExportKind::kCsv);
+  add_export(tr("Export &MCAP..."), ExportKind::kMcap);
+  add_export(tr("Export r&eport..."), ExportKind::kReport);
+  file->addSeparator();
+  auto* quit = file->addAction(tr("&Quit"));
+  quit->setShortcut(QKeySequence::Quit);
+  connect(quit, &QAction::triggered, this, &QWidget::close);
+
+  auto* rec_bar = addToolBar(tr("Recording"));
+  rec_bar->setObjectName("recordingToolBar");
+  rec_bar->setMovable(false);
+  rec_bar->addAction(record_action_);
+  note_edit_ = new QLineEdit;
+  note_edit_->setObjectName("noteEdit");
+  note_edit_->setPlaceholderText(tr("note for the recording (Enter)"));
+  note_edit_->setFixedWidth(260);
+  note_edit_->setEnabled(false);
+  rec_bar->addWidget(note_edit_);
+  connect(note_edit_, &QLineEdit::returnPressed, this, [this] {
+    if (addNote(note_edit_->text())) note_edit_->clear();
+  });
+}
+
+void MainWindow::buildReplayBar() {
+  addToolBarBreak();
+  replay_bar_ = addToolBar(tr("Replay"));
+  replay_bar_->setObjectName("replayToolBar");
+  replay_bar_->setMovable(false);
+  auto* prev = new QPushButton(tr("|< event"));
+  prev->setObjectName("previousEventButton");
+  prev->setToolTip(tr("Jump to the previous event"));
+  replay_bar_->addWidget(prev);
+  play_button_ = new QPushButton(tr("Play"));
+  play_button_->setObjectName("playButton");
+  play_button_->setMinimumWidth(70);
+  replay_bar_->addWidget(play_button_);
+  auto* next = new QPushButton(tr("event >|"));
+  next->setObjectName("nextEventButton");
+  next->setToolTip(tr("Jump to the next event"));
+  replay_bar_->addWidget(next);
+  speed_combo_ = new QComboBox;
+  speed_combo_->setObjectName("speedCombo");
+  for (double v : kSpeeds) speed_combo_->addItem(QString("%1x").arg(v), v);
+  speed_combo_->setCurrentIndex(2);
+  replay_bar_->addWidget(speed_combo_);
+  timeline_ = new QSlider(Qt::Horizontal);
+  timeline_->setObjectName("timelineSlider");
+  timeline_->setMinimumWidth(400);
+  replay_bar_->addWidget(timeline_);
+  replay_time_label_ = new QLabel;
+  replay_time_label_->setObjectName("replayTimeLabel");
+  replay_time_label_->setMinimumWidth(160);
+  replay_bar_->addWidget(replay_time_label_);
+  replay_bar_->hide();
+
+  connect(play_button_, &QPushButton::clicked, this, [this] {
+    if (!replay_) return;
+    if (replay_->playing())
+      replay_->pause();
+    else
+      replay_->play();
+    replay_clock_->restart();
+    updateReplayBar();
+  });
+  connect(prev, &QPushButton::clicked, this, [this] {
+    if (replay_ && !replay_->previousEvent())
+      statusBar()->showMessage(tr("no earlier event"), 3000);
+  });
+  connect(next, &QPushButton::clicked, this, [this] {
+    if (!replay_) return;
+    if (!replay_->nextEvent()) statusBar()->showMessage(tr("no later event"), 3000);
+    force_redraw_ = true;
+  });
+  connect(speed_combo_, &QComboBox::currentIndexChanged, this, [this](int i) {
+    if (replay_ && i >= 0) replay_->setSpeed(speed_combo_->itemData(i).toDouble());
+  });
+  // The slider's value is milliseconds since the session's start.
+  connect(timeline_, &QSlider::valueChanged, this, [this](int ms) {
+    if (!replay_) return;
+    replay_->seek(replay_->startUs() + static_cast<std::uint64_t>(ms) * 1000);
+    force_redraw_ = true;  // statistics too, not only at their 2 Hz
+  });
+}
+
+void MainWindow::updateReplayBar() {
+  if (!replay_) return;
+  const QSignalBlocker block(timeline_);
+  timeline_->setValue(static_cast<int>((replay_->timeUs() - replay_->startUs()) / 1000));
+  play_button_->setText(replay_->playing() ? tr("Pause") : tr("Play"));
+  replay_time_label_->setText(QString("%1 / %2").arg(
+      formatSeconds(static_cast<double>(replay_->timeUs() - replay_->startUs()) * 1e-6),
+      formatSeconds(static_cast<double>(replay_->endUs() - replay_->startUs()) * 1e-6)));
+}
+
+void MainWindow::resetView() {
+  session_ = std::make_unique<GroundSession>();
+  events_->setRowCount(0);
+  events_seen_ = 0;
+  thumbnail_drawn_ = 0;
+  config_seen_ = 0;
+  force_redraw_ = true;
+}
+
+QString MainWindow::sessionFolder() const {
+  return QSettings().value("session/folder", QDir::homePath() + "/pingpose-sessions").toString();
+}
+
+bool MainWindow::startRecording(const QString& path) {
+  if (recorder_) return true;
+  if (replay_) {
+    statusBar()->showMessage(tr("cannot record while replaying a session"), 10000);
+    record_action_->setChecked(false);
+    return false;
+  }
+  QString file = path;
+  if (file.isEmpty()) {
+    const QString folder = sessionFolder();
+    QDir().mkpath(folder);
+    file = QDir(folder).filePath(
+        QString::fromStdString(defaultSessionFileName(std::chrono::system_clock::now())));
+  }
+  session::Metadata metadata =
+      groundStationMetadata(address_edit_->text().toStdString(), std::chrono::system_clock::now());
+  auto writer = gs::startRecording(file.toStdString(), metadata);
+  if (!writer) {
+    statusBar()->showMessage(tr("not recording: %1").arg(QString::fromStdString(writer.error())),
+                             15000);
+    record_action_->setChecked(false);
+    return false;
+  }
+  recorder_ = writer.value();
+  session_path_ = file;
+  config_recorded_ = false;
+  if (link_) link_->setRecorder(recorder_);
+  record_action_->setChecked(true);
+  note_edit_->setEnabled(true);
+  statusBar()->showMessage(tr("recording to %1").arg(file), 5000);
+  updateStatusBar();
+  return true;
+}
+
+void MainWindow::stopRecording() {
+  if (!recorder_) return;
+  if (link_) link_->setRecorder(nullptr);
+  recorder_->close();
+  const auto error = recorder_->lastError();
+  recorder_.reset();
+  if (record_action_) record_action_->setChecked(false);
+  if (note_edit_) note_edit_->setEnabled(false);
+  if (statusBar())
+    statusBar()->showMessage(
+        error ? tr("recording stopped with an error: %1").arg(QString::fromStdString(*error))
+              : tr("recorded %1").arg(session_path_),
+        10000);
+  if (rec_label_) rec_label_->hide();
+}
+
+bool MainWindow::addNote(const QString& text) {
+  if (!recorder_ || text.trimmed().isEmpty()) return false;
+  return recorder_->writeNote(recorder_->nowUs(), text.trimmed().toStdString());
+}
+
+bool MainWindow::openSession(const QString& path) {
+  auto reader = session::SessionReader::open(path.toStdString());
+  if (!reader) {
+    statusBar()->showMessage(
+        tr("cannot open %1: %2").arg(path, QString::fromStdString(reader.error())), 15000);
+    return false;
+  }
+  stopRecording();
+  if (link_) disconnectFromAgent();
+  replay_ = std::make_unique<ReplaySource>(reader.value());
+  replay_->setSpeed(speed_combo_->currentData().toDouble());
+  if (!replay_clock_) replay_clock_ = std::make_unique<QElapsedTimer>();
+  replay_clock_->start();
+  session_path_ = path;
+  resetView();
+  {
+    const QSignalBlocker block(timeline_);
+    timeline_->setRange(0, static_cast<int>((replay_->endUs() - replay_->startUs()) / 1000));
+    timeline_->setPageStep(10000);
+    timeline_->setSingleStep(1000);
+  }
+  replay_bar_->show();
+  commands_->setEnabled(false);
+  gains_->setEnabled(false);
+  record_action_->setEnabled(false);
+  address_edit_->setEnabled(false);
+  key_edit_->setEnabled(false);
+  const session::SessionReader& r = *reader.value();
+  QString issues;
+  if (!r.clean())
+    issues = tr(" (%1 damaged regions skipped: %2)")
+                 .arg(r.issues().size())
+                 .arg(QString::fromStdString(r.issues().front().message));
+  statusBar()->showMessage(tr("replaying %1%2").arg(path, issues), 15000);
+  setWindowTitle(QString("pingpose-gs  replay %1").arg(QFileInfo(path).fileName()));
+  onFrame();
+  updateStatusBar();
+  return true;
+}
+
+void MainWindow::closeReplay() {
+  if (!replay_) return;
+  replay_.reset();
+  replay_bar_->hide();
+  commands_->setEnabled(true);
+  gains_->setEnabled(true);
+  record_action_->setEnabled(true);
+  address_edit_->setEnabled(true);
+  key_edit_->setEnabled(true);
+  resetView();
+  setWindowTitle("pingpose-gs");
+  updateStatusBar();
+}
+
+ExportRunner* MainWindow::exportSession(ExportKind kind, const QString& path) {
+  std::shared_ptr<const session::SessionReader> reader;
+  if (replay_) {
+    reader = replay_->reader();
+  } else if (!session_path_.isEmpty()) {
+    if (recorder_) recorder_->flush();  // export what was recorded so far
+    auto r = session::SessionReader::open(session_path_.toStdString());
+    if (!r) {
+      statusBar()->showMessage(QString::fromStdString(r.error()), 15000);
+      return nullptr;
+    }
+    reader = r.value();
+  } else {
+    statusBar()->showMessage(tr("nothing to export: record or open a session first"), 10000);
+    return nullptr;
+  }
+  auto* runner = new ExportRunner(reader, kind, path, this);
+  auto* progress = new QProgressDialog(tr("Exporting %1 to %2").arg(toString(kind), path),
+                                       tr("Cancel"), 0, 1000, this);
+  progress->setObjectName("exportProgress");
+  progress->setWindowModality(Qt::WindowModal);
+  progress->setMinimumDuration(300);
+  progress->setAutoClose(false);
+  progress->setAutoReset(false);
+  progress->setValue(0);
+  connect(runner, &ExportRunner::progressChanged, progress,
+          [progress](double f) { progress->setValue(static_cast<int>(f * 1000)); });
+  connect(progress, &QProgressDialog::canceled, runner, &ExportRunner::cancel);
+  connect(runner, &ExportRunner::finished, this,
+          [this, runner, progress](bool, const QString& message) {
+            progress->deleteLater();
+            statusBar()->showMessage(message, 15000);
+            runner->deleteLater();
+          });
+  runner->start();
+  return runner;
+}
+
+void MainWindow::exportFromMenu(ExportKind kind) {
+  const QString base = session_path_.isEmpty() ? sessionFolder()
+                                               : QFileInfo(session_path_).absolutePath() + "/" +
+                                                     QFileInfo(session_path_).completeBaseName();
+  QString path;
+  switch (kind) {
+    case ExportKind::kCsv:
+      path = QFileDialog::getSaveFileName(this, tr("Export CSV into a new folder"), base + "-csv");
+      break;
+    case ExportKind::kMcap:
+      path = QFileDialog::getSaveFileName(this, tr("Export MCAP"), base + ".mcap",
+                                          tr("MCAP (*.mcap)"));
+      break;
+    case ExportKind::kReport:
+      path = QFileDialog::getSaveFileName(this, tr("Export report"), base + "-report.md",
+                                          tr("Markdown (*.md)"));
+      break;
+  }
+  if (!path.isEmpty()) exportSession(kind, path);
 }
 
 }  // namespace pingpose::gs::ui

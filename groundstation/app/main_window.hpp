@@ -6,11 +6,18 @@
 #include <memory>
 
 #include "commands_panel.hpp"
+#include "export_runner.hpp"
 #include "pingpose/gs/link_client.hpp"
+#include "pingpose/gs/replay_source.hpp"
 #include "pingpose/gs/reprojection.hpp"
 #include "pingpose/gs/session.hpp"
 
+class QAction;
+class QComboBox;
+class QElapsedTimer;
 class QLabel;
+class QSlider;
+class QToolBar;
 class QLineEdit;
 class QPushButton;
 class QTableWidget;
@@ -55,12 +62,42 @@ class MainWindow : public QMainWindow {
   TrajectoryView* trajectory() const { return trajectory_; }
   std::uint64_t frames() const { return frames_; }
 
+  // --- Recording (docs/groundstation.md, "Recording") ---
+  // Starts recording into path (empty: a new gs-UTC.ppsession in the remembered session
+  // folder, default ~/pingpose-sessions); false (reason in the status bar) on failure.
+  bool startRecording(const QString& path = {});
+  void stopRecording();
+  bool recording() const { return recorder_ != nullptr; }
+  // The file being recorded, else the last one recorded or opened (empty if none).
+  const QString& sessionPath() const { return session_path_; }
+  // A free-text note into the recording; false when not recording or the text is empty.
+  bool addNote(const QString& text);
+
+  // --- Replay ---
+  // Disconnects (and stops recording), opens the session file and shows it from its start,
+  // paused; false (reason in the status bar) if it cannot be read.
+  bool openSession(const QString& path);
+  void closeReplay();
+  ReplaySource* replay() const { return replay_.get(); }
+
+  // --- Export of the open replay, else of the last recorded session ---
+  // Starts the export on a worker thread behind a (non-blocking) progress dialog and
+  // returns its runner (owned by the window until it finishes), or nullptr when there is no
+  // session to export. The menu items ask for the path and call this.
+  ExportRunner* exportSession(ExportKind kind, const QString& path);
+
  public slots:
   // One frame: drain the source into the session, redraw what changed.
   void onFrame();
 
  private:
   void buildUi();
+  void buildMenus();
+  void buildReplayBar();
+  void resetView();
+  void updateReplayBar();
+  void exportFromMenu(ExportKind kind);
+  QString sessionFolder() const;
   void updateStatusBar();
   void updateEvents();
 
@@ -75,6 +112,21 @@ class MainWindow : public QMainWindow {
   std::uint64_t thumbnail_drawn_ = 0, config_seen_ = 0, events_seen_ = 0;
   bool config_requested_ = false;
 
+  std::shared_ptr<session::SessionWriter> recorder_;
+  QString session_path_;
+  bool config_recorded_ = false;
+  std::unique_ptr<ReplaySource> replay_;
+  std::unique_ptr<QElapsedTimer> replay_clock_;
+  bool force_redraw_ = false;
+
+  QAction* record_action_ = nullptr;
+  QLineEdit* note_edit_ = nullptr;
+  QLabel* rec_label_ = nullptr;
+  QToolBar* replay_bar_ = nullptr;
+  QPushButton* play_button_ = nullptr;
+  QSlider* timeline_ = nullptr;
+  QComboBox* speed_combo_ = nullptr;
+  QLabel* replay_time_label_ = nullptr;
   QLineEdit* address_edit_ = nullptr;
   QLineEdit* key_edit_ = nullptr;
   QPushButton* connect_button_ = nullptr;

@@ -17,6 +17,12 @@ if(TARGET pingpose_gs_gui)
     add_test(NAME test_gs_widgets COMMAND test_gs_widgets)
     set_tests_properties(test_gs_widgets PROPERTIES TIMEOUT 60
       ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+    # Replay, export and recording in the window, on synthetic sessions (no agent).
+    add_executable(test_gs_replay test_replay_gui.cpp)
+    target_link_libraries(test_gs_replay PRIVATE pingpose_gs_gui Qt6::Test)
+    add_test(NAME test_gs_replay COMMAND test_gs_replay)
+    set_tests_properties(test_gs_replay PROPERTIES TIMEOUT 60
+      ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
   endif()
 endif()
 

@@ -12,6 +12,12 @@ ReplaySource::ReplaySource(std::shared_ptr<const session::SessionReader> reader)
   start_us_ = reader_->startUs();
   end_us_ = reader_->endUs();
   time_us_ = start_us_;
+  for (std::size_t i : reader_->itemsOf(session::ItemKind::kCommand)) {
+    if (auto item = reader_->item(i)) {
+      const auto& c = std::get<protocol::Command>(item->value);
+      command_kinds_[c.id] = c.kind();
+    }
+  }
 }
 
 void ReplaySource::drain(std::vector<TelemetryItem>& out) {
@@ -71,6 +77,8 @@ void ReplaySource::drain(std::vector<TelemetryItem>& out) {
         u.ticket = t.command_id;
         u.command_id = t.command_id;
         u.phase = CommandUpdate::Phase::kTimedOut;
+        if (const auto it = command_kinds_.find(t.command_id); it != command_kinds_.end())
+          u.kind = it->second;
         out.emplace_back(std::move(u));
         break;
       }

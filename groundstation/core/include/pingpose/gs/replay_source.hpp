@@ -9,6 +9,7 @@
 // from the session's start; the owner gives its GroundSession a fresh start before ingesting.
 // Single-threaded (the GUI thread).
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -57,6 +58,8 @@ class ReplaySource final : public TelemetrySource {
   std::uint64_t time_us_ = 0;
   double fraction_us_ = 0;     // sub-microsecond remainder of advance()
   std::size_t next_item_ = 0;  // first item not yet handed out
+  // The kind of each recorded command by id: a timeout record carries only the id.
+  std::map<std::uint32_t, protocol::CommandKind> command_kinds_;
   double speed_ = 1.0;
   bool playing_ = false;
   bool reset_ = false;
