@@ -59,7 +59,7 @@ struct RenderConfig {
   // >= 1; poses interpolated between open and close. Used where the markers move by more
   // than kBlurSampleSpacingPx per exposure: one sample per that many pixels of motion.
   int motion_blur_samples = 1;
-  int edge_supersampling = 4;   // n x n samples in pixels on a sphere's edge, 1..8
+  int edge_supersampling = 4;  // n x n samples in pixels on a sphere's edge, 1..8
   bool noise = true;
   double read_noise_dn = 1.5;             // std dev, 8-bit DN
   double shot_noise_gain_e_per_dn = 8.0;  // Poisson shot noise via Gaussian approx
