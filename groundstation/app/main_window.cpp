@@ -580,7 +580,10 @@ void MainWindow::buildReplayBar() {
   // The slider's value is milliseconds since the session's start.
   connect(timeline_, &QSlider::valueChanged, this, [this](int ms) {
     if (!replay_) return;
-    replay_->seek(replay_->startUs() + static_cast<std::uint64_t>(ms) * 1000);
+    // The end is not a whole millisecond: the slider's maximum means the last record.
+    replay_->seek(ms >= timeline_->maximum()
+                      ? replay_->endUs()
+                      : replay_->startUs() + static_cast<std::uint64_t>(ms) * 1000);
     force_redraw_ = true;  // statistics too, not only at their 2 Hz
   });
 }
@@ -745,12 +748,14 @@ ExportRunner* MainWindow::exportSession(ExportKind kind, const QString& path) {
   connect(runner, &ExportRunner::progressChanged, progress,
           [progress](double f) { progress->setValue(static_cast<int>(f * 1000)); });
   connect(progress, &QProgressDialog::canceled, runner, &ExportRunner::cancel);
-  connect(runner, &ExportRunner::finished, this,
-          [this, runner, progress](bool, const QString& message) {
-            progress->deleteLater();
-            statusBar()->showMessage(message, 15000);
-            runner->deleteLater();
-          });
+  connect(
+      runner, &ExportRunner::finished, this,
+      [this, runner, progress](bool ok, const QString& message) {
+        last_export_ = ExportOutcome{runner->kind(), runner->path(), ok, message, runner->stats()};
+        progress->deleteLater();
+        statusBar()->showMessage(message, 15000);
+        runner->deleteLater();
+      });
   runner->start();
   return runner;
 }

@@ -4,6 +4,7 @@
 // at <= 30 fps that also redraws what is visible; the UI thread never waits on the network.
 #include <QMainWindow>
 #include <memory>
+#include <optional>
 
 #include "commands_panel.hpp"
 #include "export_runner.hpp"
@@ -85,6 +86,15 @@ class MainWindow : public QMainWindow {
   // returns its runner (owned by the window until it finishes), or nullptr when there is no
   // session to export. The menu items ask for the path and call this.
   ExportRunner* exportSession(ExportKind kind, const QString& path);
+  // The outcome of the last export that finished (the runner itself is deleted later).
+  struct ExportOutcome {
+    ExportKind kind = ExportKind::kMcap;
+    QString path;
+    bool ok = false;
+    QString message;
+    session::ExportStats stats;
+  };
+  const std::optional<ExportOutcome>& lastExport() const { return last_export_; }
 
  public slots:
   // One frame: drain the source into the session, redraw what changed.
@@ -118,6 +128,7 @@ class MainWindow : public QMainWindow {
   std::unique_ptr<ReplaySource> replay_;
   std::unique_ptr<QElapsedTimer> replay_clock_;
   bool force_redraw_ = false;
+  std::optional<ExportOutcome> last_export_;
 
   QAction* record_action_ = nullptr;
   QLineEdit* note_edit_ = nullptr;

@@ -113,6 +113,9 @@ void ReplayGuiTest::replayDrivesTheViews() {
     QVERIFY(w.grab().save(QString::fromUtf8(shot), "PNG"));
   }
   // A command the agent never answered is logged with its own kind, not a default one.
+  slider->setValue(slider->maximum());  // the whole session
+  w.onFrame();
+  QCOMPARE(w.session().store().size(), reader.countOf(session::ItemKind::kState));
   int timed_out = 0;
   for (const auto& c : w.session().commands().records()) {
     if (c.phase != CommandPhase::kTimedOut) continue;
@@ -139,11 +142,15 @@ void ReplayGuiTest::exportMcapFromTheWindow() {
   QSignalSpy progress(runner, &ExportRunner::progressChanged);
   QVERIFY(done.wait(20000));
   QVERIFY2(done.at(0).at(0).toBool(), qPrintable(done.at(0).at(1).toString()));
-  QVERIFY(runner->succeeded());
-  QCOMPARE(runner->stats().counts.at("/pingpose/state"), counts_.states);
-  QCOMPARE(runner->stats().counts.at("/pingpose/events"), counts_.events);
+  // The runner is deleted later by the window; its outcome stays in lastExport().
+  QVERIFY(w.lastExport().has_value());
+  const auto& outcome = *w.lastExport();
+  QVERIFY(outcome.ok);
+  QCOMPARE(outcome.path, out);
+  QCOMPARE(outcome.stats.counts.at("/pingpose/state"), counts_.states);
+  QCOMPARE(outcome.stats.counts.at("/pingpose/events"), counts_.events);
   QVERIFY(progress.count() > 0);
-  QVERIFY(std::filesystem::file_size(out.toStdString()) == runner->stats().bytes);
+  QVERIFY(std::filesystem::file_size(out.toStdString()) == outcome.stats.bytes);
   // MCAP magic at both ends.
   QFile f(out);
   QVERIFY(f.open(QIODevice::ReadOnly));
@@ -162,7 +169,8 @@ void ReplayGuiTest::exportMcapFromTheWindow() {
   QSignalSpy csv_done(csv, &ExportRunner::finished);
   QVERIFY(csv_done.wait(20000));
   QVERIFY(csv_done.at(0).at(0).toBool());
-  QCOMPARE(csv->stats().counts.at("state.csv"), counts_.states);
+  QCOMPARE(w.lastExport()->kind, ExportKind::kCsv);
+  QCOMPARE(w.lastExport()->stats.counts.at("state.csv"), counts_.states);
 }
 
 void ReplayGuiTest::exportCanBeCancelled() {
