@@ -3,6 +3,10 @@
 # when they are missing. Needs node and npm (Debian: nodejs, npm) and the npm registry.
 set -euo pipefail
 cd "$(dirname "$0")"
+# Tests run in parallel (ctest -j): one installer at a time, the others wait and then see
+# the packages there.
+exec 9> .install.lock
+flock 9
 if [ -f node_modules/@mcap/core/package.json ] && [ -f node_modules/@mcap/nodejs/package.json ] &&
   [ -f node_modules/@mcap/support/package.json ]; then
   exit 0
