@@ -235,12 +235,13 @@ void BM_DetectAndPose(benchmark::State& state) {
   const Frame& f = hoverFrame(w, heightFor(w));
   Estimator estimator(f.camera, Pattern{}, EstimatorConfig{});
   const ImageView view = viewOf(f.raw, PixelFormat::kRggb);
-  bool found = false;
+  const Estimate* e = nullptr;
   for (auto _ : state) {
-    found = estimator.process(view).found;
-    benchmark::DoNotOptimize(found);
+    e = &estimator.process(view);
+    benchmark::DoNotOptimize(e->found);
   }
-  state.counters["found"] = found;
+  state.counters["found"] = e && e->found;
+  if (e && !e->found) state.SetLabel(e->reason);
 }
 BENCHMARK(BM_DetectAndPose)->Arg(640)->Arg(1920)->Unit(benchmark::kMicrosecond);
 
