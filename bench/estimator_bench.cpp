@@ -30,7 +30,16 @@ struct Frame {
 };
 
 // The pattern at the paper's hover point (1.6 m in front, 0.8 m high) at a given resolution
-// with the rig's 48 deg opening angle.
+// with the rig's 48 deg opening angle across the long side. The camera is mounted upright, so
+// the short side of a 16:9 frame spans the pattern's width: at 1.6 m it sees only +-0.40 m and
+// S (0.30 m out) falls on the border, so 16:9 frames are rendered from 2.2 m (+-0.55 m).
+double hoverDistance(int width, int height) {
+  return width * 3 == height * 4 ? 1.6 : 2.2;
+}
+Eigen::Isometry3d hoverPose(int width, int height) {
+  return makeT_world_body({hoverDistance(width, height), 0.0, 0.8}, 0.02, -0.03, kPi + 0.05);
+}
+
 const Frame& hoverFrame(int width, int height) {
   static std::vector<std::pair<int, Frame>> cache;
   for (auto& [w, f] : cache)
@@ -38,8 +47,7 @@ const Frame& hoverFrame(int width, int height) {
   Frame f;
   f.camera = CameraModel::withOpeningAngle(width, height, degToRad(48.0));
   sim::Renderer renderer(f.camera, Pattern{}, sim::RenderConfig{});
-  const Eigen::Isometry3d Twb = makeT_world_body({1.6, 0.0, 0.8}, 0.02, -0.03, kPi + 0.05);
-  renderer.render(sim::cameraFromVehicle(Twb), 42, &f.raw, &f.truth);
+  renderer.render(sim::cameraFromVehicle(hoverPose(width, height)), 42, &f.raw, &f.truth);
   cache.emplace_back(width, std::move(f));
   return cache.back().second;
 }
@@ -267,8 +275,7 @@ AprilTagScene* aprilTagScene(int width) {
   const int cells = tag->width;    // 10 for tag36h11 including the white border
   const double cell_m = tag_size_m / (cells - 2);
   const double half = 0.5 * cells * cell_m;
-  const Eigen::Isometry3d Twb = makeT_world_body({1.6, 0.0, 0.8}, 0.02, -0.03, kPi + 0.05);
-  const Eigen::Isometry3d Tcp = sim::cameraFromVehicle(Twb);
+  const Eigen::Isometry3d Tcp = sim::cameraFromVehicle(hoverPose(width, heightFor(width)));
   std::vector<cv::Point2f> src = {
       {0, 0}, {float(cells), 0}, {float(cells), float(cells)}, {0, float(cells)}};
   std::vector<cv::Point2f> dst;
