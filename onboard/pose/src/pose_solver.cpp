@@ -204,8 +204,8 @@ bool PoseSolver::evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_
   std::array<int, 4> plausible;
   int num_plausible = 0;
   for (int k = 0; k < num; ++k) {
-    const bool keep = refining && robust ? s_px[k] <= 3.0 * best_s_px + 3.0
-                                         : refining || s_px[k] <= best_s_px;
+    const bool keep =
+        refining && robust ? s_px[k] <= 3.0 * best_s_px + 3.0 : refining || s_px[k] <= best_s_px;
     if (keep) plausible[num_plausible++] = k;
   }
   int winner = -1;
