@@ -9,6 +9,7 @@ camera:
   source: sim                     # sim | v4l2:/dev/video0 | gstreamer:PIPELINE | video:FILE | images:DIR
   format: rggb                    # Bayer order of single-channel frames from real sources
   rate_hz: 60                     # camera frame rate = control rate
+  spin_wait_us: 1000              # real time: wake this early and spin to the frame time (0: sleep)
 
 pattern:
   file: ""                        # pattern YAML; "" = resources/patterns/default.yaml

@@ -1,5 +1,6 @@
 #include "pingpose/agent/agent.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <thread>
@@ -17,16 +18,21 @@ std::int64_t steadyNs() {
 }
 }  // namespace
 
-RealtimeClock::RealtimeClock() : start_ns_(steadyNs()) {}
+RealtimeClock::RealtimeClock(double spin_wait_us)
+    : start_ns_(steadyNs()),
+      spin_ns_(static_cast<std::int64_t>(std::max(0.0, spin_wait_us) * 1e3)) {}
 
 std::uint64_t RealtimeClock::nowUs() const {
   return static_cast<std::uint64_t>((steadyNs() - start_ns_) / 1000);
 }
 
 void RealtimeClock::waitUntilUs(std::uint64_t t_us) {
-  const auto target = SteadyClock::time_point(
-      std::chrono::nanoseconds(start_ns_ + static_cast<std::int64_t>(t_us) * 1000));
-  std::this_thread::sleep_until(target);
+  const std::int64_t target_ns = start_ns_ + static_cast<std::int64_t>(t_us) * 1000;
+  if (target_ns - steadyNs() > spin_ns_)
+    std::this_thread::sleep_until(
+        SteadyClock::time_point(std::chrono::nanoseconds(target_ns - spin_ns_)));
+  while (steadyNs() < target_ns) {
+  }
 }
 
 Agent::Agent(const AgentConfig& config, CameraSource* camera, VehicleLink* vehicle, Clock* clock)
@@ -43,7 +49,7 @@ void Agent::requestColourThresholds(const ColourThresholds& t) {
   pending_colour_ = t;
 }
 
-bool Agent::tick(bool link_alive) {
+bool Agent::tick(bool link_alive, std::optional<std::uint64_t> frame_time_us) {
   TickRecord& r = last_;
   r.time_us = clock_->nowUs();
   const auto wall_start = SteadyClock::now();
@@ -88,7 +94,7 @@ bool Agent::tick(bool link_alive) {
   const auto control_start = SteadyClock::now();
   PoseInput pose;
   pose.confidence = e.confidence;
-  const double now_s = static_cast<double>(r.time_us) * 1e-6;
+  const double now_s = static_cast<double>(frame_time_us.value_or(r.time_us)) * 1e-6;
   if (config_.filter.enabled) {
     r.filter_accepted =
         e.found && filter_.update(static_cast<double>(r.exposure_time_us) * 1e-6, e.T_world_body);

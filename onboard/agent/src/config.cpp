@@ -231,6 +231,7 @@ void visitAgent(V v, AgentConfig& c) {
     cam.text("source", c.camera.source);
     visitFormat(cam, "format", c.camera.format);
     cam.number("rate_hz", c.camera.rate_hz, 1e-3, 1000.0);
+    cam.number("spin_wait_us", c.camera.spin_wait_us, 0.0, 10000.0);
   }
   {
     auto pat = v.child("pattern");

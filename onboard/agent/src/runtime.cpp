@@ -14,7 +14,8 @@ namespace {
 
 class VideoCaptureSource final : public CameraSource {
  public:
-  VideoCaptureSource(std::string spec) : spec_(std::move(spec)) {}
+  VideoCaptureSource(std::string spec, const Clock* clock)
+      : spec_(std::move(spec)), clock_(clock) {}
   bool open(std::string* error) {
     bool ok = false;
     if (spec_.rfind("v4l2:", 0) == 0) {
@@ -41,9 +42,8 @@ class VideoCaptureSource final : public CameraSource {
     }
     frame->image = image_;
     frame->sequence = sequence_++;
-    const auto now = std::chrono::steady_clock::now().time_since_epoch();
-    frame->exposure_time_us = static_cast<std::uint64_t>(
-        std::chrono::duration_cast<std::chrono::microseconds>(now).count());
+    // VideoCapture gives no reliable exposure stamp across back ends: the time of arrival.
+    frame->exposure_time_us = clock_->nowUs();
     return true;
   }
   std::string lastError() const override { return error_; }
@@ -51,6 +51,7 @@ class VideoCaptureSource final : public CameraSource {
 
  private:
   std::string spec_;
+  const Clock* clock_;
   cv::VideoCapture capture_;
   cv::Mat image_;
   std::string error_;
@@ -59,8 +60,10 @@ class VideoCaptureSource final : public CameraSource {
 
 class ImageSequenceSource final : public CameraSource {
  public:
-  ImageSequenceSource(std::vector<std::string> files, PixelFormat bayer, std::string dir)
-      : files_(std::move(files)), bayer_(bayer), dir_(std::move(dir)) {}
+  ImageSequenceSource(std::vector<std::string> files, PixelFormat bayer, std::string dir,
+                      double rate_hz)
+      : files_(std::move(files)), bayer_(bayer), dir_(std::move(dir)), rate_hz_(rate_hz) {}
+  bool pacedByClock() const override { return true; }
   bool grab(CameraFrame* frame) override {
     while (next_ < files_.size()) {
       const std::string& f = files_[next_++];
@@ -72,7 +75,8 @@ class ImageSequenceSource final : public CameraSource {
       if (image_.channels() == 4) cv::cvtColor(image_, image_, cv::COLOR_BGRA2BGR);
       frame->format = image_.channels() == 1 ? bayer_ : PixelFormat::kBgr;
       frame->image = image_;
-      frame->exposure_time_us = sequence_ * 16667;
+      frame->exposure_time_us =
+          static_cast<std::uint64_t>(std::llround(static_cast<double>(sequence_) * 1e6 / rate_hz_));
       frame->sequence = sequence_++;
       return true;
     }
@@ -88,6 +92,7 @@ class ImageSequenceSource final : public CameraSource {
   std::vector<std::string> files_;
   PixelFormat bayer_;
   std::string dir_;
+  double rate_hz_;
   std::size_t next_ = 0;
   cv::Mat image_;
   std::string error_;
@@ -96,14 +101,15 @@ class ImageSequenceSource final : public CameraSource {
 
 }  // namespace
 
-std::unique_ptr<CameraSource> makeVideoCaptureSource(const std::string& spec, std::string* error) {
-  auto s = std::make_unique<VideoCaptureSource>(spec);
+std::unique_ptr<CameraSource> makeVideoCaptureSource(const std::string& spec, const Clock* clock,
+                                                     std::string* error) {
+  auto s = std::make_unique<VideoCaptureSource>(spec, clock);
   if (!s->open(error)) return nullptr;
   return s;
 }
 
 std::unique_ptr<CameraSource> makeImageSequenceSource(const std::string& dir, PixelFormat bayer,
-                                                      std::string* error) {
+                                                      double rate_hz, std::string* error) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) {
@@ -123,14 +129,14 @@ std::unique_ptr<CameraSource> makeImageSequenceSource(const std::string& dir, Pi
     *error = "camera.source: no image files in " + dir;
     return nullptr;
   }
-  return std::make_unique<ImageSequenceSource>(std::move(files), bayer, dir);
+  return std::make_unique<ImageSequenceSource>(std::move(files), bayer, dir, rate_hz);
 }
 
 Result<std::unique_ptr<AgentRuntime>> AgentRuntime::create(const AgentConfig& config) {
   using R = Result<std::unique_ptr<AgentRuntime>>;
   std::unique_ptr<AgentRuntime> rt(new AgentRuntime(config));
   if (config.clock == ClockMode::kRealtime)
-    rt->clock_ = std::make_unique<RealtimeClock>();
+    rt->clock_ = std::make_unique<RealtimeClock>(config.camera.spin_wait_us);
   else
     rt->clock_ = std::make_unique<LockstepClock>();
   std::string error;
@@ -138,10 +144,10 @@ Result<std::unique_ptr<AgentRuntime>> AgentRuntime::create(const AgentConfig& co
     rt->sim_ = std::make_unique<SimWorld>(config);
     rt->camera_ = std::make_unique<SimCamera>(rt->sim_.get());
   } else if (config.camera.source.rfind("images:", 0) == 0) {
-    rt->camera_ =
-        makeImageSequenceSource(config.camera.source.substr(7), config.camera.format, &error);
+    rt->camera_ = makeImageSequenceSource(config.camera.source.substr(7), config.camera.format,
+                                          config.camera.rate_hz, &error);
   } else {
-    rt->camera_ = makeVideoCaptureSource(config.camera.source, &error);
+    rt->camera_ = makeVideoCaptureSource(config.camera.source, rt->clock_.get(), &error);
   }
   if (!rt->camera_) return R::failure(error);
   if (config.vehicle == "sim" && rt->sim_)
@@ -154,10 +160,13 @@ Result<std::unique_ptr<AgentRuntime>> AgentRuntime::create(const AgentConfig& co
 }
 
 bool AgentRuntime::step(bool link_alive) {
-  // Real cameras pace themselves (grab blocks); the simulator is paced by the clock.
-  if (sim_) {
+  // Live cameras pace themselves (grab blocks); the simulator and recorded images are paced
+  // by the clock and run on their own time base.
+  if (camera_->pacedByClock()) {
     next_tick_us_ = static_cast<std::uint64_t>(std::llround(ticks_ * 1e6 / config_.camera.rate_hz));
     clock_->waitUntilUs(next_tick_us_);
+    ++ticks_;
+    return agent_->tick(link_alive, next_tick_us_);
   }
   ++ticks_;
   return agent_->tick(link_alive);

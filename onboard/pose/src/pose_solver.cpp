@@ -196,56 +196,27 @@ bool PoseSolver::evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_
   // Under pixel noise two solutions can reproject S almost equally well (a small planar
   // pattern seen from afar), and a near solution is no exact P3P solution at all: refine
   // every plausible candidate on all four markers and keep the smallest squared error.
-  auto squaredError = [&](const Candidate& c) {
+  double best_sse = kInf;
+  for (int k = 0; k < num; ++k) {
+    Candidate& c = cands[k];
+    if (refining && robust && !(s_px[k] <= 3.0 * best_s_px + 3.0)) continue;
+    if (!refining && s_px[k] > best_s_px) continue;
+    if (refining) c.refined = refine(image_px, &c.T_camera_pattern, &c.eps, &c.reprojected);
     double sse = 0;
     for (int i = 0; i < 4; ++i) sse += (c.reprojected[i] - image_px[i]).squaredNorm();
-    return sse;
-  };
-  std::array<int, 4> plausible;
-  int num_plausible = 0;
-  for (int k = 0; k < num; ++k) {
-    const bool keep =
-        refining && robust ? s_px[k] <= 3.0 * best_s_px + 3.0 : refining || s_px[k] <= best_s_px;
-    if (keep) plausible[num_plausible++] = k;
-  }
-  int winner = -1;
-  if (refining && num_plausible > 1) {
-    // One Gauss-Newton step each already separates the basins (the step lands close to each
-    // candidate's local minimum); only the best one is iterated to convergence.
-    double best_sse = kInf;
-    for (int j = 0; j < num_plausible; ++j) {
-      Candidate& c = cands[plausible[j]];
-      c.refined = refine(image_px, &c.T_camera_pattern, &c.eps, &c.reprojected, 1);
-      const double sse = squaredError(c);
-      if (sse < best_sse) best_sse = sse, winner = plausible[j];
+    if (sse < best_sse) {
+      best_sse = sse;
+      const int num_solutions = best->num_solutions;
+      *best = c;
+      best->num_solutions = num_solutions;
     }
-    if (winner >= 0 && config_.refine_iterations > 1) {
-      Candidate& c = cands[winner];
-      c.refined |= refine(image_px, &c.T_camera_pattern, &c.eps, &c.reprojected,
-                          config_.refine_iterations - 1);
-    }
-  } else {
-    double best_sse = kInf;
-    for (int j = 0; j < num_plausible; ++j) {
-      Candidate& c = cands[plausible[j]];
-      if (refining)
-        c.refined = refine(image_px, &c.T_camera_pattern, &c.eps, &c.reprojected,
-                           config_.refine_iterations);
-      const double sse = squaredError(c);
-      if (sse < best_sse) best_sse = sse, winner = plausible[j];
-    }
-  }
-  if (winner >= 0) {
-    const int num_solutions = best->num_solutions;
-    *best = cands[winner];
-    best->num_solutions = num_solutions;
   }
   return best->found;
 }
 
 bool PoseSolver::refine(const std::array<Eigen::Vector2d, 4>& image_px,
                         Eigen::Isometry3d* T_camera_pattern, double* eps,
-                        std::array<Eigen::Vector2d, 4>* reprojected, int iterations) const {
+                        std::array<Eigen::Vector2d, 4>* reprojected) const {
   Eigen::Matrix3d R = T_camera_pattern->linear();
   Eigen::Vector3d t = T_camera_pattern->translation();
   double start_sse = 0;
@@ -257,7 +228,7 @@ bool PoseSolver::refine(const std::array<Eigen::Vector2d, 4>& image_px,
   const bool distorted = camera_.hasDistortion();
   // Left perturbation X_c -> exp(w) X_c + d on the camera-frame points; the last pass only
   // scores the last update.
-  for (int it = 0; it <= iterations; ++it) {
+  for (int it = 0; it <= config_.refine_iterations; ++it) {
     // The 8x6 Jacobian row by row, then one fixed-size product for the normal equations.
     Eigen::Matrix<double, 8, 6> J;
     Eigen::Matrix<double, 8, 1> res;
@@ -300,7 +271,7 @@ bool PoseSolver::refine(const std::array<Eigen::Vector2d, 4>& image_px,
     // Stop once the last step
     // gained less than 1e-3 of the squared error: the flat tilt direction of a small planar
     // pattern makes the remaining convergence linear and the rest is far below the noise.
-    if (sse >= prev_sse * (1.0 - 1e-3) || it == iterations) break;
+    if (sse >= prev_sse * (1.0 - 1e-3) || it == config_.refine_iterations) break;
     prev_sse = sse;
     // lazyProduct: the default picks the blocked GEMM kernel at this size, 3x slower.
     const Eigen::Matrix<double, 6, 6> H = J.transpose().lazyProduct(J);

@@ -49,7 +49,10 @@ class Agent {
 
   // One pipeline cycle: grab a frame, estimate, fly, command. false when the camera
   // ended or failed (the vehicle then gets motors-off).
-  bool tick(bool link_alive = true);
+  // frame_time_us: the time the flight manager and filter run at, for sources paced by the
+  // runtime (simulator time, so a late wake-up does not distort the controllers' dt);
+  // unset: the clock's now.
+  bool tick(bool link_alive = true, std::optional<std::uint64_t> frame_time_us = std::nullopt);
 
   // Commands from other threads (the link) take this lock around flight() calls; tick()
   // holds it while it runs the flight manager.
@@ -105,13 +108,15 @@ class LockstepClock final : public Clock {
 // Wall clock (steady), zero at construction.
 class RealtimeClock final : public Clock {
  public:
-  RealtimeClock();
+  // spin_wait_us: sleep until that long before a deadline, then busy-wait to it.
+  explicit RealtimeClock(double spin_wait_us = 0.0);
   std::uint64_t nowUs() const override;
   void waitUntilUs(std::uint64_t t_us) override;
   bool realtime() const override { return true; }
 
  private:
   std::int64_t start_ns_;
+  std::int64_t spin_ns_;
 };
 
 }  // namespace pingpose::agent

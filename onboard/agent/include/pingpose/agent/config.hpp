@@ -27,6 +27,9 @@ struct CameraSection {
   std::string source = "sim";
   PixelFormat format = PixelFormat::kRggb;  // for single-channel frames of real sources
   double rate_hz = 60.0;
+  // Real time: sleep until this long before each frame time, then spin to it, so the OS's
+  // wake-up latency (ms on a VM) does not become loop jitter. 0: sleep only.
+  double spin_wait_us = 1000.0;
 };
 
 struct SimSection {

@@ -15,7 +15,9 @@ namespace pingpose::agent {
 struct CameraFrame {
   cv::Mat image;  // CV_8UC1 raw Bayer (format) or CV_8UC3 BGR; owned by the source, reused
   PixelFormat format = PixelFormat::kRggb;
-  std::uint64_t exposure_time_us = 0;  // agent clock, middle of the exposure
+  // Middle of the exposure: agent clock for live sources; the source's own time base (the
+  // simulator's, the sequence's) for sources that pacedByClock().
+  std::uint64_t exposure_time_us = 0;
   std::uint64_t sequence = 0;
 };
 
@@ -27,6 +29,11 @@ class CameraSource {
   virtual bool grab(CameraFrame* frame) = 0;
   virtual std::string lastError() const { return {}; }
   virtual std::string describe() const = 0;
+  // true: the source has no clock of its own (the simulator, recorded images); the runtime
+  // paces it to the frame rate and frame k happens at time k / rate, whatever the wall clock
+  // does. false: a live camera, whose grab() blocks until the frame and whose time is the
+  // agent's clock.
+  virtual bool pacedByClock() const { return false; }
 };
 
 class VehicleLink {

@@ -10,12 +10,13 @@
 namespace pingpose::agent {
 
 // A camera through OpenCV's VideoCapture: a V4L2 device, a GStreamer pipeline or a video
-// file. Frames arrive as BGR.
-std::unique_ptr<CameraSource> makeVideoCaptureSource(const std::string& spec, std::string* error);
+// file. Frames arrive as BGR, stamped with the clock at arrival.
+std::unique_ptr<CameraSource> makeVideoCaptureSource(const std::string& spec, const Clock* clock,
+                                                     std::string* error);
 // An image sequence: the image files of a directory in name order. Single-channel images
-// are raw Bayer in the given order, 3-channel ones BGR.
+// are raw Bayer in the given order, 3-channel ones BGR; frame k is stamped k / rate_hz.
 std::unique_ptr<CameraSource> makeImageSequenceSource(const std::string& dir, PixelFormat bayer,
-                                                      std::string* error);
+                                                      double rate_hz, std::string* error);
 
 class AgentRuntime {
  public:

@@ -74,6 +74,7 @@ class SimCamera final : public CameraSource {
     return true;
   }
   std::string describe() const override { return "simulator (rendered camera)"; }
+  bool pacedByClock() const override { return true; }
 
  private:
   SimWorld* world_;

@@ -75,7 +75,7 @@ class PoseSolver {
                            const std::array<Eigen::Vector2d, 4>& image_px,
                            std::array<Eigen::Vector2d, 4>* reprojected, bool* in_front) const;
   bool refine(const std::array<Eigen::Vector2d, 4>& image_px, Eigen::Isometry3d* T_camera_pattern,
-              double* eps, std::array<Eigen::Vector2d, 4>* reprojected, int iterations) const;
+              double* eps, std::array<Eigen::Vector2d, 4>* reprojected) const;
 
   CameraModel camera_;
   Pattern pattern_;
