@@ -71,6 +71,8 @@ void BM_Detect(benchmark::State& state) {
     benchmark::DoNotOptimize(result.num_markers);
   }
   state.counters["markers"] = result.num_markers;
+  state.counters["regions"] = result.regions;
+  state.counters["circular"] = result.circular_regions;
 }
 BENCHMARK(BM_Detect)->Arg(640)->Arg(1280)->Arg(1920)->Unit(benchmark::kMicrosecond);
 

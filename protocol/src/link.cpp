@@ -335,6 +335,8 @@ LinkCounters AgentLink::counters() const {
 std::optional<std::string> GroundLinkConfig::validate() const {
   if (!(heartbeat_period_s > 0)) return "link.heartbeat_period_s must be positive";
   if (!(retry_interval_s > 0)) return "link.retry_interval_s must be positive";
+  if (!(progress_poll_s > 0)) return "link.progress_poll_s must be positive";
+  if (!(progress_timeout_s >= 0)) return "link.progress_timeout_s must not be negative";
   if (max_attempts < 1) return "link.max_attempts must be at least 1";
   if (!(agent_timeout_s > 0)) return "link.agent_timeout_s must be positive";
   if (agent_port == 0) return "link.agent_port must not be 0";
@@ -458,6 +460,17 @@ void GroundLink::tick() {
     p.last_sent = now;
     resend.push_back(p.command);
   }
+  for (auto it = in_progress_.begin(); it != in_progress_.end();) {
+    if (now - it->second.since > seconds(config_.progress_timeout_s)) {
+      it = in_progress_.erase(it);
+      continue;
+    }
+    if (now - it->second.last_sent >= seconds(config_.progress_poll_s)) {
+      it->second.last_sent = now;
+      resend.push_back(it->second.command);
+    }
+    ++it;
+  }
   for (const auto& c : resend) send(c);
   for (auto id : gave_up) {
     auto it = pending_.find(id);
@@ -533,8 +546,11 @@ void GroundLink::onDatagram(std::size_t bytes) {
     }
   } else if (auto* a = std::get_if<Ack>(&message)) {
     if (on_any_ack_) on_any_ack_(*a);
+    if (a->status != AckStatus::kInProgress) in_progress_.erase(a->command_id);
     auto it = pending_.find(a->command_id);
     if (it == pending_.end()) return;
+    if (a->status == AckStatus::kInProgress)
+      in_progress_.insert_or_assign(a->command_id, InProgress{it->second.command, now, now});
     last_rtt_ms_ = msBetween(it->second.last_sent, now);
     rtt_sum_ms_ += last_rtt_ms_;
     ++rtt_count_;

@@ -274,3 +274,65 @@ TEST(Rendered, OrangeRectanglesOnTheWallAreNoCandidates) {
 
 }  // namespace
 }  // namespace pingpose
+
+namespace pingpose {
+namespace {
+
+// The vector scan only skips grid points that cannot pass the colour table: on frames with
+// the pattern, on pure noise (many points near the thresholds) and with other colour
+// thresholds, every region and marker is the same as with the per-point scan.
+void expectSameDetections(const DetectorConfig& base, const CameraModel& cam, const cv::Mat& img,
+                          PixelFormat f, const std::string& what) {
+  DetectorConfig scalar = base, vector = base;
+  scalar.vector_scan = false;
+  vector.vector_scan = true;
+  MarkerDetector ds(scalar, cam), dv(vector, cam);
+  DetectionResult rs, rv;
+  ds.detect(viewOf(img, f), &rs);
+  dv.detect(viewOf(img, f), &rv);
+  ASSERT_EQ(rs.regions, rv.regions) << what;
+  ASSERT_EQ(rs.num_markers, rv.num_markers) << what;
+  ASSERT_EQ(rs.circular_regions, rv.circular_regions) << what;
+  const auto a = ds.lastRegions(), b = dv.lastRegions();
+  ASSERT_EQ(a.size(), b.size()) << what;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].pixel_count, b[i].pixel_count) << what << " region " << i;
+    EXPECT_EQ(a[i].x_min, b[i].x_min) << what << " region " << i;
+    EXPECT_EQ(a[i].y_min, b[i].y_min) << what << " region " << i;
+  }
+  for (int i = 0; i < rs.num_markers; ++i)
+    EXPECT_EQ(rs.markers[i].centre_px, rv.markers[i].centre_px) << what << " marker " << i;
+}
+
+TEST(Rendered, VectorScanFindsExactlyWhatThePerPointScanFinds) {
+  const CameraModel cam = CameraModel::defaultVga();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (PixelFormat f :
+       {PixelFormat::kRggb, PixelFormat::kBggr, PixelFormat::kGrbg, PixelFormat::kGbrg}) {
+    sim::Renderer renderer(cam, test::defaultPattern(), renderConfig(f));
+    for (int k = 0; k < 6; ++k) {
+      cv::Mat img;
+      sim::RenderTruth truth;
+      renderer.render(
+          vehiclePose(1.0 + 1.2 * (u(rng) + 1), 0.4 * u(rng), 0.8 + 0.4 * u(rng), 0.2 * u(rng)),
+          100 + k, &img, &truth);
+      expectSameDetections(DetectorConfig{}, cam, img, f,
+                           std::string(pixelFormatName(f)) + " frame " + std::to_string(k));
+    }
+  }
+  // Uniform noise: every colour, so grid points sit on both sides of every bound.
+  cv::Mat noise(cam.height_px, cam.width_px, CV_8UC1);
+  cv::randu(noise, 0, 256);
+  DetectorConfig wide;
+  wide.max_regions = 100000;
+  expectSameDetections(wide, cam, noise, PixelFormat::kRggb, "noise");
+  wide.colour.hue_min_deg = -30;
+  wide.colour.hue_max_deg = 90;
+  wide.colour.min_saturation = 0.2;
+  wide.colour.min_value = 0.05;
+  expectSameDetections(wide, cam, noise, PixelFormat::kGbrg, "noise, wide thresholds");
+}
+
+}  // namespace
+}  // namespace pingpose

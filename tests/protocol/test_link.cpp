@@ -93,6 +93,47 @@ TEST_F(LinkTest, RepeatedIdAfterLostAckIsAnsweredButNotExecutedTwice) {
   agent_->setSendFilter(nullptr);
 }
 
+// Drops the n-th ack datagram the agent sends (1-based), passes everything else.
+class DropNthAck final : public DatagramFilter {
+ public:
+  explicit DropNthAck(int n) : n_(n) {}
+  void send(std::span<const std::uint8_t> d, const Endpoint& to, const EmitFn& emit) override {
+    if (d.size() > 2 && d[2] == static_cast<std::uint8_t>(MessageType::kAck) && ++acks_ == n_)
+      return;
+    emit(d, to);
+  }
+
+ private:
+  int n_, acks_ = 0;
+};
+
+TEST_F(LinkTest, LostDoneAckIsRecoveredByRepeatingTheInProgressCommand) {
+  ASSERT_TRUE(command(*gs_, ArmCmd{}));
+  DropNthAck drop_done(2);  // take_off: 1st ack in_progress passes, the done is lost
+  agent_->setSendFilter(&drop_done);
+  std::vector<AckStatus> seen;
+  gs_->onAnyAck([&](const Ack& a) { seen.push_back(a.status); });
+  const auto ack = command(*gs_, TakeOffCmd{0.5});
+  ASSERT_TRUE(ack);
+  EXPECT_EQ(ack->status, AckStatus::kInProgress);
+  for (int i = 0; i < 120 && vehicle_.state != FlightState::kHovering; ++i) vehicle_.step(0.01);
+  ASSERT_EQ(vehicle_.state, FlightState::kHovering);  // done sent, and dropped
+  drain(io_);
+  ASSERT_EQ(seen, std::vector<AckStatus>{AckStatus::kInProgress});
+  // The next poll repeats the id; the agent answers with the stored done, executing nothing.
+  clock_.advance(1100ms);
+  gs_->tick();
+  ASSERT_TRUE(pumpUntil(io_, [&] { return seen.size() == 2; }));
+  EXPECT_EQ(seen.back(), AckStatus::kDone);
+  EXPECT_EQ(vehicle_.executed[CommandKind::kTakeOff], 1);
+  // Polling stops once the final status is in.
+  const auto sent = gs_->counters().sent;
+  clock_.advance(5s);
+  gs_->tick();
+  EXPECT_EQ(gs_->counters().sent, sent + 1);  // the heartbeat only
+  agent_->setSendFilter(nullptr);
+}
+
 TEST_F(LinkTest, GroundStationGivesUpAfterMaxAttempts) {
   test::DropTypeFilter drop_all(MessageType::kCommand, 1000);
   gs_->setSendFilter(&drop_all);

@@ -2,9 +2,13 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <numbers>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace pingpose {
 namespace {
@@ -82,8 +86,9 @@ bool fitCircle(const double* xs, const double* ys, int n, double* cx, double* cy
   for (int pass = 0; pass < 2; ++pass) {
     const double gate = pass == 0 ? std::numeric_limits<double>::infinity() : 1.0;
     for (int it = 0; it < 4; ++it) {
-      Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
-      Eigen::Vector3d grad = Eigen::Vector3d::Zero();
+      // J = -(ux, uy, 1) with u the unit vector from the centre; the six distinct entries
+      // of J^T J and J^T res accumulated as scalars.
+      double hxx = 0, hxy = 0, hyy = 0, hx = 0, hy = 0, gx = 0, gy = 0, gr = 0;
       int used = 0;
       for (int i = 0; i < n; ++i) {
         const double dx = xs[i] - mx - a, dy = ys[i] - my - b;
@@ -91,16 +96,19 @@ bool fitCircle(const double* xs, const double* ys, int n, double* cx, double* cy
         if (d < 1e-9) continue;
         const double res = d - rad;
         if (std::abs(res) > gate) continue;
-        const Eigen::Vector3d J(-dx / d, -dy / d, -1.0);
-        H += J * J.transpose();
-        grad += J * res;
+        const double inv = 1.0 / d, ux = dx * inv, uy = dy * inv;
+        hxx += ux * ux, hxy += ux * uy, hyy += uy * uy, hx += ux, hy += uy;
+        gx += ux * res, gy += uy * res, gr += res;
         ++used;
       }
       if (used < 5) return false;
-      const Eigen::Vector3d step = H.ldlt().solve(-grad);
+      Eigen::Matrix3d H;
+      H << hxx, hxy, hx, hxy, hyy, hy, hx, hy, static_cast<double>(used);
+      const Eigen::Vector3d step = H.ldlt().solve(Eigen::Vector3d(gx, gy, gr));
       if (!step.allFinite()) return false;
       a += step[0], b += step[1], rad += step[2];
-      if (step.squaredNorm() < 1e-12) break;
+      // 1e-4 px: far below the centre's noise (about 0.1 px).
+      if (step.squaredNorm() < 1e-8) break;
     }
   }
   if (!(rad > 0.5) || !std::isfinite(a) || !std::isfinite(b)) return false;
@@ -180,6 +188,25 @@ void MarkerDetector::setColourThresholds(const ColourThresholds& t) {
         if (in) r_pretest_min_ = std::min(r_pretest_min_, ri * 8);
         if (in) rg_any_[static_cast<std::size_t>((ri << 5) | gi)] = 1;
       }
+  // The tightest line (slope a / 256, offset) above every accepted cell's worst corner
+  // (lowest R, highest G or B of the cell), judged at a bright orange's R of 160.
+  auto envelope = [&](bool blue, int* slope, int* offset) {
+    int best_cost = std::numeric_limits<int>::max();
+    *slope = 256, *offset = 255;
+    for (int a = 0; a <= 256; a += 4) {
+      int off = std::numeric_limits<int>::min();
+      for (int bi = 0; bi < 32; ++bi)
+        for (int gi = 0; gi < 32; ++gi)
+          for (int ri = 0; ri < 32; ++ri)
+            if (lut_[(bi << 10) | (gi << 5) | ri])
+              off = std::max(off, 8 * (blue ? bi : gi) + 7 - ((a * 8 * ri) >> 8));
+      if (off == std::numeric_limits<int>::min()) return;  // no colour accepted
+      const int cost = ((a * 160) >> 8) + off;
+      if (cost < best_cost) best_cost = cost, *slope = a, *offset = off;
+    }
+  };
+  envelope(false, &g_slope_, &g_offset_);
+  envelope(true, &b_slope_, &b_offset_);
 }
 
 void MarkerDetector::prepare(int width, int height) {
@@ -206,6 +233,20 @@ void MarkerDetector::prepare(int width, int height) {
     frame_base_ += per_frame;
   }
 }
+
+#if defined(__SSE2__)
+namespace {
+// Bytes p[4k + shift], k = 0..7, as eight 16-bit lanes.
+template <int shift>
+inline __m128i everyFourth(const std::uint8_t* p) {
+  const __m128i lo = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+  const __m128i hi = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 16));
+  const __m128i byte = _mm_set1_epi32(0xFF);
+  return _mm_packs_epi32(_mm_and_si128(_mm_srli_epi32(lo, 8 * shift), byte),
+                         _mm_and_si128(_mm_srli_epi32(hi, 8 * shift), byte));
+}
+}  // namespace
+#endif
 
 inline void MarkerDetector::colourAt(int x, int y, int* b, int* g, int* r) const {
   if (image_.format == PixelFormat::kBgr) {
@@ -653,12 +694,54 @@ void MarkerDetector::detect(const ImageView& image, DetectionResult* out) {
   bool region_limit = false;
   const std::uint8_t* rg_any = rg_any_.data();
   const std::uint8_t* lut = lut_.data();
+  const bool vector = bayer && pretest && step == 4 && config_.vector_scan;
+#if defined(__SSE2__)
+  const __m128i r_floor = _mm_set1_epi16(static_cast<short>(r_min));
+  const __m128i g_slope = _mm_set1_epi16(static_cast<short>(g_slope_));
+  const __m128i g_off = _mm_set1_epi16(static_cast<short>(g_offset_));
+  const __m128i b_slope = _mm_set1_epi16(static_cast<short>(b_slope_));
+  const __m128i b_off = _mm_set1_epi16(static_cast<short>(b_offset_));
+#else
+  (void)vector;
+#endif
   for (int y = oy; y < h && !region_limit; y += step) {
     const std::uint8_t* row = image.row(y);
     const std::uint8_t* row_up = image.row(y > 0 ? y - 1 : y + 1);
     const std::uint8_t* row_dn = image.row(y < h - 1 ? y + 1 : y - 1);
     const std::uint32_t* lrow = labels + static_cast<std::size_t>(y) * w;
     for (int x = ox; x < w; x += step) {
+#if defined(__SSE2__)
+      // Eight red sites x, x + 4, ..., x + 28 at once: R, and the same G and B averages as
+      // below, against the colour table's linear bounds. Reads x - 1 .. x + 30.
+      if (vector && x >= 1 && x + 31 <= w) {
+        const std::uint8_t* p = row + x - 1;
+        const std::uint8_t* pu = row_up + x - 1;
+        const std::uint8_t* pd = row_dn + x - 1;
+        const __m128i r = everyFourth<1>(p);
+        const __m128i two = _mm_set1_epi16(2);
+        const __m128i g = _mm_srli_epi16(
+            _mm_add_epi16(
+                _mm_add_epi16(everyFourth<0>(p), everyFourth<2>(p)),
+                _mm_add_epi16(_mm_add_epi16(everyFourth<1>(pu), everyFourth<1>(pd)), two)),
+            2);
+        const __m128i b = _mm_srli_epi16(
+            _mm_add_epi16(
+                _mm_add_epi16(everyFourth<0>(pu), everyFourth<2>(pu)),
+                _mm_add_epi16(_mm_add_epi16(everyFourth<0>(pd), everyFourth<2>(pd)), two)),
+            2);
+        const __m128i g_max = _mm_add_epi16(_mm_srli_epi16(_mm_mullo_epi16(r, g_slope), 8), g_off);
+        const __m128i b_max = _mm_add_epi16(_mm_srli_epi16(_mm_mullo_epi16(r, b_slope), 8), b_off);
+        const __m128i fail =
+            _mm_or_si128(_mm_cmpgt_epi16(r_floor, r),
+                         _mm_or_si128(_mm_cmpgt_epi16(g, g_max), _mm_cmpgt_epi16(b, b_max)));
+        const unsigned pass = ~static_cast<unsigned>(_mm_movemask_epi8(fail)) & 0xFFFFu;
+        if (pass == 0) {
+          x += 28;  // the loop adds the last 4
+          continue;
+        }
+        x += 2 * std::countr_zero(pass);  // two mask bits per lane: 4 px per lane
+      }
+#endif
       // Colour first, cheapest test first; the label (a cache miss more often than not)
       // only for marker colour. Most background fails on R alone or on (R, G).
       if (pretest && bayer && x > 0 && x < w - 1) {

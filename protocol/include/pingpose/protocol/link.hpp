@@ -215,7 +215,12 @@ struct GroundLinkConfig {
   double heartbeat_period_s = 0.2;  // 5 Hz: robust to datagram loss (PROTOCOL.md)
   double retry_interval_s = 0.2;    // resend an unacknowledged command after this
   int max_attempts = 12;            // sends per command before giving up
-  double agent_timeout_s = 3.0;     // agentAlive() window
+  // A command acked in_progress is repeated (same id) this often until its done or
+  // rejected arrives (the agent sends that update once; a repeat returns the latest status),
+  // for at most progress_timeout_s.
+  double progress_poll_s = 1.0;
+  double progress_timeout_s = 120.0;
+  double agent_timeout_s = 3.0;  // agentAlive() window
   VerifierConfig verifier;
   std::optional<std::uint16_t> sender_id;  // random if unset
   std::optional<std::string> validate() const;
@@ -289,6 +294,10 @@ class GroundLink {
     std::optional<Ack> ack;  // get_config: ack arrived, text not yet
     bool config_received = false;
   };
+  struct InProgress {
+    Command command;
+    SteadyTime since, last_sent;
+  };
   void startReceive();
   void onDatagram(std::size_t bytes);
   void send(const Message& message);
@@ -309,6 +318,7 @@ class GroundLink {
   std::array<std::uint8_t, kMaxDatagramBytes> tx_buffer_{};
   std::uint32_t next_command_id_;
   std::map<std::uint32_t, Pending> pending_;
+  std::map<std::uint32_t, InProgress> in_progress_;  // acked in_progress, final ack not seen
   std::optional<StateMessage> latest_state_;
   std::function<void(const StateMessage&)> on_state_;
   std::function<void(const Event&)> on_event_;

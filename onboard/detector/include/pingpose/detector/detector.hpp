@@ -33,6 +33,9 @@ enum class CentreMethod { kBoundingBox, kSubpixel };
 
 struct DetectorConfig {
   int grid_step_px = 4;  // the paper's 4x4 grid: balls are assumed >= 3 px in radius
+  // Raw Bayer, step 4, on x86-64: test 8 grid points at once (SSE2) against a conservative
+  // bound of the colour table before the exact per-point test. Same result either way.
+  bool vector_scan = true;
   ColourThresholds colour;
   int min_region_pixels = 20;  // a disc of r 2.5 px: below, any blob passes the circle test
   int max_region_pixels = 20000;
@@ -146,6 +149,9 @@ class MarkerDetector {
   // (R >> 3, G >> 3) -> some B makes the colour marker colour: lets the grid scan reject
   // most background before it averages the four blue samples.
   std::array<std::uint8_t, 32 * 32> rg_any_{};
+  // Linear bounds every marker colour satisfies: G <= (R * g_slope_ >> 8) + g_offset_, the
+  // same for B; the vector scan's pre-test.
+  int g_slope_ = 256, g_offset_ = 255, b_slope_ = 256, b_offset_ = 255;
 
   // Per-frame state; sized at the first detect() for an image size.
   ImageView image_;
