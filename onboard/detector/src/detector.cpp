@@ -9,6 +9,10 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__GNUC__) && defined(__x86_64__) && defined(__SSE2__)
+#include <immintrin.h>
+#define PINGPOSE_AVX2_SCAN 1
+#endif
 
 namespace pingpose {
 namespace {
@@ -244,6 +248,62 @@ inline __m128i everyFourth(const std::uint8_t* p) {
   const __m128i byte = _mm_set1_epi32(0xFF);
   return _mm_packs_epi32(_mm_and_si128(_mm_srli_epi32(lo, 8 * shift), byte),
                          _mm_and_si128(_mm_srli_epi32(hi, 8 * shift), byte));
+}
+}  // namespace
+#endif
+
+#if defined(PINGPOSE_AVX2_SCAN)
+namespace {
+struct ScanBounds {
+  short r_min, g_slope, g_offset, b_slope, b_offset;
+};
+
+// Bytes p[4k + shift], k = 0..15, as sixteen 16-bit lanes in the order 0-3, 8-11, 4-7,
+// 12-15 (the pack works per 128-bit half); passMask16 undoes it once at the end.
+template <int shift>
+__attribute__((target("avx2"))) inline __m256i everyFourth16(const std::uint8_t* p) {
+  const __m256i lo = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p));
+  const __m256i hi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p + 32));
+  const __m256i byte = _mm256_set1_epi32(0xFF);
+  return _mm256_packs_epi32(_mm256_and_si256(_mm256_srli_epi32(lo, 8 * shift), byte),
+                            _mm256_and_si256(_mm256_srli_epi32(hi, 8 * shift), byte));
+}
+
+// The SSE2 pre-test of the scan for sixteen red sites at once: p, pu, pd point one pixel
+// left of the first site in its row and the rows above and below; reads 64 bytes of each.
+// Two mask bits per site, set when the site may be marker colour.
+__attribute__((target("avx2"))) std::uint32_t passMask16(const std::uint8_t* p,
+                                                         const std::uint8_t* pu,
+                                                         const std::uint8_t* pd,
+                                                         const ScanBounds& k) {
+  const __m256i two = _mm256_set1_epi16(2);
+  const __m256i r = everyFourth16<1>(p);
+  const __m256i g = _mm256_srli_epi16(
+      _mm256_add_epi16(
+          _mm256_add_epi16(everyFourth16<0>(p), everyFourth16<2>(p)),
+          _mm256_add_epi16(_mm256_add_epi16(everyFourth16<1>(pu), everyFourth16<1>(pd)), two)),
+      2);
+  const __m256i b = _mm256_srli_epi16(
+      _mm256_add_epi16(
+          _mm256_add_epi16(everyFourth16<0>(pu), everyFourth16<2>(pu)),
+          _mm256_add_epi16(_mm256_add_epi16(everyFourth16<0>(pd), everyFourth16<2>(pd)), two)),
+      2);
+  const __m256i g_max =
+      _mm256_add_epi16(_mm256_srli_epi16(_mm256_mullo_epi16(r, _mm256_set1_epi16(k.g_slope)), 8),
+                       _mm256_set1_epi16(k.g_offset));
+  const __m256i b_max =
+      _mm256_add_epi16(_mm256_srli_epi16(_mm256_mullo_epi16(r, _mm256_set1_epi16(k.b_slope)), 8),
+                       _mm256_set1_epi16(k.b_offset));
+  const __m256i fail =
+      _mm256_or_si256(_mm256_cmpgt_epi16(_mm256_set1_epi16(k.r_min), r),
+                      _mm256_or_si256(_mm256_cmpgt_epi16(g, g_max), _mm256_cmpgt_epi16(b, b_max)));
+  const __m256i ordered = _mm256_permute4x64_epi64(fail, 0xD8);
+  return ~static_cast<std::uint32_t>(_mm256_movemask_epi8(ordered));
+}
+
+bool cpuHasAvx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
 }
 }  // namespace
 #endif
@@ -704,43 +764,61 @@ void MarkerDetector::detect(const ImageView& image, DetectionResult* out) {
 #else
   (void)vector;
 #endif
+#if defined(PINGPOSE_AVX2_SCAN)
+  const bool avx2 = vector && cpuHasAvx2();
+  const ScanBounds bounds{static_cast<short>(r_min), static_cast<short>(g_slope_),
+                          static_cast<short>(g_offset_), static_cast<short>(b_slope_),
+                          static_cast<short>(b_offset_)};
+#endif
   for (int y = oy; y < h && !region_limit; y += step) {
     const std::uint8_t* row = image.row(y);
     const std::uint8_t* row_up = image.row(y > 0 ? y - 1 : y + 1);
     const std::uint8_t* row_dn = image.row(y < h - 1 ? y + 1 : y - 1);
     const std::uint32_t* lrow = labels + static_cast<std::size_t>(y) * w;
     for (int x = ox; x < w; x += step) {
-#if defined(__SSE2__)
-      // Eight red sites x, x + 4, ..., x + 28 at once: R, and the same G and B averages as
-      // below, against the colour table's linear bounds. Reads x - 1 .. x + 30.
-      if (vector && x >= 1 && x + 31 <= w) {
-        const std::uint8_t* p = row + x - 1;
-        const std::uint8_t* pu = row_up + x - 1;
-        const std::uint8_t* pd = row_dn + x - 1;
-        const __m128i r = everyFourth<1>(p);
-        const __m128i two = _mm_set1_epi16(2);
-        const __m128i g = _mm_srli_epi16(
-            _mm_add_epi16(
-                _mm_add_epi16(everyFourth<0>(p), everyFourth<2>(p)),
-                _mm_add_epi16(_mm_add_epi16(everyFourth<1>(pu), everyFourth<1>(pd)), two)),
-            2);
-        const __m128i b = _mm_srli_epi16(
-            _mm_add_epi16(
-                _mm_add_epi16(everyFourth<0>(pu), everyFourth<2>(pu)),
-                _mm_add_epi16(_mm_add_epi16(everyFourth<0>(pd), everyFourth<2>(pd)), two)),
-            2);
-        const __m128i g_max = _mm_add_epi16(_mm_srli_epi16(_mm_mullo_epi16(r, g_slope), 8), g_off);
-        const __m128i b_max = _mm_add_epi16(_mm_srli_epi16(_mm_mullo_epi16(r, b_slope), 8), b_off);
-        const __m128i fail =
-            _mm_or_si128(_mm_cmpgt_epi16(r_floor, r),
-                         _mm_or_si128(_mm_cmpgt_epi16(g, g_max), _mm_cmpgt_epi16(b, b_max)));
-        const unsigned pass = ~static_cast<unsigned>(_mm_movemask_epi8(fail)) & 0xFFFFu;
+#if defined(PINGPOSE_AVX2_SCAN)
+      if (avx2 && x >= 1 && x + 63 <= w) {
+        const std::uint32_t pass = passMask16(row + x - 1, row_up + x - 1, row_dn + x - 1, bounds);
         if (pass == 0) {
-          x += 28;  // the loop adds the last 4
+          x += 60;  // the loop adds the last 4
           continue;
         }
-        x += 2 * std::countr_zero(pass);  // two mask bits per lane: 4 px per lane
-      }
+        x += 2 * std::countr_zero(pass);
+      } else  // NOLINT: the SSE2 block below for the row's last 60 px
+#endif
+#if defined(__SSE2__)
+        // Eight red sites x, x + 4, ..., x + 28 at once: R, and the same G and B averages as
+        // below, against the colour table's linear bounds. Reads x - 1 .. x + 30.
+        if (vector && x >= 1 && x + 31 <= w) {
+          const std::uint8_t* p = row + x - 1;
+          const std::uint8_t* pu = row_up + x - 1;
+          const std::uint8_t* pd = row_dn + x - 1;
+          const __m128i r = everyFourth<1>(p);
+          const __m128i two = _mm_set1_epi16(2);
+          const __m128i g = _mm_srli_epi16(
+              _mm_add_epi16(
+                  _mm_add_epi16(everyFourth<0>(p), everyFourth<2>(p)),
+                  _mm_add_epi16(_mm_add_epi16(everyFourth<1>(pu), everyFourth<1>(pd)), two)),
+              2);
+          const __m128i b = _mm_srli_epi16(
+              _mm_add_epi16(
+                  _mm_add_epi16(everyFourth<0>(pu), everyFourth<2>(pu)),
+                  _mm_add_epi16(_mm_add_epi16(everyFourth<0>(pd), everyFourth<2>(pd)), two)),
+              2);
+          const __m128i g_max =
+              _mm_add_epi16(_mm_srli_epi16(_mm_mullo_epi16(r, g_slope), 8), g_off);
+          const __m128i b_max =
+              _mm_add_epi16(_mm_srli_epi16(_mm_mullo_epi16(r, b_slope), 8), b_off);
+          const __m128i fail =
+              _mm_or_si128(_mm_cmpgt_epi16(r_floor, r),
+                           _mm_or_si128(_mm_cmpgt_epi16(g, g_max), _mm_cmpgt_epi16(b, b_max)));
+          const unsigned pass = ~static_cast<unsigned>(_mm_movemask_epi8(fail)) & 0xFFFFu;
+          if (pass == 0) {
+            x += 28;  // the loop adds the last 4
+            continue;
+          }
+          x += 2 * std::countr_zero(pass);  // two mask bits per lane: 4 px per lane
+        }
 #endif
       // Colour first, cheapest test first; the label (a cache miss more often than not)
       // only for marker colour. Most background fails on R alone or on (R, G).
