@@ -787,7 +787,7 @@ void MarkerDetector::detect(const ImageView& image, DetectionResult* out) {
       } else  // NOLINT: the SSE2 block below for the row's last 60 px
 #endif
 #if defined(__SSE2__)
-        // Eight red sites x, x + 4, ..., x + 28 at once: R, and the same G and B averages as
+              // Eight red sites x, x + 4, ..., x + 28 at once: R, and the same G and B averages as
         // below, against the colour table's linear bounds. Reads x - 1 .. x + 30.
         if (vector && x >= 1 && x + 31 <= w) {
           const std::uint8_t* p = row + x - 1;
