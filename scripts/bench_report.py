@@ -28,7 +28,7 @@ def main(path):
     print()
     print("| benchmark | median (us) | counters |")
     print("|---|---|---|")
-    for name, t in med.items():
+    for name, t in sorted(med.items()):  # interleaved runs come in random order
         c = ", ".join("%s=%.3g" % kv for kv in counters[name].items())
         print("| %s | %.3f | %s |" % (name, t, c))
     print()
