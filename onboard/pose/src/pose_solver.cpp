@@ -233,7 +233,8 @@ bool PoseSolver::refine(const std::array<Eigen::Vector2d, 4>& image_px,
     Eigen::Matrix<double, 8, 6> J;
     Eigen::Matrix<double, 8, 1> res;
     std::array<Eigen::Vector2d, 4> uv;
-    double cur_eps = 0, sse = 0;
+    std::array<double, 4> r2s;
+    double sse = 0;
     bool ok = true;
     for (int i = 0; i < 4; ++i) {
       const Eigen::Vector3d X = R * pattern_.markers_m[i] + t;
@@ -247,23 +248,28 @@ bool PoseSolver::refine(const std::array<Eigen::Vector2d, 4>& image_px,
       distortWithJacobian(camera_, distorted, xn, yn, &uv[i], &Jd);
       const Eigen::Vector2d r = uv[i] - image_px[i];
       const double r2 = r.squaredNorm();
-      cur_eps += std::sqrt(r2);
+      r2s[i] = r2;
       sse += r2;
       for (int k = 0; k < 2; ++k) {
         // d uv_k / d X_c, then d X_c / d(w, d) = [-[X_c]x | I].
         const double a0 = Jd(k, 0) * iz, a1 = Jd(k, 1) * iz;
         const double a2 = -(a0 * xn + a1 * yn);
-        J.row(2 * i + k) << a2 * X.y() - a1 * X.z(), a0 * X.z() - a2 * X.x(),
-            a1 * X.x() - a0 * X.y(), a0, a1, a2;
+        const int row = 2 * i + k;
+        J(row, 0) = a2 * X.y() - a1 * X.z();
+        J(row, 1) = a0 * X.z() - a2 * X.x();
+        J(row, 2) = a1 * X.x() - a0 * X.y();
+        J(row, 3) = a0;
+        J(row, 4) = a1;
+        J(row, 5) = a2;
         res[2 * i + k] = r[k];
       }
     }
-    if (!ok || !std::isfinite(cur_eps)) break;
+    if (!ok || !std::isfinite(sse)) break;
     // Gauss-Newton minimises the squared error, the maximum-likelihood criterion for
     // Gaussian pixel noise; eps (a sum of distances) is only reported.
     if (sse < best_sse) {
       best_sse = sse;
-      best_eps = cur_eps;
+      best_eps = std::sqrt(r2s[0]) + std::sqrt(r2s[1]) + std::sqrt(r2s[2]) + std::sqrt(r2s[3]);
       best_R = R;
       best_t = t;
       best_reprojected = uv;
