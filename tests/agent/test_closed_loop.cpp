@@ -2,6 +2,9 @@
 // simulated quadrotor. Shortened versions of the scenario runs in docs/closed-loop.md.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <random>
+
 #include "pingpose/agent/runtime.hpp"
 #include "pingpose/agent/scenario.hpp"
 
@@ -78,6 +81,51 @@ TEST(ClosedLoop, LockstepIsBitForBitRepeatable) {
   EXPECT_EQ(a.velocity_world_m_s, b.velocity_world_m_s);
   EXPECT_EQ(a.q_world_body.coeffs(), b.q_world_body.coeffs());
   EXPECT_GT(a.position_world_m.z(), 0.3);  // it did take off
+}
+
+// A wall clock that wakes late: up to 3 ms on every tick and 30 ms now and then (what a
+// loaded machine does). Seeded, so the test is deterministic.
+class LateClock final : public Clock {
+ public:
+  std::uint64_t nowUs() const override { return now_us_; }
+  void waitUntilUs(std::uint64_t t) override {
+    const std::uint64_t late = rng_() % 3000 + (rng_() % 20 == 0 ? 30000 : 0);
+    now_us_ = std::max(now_us_, t + late);
+  }
+  bool realtime() const override { return true; }
+
+ private:
+  std::uint64_t now_us_ = 0;
+  std::mt19937_64 rng_{9};
+};
+
+// The simulator advances one frame period per tick whatever the wall clock does, so the
+// controllers must run on the frame's time: a simulated flight with late wake-ups flies
+// exactly like the lockstep one.
+TEST(ClosedLoop, SimulatedFlightIsIndependentOfLateWakeUps) {
+  AgentConfig c = defaults();
+  auto fly = [&](Clock* clock) {
+    SimWorld world(c);
+    SimCamera camera(&world);
+    SimVehicle vehicle(&world);
+    Agent agent(c, &camera, &vehicle, clock);
+    EXPECT_TRUE(camera.pacedByClock());
+    for (int i = 0; i < 300; ++i) {
+      if (i == 30) agent.flight().arm();
+      if (i == 60) agent.flight().takeOff(0.8);
+      const auto t_us = static_cast<std::uint64_t>(std::llround(i * 1e6 / c.camera.rate_hz));
+      clock->waitUntilUs(t_us);
+      agent.tick(true, t_us);
+    }
+    return world.vehicle().state();
+  };
+  LockstepClock lockstep;
+  LateClock late;
+  const auto a = fly(&lockstep), b = fly(&late);
+  EXPECT_GT(late.nowUs(), 4983333u);  // later than the last frame time (299 / 60 s)
+  EXPECT_EQ(a.position_world_m, b.position_world_m);
+  EXPECT_EQ(a.q_world_body.coeffs(), b.q_world_body.coeffs());
+  EXPECT_GT(a.position_world_m.z(), 0.3);
 }
 
 TEST(ClosedLoop, ManualFlightEstimateErrorsAreSmall) {
