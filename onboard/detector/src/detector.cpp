@@ -211,6 +211,14 @@ void MarkerDetector::setColourThresholds(const ColourThresholds& t) {
   };
   envelope(false, &g_slope_, &g_offset_);
   envelope(true, &b_slope_, &b_offset_);
+  // B <= G + bg_offset_ (orange has G >= B; rejects pinks and purples).
+  bg_offset_ = 255;
+  int bg = std::numeric_limits<int>::min();
+  for (int bi = 0; bi < 32; ++bi)
+    for (int gi = 0; gi < 32; ++gi)
+      for (int ri = 0; ri < 32; ++ri)
+        if (lut_[(bi << 10) | (gi << 5) | ri]) bg = std::max(bg, 8 * bi + 7 - 8 * gi);
+  if (bg != std::numeric_limits<int>::min()) bg_offset_ = bg;
 }
 
 void MarkerDetector::prepare(int width, int height) {
@@ -221,6 +229,7 @@ void MarkerDetector::prepare(int width, int height) {
     labels_.assign(n, 0);
     stack_.resize(2 * n);  // runs: at most one per pixel
     contour_.resize(n);
+    row_masks_.resize(static_cast<std::size_t>(width) / 64 + 1);
     // Edge points: at most two per row and two per column of one region.
     edge_x_.resize(4 * static_cast<std::size_t>(width + height));
     edge_y_.resize(edge_x_.size());
@@ -255,7 +264,7 @@ inline __m128i everyFourth(const std::uint8_t* p) {
 #if defined(PINGPOSE_AVX2_SCAN)
 namespace {
 struct ScanBounds {
-  short r_min, g_slope, g_offset, b_slope, b_offset;
+  short r_min, g_slope, g_offset, b_slope, b_offset, bg_offset;
 };
 
 // Bytes p[4k + shift], k = 0..15, as sixteen 16-bit lanes in the order 0-3, 8-11, 4-7,
@@ -269,13 +278,13 @@ __attribute__((target("avx2"))) inline __m256i everyFourth16(const std::uint8_t*
                             _mm256_and_si256(_mm256_srli_epi32(hi, 8 * shift), byte));
 }
 
-// The SSE2 pre-test of the scan for sixteen red sites at once: p, pu, pd point one pixel
+// The scan's pre-test (the SSE2 one below) for sixteen red sites at once: p, pu, pd point one pixel
 // left of the first site in its row and the rows above and below; reads 64 bytes of each.
 // Two mask bits per site, set when the site may be marker colour.
-__attribute__((target("avx2"))) std::uint32_t passMask16(const std::uint8_t* p,
-                                                         const std::uint8_t* pu,
-                                                         const std::uint8_t* pd,
-                                                         const ScanBounds& k) {
+__attribute__((target("avx2"))) inline std::uint32_t passMask16(const std::uint8_t* p,
+                                                                const std::uint8_t* pu,
+                                                                const std::uint8_t* pd,
+                                                                const ScanBounds& k) {
   const __m256i two = _mm256_set1_epi16(2);
   const __m256i r = everyFourth16<1>(p);
   const __m256i g = _mm256_srli_epi16(
@@ -294,11 +303,19 @@ __attribute__((target("avx2"))) std::uint32_t passMask16(const std::uint8_t* p,
   const __m256i b_max =
       _mm256_add_epi16(_mm256_srli_epi16(_mm256_mullo_epi16(r, _mm256_set1_epi16(k.b_slope)), 8),
                        _mm256_set1_epi16(k.b_offset));
-  const __m256i fail =
+  const __m256i fail = _mm256_or_si256(
       _mm256_or_si256(_mm256_cmpgt_epi16(_mm256_set1_epi16(k.r_min), r),
-                      _mm256_or_si256(_mm256_cmpgt_epi16(g, g_max), _mm256_cmpgt_epi16(b, b_max)));
+                      _mm256_cmpgt_epi16(b, _mm256_add_epi16(g, _mm256_set1_epi16(k.bg_offset)))),
+      _mm256_or_si256(_mm256_cmpgt_epi16(g, g_max), _mm256_cmpgt_epi16(b, b_max)));
   const __m256i ordered = _mm256_permute4x64_epi64(fail, 0xD8);
   return ~static_cast<std::uint32_t>(_mm256_movemask_epi8(ordered));
+}
+
+// blocks runs of sixteen sites, 64 px apart from p on; masks[b] for block b.
+__attribute__((target("avx2"))) void passMasksRow(const std::uint8_t* p, const std::uint8_t* pu,
+                                                  const std::uint8_t* pd, int blocks,
+                                                  const ScanBounds& k, std::uint32_t* masks) {
+  for (int b = 0; b < blocks; ++b) masks[b] = passMask16(p + 64 * b, pu + 64 * b, pd + 64 * b, k);
 }
 
 bool cpuHasAvx2() {
@@ -761,90 +778,46 @@ void MarkerDetector::detect(const ImageView& image, DetectionResult* out) {
   const __m128i g_off = _mm_set1_epi16(static_cast<short>(g_offset_));
   const __m128i b_slope = _mm_set1_epi16(static_cast<short>(b_slope_));
   const __m128i b_off = _mm_set1_epi16(static_cast<short>(b_offset_));
+  const __m128i bg_off = _mm_set1_epi16(static_cast<short>(bg_offset_));
 #else
   (void)vector;
 #endif
 #if defined(PINGPOSE_AVX2_SCAN)
   const bool avx2 = vector && cpuHasAvx2();
-  const ScanBounds bounds{static_cast<short>(r_min), static_cast<short>(g_slope_),
+  const ScanBounds bounds{static_cast<short>(r_min),     static_cast<short>(g_slope_),
                           static_cast<short>(g_offset_), static_cast<short>(b_slope_),
-                          static_cast<short>(b_offset_)};
+                          static_cast<short>(b_offset_), static_cast<short>(bg_offset_)};
 #endif
   for (int y = oy; y < h && !region_limit; y += step) {
     const std::uint8_t* row = image.row(y);
     const std::uint8_t* row_up = image.row(y > 0 ? y - 1 : y + 1);
     const std::uint8_t* row_dn = image.row(y < h - 1 ? y + 1 : y - 1);
     const std::uint32_t* lrow = labels + static_cast<std::size_t>(y) * w;
-    for (int x = ox; x < w; x += step) {
-#if defined(PINGPOSE_AVX2_SCAN)
-      if (avx2 && x >= 1 && x + 63 <= w) {
-        const std::uint32_t pass = passMask16(row + x - 1, row_up + x - 1, row_dn + x - 1, bounds);
-        if (pass == 0) {
-          x += 60;  // the loop adds the last 4
-          continue;
-        }
-        x += 2 * std::countr_zero(pass);
-      } else  // NOLINT: the SSE2 block below for the row's last 60 px
-#endif
-#if defined(__SSE2__)
-              // Eight red sites x, x + 4, ..., x + 28 at once: R, and the same G and B averages as
-        // below, against the colour table's linear bounds. Reads x - 1 .. x + 30.
-        if (vector && x >= 1 && x + 31 <= w) {
-          const std::uint8_t* p = row + x - 1;
-          const std::uint8_t* pu = row_up + x - 1;
-          const std::uint8_t* pd = row_dn + x - 1;
-          const __m128i r = everyFourth<1>(p);
-          const __m128i two = _mm_set1_epi16(2);
-          const __m128i g = _mm_srli_epi16(
-              _mm_add_epi16(
-                  _mm_add_epi16(everyFourth<0>(p), everyFourth<2>(p)),
-                  _mm_add_epi16(_mm_add_epi16(everyFourth<1>(pu), everyFourth<1>(pd)), two)),
-              2);
-          const __m128i b = _mm_srli_epi16(
-              _mm_add_epi16(
-                  _mm_add_epi16(everyFourth<0>(pu), everyFourth<2>(pu)),
-                  _mm_add_epi16(_mm_add_epi16(everyFourth<0>(pd), everyFourth<2>(pd)), two)),
-              2);
-          const __m128i g_max =
-              _mm_add_epi16(_mm_srli_epi16(_mm_mullo_epi16(r, g_slope), 8), g_off);
-          const __m128i b_max =
-              _mm_add_epi16(_mm_srli_epi16(_mm_mullo_epi16(r, b_slope), 8), b_off);
-          const __m128i fail =
-              _mm_or_si128(_mm_cmpgt_epi16(r_floor, r),
-                           _mm_or_si128(_mm_cmpgt_epi16(g, g_max), _mm_cmpgt_epi16(b, b_max)));
-          const unsigned pass = ~static_cast<unsigned>(_mm_movemask_epi8(fail)) & 0xFFFFu;
-          if (pass == 0) {
-            x += 28;  // the loop adds the last 4
-            continue;
-          }
-          x += 2 * std::countr_zero(pass);  // two mask bits per lane: 4 px per lane
-        }
-#endif
+    // One grid point: the exact colour test, then the fill and the tests of a new region.
+    // false: the region limit is reached.
+    const auto visit = [&](int x) -> bool {
       // Colour first, cheapest test first; the label (a cache miss more often than not)
       // only for marker colour. Most background fails on R alone or on (R, G).
       if (pretest && bayer && x > 0 && x < w - 1) {
         // Red site: R is the raw value, G and B the centred averages of colourAt().
         const int r = row[x];
-        if (r < r_min) continue;
+        if (r < r_min) return true;
         const int g = (row[x - 1] + row[x + 1] + row_up[x] + row_dn[x] + 2) >> 2;
-        if (!rg_any[((r >> 3) << 5) | (g >> 3)]) continue;
+        if (!rg_any[((r >> 3) << 5) | (g >> 3)]) return true;
         const int b = (row_up[x - 1] + row_up[x + 1] + row_dn[x - 1] + row_dn[x + 1] + 2) >> 2;
         if (!lut[lutIndex(static_cast<std::uint8_t>(b), static_cast<std::uint8_t>(g),
                           static_cast<std::uint8_t>(r))])
-          continue;
+          return true;
       } else if (!bayer) {
         const std::uint8_t* p = row + 3 * x;
         if (p[2] < r_min || !rg_any[((p[2] >> 3) << 5) | (p[1] >> 3)] ||
             !lut[lutIndex(p[0], p[1], p[2])])
-          continue;
+          return true;
       } else if ((pretest && row[x] < r_min) || !isMarkerPixel(x, y)) {
-        continue;
+        return true;
       }
-      if (lrow[x] >= frame_base_) continue;  // inside a region filled already
-      if (num_regions_ == regions_.size()) {
-        region_limit = true;
-        break;
-      }
+      if (lrow[x] >= frame_base_) return true;  // inside a region filled already
+      if (num_regions_ == regions_.size()) return false;
       const std::uint32_t label = frame_base_ + 1 + static_cast<std::uint32_t>(num_regions_);
       RegionInfo& info = regions_[num_regions_];
       info = RegionInfo{};
@@ -874,6 +847,79 @@ void MarkerDetector::detect(const ImageView& image, DetectionResult* out) {
         c.cx = cx, c.cy = cy, c.r = r;
       }
       ++num_regions_;
+      return true;
+    };
+    int x = ox;
+#if defined(PINGPOSE_AVX2_SCAN)
+    if (avx2) {
+      // The whole row's pre-test first (16 sites per AVX2 step), then the survivors.
+      const int x_first = ox >= 1 ? ox : ox + step;
+      const int blocks = x_first + 63 <= w ? (w - 63 - x_first) / 64 + 1 : 0;
+      std::uint32_t* masks = row_masks_.data();
+      passMasksRow(row + x_first - 1, row_up + x_first - 1, row_dn + x_first - 1, blocks, bounds,
+                   masks);
+      for (; x < x_first && !region_limit; x += step) region_limit = !visit(x);
+      for (int b = 0; b < blocks && !region_limit; ++b)
+        for (std::uint32_t m = masks[b]; m != 0 && !region_limit;) {
+          const int bit = std::countr_zero(m);  // two bits per site, the lower one first
+          m &= ~(3u << bit);
+          region_limit = !visit(x_first + 64 * b + 2 * bit);
+        }
+      x = x_first + 64 * blocks;
+      // The row's last sites: one more block that ends at the row's end, overlapping the
+      // last one; the sites they share are masked off.
+      const int x_tail = x_first + (w - 63 - x_first) / 4 * 4;
+      if (blocks > 0 && x_tail + 60 >= x && !region_limit) {
+        std::uint32_t m = 0;
+        passMasksRow(row + x_tail - 1, row_up + x_tail - 1, row_dn + x_tail - 1, 1, bounds, &m);
+        m &= ~0u << ((x - x_tail) / 2);  // (x - x_tail) / 4 sites, two bits each
+        while (m != 0 && !region_limit) {
+          const int bit = std::countr_zero(m);
+          m &= ~(3u << bit);
+          region_limit = !visit(x_tail + 2 * bit);
+        }
+        x = x_tail + 64;
+      }
+    }
+#endif
+    for (; x < w && !region_limit; x += step) {
+#if defined(__SSE2__)
+      // Eight red sites xb, xb + 4, ..., xb + 28 at once: R, and the same G and B averages
+      // as the exact test, against the colour table's linear bounds. Reads xb - 1 .. xb + 30;
+      // at the row's end the block moves back and masks off the sites before x.
+      int xb = x;
+      if (xb + 31 > w) xb -= (xb + 31 - w + 3) / 4 * 4;
+      if (vector && xb >= 1 && x - xb < 32) {
+        const std::uint8_t* p = row + xb - 1;
+        const std::uint8_t* pu = row_up + xb - 1;
+        const std::uint8_t* pd = row_dn + xb - 1;
+        const __m128i r = everyFourth<1>(p);
+        const __m128i two = _mm_set1_epi16(2);
+        const __m128i g = _mm_srli_epi16(
+            _mm_add_epi16(
+                _mm_add_epi16(everyFourth<0>(p), everyFourth<2>(p)),
+                _mm_add_epi16(_mm_add_epi16(everyFourth<1>(pu), everyFourth<1>(pd)), two)),
+            2);
+        const __m128i b = _mm_srli_epi16(
+            _mm_add_epi16(
+                _mm_add_epi16(everyFourth<0>(pu), everyFourth<2>(pu)),
+                _mm_add_epi16(_mm_add_epi16(everyFourth<0>(pd), everyFourth<2>(pd)), two)),
+            2);
+        const __m128i g_max = _mm_add_epi16(_mm_srli_epi16(_mm_mullo_epi16(r, g_slope), 8), g_off);
+        const __m128i b_max = _mm_add_epi16(_mm_srli_epi16(_mm_mullo_epi16(r, b_slope), 8), b_off);
+        const __m128i fail = _mm_or_si128(
+            _mm_or_si128(_mm_cmpgt_epi16(r_floor, r), _mm_cmpgt_epi16(b, _mm_add_epi16(g, bg_off))),
+            _mm_or_si128(_mm_cmpgt_epi16(g, g_max), _mm_cmpgt_epi16(b, b_max)));
+        const unsigned pass =
+            ~static_cast<unsigned>(_mm_movemask_epi8(fail)) & 0xFFFFu & (~0u << ((x - xb) / 2));
+        if (pass == 0) {
+          x = xb + 28;  // the loop adds the last 4
+          continue;
+        }
+        x = xb + 2 * std::countr_zero(pass);  // two mask bits per lane: 4 px per lane
+      }
+#endif
+      region_limit = !visit(x);
     }
   }
   out->regions = static_cast<int>(num_regions_);

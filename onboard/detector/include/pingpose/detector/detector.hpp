@@ -150,8 +150,8 @@ class MarkerDetector {
   // most background before it averages the four blue samples.
   std::array<std::uint8_t, 32 * 32> rg_any_{};
   // Linear bounds every marker colour satisfies: G <= (R * g_slope_ >> 8) + g_offset_, the
-  // same for B; the vector scan's pre-test.
-  int g_slope_ = 256, g_offset_ = 255, b_slope_ = 256, b_offset_ = 255;
+  // same for B, and B <= G + bg_offset_; the vector scan's pre-test.
+  int g_slope_ = 256, g_offset_ = 255, b_slope_ = 256, b_offset_ = 255, bg_offset_ = 255;
 
   // Per-frame state; sized at the first detect() for an image size.
   ImageView image_;
@@ -164,6 +164,7 @@ class MarkerDetector {
   std::uint32_t frame_base_ = 0;
   std::vector<std::int32_t> stack_;
   std::vector<std::int32_t> contour_;
+  std::vector<std::uint32_t> row_masks_;  // the vector scan's pass masks of one row
   std::vector<std::int32_t> contour_begin_;
   std::vector<RegionInfo> regions_;
   std::size_t num_regions_ = 0;
