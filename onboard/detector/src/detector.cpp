@@ -192,6 +192,9 @@ void MarkerDetector::setColourThresholds(const ColourThresholds& t) {
         if (in) r_pretest_min_ = std::min(r_pretest_min_, ri * 8);
         if (in) rg_any_[static_cast<std::size_t>((ri << 5) | gi)] = 1;
       }
+  lut_bits_.fill(0);
+  for (std::size_t i = 0; i < lut_.size(); ++i)
+    if (lut_[i]) lut_bits_[i >> 6] |= std::uint64_t{1} << (i & 63);
   // The tightest line (slope a / 256, offset) above every accepted cell's worst corner
   // (lowest R, highest G or B of the cell), judged at a bright orange's R of 160.
   auto envelope = [&](bool blue, int* slope, int* offset) {
@@ -351,8 +354,8 @@ inline void MarkerDetector::colourAt(int x, int y, int* b, int* g, int* r) const
 inline bool MarkerDetector::isMarkerPixel(int x, int y) const {
   int b, g, r;
   colourAt(x, y, &b, &g, &r);
-  return lut_[lutIndex(static_cast<std::uint8_t>(b), static_cast<std::uint8_t>(g),
-                       static_cast<std::uint8_t>(r))] != 0;
+  return lutBit(lutIndex(static_cast<std::uint8_t>(b), static_cast<std::uint8_t>(g),
+                         static_cast<std::uint8_t>(r)));
 }
 
 // Orange-ness that mixes linearly with the background at anti-aliased edges.

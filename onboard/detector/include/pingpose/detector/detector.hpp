@@ -145,6 +145,11 @@ class MarkerDetector {
   DetectorConfig config_;
   CameraModel camera_;
   std::vector<std::uint8_t> lut_;
+  // The same table as bits (4 KB, stays in L1 during the flood fill).
+  std::array<std::uint64_t, 32 * 32 * 32 / 64> lut_bits_{};
+  bool lutBit(int i) const {
+    return (lut_bits_[static_cast<std::size_t>(i) >> 6] >> (i & 63)) & 1u;
+  }
   int r_pretest_min_ = 0;  // no marker-colour bin has R below this
   // (R >> 3, G >> 3) -> some B makes the colour marker colour: lets the grid scan reject
   // most background before it averages the four blue samples.
