@@ -2,6 +2,7 @@
 // estimate only (vehicle: none).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
@@ -37,6 +38,10 @@ int runFound(const std::string& source, int max_ticks) {
   EXPECT_TRUE(rt.ok()) << rt.error();
   int found = 0, ticks = 0;
   while (ticks < max_ticks && rt.value()->step(true)) {
+    // Recorded footage runs on its own time base: frame k at k / 60 s, whenever it is read.
+    EXPECT_EQ(rt.value()->agent().last().exposure_time_us,
+              static_cast<std::uint64_t>(std::llround(ticks * 1e6 / 60.0)))
+        << source << " frame " << ticks;
     ++ticks;
     found += rt.value()->agent().last().pose_found;
   }

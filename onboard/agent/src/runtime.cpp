@@ -14,8 +14,13 @@ namespace {
 
 class VideoCaptureSource final : public CameraSource {
  public:
-  VideoCaptureSource(std::string spec, const Clock* clock)
-      : spec_(std::move(spec)), clock_(clock) {}
+  VideoCaptureSource(std::string spec, const Clock* clock, double rate_hz)
+      : spec_(std::move(spec)),
+        clock_(clock),
+        rate_hz_(rate_hz),
+        file_(spec_.rfind("video:", 0) == 0) {}
+  // A video file is recorded footage like an image sequence: no clock of its own.
+  bool pacedByClock() const override { return file_; }
   bool open(std::string* error) {
     bool ok = false;
     if (spec_.rfind("v4l2:", 0) == 0) {
@@ -41,9 +46,12 @@ class VideoCaptureSource final : public CameraSource {
       frame->format = PixelFormat::kBgr;
     }
     frame->image = image_;
+    // VideoCapture gives no reliable exposure stamp across back ends: a live camera's frame
+    // is stamped at arrival, a file's k-th frame at k / rate.
+    frame->exposure_time_us = file_ ? static_cast<std::uint64_t>(std::llround(
+                                          static_cast<double>(sequence_) * 1e6 / rate_hz_))
+                                    : clock_->nowUs();
     frame->sequence = sequence_++;
-    // VideoCapture gives no reliable exposure stamp across back ends: the time of arrival.
-    frame->exposure_time_us = clock_->nowUs();
     return true;
   }
   std::string lastError() const override { return error_; }
@@ -52,6 +60,8 @@ class VideoCaptureSource final : public CameraSource {
  private:
   std::string spec_;
   const Clock* clock_;
+  double rate_hz_;
+  bool file_;
   cv::VideoCapture capture_;
   cv::Mat image_;
   std::string error_;
@@ -102,8 +112,8 @@ class ImageSequenceSource final : public CameraSource {
 }  // namespace
 
 std::unique_ptr<CameraSource> makeVideoCaptureSource(const std::string& spec, const Clock* clock,
-                                                     std::string* error) {
-  auto s = std::make_unique<VideoCaptureSource>(spec, clock);
+                                                     double rate_hz, std::string* error) {
+  auto s = std::make_unique<VideoCaptureSource>(spec, clock, rate_hz);
   if (!s->open(error)) return nullptr;
   return s;
 }
@@ -147,7 +157,8 @@ Result<std::unique_ptr<AgentRuntime>> AgentRuntime::create(const AgentConfig& co
     rt->camera_ = makeImageSequenceSource(config.camera.source.substr(7), config.camera.format,
                                           config.camera.rate_hz, &error);
   } else {
-    rt->camera_ = makeVideoCaptureSource(config.camera.source, rt->clock_.get(), &error);
+    rt->camera_ = makeVideoCaptureSource(config.camera.source, rt->clock_.get(),
+                                         config.camera.rate_hz, &error);
   }
   if (!rt->camera_) return R::failure(error);
   if (config.vehicle == "sim" && rt->sim_)
