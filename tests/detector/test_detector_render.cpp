@@ -332,6 +332,15 @@ TEST(Rendered, VectorScanFindsExactlyWhatThePerPointScanFinds) {
   wide.colour.min_saturation = 0.2;
   wide.colour.min_value = 0.05;
   expectSameDetections(wide, cam, noise, PixelFormat::kGbrg, "noise, wide thresholds");
+  // Other widths put the row's last vector block (which overlaps the one before) elsewhere.
+  for (const auto& [w, h] : {std::pair{1280, 720}, std::pair{1001, 601}, std::pair{70, 50},
+                             std::pair{127, 33}, std::pair{9, 9}}) {
+    const CameraModel c = CameraModel::withOpeningAngle(w, h, degToRad(48.0));
+    cv::Mat n(h, w, CV_8UC1);
+    cv::randu(n, 0, 256);
+    for (PixelFormat f : {PixelFormat::kRggb, PixelFormat::kBggr})
+      expectSameDetections(wide, c, n, f, "noise " + std::to_string(w) + "x" + std::to_string(h));
+  }
 }
 
 }  // namespace
