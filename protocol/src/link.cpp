@@ -339,6 +339,7 @@ std::optional<std::string> GroundLinkConfig::validate() const {
   if (!(progress_timeout_s >= 0)) return "link.progress_timeout_s must not be negative";
   if (max_attempts < 1) return "link.max_attempts must be at least 1";
   if (!(agent_timeout_s > 0)) return "link.agent_timeout_s must be positive";
+  if (!(loss_window_s > 0)) return "link.loss_window_s must be positive";
   if (agent_port == 0) return "link.agent_port must not be 0";
   if (sender_id && *sender_id == 0) return "link.sender_id must not be 0";
   return verifier.validate();
@@ -512,12 +513,17 @@ void GroundLink::onDatagram(std::size_t bytes) {
     agent_sender_id_ = header.sender_id;
     last_agent_sequence_.reset();
   }
+  std::uint16_t gap = 0;
   if (last_agent_sequence_) {
-    const auto gap = static_cast<std::uint16_t>(header.sequence - *last_agent_sequence_ - 1);
-    if (gap < 0x8000) sequence_gaps_ += gap;
+    const auto g = static_cast<std::uint16_t>(header.sequence - *last_agent_sequence_ - 1);
+    if (g < 0x8000) gap = g;
+    sequence_gaps_ += gap;
   }
   last_agent_sequence_ = header.sequence;
   ++agent_datagrams_;
+  loss_window_.emplace_back(now, gap);
+  while (now - loss_window_.front().first > seconds(config_.loss_window_s))
+    loss_window_.pop_front();
 
   if (auto* hb = std::get_if<Heartbeat>(&message)) {
     agent_heartbeat_ = *hb;
@@ -577,7 +583,13 @@ GroundLinkStats GroundLink::stats() const {
   s.states_received = states_received_;
   s.sequence_gaps = sequence_gaps_;
   const double total = static_cast<double>(agent_datagrams_ + sequence_gaps_);
-  s.loss_percent = total > 0 ? 100.0 * static_cast<double>(sequence_gaps_) / total : 0.0;
+  s.total_loss_percent = total > 0 ? 100.0 * static_cast<double>(sequence_gaps_) / total : 0.0;
+  std::uint64_t got = 0, missed = 0;
+  for (const auto& [t, gap] : loss_window_)
+    if (now - t <= seconds(config_.loss_window_s)) ++got, missed += gap;
+  s.loss_percent = got + missed > 0
+                       ? 100.0 * static_cast<double>(missed) / static_cast<double>(got + missed)
+                       : 0.0;
   s.last_rtt_ms = last_rtt_ms_;
   s.mean_rtt_ms = rtt_count_ ? rtt_sum_ms_ / static_cast<double>(rtt_count_) : -1;
   if (last_agent_heartbeat_)

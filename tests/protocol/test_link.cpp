@@ -324,6 +324,21 @@ TEST_F(LinkTest, LossIsEstimatedFromSequenceGaps) {
   const auto s = gs_->stats();
   EXPECT_NEAR(s.loss_percent, 100.0 * static_cast<double>(lossy.dropped()) / 601.0, 1.0);
   EXPECT_NEAR(s.loss_percent, 30.0, 5.0);
+  EXPECT_DOUBLE_EQ(s.total_loss_percent, s.loss_percent);  // all within the window
+
+  // The loss stops: the status shows the last 5 s, the whole connection keeps its history.
+  agent_->setSendFilter(nullptr);
+  for (int i = 0; i < 400; ++i) {
+    clock_.advance(16667us);
+    gs_->tick();  // heartbeats, so the agent keeps this ground station
+    drain(io_);
+    agent_->sendState(vehicle_.telemetry(10000 + static_cast<std::uint64_t>(i)));
+    drain(io_);
+  }
+  const auto later = gs_->stats();
+  EXPECT_LT(later.loss_percent, 0.5);
+  EXPECT_NEAR(later.total_loss_percent,
+              100.0 * static_cast<double>(lossy.dropped()) / (601.0 + 400.0), 1.0);
 }
 
 // The scenario: 30 % loss both ways (plus duplicates and reordering); take-off, hover

@@ -221,14 +221,16 @@ struct GroundLinkConfig {
   double progress_poll_s = 1.0;
   double progress_timeout_s = 120.0;
   double agent_timeout_s = 3.0;  // agentAlive() window
+  double loss_window_s = 5.0;    // stats().loss_percent is over this last stretch
   VerifierConfig verifier;
   std::optional<std::uint16_t> sender_id;  // random if unset
   std::optional<std::string> validate() const;
 };
 
 struct GroundLinkStats {
-  double state_rate_hz = 0;  // state messages per second over the last second
-  double loss_percent = 0;   // from gaps in the agent's sequence numbers
+  double state_rate_hz = 0;       // state messages per second over the last second
+  double loss_percent = 0;        // from gaps in the agent's sequence numbers, last loss_window_s
+  double total_loss_percent = 0;  // the same over the whole connection
   std::uint64_t states_received = 0;
   std::uint64_t sequence_gaps = 0;  // datagrams missing between accepted ones
   double last_rtt_ms = -1;          // from the last ack (time since the last send of that command)
@@ -337,6 +339,8 @@ class GroundLink {
   std::uint64_t agent_datagrams_ = 0;
   std::uint64_t states_received_ = 0;
   std::uint64_t sequence_gaps_ = 0;
+  // Per accepted agent datagram of the last loss_window_s: its time and the gap before it.
+  std::deque<std::pair<SteadyTime, std::uint16_t>> loss_window_;
   double last_rtt_ms_ = -1, rtt_sum_ms_ = 0;
   std::uint64_t rtt_count_ = 0;
   LinkCounters counters_;

@@ -21,7 +21,7 @@ struct LinkStatus {
   State state = State::kDisconnected;
   std::string detail;             // e.g. the error that stopped the link
   double state_rate_hz = 0;       // state messages per second (last second)
-  double loss_percent = 0;        // from gaps in the agent's sequence numbers
+  double loss_percent = 0;        // from gaps in the agent's sequence numbers, last 5 s
   double rtt_ms = -1;             // last command round trip; -1: none yet
   double since_heartbeat_s = -1;  // -1: no agent heartbeat yet
   bool simulating = false;        // the agent flies the simulator (from its heartbeat)
