@@ -37,9 +37,9 @@ int main(int argc, char** argv) {
   options.address = parser.value(connect_opt);
   options.key_path = parser.value(key_opt);
   options.connect = parser.isSet(connect_opt);
+  options.record = parser.isSet(record_opt);
   pingpose::gs::ui::MainWindow window(options);
   window.show();
-  if (parser.isSet(record_opt)) window.startRecording();
   if (parser.isSet(replay_opt)) {
     if (!window.openSession(parser.value(replay_opt))) {
       std::fprintf(stderr, "pingpose-gs: cannot open %s\n", qPrintable(parser.value(replay_opt)));

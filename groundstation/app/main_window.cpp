@@ -113,6 +113,7 @@ MainWindow::MainWindow(const MainWindowOptions& options, QWidget* parent)
   frame_timer_->setInterval(options.frame_interval_ms);
   connect(frame_timer_, &QTimer::timeout, this, &MainWindow::onFrame);
   frame_timer_->start();
+  if (options.record) startRecording();  // first, so the recording has the whole connection
   if (options.connect) connectToAgent(address, key);
   updateStatusBar();
 }
@@ -293,6 +294,7 @@ bool MainWindow::connectToAgent(const QString& address, const QString& key_path)
   c.agent_port = hp->port;
   c.key_path = key_path.toStdString();
   auto link = std::make_unique<LinkClient>(c);
+  link->setRecorder(recorder_);  // before start(): a recording misses no datagram
   if (auto e = link->start()) {
     statusBar()->showMessage(QString::fromStdString(*e), 15000);
     link_label_->setText(tr("not connected"));
@@ -300,7 +302,6 @@ bool MainWindow::connectToAgent(const QString& address, const QString& key_path)
     return false;
   }
   link_ = std::move(link);
-  link_->setRecorder(recorder_);
   config_requested_ = false;
   QSettings settings;
   settings.setValue("agent/address", QString::fromStdString(formatHostPort(*hp)));

@@ -36,6 +36,7 @@ struct MainWindowOptions {
   QString address;             // empty: the remembered one (QSettings), else 127.0.0.1:14650
   QString key_path;            // empty: the remembered one, else protocol::defaultKeyPath()
   bool connect = false;        // connect at start
+  bool record = false;         // record from the start (into the session folder)
   int frame_interval_ms = 33;  // drain + redraw period (30 fps)
 };
 

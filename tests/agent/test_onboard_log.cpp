@@ -5,6 +5,7 @@
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
+#include <cmath>
 
 #include <chrono>
 #include <filesystem>
@@ -89,15 +90,15 @@ TEST(OnboardLog, SurvivesKillNineLosingAtMostTheLastSecond) {
   ASSERT_TRUE(r.ok()) << r.error();
   const auto& idx = r.value()->itemsOf(ItemKind::kState);
   ASSERT_FALSE(idx.empty());
-  // No holes: consecutive states one frame apart (agent time).
+  // No holes: the simulator's frame k is at k / 60 s of agent time, however late the
+  // process ran, so the states are exactly one frame apart.
   std::uint64_t prev = 0;
   for (std::size_t k = 0; k < idx.size(); ++k) {
     const auto item = r.value()->item(idx[k]);
     ASSERT_TRUE(item);
     const auto& s = std::get<protocol::StateMessage>(item->value);
-    if (k > 0) {
-      EXPECT_LT(s.time_us - prev, 100000u) << "hole before state " << k;
-    }
+    ASSERT_EQ(s.time_us, static_cast<std::uint64_t>(std::llround(k * 1e6 / 60.0)))
+        << "hole before state " << k;
     prev = s.time_us;
   }
   // At most the last second is missing (the agent's clock starts a little after spawn).

@@ -17,6 +17,10 @@ if(TARGET pingpose_session)
     PINGPOSE_CRASH_WRITER="$<TARGET_FILE:session_crash_writer>"
     PINGPOSE_EXPORT_TOOL="$<TARGET_FILE:pingpose-export>"
     PINGPOSE_MCAP_CHECK_DIR="${PROJECT_SOURCE_DIR}/scripts/mcap-check")
+  if(TARGET pingpose-gs)
+    add_dependencies(test_session pingpose-gs)
+    target_compile_definitions(test_session PRIVATE PINGPOSE_GS="$<TARGET_FILE:pingpose-gs>")
+  endif()
   if(TARGET pingpose-ctl)
     add_dependencies(test_session pingpose-ctl)
     target_compile_definitions(test_session PRIVATE PINGPOSE_CTL="$<TARGET_FILE:pingpose-ctl>")

@@ -11,6 +11,7 @@
 #include <boost/asio/io_context.hpp>
 #include <chrono>
 #include <fstream>
+#include <sstream>
 
 #include "pingpose/protocol/link.hpp"
 #include "test_helpers.hpp"
@@ -41,7 +42,9 @@ struct Child {
   }
 };
 
-Child spawn(const std::vector<std::string>& args, bool capture_stdout) {
+// extra_env: NAME=VALUE entries added to (and overriding) this process's environment.
+Child spawn(const std::vector<std::string>& args, bool capture_stdout,
+            const std::vector<std::string>& extra_env = {}) {
   Child c;
   int pipefd[2] = {-1, -1};
   posix_spawn_file_actions_t actions;
@@ -54,7 +57,19 @@ Child spawn(const std::vector<std::string>& args, bool capture_stdout) {
   std::vector<char*> argv;
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
-  EXPECT_EQ(posix_spawn(&c.pid, argv[0], &actions, nullptr, argv.data(), environ), 0) << args[0];
+  std::vector<std::string> env_strings = extra_env;
+  for (char** e = environ; *e; ++e) {
+    const std::string entry(*e);
+    const std::string name = entry.substr(0, entry.find('='));
+    bool overridden = false;
+    for (const auto& x : extra_env) overridden |= x.rfind(name + "=", 0) == 0;
+    if (!overridden) env_strings.push_back(entry);
+  }
+  std::vector<char*> envp;
+  for (auto& e : env_strings) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  EXPECT_EQ(posix_spawn(&c.pid, argv[0], &actions, nullptr, argv.data(), envp.data()), 0)
+      << args[0];
   posix_spawn_file_actions_destroy(&actions);
   if (capture_stdout) {
     ::close(pipefd[1]);
@@ -212,6 +227,106 @@ TEST(KillNine, PingposeCtlRecordKeepsEverythingOlderThanTheFlushInterval) {
   ASSERT_EQ(s.countOf(ItemKind::kConfig), 1u);
   EXPECT_EQ(std::get<pp::ConfigText>(s.item(s.itemsOf(ItemKind::kConfig)[0])->value).yaml,
             handler.configYaml());
+}
+#endif
+
+#ifdef PINGPOSE_GS
+// The ground station itself (offscreen, `--record`) killed while telemetry arrives: its
+// recording reads back with every state older than the flush interval and at most a
+// truncated tail.
+TEST(KillNine, GroundStationRecordingKeepsEverythingOlderThanTheFlushInterval) {
+  TempDir dir;
+  const std::string key_path = dir.file("link.key");
+  {
+    std::ofstream k(key_path);
+    k << std::string(64, 'a') << "\n";
+  }
+  ::chmod(key_path.c_str(), 0600);
+  pp::Key key;
+  key.fill(0xAA);
+
+  boost::asio::io_context io;
+  pp::AgentLinkConfig cfg;
+  cfg.listen_host = "127.0.0.1";
+  cfg.listen_port = 0;
+  AcceptingHandler handler;
+  pp::AgentLink agent(io, cfg, key, handler);
+  ASSERT_FALSE(agent.open().has_value());
+
+  // HOME in the temp dir: the window's settings start empty and its session folder is
+  // HOME/pingpose-sessions.
+  const std::string home = dir.file("home");
+  std::filesystem::create_directories(home + "/run");
+  ::chmod((home + "/run").c_str(), 0700);
+  Child c = spawn({PINGPOSE_GS, "--connect", "127.0.0.1:" + std::to_string(agent.localPort()),
+                   "--key", key_path, "--record"},
+                  false,
+                  {"HOME=" + home, "QT_QPA_PLATFORM=offscreen",
+                   "XDG_CONFIG_HOME=" + home + "/.config", "XDG_RUNTIME_DIR=" + home + "/run"});
+  auto pumpUntil = [&](const std::function<bool()>& done, std::chrono::seconds limit) {
+    const auto deadline = std::chrono::steady_clock::now() + limit;
+    while (!done() && std::chrono::steady_clock::now() < deadline)
+      io.run_one_for(std::chrono::milliseconds(5));
+    return done();
+  };
+  ASSERT_TRUE(
+      pumpUntil([&] { return agent.groundStationCount(std::chrono::steady_clock::now()) > 0; },
+                std::chrono::seconds(30)))
+      << "pingpose-gs never sent a heartbeat";
+  const std::filesystem::path folder = std::filesystem::path(home) / "pingpose-sessions";
+  std::string path;
+  auto findFile = [&] {
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(folder, ec))
+      if (e.path().extension() == ".ppsession") path = e.path().string();
+    return !path.empty();
+  };
+  ASSERT_TRUE(pumpUntil(findFile, std::chrono::seconds(20))) << "no session file in " << folder;
+
+  auto sendBurst = [&](std::uint64_t from, std::uint64_t to) {
+    for (std::uint64_t i = from; i < to; ++i) {
+      pp::StateMessage s;
+      s.time_us = i;
+      s.flight_state = pp::FlightState::kHovering;
+      s.pose_valid = true;
+      agent.sendState(s);
+      if (i % 10 == 0) agent.sendEvent({i, pp::Severity::kInfo, "tick " + std::to_string(i)});
+      // About 100 Hz, served in between (the window's heartbeats and get_config).
+      const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(10);
+      while (std::chrono::steady_clock::now() < until) io.run_one_until(until);
+    }
+  };
+  sendBurst(0, 120);
+  auto fileStates = [&]() -> std::size_t {
+    auto r = SessionReader::open(path);
+    return r.ok() ? r.value()->countOf(ItemKind::kState) : 0;
+  };
+  auto missing = [&] {
+    std::ostringstream m;
+    auto r = SessionReader::open(path);
+    if (!r.ok()) return r.error();
+    std::uint64_t next = 0;
+    for (auto x : stateIndices(*r.value())) {
+      for (; next < x; ++next) m << ' ' << next;
+      next = x + 1;
+    }
+    return m.str();
+  };
+  ASSERT_TRUE(pumpUntil([&] { return fileStates() >= 120; }, std::chrono::seconds(20)))
+      << "only " << fileStates() << " states reached the file; missing:" << missing();
+  sendBurst(120, 180);
+  ASSERT_TRUE(killHard(c));
+
+  auto r = SessionReader::open(path);
+  ASSERT_TRUE(r.ok()) << r.error();
+  const auto& s = *r.value();
+  expectAtMostATruncatedTail(s);
+  const auto states = stateIndices(s);
+  ASSERT_GE(states.size(), 120u);
+  for (std::size_t i = 0; i < states.size(); ++i) ASSERT_EQ(states[i], i);
+  EXPECT_GE(s.countOf(ItemKind::kEvent), 12u);
+  EXPECT_EQ(s.metadata().at("role"), "ground_station");
+  EXPECT_EQ(s.header().writer_name, "pingpose-gs");
 }
 #endif
 

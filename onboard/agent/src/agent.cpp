@@ -51,14 +51,15 @@ void Agent::requestColourThresholds(const ColourThresholds& t) {
 
 bool Agent::tick(bool link_alive, std::optional<std::uint64_t> frame_time_us) {
   TickRecord& r = last_;
-  r.time_us = clock_->nowUs();
+  const std::uint64_t clock_us = clock_->nowUs();
+  r.time_us = frame_time_us.value_or(clock_us);
   const auto wall_start = SteadyClock::now();
   if (have_last_tick_ && clock_->realtime()) {
     const double period_us = 1e6 / config_.camera.rate_hz;
-    const double actual_us = static_cast<double>(r.time_us - last_tick_start_us_);
+    const double actual_us = static_cast<double>(clock_us - last_tick_start_us_);
     timing_.period_jitter.add(std::abs(actual_us - period_us));
   }
-  last_tick_start_us_ = r.time_us;
+  last_tick_start_us_ = clock_us;
   have_last_tick_ = true;
 
   if (!camera_->grab(&frame_)) {
@@ -94,7 +95,7 @@ bool Agent::tick(bool link_alive, std::optional<std::uint64_t> frame_time_us) {
   const auto control_start = SteadyClock::now();
   PoseInput pose;
   pose.confidence = e.confidence;
-  const double now_s = static_cast<double>(frame_time_us.value_or(r.time_us)) * 1e-6;
+  const double now_s = static_cast<double>(r.time_us) * 1e-6;
   if (config_.filter.enabled) {
     r.filter_accepted =
         e.found && filter_.update(static_cast<double>(r.exposure_time_us) * 1e-6, e.T_world_body);

@@ -19,7 +19,9 @@ namespace pingpose::agent {
 
 // Everything one tick produced, for telemetry, logs and scenario reports.
 struct TickRecord {
-  std::uint64_t time_us = 0;           // agent clock at the start of the tick
+  // The tick's time: the frame time for sources paced by the runtime (simulator, recorded
+  // footage), else the agent clock at the start of the tick. Telemetry and logs carry it.
+  std::uint64_t time_us = 0;
   std::uint64_t exposure_time_us = 0;  // of the frame used
   std::uint64_t frame_sequence = 0;
   bool pose_found = false;
