@@ -11,6 +11,8 @@
 #include <boost/asio/io_context.hpp>
 #include <chrono>
 #include <fstream>
+#include <functional>
+#include <memory>
 #include <sstream>
 
 #include "pingpose/protocol/link.hpp"
@@ -139,139 +141,148 @@ TEST(KillNine, OnboardStyleRecorderLosesNothingOlderThanTheFlushInterval) {
   }
 }
 
-// The agent side for pingpose-ctl: accepts everything, answers get_config.
+// The agent side for the ground-station recorders: accepts everything, answers get_config.
 class AcceptingHandler final : public pp::CommandHandler {
  public:
   pp::Ack handle(const pp::Command&, const pp::Sender&) override { return pp::Ack::accepted(); }
   std::string configYaml() override { return "agent:\n  name: kill-test\n"; }
 };
 
-#ifdef PINGPOSE_CTL
-TEST(KillNine, PingposeCtlRecordKeepsEverythingOlderThanTheFlushInterval) {
+// An AgentLink in this process sending telemetry to a recorder process (pingpose-ctl record,
+// pingpose-gs --record) that the test spawns and kills.
+struct RecorderRig {
   TempDir dir;
-  const std::string key_path = dir.file("link.key");
-  {
-    std::ofstream k(key_path);
-    k << std::string(64, 'a') << "\n";
-  }
-  ::chmod(key_path.c_str(), 0600);
-  pp::Key key;
-  key.fill(0xAA);
-
+  std::string key_path = dir.file("link.key");
   boost::asio::io_context io;
-  pp::AgentLinkConfig cfg;
-  cfg.listen_host = "127.0.0.1";
-  cfg.listen_port = 0;
   AcceptingHandler handler;
-  pp::AgentLink agent(io, cfg, key, handler);
-  ASSERT_FALSE(agent.open().has_value());
+  std::unique_ptr<pp::AgentLink> agent;
 
-  const std::string path = dir.file("gs.ppsession");
-  Child c = spawn({PINGPOSE_CTL, "--agent", "127.0.0.1:" + std::to_string(agent.localPort()),
-                   "--key", key_path, "record", path},
-                  false);
-  auto pumpUntil = [&](const std::function<bool()>& done, std::chrono::seconds limit) {
+  RecorderRig() {
+    {
+      std::ofstream k(key_path);
+      k << std::string(64, 'a') << "\n";
+    }
+    ::chmod(key_path.c_str(), 0600);
+    pp::Key key;
+    key.fill(0xAA);
+    pp::AgentLinkConfig cfg;
+    cfg.listen_host = "127.0.0.1";
+    cfg.listen_port = 0;
+    agent = std::make_unique<pp::AgentLink>(io, cfg, key, handler);
+    EXPECT_FALSE(agent->open().has_value());
+  }
+  std::string address() const { return "127.0.0.1:" + std::to_string(agent->localPort()); }
+
+  // Serves the link until done() or the limit (a bound, not a wait for time to pass).
+  bool pumpUntil(const std::function<bool()>& done, std::chrono::seconds limit) {
     const auto deadline = std::chrono::steady_clock::now() + limit;
     while (!done() && std::chrono::steady_clock::now() < deadline)
       io.run_one_for(std::chrono::milliseconds(5));
     return done();
-  };
-  // The recorder's first heartbeat makes it a live ground station.
-  ASSERT_TRUE(
-      pumpUntil([&] { return agent.groundStationCount(std::chrono::steady_clock::now()) > 0; },
-                std::chrono::seconds(20)));
-
-  auto sendBurst = [&](std::uint64_t from, std::uint64_t to) {
+  }
+  bool recorderConnected(std::chrono::seconds limit) {
+    return pumpUntil(
+        [&] { return agent->groundStationCount(std::chrono::steady_clock::now()) > 0; }, limit);
+  }
+  // States from..to-1 (time_us = index), an event every 10th and, if asked, a thumbnail every
+  // 6th, one per period; the recorder's heartbeats and get_config are served meanwhile.
+  void sendBurst(std::uint64_t from, std::uint64_t to, std::chrono::milliseconds period,
+                 bool thumbnails) {
     for (std::uint64_t i = from; i < to; ++i) {
       pp::StateMessage s;
       s.time_us = i;
       s.flight_state = pp::FlightState::kHovering;
       s.pose_valid = true;
-      agent.sendState(s);
-      if (i % 10 == 0) agent.sendEvent({i, pp::Severity::kInfo, "tick " + std::to_string(i)});
-      if (i % 6 == 0) agent.sendThumbnail({i, 160, 120, std::vector<std::uint8_t>(3000, 0x42)});
-      // About 200 Hz: the recorder's socket buffer (about 90 loopback datagrams) is never
-      // the limit, and the recorder's heartbeats and get_config are served meanwhile.
-      const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(5);
+      agent->sendState(s);
+      if (i % 10 == 0) agent->sendEvent({i, pp::Severity::kInfo, "tick " + std::to_string(i)});
+      if (thumbnails && i % 6 == 0)
+        agent->sendThumbnail({i, 160, 120, std::vector<std::uint8_t>(3000, 0x42)});
+      const auto until = std::chrono::steady_clock::now() + period;
       while (std::chrono::steady_clock::now() < until) io.run_one_until(until);
     }
-  };
-  // Phase 1: 120 states, then nothing more: the recorder's clock-driven flush must hand them
-  // to the kernel although no further record arrives.
-  sendBurst(0, 120);
-  auto fileStates = [&]() -> std::size_t {
-    auto r = SessionReader::open(path);
-    return r.ok() ? r.value()->countOf(ItemKind::kState) : 0;
-  };
-  ASSERT_TRUE(pumpUntil([&] { return fileStates() >= 120; }, std::chrono::seconds(20)))
-      << "only " << fileStates() << " states reached the file";
-  // Phase 2: more telemetry, killed while it is arriving.
-  sendBurst(120, 180);
-  ASSERT_TRUE(killHard(c));
+  }
+};
 
+std::size_t statesIn(const std::string& path) {
+  auto r = SessionReader::open(path);
+  return r.ok() ? r.value()->countOf(ItemKind::kState) : 0;
+}
+
+// The state indices missing from a session file (for failure messages).
+std::string missingStates(const std::string& path) {
+  auto r = SessionReader::open(path);
+  if (!r.ok()) return r.error();
+  std::ostringstream m;
+  std::uint64_t next = 0;
+  for (auto x : stateIndices(*r.value())) {
+    for (; next < x; ++next) m << ' ' << next;
+    next = x + 1;
+  }
+  return m.str();
+}
+
+// Reads back a recorder's file after the kill: at most a truncated tail, states 0 .. n-1
+// without holes (loopback UDP loses nothing at these rates), at least min_states of them.
+void expectCompleteRecording(const std::string& path, std::size_t min_states,
+                             const std::string& writer) {
   auto r = SessionReader::open(path);
   ASSERT_TRUE(r.ok()) << r.error();
   const auto& s = *r.value();
   expectAtMostATruncatedTail(s);
   const auto states = stateIndices(s);
-  ASSERT_GE(states.size(), 120u);
-  // Loopback UDP loses nothing at this rate, so the recording is 0 .. n-1 without holes.
+  ASSERT_GE(states.size(), min_states);
   for (std::size_t i = 0; i < states.size(); ++i) ASSERT_EQ(states[i], i);
-  EXPECT_GE(s.countOf(ItemKind::kEvent), 12u);
-  EXPECT_GE(s.countOf(ItemKind::kThumbnail), 20u);
+  EXPECT_GE(s.countOf(ItemKind::kEvent), min_states / 10);
   EXPECT_EQ(s.metadata().at("role"), "ground_station");
-  EXPECT_EQ(s.header().writer_name, "pingpose-ctl");
+  EXPECT_EQ(s.header().writer_name, writer);
+}
+
+#ifdef PINGPOSE_CTL
+TEST(KillNine, PingposeCtlRecordKeepsEverythingOlderThanTheFlushInterval) {
+  RecorderRig rig;
+  const std::string path = rig.dir.file("gs.ppsession");
+  Child c =
+      spawn({PINGPOSE_CTL, "--agent", rig.address(), "--key", rig.key_path, "record", path}, false);
+  // The recorder's first heartbeat makes it a live ground station.
+  ASSERT_TRUE(rig.recorderConnected(std::chrono::seconds(20)));
+  // Phase 1: 120 states at about 200 Hz (the recorder's socket buffer, about 90 loopback
+  // datagrams, is never the limit), then nothing more: the recorder's clock-driven flush must
+  // hand them to the kernel although no further record arrives.
+  rig.sendBurst(0, 120, std::chrono::milliseconds(5), true);
+  ASSERT_TRUE(rig.pumpUntil([&] { return statesIn(path) >= 120; }, std::chrono::seconds(20)))
+      << "only " << statesIn(path) << " states reached the file; missing:" << missingStates(path);
+  // Phase 2: more telemetry, killed while it is arriving.
+  rig.sendBurst(120, 180, std::chrono::milliseconds(5), true);
+  ASSERT_TRUE(killHard(c));
+
+  expectCompleteRecording(path, 120, "pingpose-ctl");
+  auto r = SessionReader::open(path);
+  ASSERT_TRUE(r.ok()) << r.error();
+  const auto& s = *r.value();
+  EXPECT_GE(s.countOf(ItemKind::kThumbnail), 20u);
   // The recorder asked for the agent's configuration: command, ack and text are recorded.
   EXPECT_EQ(s.countOf(ItemKind::kCommand), 1u);
   EXPECT_GE(s.countOf(ItemKind::kAck), 1u);
   ASSERT_EQ(s.countOf(ItemKind::kConfig), 1u);
   EXPECT_EQ(std::get<pp::ConfigText>(s.item(s.itemsOf(ItemKind::kConfig)[0])->value).yaml,
-            handler.configYaml());
+            rig.handler.configYaml());
 }
 #endif
 
 #ifdef PINGPOSE_GS
-// The ground station itself (offscreen, `--record`) killed while telemetry arrives: its
-// recording reads back with every state older than the flush interval and at most a
-// truncated tail.
+// The ground station itself (offscreen, `--record`) killed while telemetry arrives.
 TEST(KillNine, GroundStationRecordingKeepsEverythingOlderThanTheFlushInterval) {
-  TempDir dir;
-  const std::string key_path = dir.file("link.key");
-  {
-    std::ofstream k(key_path);
-    k << std::string(64, 'a') << "\n";
-  }
-  ::chmod(key_path.c_str(), 0600);
-  pp::Key key;
-  key.fill(0xAA);
-
-  boost::asio::io_context io;
-  pp::AgentLinkConfig cfg;
-  cfg.listen_host = "127.0.0.1";
-  cfg.listen_port = 0;
-  AcceptingHandler handler;
-  pp::AgentLink agent(io, cfg, key, handler);
-  ASSERT_FALSE(agent.open().has_value());
-
+  RecorderRig rig;
   // HOME in the temp dir: the window's settings start empty and its session folder is
   // HOME/pingpose-sessions.
-  const std::string home = dir.file("home");
+  const std::string home = rig.dir.file("home");
   std::filesystem::create_directories(home + "/run");
   ::chmod((home + "/run").c_str(), 0700);
-  Child c = spawn({PINGPOSE_GS, "--connect", "127.0.0.1:" + std::to_string(agent.localPort()),
-                   "--key", key_path, "--record"},
-                  false,
-                  {"HOME=" + home, "QT_QPA_PLATFORM=offscreen",
-                   "XDG_CONFIG_HOME=" + home + "/.config", "XDG_RUNTIME_DIR=" + home + "/run"});
-  auto pumpUntil = [&](const std::function<bool()>& done, std::chrono::seconds limit) {
-    const auto deadline = std::chrono::steady_clock::now() + limit;
-    while (!done() && std::chrono::steady_clock::now() < deadline)
-      io.run_one_for(std::chrono::milliseconds(5));
-    return done();
-  };
-  ASSERT_TRUE(
-      pumpUntil([&] { return agent.groundStationCount(std::chrono::steady_clock::now()) > 0; },
-                std::chrono::seconds(30)))
+  Child c =
+      spawn({PINGPOSE_GS, "--connect", rig.address(), "--key", rig.key_path, "--record"}, false,
+            {"HOME=" + home, "QT_QPA_PLATFORM=offscreen", "XDG_CONFIG_HOME=" + home + "/.config",
+             "XDG_RUNTIME_DIR=" + home + "/run"});
+  ASSERT_TRUE(rig.recorderConnected(std::chrono::seconds(30)))
       << "pingpose-gs never sent a heartbeat";
   const std::filesystem::path folder = std::filesystem::path(home) / "pingpose-sessions";
   std::string path;
@@ -281,52 +292,13 @@ TEST(KillNine, GroundStationRecordingKeepsEverythingOlderThanTheFlushInterval) {
       if (e.path().extension() == ".ppsession") path = e.path().string();
     return !path.empty();
   };
-  ASSERT_TRUE(pumpUntil(findFile, std::chrono::seconds(20))) << "no session file in " << folder;
-
-  auto sendBurst = [&](std::uint64_t from, std::uint64_t to) {
-    for (std::uint64_t i = from; i < to; ++i) {
-      pp::StateMessage s;
-      s.time_us = i;
-      s.flight_state = pp::FlightState::kHovering;
-      s.pose_valid = true;
-      agent.sendState(s);
-      if (i % 10 == 0) agent.sendEvent({i, pp::Severity::kInfo, "tick " + std::to_string(i)});
-      // About 100 Hz, served in between (the window's heartbeats and get_config).
-      const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(10);
-      while (std::chrono::steady_clock::now() < until) io.run_one_until(until);
-    }
-  };
-  sendBurst(0, 120);
-  auto fileStates = [&]() -> std::size_t {
-    auto r = SessionReader::open(path);
-    return r.ok() ? r.value()->countOf(ItemKind::kState) : 0;
-  };
-  auto missing = [&] {
-    std::ostringstream m;
-    auto r = SessionReader::open(path);
-    if (!r.ok()) return r.error();
-    std::uint64_t next = 0;
-    for (auto x : stateIndices(*r.value())) {
-      for (; next < x; ++next) m << ' ' << next;
-      next = x + 1;
-    }
-    return m.str();
-  };
-  ASSERT_TRUE(pumpUntil([&] { return fileStates() >= 120; }, std::chrono::seconds(20)))
-      << "only " << fileStates() << " states reached the file; missing:" << missing();
-  sendBurst(120, 180);
+  ASSERT_TRUE(rig.pumpUntil(findFile, std::chrono::seconds(20))) << "no session in " << folder;
+  rig.sendBurst(0, 120, std::chrono::milliseconds(10), false);
+  ASSERT_TRUE(rig.pumpUntil([&] { return statesIn(path) >= 120; }, std::chrono::seconds(20)))
+      << "only " << statesIn(path) << " states reached the file; missing:" << missingStates(path);
+  rig.sendBurst(120, 180, std::chrono::milliseconds(10), false);
   ASSERT_TRUE(killHard(c));
-
-  auto r = SessionReader::open(path);
-  ASSERT_TRUE(r.ok()) << r.error();
-  const auto& s = *r.value();
-  expectAtMostATruncatedTail(s);
-  const auto states = stateIndices(s);
-  ASSERT_GE(states.size(), 120u);
-  for (std::size_t i = 0; i < states.size(); ++i) ASSERT_EQ(states[i], i);
-  EXPECT_GE(s.countOf(ItemKind::kEvent), 12u);
-  EXPECT_EQ(s.metadata().at("role"), "ground_station");
-  EXPECT_EQ(s.header().writer_name, "pingpose-gs");
+  expectCompleteRecording(path, 120, "pingpose-gs");
 }
 #endif
 
