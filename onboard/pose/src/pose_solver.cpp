@@ -49,7 +49,7 @@ void distortWithJacobian(const CameraModel& c, bool distorted, double x, double 
 // LLT/LDLT run their dynamic-size block code even for a fixed 6x6 and cost several times more.
 bool solveCholesky6(const Eigen::Matrix<double, 6, 6>& H, const Eigen::Matrix<double, 6, 1>& g,
                     Eigen::Matrix<double, 6, 1>* x) {
-  double L[6][6] = {};
+  double L[6][6];  // only the strict lower triangle is written and read
   double d[6], inv_d[6];
   const double tiny = 1e-14 * H.diagonal().cwiseAbs().maxCoeff();
   for (int j = 0; j < 6; ++j) {
