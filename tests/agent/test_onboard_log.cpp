@@ -55,6 +55,29 @@ TEST(OnboardLog, HoldsEveryTickTheThumbnailsAndTheConfig) {
   EXPECT_FALSE(OnboardLog::create(path.string(), c.value()).ok());
 }
 
+// Arm and take-off between two ticks (a script sends them back to back): both state changes
+// reach the telemetry as events, not only the net one.
+TEST(Telemetry, EveryFlightStateChangeBecomesAnEvent) {
+  auto c = loadAgentConfig(defaultConfigPath(), {"agent.clock=lockstep"});
+  ASSERT_TRUE(c.ok()) << c.error();
+  auto rt = AgentRuntime::create(c.value());
+  ASSERT_TRUE(rt.ok());
+  TelemetryBuilder telemetry(&rt.value()->agent(), rt.value()->sim(), 0.0, 160, 120, 70);
+  std::vector<std::string> texts;
+  for (int i = 0; i < 90; ++i) {
+    if (i == 30) {
+      ASSERT_TRUE(rt.value()->agent().flight().arm().accepted);
+      ASSERT_TRUE(rt.value()->agent().flight().takeOff(0.8).accepted);
+    }
+    ASSERT_TRUE(rt.value()->step(true));
+    for (const auto& e : telemetry.build(rt.value()->agent().last()).events)
+      if (e.text.rfind("flight state", 0) == 0) texts.push_back(e.text);
+  }
+  ASSERT_EQ(texts.size(), 2u);
+  EXPECT_EQ(texts[0], "flight state idle -> armed (armed by command)");
+  EXPECT_EQ(texts[1].rfind("flight state armed -> taking_off", 0), 0u) << texts[1];
+}
+
 TEST(OnboardLog, SurvivesKillNineLosingAtMostTheLastSecond) {
   const fs::path path = fs::temp_directory_path() / "pingpose_onboard_kill.ppsession";
   fs::remove(path);

@@ -132,12 +132,12 @@ const TelemetryOutput& TelemetryBuilder::build(const TickRecord& r) {
   auto event = [&](Severity s, std::string text) {
     out_.events.push_back({r.time_us, s, std::move(text)});
   };
-  if (r.flight.state != last_state_) {
-    event(r.flight.state == pingpose::FlightState::kFailsafe ? Severity::kWarning : Severity::kInfo,
-          std::string("flight state ") + toString(last_state_) + " -> " + toString(r.flight.state) +
-              " (" + agent_->flight().lastTransitionReason() + ")");
-    last_state_ = r.flight.state;
-  }
+  // Every state change, also several between two ticks (arm and take-off sent at once).
+  agent_->forEachTransitionSince(&transitions_seen_, [&](const FlightManager::Transition& t) {
+    event(t.to == pingpose::FlightState::kFailsafe ? Severity::kWarning : Severity::kInfo,
+          std::string("flight state ") + toString(t.from) + " -> " + toString(t.to) + " (" +
+              t.reason + ")");
+  });
   if (r.pose_found != last_found_) {
     event(r.pose_found ? Severity::kInfo : Severity::kWarning,
           r.pose_found ? std::string("pattern found")

@@ -130,6 +130,8 @@ bool FlightManager::flying() const {
 
 void FlightManager::transition(FlightState next, const char* reason) {
   if (next != FlightState::kFailsafe) failsafe_ = FailsafeReason::kNone;
+  transitions_[transition_count_ % kTransitionLog] = Transition{state_, next, reason};
+  ++transition_count_;
   state_ = next;
   last_reason_ = reason;
   touchdown_since_s_ = -1;

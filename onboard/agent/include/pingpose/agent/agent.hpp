@@ -59,6 +59,16 @@ class Agent {
   // Commands from other threads (the link) take this lock around flight() calls; tick()
   // holds it while it runs the flight manager.
   std::mutex& commandMutex() { return command_mutex_; }
+  // The flight manager's state changes from number *seen on, under the command lock; *seen
+  // becomes the count. Transitions that left the log meanwhile are skipped.
+  template <class Fn>
+  void forEachTransitionSince(std::uint64_t* seen, Fn fn) const {
+    std::lock_guard<std::mutex> lock(command_mutex_);
+    const std::uint64_t n = flight_.transitionCount();
+    for (std::uint64_t k = *seen; k < n; ++k)
+      if (const auto* t = flight_.transitionAt(k)) fn(*t);
+    *seen = n;
+  }
   // Applied by the next tick, before its frame is processed (the detector is not
   // thread-safe). Any thread.
   void requestColourThresholds(const ColourThresholds& t);
@@ -90,7 +100,7 @@ class Agent {
   std::uint64_t last_tick_start_us_ = 0;
   bool have_last_tick_ = false;
   std::function<void(const TickRecord&)> observer_;
-  std::mutex command_mutex_;
+  mutable std::mutex command_mutex_;
   std::optional<ColourThresholds> pending_colour_;
   double inertial_vz_m_s_ = 0;
   bool have_inertial_vz_ = false;

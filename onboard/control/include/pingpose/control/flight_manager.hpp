@@ -6,6 +6,7 @@
 // pose. Nothing here throws, allocates per tick, or reads a clock.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <array>
 #include <optional>
 #include <string>
 
@@ -138,6 +139,19 @@ class FlightManager {
   const PositionSetpoint& setpoint() const { return setpoint_; }
   const PositionSetpoint& target() const { return target_; }
   const char* lastTransitionReason() const { return last_reason_; }
+  // Every state change, numbered from 0; the last kTransitionLog are kept, so a reader that
+  // remembers how many it has seen gets each one, even several between two ticks.
+  struct Transition {
+    FlightState from = FlightState::kIdle, to = FlightState::kIdle;
+    const char* reason = "";
+  };
+  static constexpr std::uint64_t kTransitionLog = 16;
+  std::uint64_t transitionCount() const { return transition_count_; }
+  // Transition k, or nullptr once it has left the log (or is not there yet).
+  const Transition* transitionAt(std::uint64_t k) const {
+    if (k >= transition_count_ || transition_count_ - k > kTransitionLog) return nullptr;
+    return &transitions_[k % kTransitionLog];
+  }
   const FlightOutput& lastOutput() const { return output_; }
   const PositionController& controller() const { return controller_; }
   // For live gain changes.
@@ -158,6 +172,8 @@ class FlightManager {
   FlightState state_ = FlightState::kIdle;
   FailsafeReason failsafe_ = FailsafeReason::kNone;
   const char* last_reason_ = "start";
+  std::array<Transition, kTransitionLog> transitions_{};
+  std::uint64_t transition_count_ = 0;
   FlightOutput output_;
   PositionSetpoint setpoint_;
   PositionSetpoint target_;
