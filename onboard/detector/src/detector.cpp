@@ -6,18 +6,13 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
-#if defined(__GNUC__) && defined(__x86_64__) && defined(__SSE2__)
+#if defined(__GNUC__) && defined(__x86_64__)
 #include <immintrin.h>
 #define PINGPOSE_AVX2_SCAN 1
 #endif
 
 namespace pingpose {
 namespace {
-
-constexpr int kLutSize = 32 * 32 * 32;
 
 // splitmix64: tiny, seedable, good enough for picking contour triples.
 struct SplitMix64 {
@@ -164,7 +159,7 @@ std::optional<std::string> DetectorConfig::validate() const {
 }
 
 MarkerDetector::MarkerDetector(const DetectorConfig& config, const CameraModel& camera)
-    : config_(config), camera_(camera), lut_(kLutSize, 0) {
+    : config_(config), camera_(camera) {
   // Clamp an invalid config to something that cannot break the loops below.
   config_.grid_step_px = std::clamp(config_.grid_step_px, 1, 64);
   config_.rht_iterations = std::clamp(config_.rht_iterations, 1, 10000);
@@ -182,45 +177,49 @@ void MarkerDetector::setColourThresholds(const ColourThresholds& t) {
   config_.colour = t;
   const bool valid = !t.validate().has_value();
   r_pretest_min_ = 256;
+  lut_bits_.fill(0);
   rg_any_.fill(0);
+  // The other two projections of the table, for the vector scan's bounds.
+  std::array<std::uint8_t, 32 * 32> rb_any{}, gb_any{};
   for (int bi = 0; bi < 32; ++bi)
     for (int gi = 0; gi < 32; ++gi)
       for (int ri = 0; ri < 32; ++ri) {
         // Each cell stands for the 8x8x8 colours around its centre.
-        const bool in = valid && classify(bi * 8 + 3.5, gi * 8 + 3.5, ri * 8 + 3.5, t);
-        lut_[(bi << 10) | (gi << 5) | ri] = in ? 1 : 0;
-        if (in) r_pretest_min_ = std::min(r_pretest_min_, ri * 8);
-        if (in) rg_any_[static_cast<std::size_t>((ri << 5) | gi)] = 1;
+        if (!valid || !classify(bi * 8 + 3.5, gi * 8 + 3.5, ri * 8 + 3.5, t)) continue;
+        const int i =
+            lutIndex(static_cast<std::uint8_t>(bi << 3), static_cast<std::uint8_t>(gi << 3),
+                     static_cast<std::uint8_t>(ri << 3));
+        lut_bits_[static_cast<std::size_t>(i) >> 6] |= std::uint64_t{1} << (i & 63);
+        r_pretest_min_ = std::min(r_pretest_min_, ri * 8);
+        rg_any_[static_cast<std::size_t>((ri << 5) | gi)] = 1;
+        rb_any[static_cast<std::size_t>((ri << 5) | bi)] = 1;
+        gb_any[static_cast<std::size_t>((gi << 5) | bi)] = 1;
       }
-  lut_bits_.fill(0);
-  for (std::size_t i = 0; i < lut_.size(); ++i)
-    if (lut_[i]) lut_bits_[i >> 6] |= std::uint64_t{1} << (i & 63);
-  // The tightest line (slope a / 256, offset) above every accepted cell's worst corner
-  // (lowest R, highest G or B of the cell), judged at a bright orange's R of 160.
-  auto envelope = [&](bool blue, int* slope, int* offset) {
+  // The tightest line G (or B) <= (a R >> 8) + offset above every accepted cell's worst
+  // corner (lowest R, highest G or B of the cell), judged at a bright orange's R of 160.
+  const auto envelope = [](const std::array<std::uint8_t, 32 * 32>& r_any, int* slope,
+                           int* offset) {
     int best_cost = std::numeric_limits<int>::max();
     *slope = 256, *offset = 255;
     for (int a = 0; a <= 256; a += 4) {
       int off = std::numeric_limits<int>::min();
-      for (int bi = 0; bi < 32; ++bi)
-        for (int gi = 0; gi < 32; ++gi)
-          for (int ri = 0; ri < 32; ++ri)
-            if (lut_[(bi << 10) | (gi << 5) | ri])
-              off = std::max(off, 8 * (blue ? bi : gi) + 7 - ((a * 8 * ri) >> 8));
+      for (int ri = 0; ri < 32; ++ri)
+        for (int ci = 0; ci < 32; ++ci)
+          if (r_any[static_cast<std::size_t>((ri << 5) | ci)])
+            off = std::max(off, 8 * ci + 7 - ((a * 8 * ri) >> 8));
       if (off == std::numeric_limits<int>::min()) return;  // no colour accepted
       const int cost = ((a * 160) >> 8) + off;
       if (cost < best_cost) best_cost = cost, *slope = a, *offset = off;
     }
   };
-  envelope(false, &g_slope_, &g_offset_);
-  envelope(true, &b_slope_, &b_offset_);
+  envelope(rg_any_, &g_slope_, &g_offset_);
+  envelope(rb_any, &b_slope_, &b_offset_);
   // B <= G + bg_offset_ (orange has G >= B; rejects pinks and purples).
   bg_offset_ = 255;
   int bg = std::numeric_limits<int>::min();
-  for (int bi = 0; bi < 32; ++bi)
-    for (int gi = 0; gi < 32; ++gi)
-      for (int ri = 0; ri < 32; ++ri)
-        if (lut_[(bi << 10) | (gi << 5) | ri]) bg = std::max(bg, 8 * bi + 7 - 8 * gi);
+  for (int gi = 0; gi < 32; ++gi)
+    for (int bi = 0; bi < 32; ++bi)
+      if (gb_any[static_cast<std::size_t>((gi << 5) | bi)]) bg = std::max(bg, 8 * bi + 7 - 8 * gi);
   if (bg != std::numeric_limits<int>::min()) bg_offset_ = bg;
 }
 
@@ -250,20 +249,6 @@ void MarkerDetector::prepare(int width, int height) {
   }
 }
 
-#if defined(__SSE2__)
-namespace {
-// Bytes p[4k + shift], k = 0..7, as eight 16-bit lanes.
-template <int shift>
-inline __m128i everyFourth(const std::uint8_t* p) {
-  const __m128i lo = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
-  const __m128i hi = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 16));
-  const __m128i byte = _mm_set1_epi32(0xFF);
-  return _mm_packs_epi32(_mm_and_si128(_mm_srli_epi32(lo, 8 * shift), byte),
-                         _mm_and_si128(_mm_srli_epi32(hi, 8 * shift), byte));
-}
-}  // namespace
-#endif
-
 #if defined(PINGPOSE_AVX2_SCAN)
 namespace {
 struct ScanBounds {
@@ -281,7 +266,7 @@ __attribute__((target("avx2"))) inline __m256i everyFourth16(const std::uint8_t*
                             _mm256_and_si256(_mm256_srli_epi32(hi, 8 * shift), byte));
 }
 
-// The scan's pre-test (the SSE2 one below) for sixteen red sites at once: p, pu, pd point one pixel
+// The scan's pre-test for sixteen red sites at once: p, pu, pd point one pixel
 // left of the first site in its row and the rows above and below; reads 64 bytes of each.
 // Two mask bits per site, set when the site may be marker colour.
 __attribute__((target("avx2"))) inline std::uint32_t passMask16(const std::uint8_t* p,
@@ -773,16 +758,8 @@ void MarkerDetector::detect(const ImageView& image, DetectionResult* out) {
   int num_candidates = 0;
   bool region_limit = false;
   const std::uint8_t* rg_any = rg_any_.data();
-  const std::uint8_t* lut = lut_.data();
   const bool vector = bayer && pretest && step == 4 && config_.vector_scan;
-#if defined(__SSE2__)
-  const __m128i r_floor = _mm_set1_epi16(static_cast<short>(r_min));
-  const __m128i g_slope = _mm_set1_epi16(static_cast<short>(g_slope_));
-  const __m128i g_off = _mm_set1_epi16(static_cast<short>(g_offset_));
-  const __m128i b_slope = _mm_set1_epi16(static_cast<short>(b_slope_));
-  const __m128i b_off = _mm_set1_epi16(static_cast<short>(b_offset_));
-  const __m128i bg_off = _mm_set1_epi16(static_cast<short>(bg_offset_));
-#else
+#if !defined(PINGPOSE_AVX2_SCAN)
   (void)vector;
 #endif
 #if defined(PINGPOSE_AVX2_SCAN)
@@ -808,13 +785,13 @@ void MarkerDetector::detect(const ImageView& image, DetectionResult* out) {
         const int g = (row[x - 1] + row[x + 1] + row_up[x] + row_dn[x] + 2) >> 2;
         if (!rg_any[((r >> 3) << 5) | (g >> 3)]) return true;
         const int b = (row_up[x - 1] + row_up[x + 1] + row_dn[x - 1] + row_dn[x + 1] + 2) >> 2;
-        if (!lut[lutIndex(static_cast<std::uint8_t>(b), static_cast<std::uint8_t>(g),
-                          static_cast<std::uint8_t>(r))])
+        if (!lutBit(lutIndex(static_cast<std::uint8_t>(b), static_cast<std::uint8_t>(g),
+                             static_cast<std::uint8_t>(r))))
           return true;
       } else if (!bayer) {
         const std::uint8_t* p = row + 3 * x;
         if (p[2] < r_min || !rg_any[((p[2] >> 3) << 5) | (p[1] >> 3)] ||
-            !lut[lutIndex(p[0], p[1], p[2])])
+            !lutBit(lutIndex(p[0], p[1], p[2])))
           return true;
       } else if ((pretest && row[x] < r_min) || !isMarkerPixel(x, y)) {
         return true;
@@ -886,42 +863,6 @@ void MarkerDetector::detect(const ImageView& image, DetectionResult* out) {
     }
 #endif
     for (; x < w && !region_limit; x += step) {
-#if defined(__SSE2__)
-      // Eight red sites xb, xb + 4, ..., xb + 28 at once: R, and the same G and B averages
-      // as the exact test, against the colour table's linear bounds. Reads xb - 1 .. xb + 30;
-      // at the row's end the block moves back and masks off the sites before x.
-      int xb = x;
-      if (xb + 31 > w) xb -= (xb + 31 - w + 3) / 4 * 4;
-      if (vector && xb >= 1 && x - xb < 32) {
-        const std::uint8_t* p = row + xb - 1;
-        const std::uint8_t* pu = row_up + xb - 1;
-        const std::uint8_t* pd = row_dn + xb - 1;
-        const __m128i r = everyFourth<1>(p);
-        const __m128i two = _mm_set1_epi16(2);
-        const __m128i g = _mm_srli_epi16(
-            _mm_add_epi16(
-                _mm_add_epi16(everyFourth<0>(p), everyFourth<2>(p)),
-                _mm_add_epi16(_mm_add_epi16(everyFourth<1>(pu), everyFourth<1>(pd)), two)),
-            2);
-        const __m128i b = _mm_srli_epi16(
-            _mm_add_epi16(
-                _mm_add_epi16(everyFourth<0>(pu), everyFourth<2>(pu)),
-                _mm_add_epi16(_mm_add_epi16(everyFourth<0>(pd), everyFourth<2>(pd)), two)),
-            2);
-        const __m128i g_max = _mm_add_epi16(_mm_srli_epi16(_mm_mullo_epi16(r, g_slope), 8), g_off);
-        const __m128i b_max = _mm_add_epi16(_mm_srli_epi16(_mm_mullo_epi16(r, b_slope), 8), b_off);
-        const __m128i fail = _mm_or_si128(
-            _mm_or_si128(_mm_cmpgt_epi16(r_floor, r), _mm_cmpgt_epi16(b, _mm_add_epi16(g, bg_off))),
-            _mm_or_si128(_mm_cmpgt_epi16(g, g_max), _mm_cmpgt_epi16(b, b_max)));
-        const unsigned pass =
-            ~static_cast<unsigned>(_mm_movemask_epi8(fail)) & 0xFFFFu & (~0u << ((x - xb) / 2));
-        if (pass == 0) {
-          x = xb + 28;  // the loop adds the last 4
-          continue;
-        }
-        x = xb + 2 * std::countr_zero(pass);  // two mask bits per lane: 4 px per lane
-      }
-#endif
       region_limit = !visit(x);
     }
   }

@@ -33,8 +33,9 @@ enum class CentreMethod { kBoundingBox, kSubpixel };
 
 struct DetectorConfig {
   int grid_step_px = 4;  // the paper's 4x4 grid: balls are assumed >= 3 px in radius
-  // Raw Bayer, step 4, on x86-64: test 8 grid points at once (SSE2) against a conservative
-  // bound of the colour table before the exact per-point test. Same result either way.
+  // Raw Bayer, step 4, on an x86-64 CPU with AVX2: pre-test 16 grid points at once against
+  // conservative bounds of the colour table before the exact per-point test. Same result
+  // either way.
   bool vector_scan = true;
   ColourThresholds colour;
   int min_region_pixels = 20;  // a disc of r 2.5 px: below, any blob passes the circle test
@@ -115,7 +116,7 @@ class MarkerDetector {
 
   // The lookup table: true when the (quantised) colour counts as marker colour.
   bool isMarkerColour(std::uint8_t b, std::uint8_t g, std::uint8_t r) const {
-    return lut_[lutIndex(b, g, r)] != 0;
+    return lutBit(lutIndex(b, g, r));
   }
 
   // Every colour region flood-filled in the last detect() call, in scan order.
@@ -144,8 +145,7 @@ class MarkerDetector {
 
   DetectorConfig config_;
   CameraModel camera_;
-  std::vector<std::uint8_t> lut_;
-  // The same table as bits (4 KB, stays in L1 during the flood fill).
+  // The 32x32x32 colour table as bits (4 KB: stays in L1 during the flood fill).
   std::array<std::uint64_t, 32 * 32 * 32 / 64> lut_bits_{};
   bool lutBit(int i) const {
     return (lut_bits_[static_cast<std::size_t>(i) >> 6] >> (i & 63)) & 1u;
