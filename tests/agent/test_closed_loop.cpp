@@ -113,7 +113,7 @@ TEST(ClosedLoop, SimulatedFlightIsIndependentOfLateWakeUps) {
     for (int i = 0; i < 300; ++i) {
       if (i == 30) agent.flight().arm();
       if (i == 60) agent.flight().takeOff(0.8);
-      const auto t_us = static_cast<std::uint64_t>(std::llround(i * 1e6 / c.camera.rate_hz));
+      const auto t_us = frameTimeUs(static_cast<std::uint64_t>(i), c.camera.rate_hz);
       clock->waitUntilUs(t_us);
       agent.tick(true, t_us);
     }

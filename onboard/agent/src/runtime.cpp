@@ -48,9 +48,7 @@ class VideoCaptureSource final : public CameraSource {
     frame->image = image_;
     // VideoCapture gives no reliable exposure stamp across back ends: a live camera's frame
     // is stamped at arrival, a file's k-th frame at k / rate.
-    frame->exposure_time_us = file_ ? static_cast<std::uint64_t>(std::llround(
-                                          static_cast<double>(sequence_) * 1e6 / rate_hz_))
-                                    : clock_->nowUs();
+    frame->exposure_time_us = file_ ? frameTimeUs(sequence_, rate_hz_) : clock_->nowUs();
     frame->sequence = sequence_++;
     return true;
   }
@@ -85,8 +83,7 @@ class ImageSequenceSource final : public CameraSource {
       if (image_.channels() == 4) cv::cvtColor(image_, image_, cv::COLOR_BGRA2BGR);
       frame->format = image_.channels() == 1 ? bayer_ : PixelFormat::kBgr;
       frame->image = image_;
-      frame->exposure_time_us =
-          static_cast<std::uint64_t>(std::llround(static_cast<double>(sequence_) * 1e6 / rate_hz_));
+      frame->exposure_time_us = frameTimeUs(sequence_, rate_hz_);
       frame->sequence = sequence_++;
       return true;
     }
@@ -174,7 +171,7 @@ bool AgentRuntime::step(bool link_alive) {
   // Live cameras pace themselves (grab blocks); the simulator and recorded images are paced
   // by the clock and run on their own time base.
   if (camera_->pacedByClock()) {
-    next_tick_us_ = static_cast<std::uint64_t>(std::llround(ticks_ * 1e6 / config_.camera.rate_hz));
+    next_tick_us_ = frameTimeUs(ticks_, config_.camera.rate_hz);
     clock_->waitUntilUs(next_tick_us_);
     ++ticks_;
     return agent_->tick(link_alive, next_tick_us_);

@@ -2,6 +2,7 @@
 // The swappable parts of the agent, so the same pipeline runs on the simulator and on
 // hardware: where frames come from, where commands go, and what time it is.
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
 #include <opencv2/core.hpp>
 #include <optional>
@@ -11,6 +12,11 @@
 #include "pingpose/common/vehicle.hpp"
 
 namespace pingpose::agent {
+
+// Time of frame k of a source without a clock of its own, at rate_hz (microseconds).
+inline std::uint64_t frameTimeUs(std::uint64_t k, double rate_hz) {
+  return static_cast<std::uint64_t>(std::llround(static_cast<double>(k) * 1e6 / rate_hz));
+}
 
 struct CameraFrame {
   cv::Mat image;  // CV_8UC1 raw Bayer (format) or CV_8UC3 BGR; owned by the source, reused
