@@ -221,6 +221,22 @@ std::string missingStates(const std::string& path) {
   return m.str();
 }
 
+// Phase 1: states 0..119, then nothing more until all of them are in the file (the
+// recorder's clock-driven flush must hand them to the kernel although no further record
+// arrives). Phase 2: states 120..179, and the recorder is killed while they arrive.
+::testing::AssertionResult recordThenKill(RecorderRig& rig, Child& recorder,
+                                          const std::string& path, std::chrono::milliseconds period,
+                                          bool thumbnails) {
+  rig.sendBurst(0, 120, period, thumbnails);
+  if (!rig.pumpUntil([&] { return statesIn(path) >= 120; }, std::chrono::seconds(20)))
+    return ::testing::AssertionFailure()
+           << "only " << statesIn(path)
+           << " states reached the file; missing:" << missingStates(path);
+  rig.sendBurst(120, 180, period, thumbnails);
+  if (!killHard(recorder)) return ::testing::AssertionFailure() << "not killed by SIGKILL";
+  return ::testing::AssertionSuccess();
+}
+
 // Reads back a recorder's file after the kill: at most a truncated tail, states 0 .. n-1
 // without holes (loopback UDP loses nothing at these rates), at least min_states of them.
 void expectCompleteRecording(const std::string& path, std::size_t min_states,
@@ -245,15 +261,9 @@ TEST(KillNine, PingposeCtlRecordKeepsEverythingOlderThanTheFlushInterval) {
       spawn({PINGPOSE_CTL, "--agent", rig.address(), "--key", rig.key_path, "record", path}, false);
   // The recorder's first heartbeat makes it a live ground station.
   ASSERT_TRUE(rig.recorderConnected(std::chrono::seconds(20)));
-  // Phase 1: 120 states at about 200 Hz (the recorder's socket buffer, about 90 loopback
-  // datagrams, is never the limit), then nothing more: the recorder's clock-driven flush must
-  // hand them to the kernel although no further record arrives.
-  rig.sendBurst(0, 120, std::chrono::milliseconds(5), true);
-  ASSERT_TRUE(rig.pumpUntil([&] { return statesIn(path) >= 120; }, std::chrono::seconds(20)))
-      << "only " << statesIn(path) << " states reached the file; missing:" << missingStates(path);
-  // Phase 2: more telemetry, killed while it is arriving.
-  rig.sendBurst(120, 180, std::chrono::milliseconds(5), true);
-  ASSERT_TRUE(killHard(c));
+  // About 200 Hz with thumbnails: the recorder's socket buffer (about 90 loopback
+  // datagrams) is never the limit.
+  ASSERT_TRUE(recordThenKill(rig, c, path, std::chrono::milliseconds(5), true));
 
   expectCompleteRecording(path, 120, "pingpose-ctl");
   auto r = SessionReader::open(path);
@@ -293,11 +303,7 @@ TEST(KillNine, GroundStationRecordingKeepsEverythingOlderThanTheFlushInterval) {
     return !path.empty();
   };
   ASSERT_TRUE(rig.pumpUntil(findFile, std::chrono::seconds(20))) << "no session in " << folder;
-  rig.sendBurst(0, 120, std::chrono::milliseconds(10), false);
-  ASSERT_TRUE(rig.pumpUntil([&] { return statesIn(path) >= 120; }, std::chrono::seconds(20)))
-      << "only " << statesIn(path) << " states reached the file; missing:" << missingStates(path);
-  rig.sendBurst(120, 180, std::chrono::milliseconds(10), false);
-  ASSERT_TRUE(killHard(c));
+  ASSERT_TRUE(recordThenKill(rig, c, path, std::chrono::milliseconds(10), false));
   expectCompleteRecording(path, 120, "pingpose-gs");
 }
 #endif
