@@ -133,7 +133,6 @@ void FlightManager::transition(FlightState next, const char* reason) {
   transitions_[transition_count_ % kTransitionLog] = Transition{state_, next, reason};
   ++transition_count_;
   state_ = next;
-  last_reason_ = reason;
   touchdown_since_s_ = -1;
 }
 
@@ -141,13 +140,13 @@ CommandResult FlightManager::arm() {
   if (state_ != FlightState::kIdle && state_ != FlightState::kLanded)
     return refuse("arm refused: only from idle or landed");
   transition(FlightState::kArmed, "armed by command");
-  return accept(last_reason_);
+  return accept(lastTransitionReason());
 }
 
 CommandResult FlightManager::disarm() {
   if (flying()) return refuse("disarm refused while flying: land or emergency_stop");
   transition(FlightState::kIdle, "disarmed by command");
-  return accept(last_reason_);
+  return accept(lastTransitionReason());
 }
 
 CommandResult FlightManager::takeOff(double height_m) {
@@ -168,7 +167,7 @@ CommandResult FlightManager::takeOff(double height_m) {
   trim_thrust_n_ = controller_.config().hoverThrust_n();
   have_control_time_ = false;
   transition(FlightState::kTakingOff, "take-off by command");
-  return accept(last_reason_);
+  return accept(lastTransitionReason());
 }
 
 CommandResult FlightManager::land() {
@@ -179,7 +178,7 @@ CommandResult FlightManager::land() {
   target_ = setpoint_;
   target_.position_world_m.z() = ground_z_m_ - config_.landing_push_below_m;
   transition(FlightState::kLanding, "landing by command");
-  return accept(last_reason_);
+  return accept(lastTransitionReason());
 }
 
 CommandResult FlightManager::hold() {
@@ -188,7 +187,7 @@ CommandResult FlightManager::hold() {
     return refuse("hold refused: only while taking off, hovering or landing");
   target_ = setpoint_;
   transition(FlightState::kHovering, "hold by command");
-  return accept(last_reason_);
+  return accept(lastTransitionReason());
 }
 
 CommandResult FlightManager::setSetpoint(double x_m, double y_m, double z_m, double yaw_rad) {
@@ -208,7 +207,7 @@ CommandResult FlightManager::emergencyStop() {
   output_.command = VehicleCommand{};
   output_.mode = ControlMode::kMotorsOff;
   output_.state = state_;
-  return accept(last_reason_);
+  return accept(lastTransitionReason());
 }
 
 void FlightManager::enterPoseFailsafe() {

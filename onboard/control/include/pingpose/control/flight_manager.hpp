@@ -138,7 +138,6 @@ class FlightManager {
   FailsafeReason failsafeReason() const { return failsafe_; }
   const PositionSetpoint& setpoint() const { return setpoint_; }
   const PositionSetpoint& target() const { return target_; }
-  const char* lastTransitionReason() const { return last_reason_; }
   // Every state change, numbered from 0; the last kTransitionLog are kept, so a reader that
   // remembers how many it has seen gets each one, even several between two ticks.
   struct Transition {
@@ -151,6 +150,10 @@ class FlightManager {
   const Transition* transitionAt(std::uint64_t k) const {
     if (k >= transition_count_ || transition_count_ - k > kTransitionLog) return nullptr;
     return &transitions_[k % kTransitionLog];
+  }
+  const char* lastTransitionReason() const {
+    return transition_count_ ? transitions_[(transition_count_ - 1) % kTransitionLog].reason
+                             : "start";
   }
   const FlightOutput& lastOutput() const { return output_; }
   const PositionController& controller() const { return controller_; }
@@ -171,7 +174,6 @@ class FlightManager {
   PositionController controller_;
   FlightState state_ = FlightState::kIdle;
   FailsafeReason failsafe_ = FailsafeReason::kNone;
-  const char* last_reason_ = "start";
   std::array<Transition, kTransitionLog> transitions_{};
   std::uint64_t transition_count_ = 0;
   FlightOutput output_;
