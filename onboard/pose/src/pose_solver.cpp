@@ -17,83 +17,105 @@ constexpr double kCollinearPx = 0.5;
 // Round trip of the undistortion; worse means the pixel has no preimage in front of the lens.
 constexpr double kUndistortTolerancePx = 1e-3;
 
-// Distorted pixel of normalised coordinates (x, y) and its 2x2 Jacobian, OpenCV's model
+// The four markers side by side, one per lane: each line of the Gauss-Newton pass below is
+// one vector operation over the markers (two SSE2 or one AVX operation).
+using Lanes = double __attribute__((vector_size(32)));
+
+double laneSum(const Lanes& x) {
+  return (x[0] + x[1]) + (x[2] + x[3]);
+}
+
+// Distorted pixels of normalised coordinates (x, y) and their 2x2 Jacobians, OpenCV's model
 // as in CameraModel::distortNormalized().
-void distortWithJacobian(const CameraModel& c, bool distorted, double x, double y,
-                         Eigen::Vector2d* uv, Eigen::Matrix2d* J) {
-  if (!distorted) {
-    *uv = Eigen::Vector2d(c.fx_px * x + c.cx_px, c.fy_px * y + c.cy_px);
-    *J << c.fx_px, 0.0, 0.0, c.fy_px;
-    return;
-  }
+void distortWithJacobian(const CameraModel& c, const Lanes& x, const Lanes& y, Lanes* u, Lanes* v,
+                         Lanes* j00, Lanes* j01, Lanes* j10, Lanes* j11) {
   const auto& k = c.distortion;
-  const double r2 = x * x + y * y;
-  const double num = 1.0 + r2 * (k[0] + r2 * (k[1] + r2 * k[4]));
-  const double den = 1.0 + r2 * (k[5] + r2 * (k[6] + r2 * k[7]));
-  const double dnum = k[0] + r2 * (2.0 * k[1] + 3.0 * r2 * k[4]);
-  const double dden = k[5] + r2 * (2.0 * k[6] + 3.0 * r2 * k[7]);
-  const double radial = num / den;
-  const double dradial = (dnum * den - num * dden) / (den * den);  // d radial / d r2
+  const Lanes r2 = x * x + y * y;
+  const Lanes num = 1.0 + r2 * (k[0] + r2 * (k[1] + r2 * k[4]));
+  const Lanes den = 1.0 + r2 * (k[5] + r2 * (k[6] + r2 * k[7]));
+  const Lanes dnum = k[0] + r2 * (2.0 * k[1] + 3.0 * r2 * k[4]);
+  const Lanes dden = k[5] + r2 * (2.0 * k[6] + 3.0 * r2 * k[7]);
+  const Lanes radial = num / den;
+  const Lanes dradial = (dnum * den - num * dden) / (den * den);  // d radial / d r2
   const double p1 = k[2], p2 = k[3];
-  const double xd = x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x);
-  const double yd = y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y;
-  const double dxd_dx = radial + 2.0 * x * x * dradial + 2.0 * p1 * y + 6.0 * p2 * x;
-  const double dxd_dy = 2.0 * x * y * dradial + 2.0 * p1 * x + 2.0 * p2 * y;
-  const double dyd_dx = 2.0 * x * y * dradial + 2.0 * p1 * x + 2.0 * p2 * y;
-  const double dyd_dy = radial + 2.0 * y * y * dradial + 6.0 * p1 * y + 2.0 * p2 * x;
-  *uv = Eigen::Vector2d(c.fx_px * xd + c.cx_px, c.fy_px * yd + c.cy_px);
-  *J << c.fx_px * dxd_dx, c.fx_px * dxd_dy, c.fy_px * dyd_dx, c.fy_px * dyd_dy;
+  const Lanes xd = x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x);
+  const Lanes yd = y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y;
+  const Lanes cross = 2.0 * x * y * dradial + 2.0 * p1 * x + 2.0 * p2 * y;
+  *u = c.fx_px * xd + c.cx_px;
+  *v = c.fy_px * yd + c.cy_px;
+  *j00 = c.fx_px * (radial + 2.0 * x * x * dradial + 2.0 * p1 * y + 6.0 * p2 * x);
+  *j01 = c.fx_px * cross;
+  *j10 = c.fy_px * cross;
+  *j11 = c.fy_px * (radial + 2.0 * y * y * dradial + 6.0 * p1 * y + 2.0 * p2 * x);
 }
 
-// x = -H^-1 g for symmetric positive definite H (LDL^T, no pivoting). Written out: Eigen's
-// LLT/LDLT run their dynamic-size block code even for a fixed 6x6 and cost several times more.
-bool solveCholesky6(const Eigen::Matrix<double, 6, 6>& H, const Eigen::Matrix<double, 6, 1>& g,
-                    Eigen::Matrix<double, 6, 1>* x) {
-  double L[6][6];  // only the strict lower triangle is written and read
-  double d[6], inv_d[6];
-  const double tiny = 1e-14 * H.diagonal().cwiseAbs().maxCoeff();
-  for (int j = 0; j < 6; ++j) {
-    double dj = H(j, j);
-    for (int k = 0; k < j; ++k) dj -= L[j][k] * L[j][k] * d[k];
-    if (!(dj > tiny)) return false;
-    d[j] = dj;
-    inv_d[j] = 1.0 / dj;
-    for (int i = j + 1; i < 6; ++i) {
-      double v = H(i, j);
-      for (int k = 0; k < j; ++k) v -= L[i][k] * L[j][k] * d[k];
-      L[i][j] = v * inv_d[j];
-    }
-  }
-  double y[6];
-  for (int i = 0; i < 6; ++i) {
-    double v = -g[i];
-    for (int k = 0; k < i; ++k) v -= L[i][k] * y[k];
-    y[i] = v;
-  }
-  for (int i = 5; i >= 0; --i) {
-    double v = y[i] * inv_d[i];
-    for (int k = i + 1; k < 6; ++k) v -= L[k][i] * (*x)[k];
-    (*x)[i] = v;
-  }
-  return x->allFinite();
+// A symmetric 3x3 matrix by its upper triangle.
+struct Sym3 {
+  double xx, xy, xz, yy, yz, zz;
+};
+
+// Inverse through the adjugate: no chain of pivots, one division. False unless positive
+// definite (Sylvester's criterion, judged relative to the largest diagonal entry).
+bool invertSpd3(const Sym3& m, Sym3* inv) {
+  const double c00 = m.yy * m.zz - m.yz * m.yz;
+  const double c01 = m.xz * m.yz - m.xy * m.zz;
+  const double c02 = m.xy * m.yz - m.xz * m.yy;
+  const double c11 = m.xx * m.zz - m.xz * m.xz;
+  const double c12 = m.xy * m.xz - m.xx * m.yz;
+  const double c22 = m.xx * m.yy - m.xy * m.xy;
+  const double det = m.xx * c00 + m.xy * c01 + m.xz * c02;
+  const double tiny = 1e-14 * std::max(m.xx, std::max(m.yy, m.zz));
+  if (!(m.xx > tiny && c22 > tiny * tiny && det > tiny * tiny * tiny)) return false;
+  const double id = 1.0 / det;
+  *inv = {c00 * id, c01 * id, c02 * id, c11 * id, c12 * id, c22 * id};
+  return true;
 }
 
-// Rodrigues' formula; the series below 1e-2 rad (all later Gauss-Newton steps) is exact to
-// rounding and saves the sin/cos.
-Eigen::Matrix3d expSo3(const Eigen::Vector3d& w) {
-  const double t2 = w.squaredNorm();
-  double a, b;  // sin(t) / t and (1 - cos(t)) / t^2
-  if (t2 < 1e-4) {
-    a = 1.0 - t2 / 6.0 * (1.0 - t2 / 20.0);
-    b = 0.5 - t2 / 24.0 * (1.0 - t2 / 30.0);
-  } else {
-    const double t = std::sqrt(t2);
-    a = std::sin(t) / t;
-    b = (1.0 - std::cos(t)) / t2;
+// x = -H^-1 g for the symmetric positive definite H = [A B; B^T C] (upper triangle given),
+// by elimination of the translation block C: (A - B C^-1 B^T) x_w = -g_w + B C^-1 g_t,
+// x_t = -C^-1 (g_t + B^T x_w). Written out: Eigen's LLT/LDLT run their dynamic-size block
+// code even for a fixed 6x6, and a 6x6 LDL^T is one long chain of dependent divisions.
+bool solveNormalEquations(const double (&H)[6][6], const double (&g)[6], double (&x)[6]) {
+  Sym3 ci;
+  if (!invertSpd3({H[3][3], H[3][4], H[3][5], H[4][4], H[4][5], H[5][5]}, &ci)) return false;
+  const double C[3][3] = {{ci.xx, ci.xy, ci.xz}, {ci.xy, ci.yy, ci.yz}, {ci.xz, ci.yz, ci.zz}};
+  double BC[3][3];  // B C^-1
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c)
+      BC[r][c] = H[r][3] * C[0][c] + H[r][4] * C[1][c] + H[r][5] * C[2][c];
+  const auto schur = [&](int r, int c) {
+    return H[r][c] - (BC[r][0] * H[c][3] + BC[r][1] * H[c][4] + BC[r][2] * H[c][5]);
+  };
+  Sym3 si;
+  if (!invertSpd3({schur(0, 0), schur(0, 1), schur(0, 2), schur(1, 1), schur(1, 2), schur(2, 2)},
+                  &si))
+    return false;
+  double rw[3];
+  for (int r = 0; r < 3; ++r) rw[r] = -g[r] + BC[r][0] * g[3] + BC[r][1] * g[4] + BC[r][2] * g[5];
+  x[0] = si.xx * rw[0] + si.xy * rw[1] + si.xz * rw[2];
+  x[1] = si.xy * rw[0] + si.yy * rw[1] + si.yz * rw[2];
+  x[2] = si.xz * rw[0] + si.yz * rw[1] + si.zz * rw[2];
+  double rt[3];
+  for (int r = 0; r < 3; ++r)
+    rt[r] = g[3 + r] + H[0][3 + r] * x[0] + H[1][3 + r] * x[1] + H[2][3 + r] * x[2];
+  bool finite = true;
+  for (int r = 0; r < 3; ++r) {
+    x[3 + r] = -(C[r][0] * rt[0] + C[r][1] * rt[1] + C[r][2] * rt[2]);
+    finite = finite && std::isfinite(x[r]) && std::isfinite(x[3 + r]);
   }
-  Eigen::Matrix3d W;
-  W << 0.0, -w.z(), w.y(), w.z(), 0.0, -w.x(), -w.y(), w.x(), 0.0;
-  return Eigen::Matrix3d::Identity() + a * W + b * (W * W);
+  return finite;
+}
+
+// The rotation of the quaternion (1, w / 2): exp(w) to second order, exact for any w, and
+// no trigonometry (a Gauss-Newton step needs a retraction, not the exponential itself).
+Eigen::Matrix3d rotationOfStep(const Eigen::Vector3d& w) {
+  const double x = 0.5 * w.x(), y = 0.5 * w.y(), z = 0.5 * w.z();
+  const double s = 2.0 / (1.0 + x * x + y * y + z * z);
+  Eigen::Matrix3d R;
+  R << 1.0 - s * (y * y + z * z), s * (x * y - z), s * (x * z + y),  //
+      s * (x * y + z), 1.0 - s * (x * x + z * z), s * (y * z - x),   //
+      s * (x * z - y), s * (y * z + x), 1.0 - s * (x * x + y * y);
+  return R;
 }
 
 // Distance of point p from the line through a and b (a != b).
@@ -131,6 +153,7 @@ PoseSolver::PoseSolver(const CameraModel& camera, const Pattern& pattern, const 
   assert(!pattern_.validate());
   assert(!config_.validate());
   T_pattern_canonical_ = pattern_.T_pattern_canonical();
+  distorted_ = camera_.hasDistortion();
   sort_order_ = pattern_.sortOrder();
   const Eigen::Isometry3d T_canonical_pattern = T_pattern_canonical_.inverse();
   half_base_m_ = 0.5 * (pattern_.marker(MarkerId::R) - pattern_.marker(MarkerId::L)).norm();
@@ -201,9 +224,12 @@ bool PoseSolver::evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_
     Candidate& c = cands[k];
     if (refining && robust && !(s_px[k] <= 3.0 * best_s_px + 3.0)) continue;
     if (!refining && s_px[k] > best_s_px) continue;
-    if (refining) c.refined = refine(image_px, &c.T_camera_pattern, &c.eps, &c.reprojected);
     double sse = 0;
-    for (int i = 0; i < 4; ++i) sse += (c.reprojected[i] - image_px[i]).squaredNorm();
+    if (refining) {
+      c.refined = refine(image_px, &c.T_camera_pattern, &c.eps, &c.reprojected, &sse);
+    } else {
+      for (int i = 0; i < 4; ++i) sse += (c.reprojected[i] - image_px[i]).squaredNorm();
+    }
     if (sse < best_sse) {
       best_sse = sse;
       const int num_solutions = best->num_solutions;
@@ -214,91 +240,122 @@ bool PoseSolver::evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_
   return best->found;
 }
 
-bool PoseSolver::refine(const std::array<Eigen::Vector2d, 4>& image_px,
-                        Eigen::Isometry3d* T_camera_pattern, double* eps,
-                        std::array<Eigen::Vector2d, 4>* reprojected) const {
+namespace {
+
+// Gauss-Newton on the squared pixel error of all four markers from T_camera_pattern, the
+// maximum-likelihood criterion for Gaussian pixel noise (eps, a sum of distances, is only
+// reported). Perturbations of the camera-frame points about their centroid (below). Keeps the
+// best pose it visits; false when none beats the start.
+template <bool kDistorted>
+__attribute__((target_clones("avx2", "default"))) bool gaussNewton(
+    const CameraModel& cam, const std::array<Eigen::Vector3d, 4>& markers, int iterations,
+    const std::array<Eigen::Vector2d, 4>& image_px, Eigen::Isometry3d* T_camera_pattern,
+    double* eps, std::array<Eigen::Vector2d, 4>* reprojected, double* sse_out) {
+  const Lanes mx = {markers[0].x(), markers[1].x(), markers[2].x(), markers[3].x()};
+  const Lanes my = {markers[0].y(), markers[1].y(), markers[2].y(), markers[3].y()};
+  const Lanes mz = {markers[0].z(), markers[1].z(), markers[2].z(), markers[3].z()};
+  const Lanes ix = {image_px[0].x(), image_px[1].x(), image_px[2].x(), image_px[3].x()};
+  const Lanes iy = {image_px[0].y(), image_px[1].y(), image_px[2].y(), image_px[3].y()};
   Eigen::Matrix3d R = T_camera_pattern->linear();
   Eigen::Vector3d t = T_camera_pattern->translation();
   double start_sse = 0;
   for (int i = 0; i < 4; ++i) start_sse += ((*reprojected)[i] - image_px[i]).squaredNorm();
-  double best_sse = start_sse, best_eps = *eps, prev_sse = kInf;
+  double best_sse = start_sse, prev_sse = kInf;
   Eigen::Matrix3d best_R = R;
   Eigen::Vector3d best_t = t;
-  std::array<Eigen::Vector2d, 4> best_reprojected = *reprojected;
-  const bool distorted = camera_.hasDistortion();
-  // Left perturbation X_c -> exp(w) X_c + d on the camera-frame points; the last pass only
-  // scores the last update.
-  for (int it = 0; it <= config_.refine_iterations; ++it) {
-    // The 8x6 Jacobian row by row, then one fixed-size product for the normal equations.
-    Eigen::Matrix<double, 8, 6> J;
-    Eigen::Matrix<double, 8, 1> res;
-    std::array<Eigen::Vector2d, 4> uv;
-    std::array<double, 4> r2s;
-    double sse = 0;
-    bool ok = true;
-    for (int i = 0; i < 4; ++i) {
-      const Eigen::Vector3d X = R * pattern_.markers_m[i] + t;
-      if (!(X.z() > 1e-9)) {
-        ok = false;
-        break;
-      }
-      const double iz = 1.0 / X.z();
-      const double xn = X.x() * iz, yn = X.y() * iz;
-      Eigen::Matrix2d Jd;
-      distortWithJacobian(camera_, distorted, xn, yn, &uv[i], &Jd);
-      const Eigen::Vector2d r = uv[i] - image_px[i];
-      const double r2 = r.squaredNorm();
-      r2s[i] = r2;
-      sse += r2;
-      for (int k = 0; k < 2; ++k) {
-        // d uv_k / d X_c, then d X_c / d(w, d) = [-[X_c]x | I].
-        const double a0 = Jd(k, 0) * iz, a1 = Jd(k, 1) * iz;
-        const double a2 = -(a0 * xn + a1 * yn);
-        const int row = 2 * i + k;
-        J(row, 0) = a2 * X.y() - a1 * X.z();
-        J(row, 1) = a0 * X.z() - a2 * X.x();
-        J(row, 2) = a1 * X.x() - a0 * X.y();
-        J(row, 3) = a0;
-        J(row, 4) = a1;
-        J(row, 5) = a2;
-        res[2 * i + k] = r[k];
-      }
+  Lanes best_u{}, best_v{}, best_r2{};
+  // Each pass scores the pose first and builds the normal equations only when it goes on.
+  for (int it = 0; it <= iterations; ++it) {
+    const Lanes X = R(0, 0) * mx + R(0, 1) * my + R(0, 2) * mz + t.x();
+    const Lanes Y = R(1, 0) * mx + R(1, 1) * my + R(1, 2) * mz + t.y();
+    const Lanes Z = R(2, 0) * mx + R(2, 1) * my + R(2, 2) * mz + t.z();
+    if (!(Z[0] > 1e-9 && Z[1] > 1e-9 && Z[2] > 1e-9 && Z[3] > 1e-9)) break;
+    const Lanes iz = 1.0 / Z;
+    const Lanes xn = X * iz, yn = Y * iz;
+    Lanes u, v, j00, j01, j10, j11;
+    if constexpr (kDistorted) {
+      distortWithJacobian(cam, xn, yn, &u, &v, &j00, &j01, &j10, &j11);
+    } else {
+      u = cam.fx_px * xn + cam.cx_px;
+      v = cam.fy_px * yn + cam.cy_px;
     }
-    if (!ok || !std::isfinite(sse)) break;
-    // Gauss-Newton minimises the squared error, the maximum-likelihood criterion for
-    // Gaussian pixel noise; eps (a sum of distances) is only reported.
+    const Lanes ru = u - ix, rv = v - iy;
+    const Lanes r2 = ru * ru + rv * rv;
+    const double sse = laneSum(r2);
+    if (!std::isfinite(sse)) break;
     if (sse < best_sse) {
       best_sse = sse;
-      best_eps = std::sqrt(r2s[0]) + std::sqrt(r2s[1]) + std::sqrt(r2s[2]) + std::sqrt(r2s[3]);
       best_R = R;
       best_t = t;
-      best_reprojected = uv;
+      best_u = u, best_v = v, best_r2 = r2;
     }
-    // Stop once the last step
-    // gained less than 1e-3 of the squared error: the flat tilt direction of a small planar
-    // pattern makes the remaining convergence linear and the rest is far below the noise.
-    if (sse >= prev_sse * (1.0 - 1e-3) || it == config_.refine_iterations) break;
+    // Stop once the last step gained less than 1e-3 of the squared error: the flat tilt
+    // direction of a small planar pattern makes the remaining convergence linear and the
+    // rest is far below the noise.
+    if (sse >= prev_sse * (1.0 - 1e-3) || it == iterations) break;
     prev_sse = sse;
-    // lazyProduct: the default picks the blocked GEMM kernel at this size, 3x slower.
-    const Eigen::Matrix<double, 6, 6> H = J.transpose().lazyProduct(J);
-    const Eigen::Matrix<double, 6, 1> g = J.transpose().lazyProduct(res);
-    Eigen::Matrix<double, 6, 1> delta;
-    if (!solveCholesky6(H, g, &delta)) break;
+    // Jacobian rows d uv_k / d(w, d) = (d uv_k / d X_c) [-[X_c - c]x | I] for a rotation
+    // about the markers' centroid c (about the camera centre, rotation and translation
+    // would be nearly the same motion of a distant pattern); the pinhole's
+    // d u / d X_c = fx / Z (1, 0, -xn).
+    Lanes a0, a1, a2, b0, b1, b2;  // d u / d X_c and d v / d X_c
+    if constexpr (kDistorted) {
+      a0 = j00 * iz, a1 = j01 * iz, b0 = j10 * iz, b1 = j11 * iz;
+      a2 = -(a0 * xn + a1 * yn);
+      b2 = -(b0 * xn + b1 * yn);
+    } else {
+      a0 = cam.fx_px * iz, a1 = Lanes{}, b0 = Lanes{}, b1 = cam.fy_px * iz;
+      a2 = -(a0 * xn);
+      b2 = -(b1 * yn);
+    }
+    const Eigen::Vector3d c(0.25 * laneSum(X), 0.25 * laneSum(Y), 0.25 * laneSum(Z));
+    const Lanes Xc = X - c.x(), Yc = Y - c.y(), Zc = Z - c.z();
+    const Lanes ju[6] = {a2 * Yc - a1 * Zc, a0 * Zc - a2 * Xc, a1 * Xc - a0 * Yc, a0, a1, a2};
+    const Lanes jv[6] = {b2 * Yc - b1 * Zc, b0 * Zc - b2 * Xc, b1 * Xc - b0 * Yc, b0, b1, b2};
+    // Normal equations, upper triangle only.
+    double H[6][6], g[6];
+    for (int a = 0; a < 6; ++a) {
+      g[a] = laneSum(ju[a] * ru + jv[a] * rv);
+      for (int b = a; b < 6; ++b) H[a][b] = laneSum(ju[a] * ju[b] + jv[a] * jv[b]);
+    }
+    double delta[6];
+    if (!solveNormalEquations(H, g, delta)) break;
     // The linear model predicts a gain of g^T H^-1 g = -g.delta; below the stopping
     // threshold the step is not worth a pass to score it.
-    if (-g.dot(delta) < 1e-3 * sse) break;
-    const Eigen::Matrix3d dR = expSo3(delta.head<3>());
+    double gain = 0;
+    for (int a = 0; a < 6; ++a) gain -= g[a] * delta[a];
+    if (gain < 1e-3 * sse) break;
+    // X_c -> dR (X_c - c) + c + d.
+    const Eigen::Matrix3d dR = rotationOfStep(Eigen::Vector3d(delta[0], delta[1], delta[2]));
     R = dR * R;
-    t = dR * t + delta.tail<3>();
+    t = dR * (t - c) + c + Eigen::Vector3d(delta[3], delta[4], delta[5]);
     // Converged (1e-9 rad / 1e-9 m); the last update is not worth another pass.
-    if (delta.squaredNorm() < 1e-18) break;
+    double step2 = 0;
+    for (double d : delta) step2 += d * d;
+    if (step2 < 1e-18) break;
   }
+  *sse_out = best_sse;
   if (!(best_sse < start_sse)) return false;
   T_camera_pattern->linear() = best_R;
   T_camera_pattern->translation() = best_t;
-  *eps = best_eps;
-  *reprojected = best_reprojected;
+  *eps = 0;
+  for (int i = 0; i < 4; ++i) {
+    (*reprojected)[i] = Eigen::Vector2d(best_u[i], best_v[i]);
+    *eps += std::sqrt(best_r2[i]);
+  }
   return true;
+}
+
+}  // namespace
+
+bool PoseSolver::refine(const std::array<Eigen::Vector2d, 4>& image_px,
+                        Eigen::Isometry3d* T_camera_pattern, double* eps,
+                        std::array<Eigen::Vector2d, 4>* reprojected, double* sse) const {
+  const int n = config_.refine_iterations;
+  return distorted_ ? gaussNewton<true>(camera_, pattern_.markers_m, n, image_px, T_camera_pattern,
+                                        eps, reprojected, sse)
+                    : gaussNewton<false>(camera_, pattern_.markers_m, n, image_px, T_camera_pattern,
+                                         eps, reprojected, sse);
 }
 
 PoseEstimate PoseSolver::solve(const std::array<Eigen::Vector2d, 4>& points_px) const {
@@ -320,7 +377,7 @@ PoseEstimate PoseSolver::solve(const std::array<Eigen::Vector2d, 4>& points_px) 
   // fold of a strong barrel distortion, say) corresponds to no ray in front of the camera.
   std::array<Eigen::Vector2d, 4> xy;
   std::array<Eigen::Vector3d, 4> bearing_in;
-  const bool distorted = camera_.hasDistortion();
+  const bool distorted = distorted_;
   for (int i = 0; i < 4; ++i) {
     xy[i] = camera_.undistortPixel(points_px[i]);
     if (!xy[i].allFinite() ||

@@ -74,8 +74,10 @@ class PoseSolver {
   double reprojectionError(const Eigen::Isometry3d& T_camera_pattern,
                            const std::array<Eigen::Vector2d, 4>& image_px,
                            std::array<Eigen::Vector2d, 4>* reprojected, bool* in_front) const;
+  // Gauss-Newton on all four markers from *T_camera_pattern; keeps the best pose it visited
+  // (true when that is better than the start) and its squared error in *sse.
   bool refine(const std::array<Eigen::Vector2d, 4>& image_px, Eigen::Isometry3d* T_camera_pattern,
-              double* eps, std::array<Eigen::Vector2d, 4>* reprojected) const;
+              double* eps, std::array<Eigen::Vector2d, 4>* reprojected, double* sse) const;
 
   CameraModel camera_;
   Pattern pattern_;
@@ -84,6 +86,7 @@ class PoseSolver {
   std::array<int, 4> sort_order_{};
   double half_base_m_ = 0;
   double offset_m_ = 0;
+  bool distorted_ = false;
 };
 
 // Pattern markers (L, M, R, S) through T_pattern_camera and the camera model into distorted
