@@ -61,6 +61,25 @@ bool classify(double b, double g, double r, const ColourThresholds& t) {
   return hueInRange(h, t.hue_min_deg, t.hue_max_deg);
 }
 
+// x = A^-1 b for a symmetric 3x3 A through its adjugate; false when A is (nearly) singular.
+// Eigen's LDLT costs several times more at this size (pivoting, a generic loop).
+bool solveSym3(const Eigen::Matrix3d& A, const Eigen::Vector3d& b, Eigen::Vector3d* x) {
+  const double c00 = A(1, 1) * A(2, 2) - A(1, 2) * A(1, 2);
+  const double c01 = A(0, 2) * A(1, 2) - A(0, 1) * A(2, 2);
+  const double c02 = A(0, 1) * A(1, 2) - A(0, 2) * A(1, 1);
+  const double c11 = A(0, 0) * A(2, 2) - A(0, 2) * A(0, 2);
+  const double c12 = A(0, 1) * A(0, 2) - A(0, 0) * A(1, 2);
+  const double c22 = A(0, 0) * A(1, 1) - A(0, 1) * A(0, 1);
+  const double det = A(0, 0) * c00 + A(0, 1) * c01 + A(0, 2) * c02;
+  const double scale = A.cwiseAbs().maxCoeff();
+  if (!(std::abs(det) > 1e-13 * scale * scale * scale)) return false;
+  const double id = 1.0 / det;
+  *x = Eigen::Vector3d(c00 * b[0] + c01 * b[1] + c02 * b[2], c01 * b[0] + c11 * b[1] + c12 * b[2],
+                       c02 * b[0] + c12 * b[1] + c22 * b[2]) *
+       id;
+  return x->allFinite();
+}
+
 // Least-squares circle: algebraic (Kasa) start, then Gauss-Newton on geometric distances,
 // once more without the points further than 1 px off. Returns false when ill-posed.
 bool fitCircle(const double* xs, const double* ys, int n, double* cx, double* cy, double* r) {
@@ -76,8 +95,8 @@ bool fitCircle(const double* xs, const double* ys, int n, double* cx, double* cy
     A += row * row.transpose();
     rhs -= row * (x * x + y * y);
   }
-  const Eigen::Vector3d sol = A.ldlt().solve(rhs);
-  if (!sol.allFinite()) return false;
+  Eigen::Vector3d sol;
+  if (!solveSym3(A, rhs, &sol)) return false;
   double a = -0.5 * sol[0], b = -0.5 * sol[1];
   double rr = a * a + b * b - sol[2];
   if (!(rr > 0)) return false;
@@ -103,8 +122,8 @@ bool fitCircle(const double* xs, const double* ys, int n, double* cx, double* cy
       if (used < 5) return false;
       Eigen::Matrix3d H;
       H << hxx, hxy, hx, hxy, hyy, hy, hx, hy, static_cast<double>(used);
-      const Eigen::Vector3d step = H.ldlt().solve(Eigen::Vector3d(gx, gy, gr));
-      if (!step.allFinite()) return false;
+      Eigen::Vector3d step;
+      if (!solveSym3(H, Eigen::Vector3d(gx, gy, gr), &step)) return false;
       a += step[0], b += step[1], rad += step[2];
       // 1e-4 px: far below the centre's noise (about 0.1 px).
       if (step.squaredNorm() < 1e-8) break;
@@ -495,8 +514,8 @@ bool MarkerDetector::circleTest(int begin, int end, const RegionInfo& info, doub
     if (m < 6) break;
     Eigen::Matrix3d A;
     A << sxx, sxy, sx, sxy, syy, sy, sx, sy, m;
-    const Eigen::Vector3d sol = A.ldlt().solve(-Eigen::Vector3d(sxz, syz, sz));
-    if (!sol.allFinite()) break;
+    Eigen::Vector3d sol;
+    if (!solveSym3(A, -Eigen::Vector3d(sxz, syz, sz), &sol)) break;
     const double a = -0.5 * sol[0], b = -0.5 * sol[1], rr = a * a + b * b - sol[2];
     if (!(rr > 1.0)) break;
     cx += a, cy += b, r = std::sqrt(rr);
