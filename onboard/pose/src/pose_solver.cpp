@@ -155,7 +155,8 @@ PoseSolver::PoseSolver(const CameraModel& camera, const Pattern& pattern, const 
   T_pattern_canonical_ = pattern_.T_pattern_canonical();
   distorted_ = camera_.hasDistortion();
   sort_order_ = pattern_.sortOrder();
-  const Eigen::Isometry3d T_canonical_pattern = T_pattern_canonical_.inverse();
+  T_canonical_pattern_ = T_pattern_canonical_.inverse(Eigen::Isometry);
+  const Eigen::Isometry3d& T_canonical_pattern = T_canonical_pattern_;
   half_base_m_ = 0.5 * (pattern_.marker(MarkerId::R) - pattern_.marker(MarkerId::L)).norm();
   // validate() keeps M within 0.5 mm of the bisector; refinement absorbs the rest.
   offset_m_ = (T_canonical_pattern * pattern_.marker(MarkerId::M)).x();
@@ -172,12 +173,26 @@ double PoseSolver::reprojectionError(const Eigen::Isometry3d& T_camera_pattern,
                                      bool* in_front) const {
   double eps = 0;
   *in_front = true;
+  const Eigen::Matrix3d& R = T_camera_pattern.linear();
+  const Eigen::Vector3d& t = T_camera_pattern.translation();
   for (int i = 0; i < 4; ++i) {
-    if (!camera_.project(T_camera_pattern * pattern_.markers_m[i], &(*reprojected)[i])) {
-      *in_front = false;
-      return kInf;
+    const Eigen::Vector3d X = R * pattern_.markers_m[i] + t;
+    Eigen::Vector2d& uv = (*reprojected)[i];
+    if (distorted_) {
+      if (!camera_.project(X, &uv)) {
+        *in_front = false;
+        return kInf;
+      }
+    } else {
+      if (!(X.z() > 1e-9)) {
+        *in_front = false;
+        return kInf;
+      }
+      const double iz = 1.0 / X.z();
+      uv = Eigen::Vector2d(camera_.fx_px * X.x() * iz + camera_.cx_px,
+                           camera_.fy_px * X.y() * iz + camera_.cy_px);
     }
-    eps += ((*reprojected)[i] - image_px[i]).norm();
+    eps += (uv - image_px[i]).norm();
   }
   return eps;
 }
@@ -201,11 +216,12 @@ bool PoseSolver::evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_
   int num = 0;
   double best_s_px = kInf;
   for (int k = 0; k < considered; ++k) {
-    Eigen::Isometry3d T_canonical_camera = Eigen::Isometry3d::Identity();
-    T_canonical_camera.linear() = solutions[k].R_canonical_camera;
-    T_canonical_camera.translation() = solutions[k].position_canonical_m;
+    // T_camera_pattern = T_canonical_camera^-1 T_canonical_pattern.
+    const Eigen::Matrix3d Rt = solutions[k].R_canonical_camera.transpose();
     Candidate& c = cands[num];
-    c.T_camera_pattern = (T_pattern_canonical_ * T_canonical_camera).inverse(Eigen::Isometry);
+    c.T_camera_pattern.linear() = Rt * T_canonical_pattern_.linear();
+    c.T_camera_pattern.translation() =
+        Rt * (T_canonical_pattern_.translation() - solutions[k].position_canonical_m);
     bool in_front = false;
     c.eps = reprojectionError(c.T_camera_pattern, image_px, &c.reprojected, &in_front);
     if (!in_front || !std::isfinite(c.eps)) continue;

@@ -82,7 +82,7 @@ class PoseSolver {
   CameraModel camera_;
   Pattern pattern_;
   PoseConfig config_;
-  Eigen::Isometry3d T_pattern_canonical_;
+  Eigen::Isometry3d T_pattern_canonical_, T_canonical_pattern_;
   std::array<int, 4> sort_order_{};
   double half_base_m_ = 0;
   double offset_m_ = 0;
