@@ -574,34 +574,62 @@ void MarkerDetector::subpixelCentre(const Candidate& cand, const RegionInfo& inf
   };
   // Raw Bayer: each sample is normalised by the local levels of its own channel, so the
   // coverage is measured at every pixel (a demosaiced colour sees the red edge only at
-  // 2-px spacing). A channel without contrast (blue on a dark board) takes the mean of
-  // its two neighbours, which carry the other channel.
-  // The inside levels come from the nearest samples of each channel that are fully covered: a
-  // shaded ball darkens towards its limb, so a level taken deeper inside is too bright
-  // and puts the edge too far in (a +0.1..0.2 px centre bias away from the shaded side).
-  // (The pixel next to the first region pixel is fully covered when the anti-aliased band
-  // is about a pixel wide; a wider blur makes both sides' edges move outwards alike.)
-  const auto edgeRaw = [&](auto raw, int first_in, int last_in, int dir, int limit_lo, int limit_hi,
-                           double* pos) {
-    // Offsets t along the outward direction: window -1..2, inside levels at -1/-2,
-    // outside levels at 3/4 (one of each Bayer parity).
-    const int far_out = first_in + 4 * dir;
-    if (far_out < limit_lo || far_out > limit_hi) return false;
-    if ((last_in - first_in) * (-dir) < 3) return false;
-    double fg[2], bg[2];
+  // 2-px spacing). raw(t, s) is the sample t pixels outwards from the first region pixel
+  // and s (-1, 0, 1) across the scan line; green_par the parity of t on the green sites.
+  // A shaded ball darkens towards its limb, steeply on the side away from the light, so
+  // even the nearest fully covered sample is brighter than the ball at the edge, and a
+  // level taken there puts the edge too far in (a 0.08 px mean centre bias away from the
+  // shaded side over the operating range, half the raw centre error). The inside level of each
+  // channel is therefore a line through its two nearest samples (t = -1, -3 and -2, -4;
+  // flat when the run is too short), held at its value at the edge (t = 0.5) for the samples
+  // beyond. The outside levels are flat (the board), so they average two samples of each
+  // channel (t = 3, 5 and 4, 6; one near the image border, where the edge is still
+  // measured) against noise.
+  const auto edgeRaw = [&](auto raw, int green_par, int first_in, int last_in, int dir,
+                           int limit_lo, int limit_hi, double* pos) {
+    const auto inside = [&](int t) {
+      const int i = first_in + t * dir;
+      return i >= limit_lo && i <= limit_hi;
+    };
+    if (!inside(4)) return false;
+    const bool avg_out = inside(6);
+    const int run = (last_in - first_in) * (-dir);
+    if (run < 3) return false;
+    double fg[2], slope[2], bg[2];
     bool ok[2];
-    for (int t : {3, 4}) {
-      const int par = t & 1;
-      bg[par] = raw(first_in + t * dir);
-      fg[par] = raw(first_in + (t == 3 ? -1 : -2) * dir);
+    for (int par = 0; par < 2; ++par) {
+      const int t_in = par ? -1 : -2, t_out = par ? 3 : 4;
+      bg[par] = avg_out ? 0.5 * (raw(t_out, 0) + raw(t_out + 2, 0)) : raw(t_out, 0);
+      fg[par] = raw(t_in, 0);
+      slope[par] = run >= 2 - t_in ? 0.5 * (fg[par] - raw(t_in - 2, 0)) : 0.0;
       ok[par] = std::abs(fg[par] - bg[par]) >= kMinContrast;
     }
     if (!ok[0] && !ok[1]) return false;
+    // Coverage of the sample at t against its channel's levels; the extrapolated inside
+    // level may not come closer to the outside one than half the measured contrast (a
+    // noisy slope must not blow the coverage up).
+    const auto coverage = [&](double v, int par, int t) {
+      const double t_in = par ? -1.0 : -2.0;
+      const double c0 = fg[par] - bg[par];
+      double c = c0 + slope[par] * (std::min(t + 0.0, 0.5) - t_in);
+      if (c * c0 < 0.5 * c0 * c0) c = 0.5 * c0;
+      return clamp01((v - bg[par]) / c);
+    };
+    const int other_par = green_par ^ 1;
     double alpha[6];  // t = -2 .. 3
     for (int t = -2; t <= 3; ++t) {
       const int par = t & 1;
-      alpha[t + 2] =
-          ok[par] ? clamp01((raw(first_in + t * dir) - bg[par]) / (fg[par] - bg[par])) : -1.0;
+      if (ok[par])
+        alpha[t + 2] = coverage(raw(t, 0), par, t);
+      else if (par == other_par && ok[green_par])
+        // A red or blue site without contrast (blue on a dark board, every other line)
+        // takes the green sites above and below it across the scan line: for an edge
+        // within 45 degrees of across, their mean is at its distance from the edge to first
+        // order. (The green sites along the line are a pixel nearer and further, so their
+        // mean is the coverage at 2-px spacing: up to 0.5 px off, with the edge's phase.)
+        alpha[t + 2] = coverage(0.5 * (raw(t, -1) + raw(t, 1)), green_par, t);
+      else
+        alpha[t + 2] = -1.0;
     }
     double sum = 0;
     for (int t = -1; t <= 2; ++t) {
@@ -609,6 +637,7 @@ void MarkerDetector::subpixelCentre(const Candidate& cand, const RegionInfo& inf
       if (a < 0) a = 0.5 * (alpha[t + 1] + alpha[t + 3]);
       sum += a;
     }
+    // Window -1..2 from first_in: its inner end lies at first_in - 1.5 dir.
     *pos = first_in - 1.5 * dir + dir * sum;
     return true;
   };
@@ -621,13 +650,18 @@ void MarkerDetector::subpixelCentre(const Candidate& cand, const RegionInfo& inf
     int xr = info.x_max;
     while (row[xr] != lbl) --xr;
     if (xr - xl < 1) continue;
-    const std::uint8_t* img_row = image_.row(y);
+    // The lines across mirror at the image border (the mirrored line has the same sites).
+    const std::uint8_t* rows[3] = {image_.row(y > 0 ? y - 1 : y + 1), image_.row(y),
+                                   image_.row(y < height_ - 1 ? y + 1 : y - 1)};
     const auto score = [&](int x) { return scoreAt(x, y); };
-    const auto raw = [img_row](int x) { return static_cast<double>(img_row[x]); };
     double e;
     for (int side = 0; side < 2; ++side) {
       const int first = side == 0 ? xl : xr, last = side == 0 ? xr : xl, dir = side == 0 ? -1 : 1;
-      const bool got = bayer ? edgeRaw(raw, first, last, dir, 0, w - 1, &e)
+      const auto raw = [&](int t, int s) {
+        return static_cast<double>(rows[s + 1][first + t * dir]);
+      };
+      const int green_par = bayer_channel_[((y & 1) << 1) | (first & 1)] == 1 ? 0 : 1;
+      const bool got = bayer ? edgeRaw(raw, green_par, first, last, dir, 0, w - 1, &e)
                              : edge(score, first, last, dir, 0, w - 1, &e);
       if (got && std::abs(e - cx0) >= min_off) ex[n] = e, ey[n++] = y;
     }
@@ -639,12 +673,16 @@ void MarkerDetector::subpixelCentre(const Candidate& cand, const RegionInfo& inf
     int yb = info.y_max;
     while (labels[static_cast<std::size_t>(yb) * w + x] != lbl) --yb;
     if (yb - yt < 1) continue;
+    const int cols[3] = {x > 0 ? x - 1 : x + 1, x, x < w - 1 ? x + 1 : x - 1};
     const auto score = [&](int y) { return scoreAt(x, y); };
-    const auto raw = [this, x](int y) { return static_cast<double>(image_.row(y)[x]); };
     double e;
     for (int side = 0; side < 2; ++side) {
       const int first = side == 0 ? yt : yb, last = side == 0 ? yb : yt, dir = side == 0 ? -1 : 1;
-      const bool got = bayer ? edgeRaw(raw, first, last, dir, 0, height_ - 1, &e)
+      const auto raw = [&](int t, int s) {
+        return static_cast<double>(image_.row(first + t * dir)[cols[s + 1]]);
+      };
+      const int green_par = bayer_channel_[((first & 1) << 1) | (x & 1)] == 1 ? 0 : 1;
+      const bool got = bayer ? edgeRaw(raw, green_par, first, last, dir, 0, height_ - 1, &e)
                              : edge(score, first, last, dir, 0, height_ - 1, &e);
       if (got && std::abs(e - cy0) >= min_off) ex[n] = x, ey[n++] = e;
     }
