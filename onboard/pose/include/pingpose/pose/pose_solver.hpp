@@ -75,9 +75,11 @@ class PoseSolver {
                            const std::array<Eigen::Vector2d, 4>& image_px,
                            std::array<Eigen::Vector2d, 4>* reprojected, bool* in_front) const;
   // Gauss-Newton on all four markers from *T_camera_pattern; keeps the best pose it visited
-  // (true when that is better than the start) and its squared error in *sse.
-  bool refine(const std::array<Eigen::Vector2d, 4>& image_px, Eigen::Isometry3d* T_camera_pattern,
-              double* eps, std::array<Eigen::Vector2d, 4>* reprojected, double* sse) const;
+  // (true when that is better than the start) and its squared error in *sse. Gives up early
+  // once its linear model predicts no squared error below hopeless_sse.
+  bool refine(const std::array<Eigen::Vector2d, 4>& image_px, double hopeless_sse,
+              Eigen::Isometry3d* T_camera_pattern, double* eps,
+              std::array<Eigen::Vector2d, 4>* reprojected, double* sse) const;
 
   CameraModel camera_;
   Pattern pattern_;
