@@ -62,7 +62,7 @@ struct Sym3 {
 
 // Inverse through the adjugate: no chain of pivots, one division. False unless positive
 // definite (Sylvester's criterion, judged relative to the largest diagonal entry).
-bool invertSpd3(const Sym3& m, Sym3* inv) {
+[[gnu::always_inline]] inline bool invertSpd3(const Sym3& m, Sym3* inv) {
   const double c00 = m.yy * m.zz - m.yz * m.yz;
   const double c01 = m.xz * m.yz - m.xy * m.zz;
   const double c02 = m.xy * m.yz - m.xz * m.yy;
@@ -81,7 +81,8 @@ bool invertSpd3(const Sym3& m, Sym3* inv) {
 // by elimination of the translation block C: (A - B C^-1 B^T) x_w = -g_w + B C^-1 g_t,
 // x_t = -C^-1 (g_t + B^T x_w). Written out: Eigen's LLT/LDLT run their dynamic-size block
 // code even for a fixed 6x6, and a 6x6 LDL^T is one long chain of dependent divisions.
-bool solveNormalEquations(const double (&H)[6][6], const double (&g)[6], double (&x)[6]) {
+[[gnu::always_inline]] inline bool solveNormalEquations(const double (&H)[6][6],
+                                                        const double (&g)[6], double (&x)[6]) {
   Sym3 ci;
   if (!invertSpd3({H[3][3], H[3][4], H[3][5], H[4][4], H[4][5], H[5][5]}, &ci)) return false;
   const double C[3][3] = {{ci.xx, ci.xy, ci.xz}, {ci.xy, ci.yy, ci.yz}, {ci.xz, ci.yz, ci.zz}};
@@ -173,30 +174,26 @@ void PoseSolver::setConfig(const PoseConfig& c) {
   config_ = c;
 }
 
+bool PoseSolver::project(const Eigen::Vector3d& X, Eigen::Vector2d* uv) const {
+  if (distorted_) return camera_.project(X, uv);
+  if (!(X.z() > 1e-9)) return false;
+  const double iz = 1.0 / X.z();
+  *uv = Eigen::Vector2d(camera_.fx_px * X.x() * iz + camera_.cx_px,
+                        camera_.fy_px * X.y() * iz + camera_.cy_px);
+  return true;
+}
+
 double PoseSolver::reprojectionError(const Eigen::Isometry3d& T_camera_pattern,
                                      const std::array<Eigen::Vector2d, 4>& image_px,
                                      std::array<Eigen::Vector2d, 4>* reprojected,
                                      bool* in_front) const {
   double eps = 0;
   *in_front = true;
-  const Eigen::Matrix3d& R = T_camera_pattern.linear();
-  const Eigen::Vector3d& t = T_camera_pattern.translation();
   for (int i = 0; i < 4; ++i) {
-    const Eigen::Vector3d X = R * pattern_.markers_m[i] + t;
     Eigen::Vector2d& uv = (*reprojected)[i];
-    if (distorted_) {
-      if (!camera_.project(X, &uv)) {
-        *in_front = false;
-        return kInf;
-      }
-    } else {
-      if (!(X.z() > 1e-9)) {
-        *in_front = false;
-        return kInf;
-      }
-      const double iz = 1.0 / X.z();
-      uv = Eigen::Vector2d(camera_.fx_px * X.x() * iz + camera_.cx_px,
-                           camera_.fy_px * X.y() * iz + camera_.cy_px);
+    if (!project(T_camera_pattern * pattern_.markers_m[i], &uv)) {
+      *in_front = false;
+      return kInf;
     }
     eps += (uv - image_px[i]).norm();
   }
@@ -228,11 +225,25 @@ bool PoseSolver::evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_
     c.T_camera_pattern.linear() = Rt * T_canonical_pattern_.linear();
     c.T_camera_pattern.translation() =
         Rt * (T_canonical_pattern_.translation() - solutions[k].position_canonical_m);
-    bool in_front = false;
-    c.eps = reprojectionError(c.T_camera_pattern, image_px, &c.reprojected, &in_front);
-    if (!in_front || !std::isfinite(c.eps)) continue;
+    // An exact solution needs only S here (the refinement or the pick below reprojects all
+    // four); a near one is judged on all four.
+    bool in_front = true;
+    for (int i = 0; i < 4; ++i)
+      in_front = in_front && c.T_camera_pattern.linear().row(2).dot(pattern_.markers_m[i]) +
+                                     c.T_camera_pattern.translation().z() >
+                                 1e-9;
+    if (!in_front) continue;
+    if (solutions[k].exact) {
+      Eigen::Vector2d s;
+      if (!project(c.T_camera_pattern * pattern_.markers_m[3], &s)) continue;
+      s_px[num] = (s - image_px[3]).norm();
+      c.eps = kInf;  // not reprojected yet
+    } else {
+      c.eps = reprojectionError(c.T_camera_pattern, image_px, &c.reprojected, &in_front);
+      s_px[num] = c.eps;
+    }
+    if (!std::isfinite(s_px[num])) continue;
     c.found = true;
-    s_px[num] = solutions[k].exact ? (c.reprojected[3] - image_px[3]).norm() : c.eps;
     best_s_px = std::min(best_s_px, s_px[num]);
     ++num;
   }
@@ -258,8 +269,12 @@ bool PoseSolver::evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_
       c.refined = refine(image_px, kHopelessFactor * best_sse + kHopelessPx2, &c.T_camera_pattern,
                          &c.eps, &c.reprojected, &sse);
     } else {
+      bool in_front = false;
+      if (!std::isfinite(c.eps))
+        c.eps = reprojectionError(c.T_camera_pattern, image_px, &c.reprojected, &in_front);
       for (int i = 0; i < 4; ++i) sse += (c.reprojected[i] - image_px[i]).squaredNorm();
     }
+    if (!std::isfinite(sse)) continue;
     if (sse < best_sse) {
       best_sse = sse;
       const int num_solutions = best->num_solutions;
@@ -289,9 +304,7 @@ __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
   const Lanes iy = {image_px[0].y(), image_px[1].y(), image_px[2].y(), image_px[3].y()};
   Eigen::Matrix3d R = T_camera_pattern->linear();
   Eigen::Vector3d t = T_camera_pattern->translation();
-  double start_sse = 0;
-  for (int i = 0; i < 4; ++i) start_sse += ((*reprojected)[i] - image_px[i]).squaredNorm();
-  double best_sse = start_sse, prev_sse = kInf;
+  double start_sse = kInf, best_sse = kInf, prev_sse = kInf;
   Eigen::Matrix3d best_R = R;
   Eigen::Vector3d best_t = t;
   Lanes best_u{}, best_v{}, best_r2{};
@@ -314,6 +327,7 @@ __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
     const Lanes r2 = ru * ru + rv * rv;
     const double sse = laneSum(r2);
     if (!std::isfinite(sse)) break;
+    if (it == 0) start_sse = sse;
     if (sse < best_sse) {
       best_sse = sse;
       best_R = R;
@@ -368,7 +382,7 @@ __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
     if (step2 < 1e-18) break;
   }
   *sse_out = best_sse;
-  if (!(best_sse < start_sse)) return false;
+  if (!(best_sse < kInf)) return false;
   T_camera_pattern->linear() = best_R;
   T_camera_pattern->translation() = best_t;
   *eps = 0;
@@ -376,7 +390,7 @@ __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
     (*reprojected)[i] = Eigen::Vector2d(best_u[i], best_v[i]);
     *eps += std::sqrt(best_r2[i]);
   }
-  return true;
+  return best_sse < start_sse;
 }
 
 }  // namespace

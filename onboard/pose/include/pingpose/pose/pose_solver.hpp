@@ -71,12 +71,15 @@ class PoseSolver {
   struct Candidate;
   bool evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_px,
                           const std::array<Eigen::Vector3d, 4>& bearings, Candidate* best) const;
+  // CameraModel::project(), the pinhole case written out.
+  bool project(const Eigen::Vector3d& X_camera, Eigen::Vector2d* uv) const;
   double reprojectionError(const Eigen::Isometry3d& T_camera_pattern,
                            const std::array<Eigen::Vector2d, 4>& image_px,
                            std::array<Eigen::Vector2d, 4>* reprojected, bool* in_front) const;
   // Gauss-Newton on all four markers from *T_camera_pattern; keeps the best pose it visited
-  // (true when that is better than the start) and its squared error in *sse. Gives up early
-  // once its linear model predicts no squared error below hopeless_sse.
+  // with its reprojection, eps and squared error (*sse; infinite when even the start has no
+  // valid reprojection); true when that is better than the start. Gives up early once its
+  // linear model predicts no squared error below hopeless_sse.
   bool refine(const std::array<Eigen::Vector2d, 4>& image_px, double hopeless_sse,
               Eigen::Isometry3d* T_camera_pattern, double* eps,
               std::array<Eigen::Vector2d, 4>* reprojected, double* sse) const;
