@@ -503,11 +503,14 @@ bool MarkerDetector::circleTest(int begin, int end, const RegionInfo& info, doub
   for (int pass = 0; pass < 2; ++pass) {
     double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0, sxz = 0, syz = 0, sz = 0;
     int m = 0;
+    // |distance - r| <= 2 tol, on squares (no square root per point).
+    const double lo = std::max(0.0, r - 2 * tol), hi = r + 2 * tol;
+    const double lo2 = lo * lo, hi2 = hi * hi;
     for (int i = 0; i < n; ++i) {
       const std::uint32_t p = static_cast<std::uint32_t>(pts[i]);
       const double x = unpackX(p) - cx, y = unpackY(p) - cy;
-      if (std::abs(std::sqrt(x * x + y * y) - r) > 2 * tol) continue;
       const double z = x * x + y * y;
+      if (z < lo2 || z > hi2) continue;
       sx += x, sy += y, sxx += x * x, syy += y * y, sxy += x * y, sxz += x * z, syz += y * z,
           sz += z, ++m;
     }
@@ -521,10 +524,13 @@ bool MarkerDetector::circleTest(int begin, int end, const RegionInfo& info, doub
     cx += a, cy += b, r = std::sqrt(rr);
   }
   int inliers = 0;
+  const double in_lo = std::max(0.0, r - tol), in_hi = r + tol;
+  const double in_lo2 = in_lo * in_lo, in_hi2 = in_hi * in_hi;
   for (int i = 0; i < n; ++i) {
     const std::uint32_t p = static_cast<std::uint32_t>(pts[i]);
     const double dx = unpackX(p) - cx, dy = unpackY(p) - cy;
-    if (std::abs(std::sqrt(dx * dx + dy * dy) - r) <= tol) ++inliers;
+    const double d2 = dx * dx + dy * dy;
+    inliers += d2 >= in_lo2 && d2 <= in_hi2;
   }
   *support_out = static_cast<double>(inliers) / n;
   *cx_out = cx, *cy_out = cy, *r_out = r;
