@@ -81,29 +81,32 @@ bool solveSym3(const Eigen::Matrix3d& A, const Eigen::Vector3d& b, Eigen::Vector
 }
 
 // Least-squares circle: algebraic (Kasa) start, then Gauss-Newton on geometric distances,
-// once more without the points further than 1 px off. Returns false when ill-posed.
+// once more without the points further than 1 px off (when there are any). Returns false
+// when ill-posed.
 bool fitCircle(const double* xs, const double* ys, int n, double* cx, double* cy, double* r) {
   if (n < 5) return false;
   double mx = 0, my = 0;
   for (int i = 0; i < n; ++i) mx += xs[i], my += ys[i];
   mx /= n, my /= n;
-  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+  double sxx = 0, sxy = 0, syy = 0, sx = 0, sy = 0, sxz = 0, syz = 0, sz = 0;
   for (int i = 0; i < n; ++i) {
-    const double x = xs[i] - mx, y = ys[i] - my;
-    const Eigen::Vector3d row(x, y, 1.0);
-    A += row * row.transpose();
-    rhs -= row * (x * x + y * y);
+    const double x = xs[i] - mx, y = ys[i] - my, z = x * x + y * y;
+    sxx += x * x, sxy += x * y, syy += y * y, sx += x, sy += y;
+    sxz += x * z, syz += y * z, sz += z;
   }
+  Eigen::Matrix3d A;
+  A << sxx, sxy, sx, sxy, syy, sy, sx, sy, static_cast<double>(n);
   Eigen::Vector3d sol;
-  if (!solveSym3(A, rhs, &sol)) return false;
+  if (!solveSym3(A, -Eigen::Vector3d(sxz, syz, sz), &sol)) return false;
   double a = -0.5 * sol[0], b = -0.5 * sol[1];
   double rr = a * a + b * b - sol[2];
   if (!(rr > 0)) return false;
   double rad = std::sqrt(rr);
-  for (int pass = 0; pass < 2; ++pass) {
+  bool beyond_gate = true;  // some point of the last iteration was more than 1 px off
+  for (int pass = 0; pass < 2 && beyond_gate; ++pass) {
     const double gate = pass == 0 ? std::numeric_limits<double>::infinity() : 1.0;
     for (int it = 0; it < 4; ++it) {
+      beyond_gate = false;
       // J = -(ux, uy, 1) with u the unit vector from the centre; the six distinct entries
       // of J^T J and J^T res accumulated as scalars.
       double hxx = 0, hxy = 0, hyy = 0, hx = 0, hy = 0, gx = 0, gy = 0, gr = 0;
@@ -113,6 +116,7 @@ bool fitCircle(const double* xs, const double* ys, int n, double* cx, double* cy
         const double d = std::sqrt(dx * dx + dy * dy);
         if (d < 1e-9) continue;
         const double res = d - rad;
+        beyond_gate = beyond_gate || std::abs(res) > 1.0;
         if (std::abs(res) > gate) continue;
         const double inv = 1.0 / d, ux = dx * inv, uy = dy * inv;
         hxx += ux * ux, hxy += ux * uy, hyy += uy * uy, hx += ux, hy += uy;
