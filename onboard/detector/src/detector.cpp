@@ -626,21 +626,23 @@ void MarkerDetector::subpixelCentre(const Candidate& cand, const RegionInfo& inf
       return clamp01((v - bg[par]) / c);
     };
     const int other_par = green_par ^ 1;
-    double alpha[6];  // t = -2 .. 3
-    for (int t = -2; t <= 3; ++t) {
+    const auto alphaAt = [&](int t) {
       const int par = t & 1;
-      if (ok[par])
-        alpha[t + 2] = coverage(raw(t, 0), par, t);
-      else if (par == other_par && ok[green_par])
-        // A red or blue site without contrast (blue on a dark board, every other line)
-        // takes the green sites above and below it across the scan line: for an edge
-        // within 45 degrees of across, their mean is at its distance from the edge to first
-        // order. (The green sites along the line are a pixel nearer and further, so their
-        // mean is the coverage at 2-px spacing: up to 0.5 px off, with the edge's phase.)
-        alpha[t + 2] = coverage(0.5 * (raw(t, -1) + raw(t, 1)), green_par, t);
-      else
-        alpha[t + 2] = -1.0;
-    }
+      if (ok[par]) return coverage(raw(t, 0), par, t);
+      // A red or blue site without contrast (blue on a dark board, every other line)
+      // takes the green sites above and below it across the scan line: for an edge
+      // within 45 degrees of across, their mean is at its distance from the edge to first
+      // order. (The green sites along the line are a pixel nearer and further, so their
+      // mean is the coverage at 2-px spacing: up to 0.5 px off, with the edge's phase.)
+      if (par == other_par && ok[green_par])
+        return coverage(0.5 * (raw(t, -1) + raw(t, 1)), green_par, t);
+      return -1.0;
+    };
+    // t = -2 .. 3; the outer two only stand in for a missing sample next to them.
+    double alpha[6];
+    for (int t = -1; t <= 2; ++t) alpha[t + 2] = alphaAt(t);
+    alpha[0] = alpha[1] < 0 ? alphaAt(-2) : 0.0;
+    alpha[5] = alpha[4] < 0 ? alphaAt(3) : 0.0;
     double sum = 0;
     for (int t = -1; t <= 2; ++t) {
       double a = alpha[t + 2];
