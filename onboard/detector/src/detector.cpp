@@ -350,13 +350,19 @@ inline void MarkerDetector::colourAt(int x, int y, int* b, int* g, int* r) const
   const std::uint8_t* r0 = image_.row(ym);
   const std::uint8_t* r1 = image_.row(y);
   const std::uint8_t* r2 = image_.row(yp);
-  // All five estimates, then a table pick: the Bayer site alternates from pixel to pixel
-  // in the flood fill, so a branch on it would be mispredicted half the time.
+  // All five estimates, then selects (conditional moves): the Bayer site alternates from
+  // pixel to pixel in the flood fill, so a branch on it would be mispredicted half the time,
+  // and a table pick from the estimates goes through memory.
   const int hs = r1[xm] + r1[xp], vs = r0[x] + r2[x];
-  const int v[5] = {r1[x], (hs + 1) >> 1, (vs + 1) >> 1, (hs + vs + 2) >> 2,
-                    (r0[xm] + r0[xp] + r2[xm] + r2[xp] + 2) >> 2};
-  const std::array<std::uint8_t, 3>& pick = bayer_pick_[((y & 1) << 1) | (x & 1)];
-  *b = v[pick[0]], *g = v[pick[1]], *r = v[pick[2]];
+  const int own = r1[x], h2 = (hs + 1) >> 1, v2 = (vs + 1) >> 1, cross = (hs + vs + 2) >> 2;
+  const int diag = (r0[xm] + r0[xp] + r2[xm] + r2[xp] + 2) >> 2;
+  const SiteKind kind = site_kind_[((y & 1) << 1) | (x & 1)];
+  const bool green = kind == SiteKind::kGreenRedBeside || kind == SiteKind::kGreenRedAbove;
+  const bool red_beside = kind == SiteKind::kGreenRedBeside;
+  const bool red = kind == SiteKind::kRed;
+  *g = green ? own : cross;
+  *r = green ? (red_beside ? h2 : v2) : (red ? own : diag);
+  *b = green ? (red_beside ? v2 : h2) : (red ? diag : own);
 }
 
 inline bool MarkerDetector::isMarkerPixel(int x, int y) const {
@@ -797,17 +803,12 @@ void MarkerDetector::detect(const ImageView& image, DetectionResult* out) {
   if (bayer) {
     for (int c = 0; c < 4; ++c) bayer_channel_[c] = bayerChannel(image.format, c & 1, c >> 1);
     for (int c = 0; c < 4; ++c) {
-      std::array<std::uint8_t, 3>& pick = bayer_pick_[static_cast<std::size_t>(c)];
       const int own = bayer_channel_[static_cast<std::size_t>(c)];
-      pick[static_cast<std::size_t>(own)] = 0;
-      if (own == 1) {
-        const int hch = bayer_channel_[static_cast<std::size_t>(c ^ 1)];  // left/right
-        pick[static_cast<std::size_t>(hch)] = 1;
-        pick[static_cast<std::size_t>(2 - hch)] = 2;
-      } else {
-        pick[1] = 3;
-        pick[static_cast<std::size_t>(2 - own)] = 4;
-      }
+      const int beside = bayer_channel_[static_cast<std::size_t>(c ^ 1)];  // left/right
+      site_kind_[static_cast<std::size_t>(c)] =
+          own == 2   ? SiteKind::kRed
+          : own == 0 ? SiteKind::kBlue
+                     : (beside == 2 ? SiteKind::kGreenRedBeside : SiteKind::kGreenRedAbove);
     }
     // With an even step every grid point has the same Bayer site: put it on red, whose raw
     // value is then the pixel's R estimate, for a one-load pre-test.

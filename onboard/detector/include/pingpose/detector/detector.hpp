@@ -162,9 +162,10 @@ class MarkerDetector {
   ImageView image_;
   int width_ = 0, height_ = 0;
   std::array<int, 4> bayer_channel_{};  // channel of the 2x2 cell position (y&1)*2+(x&1)
-  // Per cell position: which 3x3 estimate (own, horizontal pair, vertical pair, cross of
-  // four, diagonal four) gives B, G and R, so colourAt() has no data-dependent branch.
-  std::array<std::array<std::uint8_t, 3>, 4> bayer_pick_{};
+  // Per cell position: its own channel and, for green, where the red neighbours are; picks
+  // colourAt()'s 3x3 estimates.
+  enum class SiteKind : std::uint8_t { kRed, kBlue, kGreenRedBeside, kGreenRedAbove };
+  std::array<SiteKind, 4> site_kind_{};
   std::vector<std::uint32_t> labels_;
   std::uint32_t frame_base_ = 0;
   std::vector<std::int32_t> stack_;
