@@ -129,8 +129,10 @@ bool fitCircle(const double* xs, const double* ys, int n, double* cx, double* cy
       Eigen::Vector3d step;
       if (!solveSym3(H, Eigen::Vector3d(gx, gy, gr), &step)) return false;
       a += step[0], b += step[1], rad += step[2];
-      // 1e-4 px: far below the centre's noise (about 0.1 px).
-      if (step.squaredNorm() < 1e-8) break;
+      // Below 0.01 px the next step is smaller by the residual-to-radius ratio (about 0.005:
+      // Gauss-Newton's rate on a fit this good), 1e-4 px or less, far below the centre's
+      // noise (about 0.05 px).
+      if (step.squaredNorm() < 1e-4) break;
     }
   }
   if (!(rad > 0.5) || !std::isfinite(a) || !std::isfinite(b)) return false;
