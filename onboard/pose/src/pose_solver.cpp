@@ -148,9 +148,9 @@ std::optional<std::string> PoseConfig::validate() const {
 struct PoseSolver::Candidate {
   bool found = false;
   bool refined = false;
-  Eigen::Isometry3d T_camera_pattern = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d T_camera_pattern;  // read only when found (no fill per candidate)
   double eps = kInf;
-  std::array<Eigen::Vector2d, 4> reprojected{};
+  std::array<Eigen::Vector2d, 4> reprojected;
   int num_solutions = 0;
 };
 
@@ -305,6 +305,7 @@ __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
   Eigen::Matrix3d R = T_camera_pattern->linear();
   Eigen::Vector3d t = T_camera_pattern->translation();
   double start_sse = kInf, best_sse = kInf, prev_sse = kInf;
+  double prev_gain = 0, last_gain = 0;  // predicted gains of the last two steps
   Eigen::Matrix3d best_R = R;
   Eigen::Vector3d best_t = t;
   Lanes best_u{}, best_v{}, best_r2{};
@@ -338,6 +339,10 @@ __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
     // direction of a small planar pattern makes the remaining convergence linear and the
     // rest is far below the noise.
     if (sse >= prev_sse * (1.0 - 1e-3) || it == iterations) break;
+    // Gains shrink geometrically (linear convergence): two steps with gains G0, G1 predict
+    // a next gain of G1^2 / G0; below the threshold it would not be taken, so neither is
+    // the pass that builds it.
+    if (prev_gain > 0 && last_gain * last_gain < 1e-3 * sse * prev_gain) break;
     prev_sse = sse;
     // Jacobian rows d uv_k / d(w, d) = (d uv_k / d X_c) [-[X_c - c]x | I] for a rotation
     // about the markers' centroid c (about the camera centre, rotation and translation
@@ -370,6 +375,8 @@ __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
     double gain = 0;
     for (int a = 0; a < 6; ++a) gain -= g[a] * delta[a];
     if (gain < 1e-3 * sse) break;
+    prev_gain = last_gain;
+    last_gain = gain;
     // After the first step the model is good enough to give up a basin that cannot win.
     if (it >= 1 && sse - gain > hopeless_sse) break;
     // X_c -> dR (X_c - c) + c + d.
@@ -415,7 +422,7 @@ PoseEstimate PoseSolver::solve(const std::array<Eigen::Vector2d, 4>& points_px) 
   }
   for (int i = 0; i < 4; ++i)
     for (int j = i + 1; j < 4; ++j)
-      if ((points_px[i] - points_px[j]).norm() < kMinSeparationPx) {
+      if ((points_px[i] - points_px[j]).squaredNorm() < kMinSeparationPx * kMinSeparationPx) {
         est.reason = "two marker positions coincide";
         return est;
       }
@@ -426,7 +433,9 @@ PoseEstimate PoseSolver::solve(const std::array<Eigen::Vector2d, 4>& points_px) 
   std::array<Eigen::Vector3d, 4> bearing_in;
   const bool distorted = distorted_;
   for (int i = 0; i < 4; ++i) {
-    xy[i] = camera_.undistortPixel(points_px[i]);
+    xy[i] = distorted_ ? camera_.undistortPixel(points_px[i])
+                       : Eigen::Vector2d((points_px[i].x() - camera_.cx_px) / camera_.fx_px,
+                                         (points_px[i].y() - camera_.cy_px) / camera_.fy_px);
     if (!xy[i].allFinite() ||
         (distorted &&
          !((camera_.distortNormalized(xy[i]) - points_px[i]).norm() <= kUndistortTolerancePx))) {
