@@ -566,6 +566,10 @@ void MarkerDetector::subpixelCentre(const Candidate& cand, const RegionInfo& inf
   const double cx0 = cand.cx, cy0 = cand.cy, r0 = cand.r;
   // Only edges whose normal is within 45 degrees of the scan direction measure well.
   const double min_off = 0.7 * r0;
+  // An edge lies within -1.5 .. 2.5 px outwards of the line's first region pixel (a 4-pixel
+  // coverage window), so a line whose first pixel is nearer the centre than min_off - 2.5
+  // is not measured at all.
+  constexpr double kMaxEdgeShift = 2.5;
   constexpr double kMinContrast = 12.0;
   double* ex = edge_x_.data();
   double* ey = edge_y_.data();
@@ -677,6 +681,7 @@ void MarkerDetector::subpixelCentre(const Candidate& cand, const RegionInfo& inf
     double e;
     for (int side = 0; side < 2; ++side) {
       const int first = side == 0 ? xl : xr, last = side == 0 ? xr : xl, dir = side == 0 ? -1 : 1;
+      if (std::abs(first - cx0) + kMaxEdgeShift < min_off) continue;  // could only be dropped
       const auto raw = [&](int t, int s) {
         return static_cast<double>(rows[s + 1][first + t * dir]);
       };
@@ -698,6 +703,7 @@ void MarkerDetector::subpixelCentre(const Candidate& cand, const RegionInfo& inf
     double e;
     for (int side = 0; side < 2; ++side) {
       const int first = side == 0 ? yt : yb, last = side == 0 ? yb : yt, dir = side == 0 ? -1 : 1;
+      if (std::abs(first - cy0) + kMaxEdgeShift < min_off) continue;
       const auto raw = [&](int t, int s) {
         return static_cast<double>(image_.row(first + t * dir)[cols[s + 1]]);
       };
