@@ -280,36 +280,35 @@ struct ScanBounds {
   short r_min, g_slope, g_offset, b_slope, b_offset, bg_offset;
 };
 
-// Bytes p[4k + shift], k = 0..15, as sixteen 16-bit lanes in the order 0-3, 8-11, 4-7,
-// 12-15 (the pack works per 128-bit half); passMask16 undoes it once at the end.
-template <int shift>
-__attribute__((target("avx2"))) inline __m256i everyFourth16(const std::uint8_t* p) {
-  const __m256i lo = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p));
-  const __m256i hi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p + 32));
-  const __m256i byte = _mm256_set1_epi32(0xFF);
-  return _mm256_packs_epi32(_mm256_and_si256(_mm256_srli_epi32(lo, 8 * shift), byte),
-                            _mm256_and_si256(_mm256_srli_epi32(hi, 8 * shift), byte));
-}
-
 // The scan's pre-test for sixteen red sites at once: p, pu, pd point one pixel
 // left of the first site in its row and the rows above and below; reads 64 bytes of each.
-// Two mask bits per site, set when the site may be marker colour.
+// Two mask bits per site, set when the site may be marker colour. Site k is byte 1 of
+// 32-bit word k; its left and right neighbours are bytes 0 and 2, whose sum one
+// multiply-add of the masked word gives. The packs work per 128-bit half, so the sixteen
+// 16-bit lanes come in the order 0-3, 8-11, 4-7, 12-15; the end undoes that once.
 __attribute__((target("avx2"))) inline std::uint32_t passMask16(const std::uint8_t* p,
                                                                 const std::uint8_t* pu,
                                                                 const std::uint8_t* pd,
                                                                 const ScanBounds& k) {
+  const __m256i byte0 = _mm256_set1_epi32(0xFF), bytes02 = _mm256_set1_epi32(0x00FF00FF);
+  const __m256i ones = _mm256_set1_epi16(1);
+  __m256i r32[2], g32[2], b32[2];
+  for (int half = 0; half < 2; ++half) {
+    const __m256i c = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p + 32 * half));
+    const __m256i u = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pu + 32 * half));
+    const __m256i d = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pd + 32 * half));
+    r32[half] = _mm256_and_si256(_mm256_srli_epi32(c, 8), byte0);
+    g32[half] =
+        _mm256_add_epi32(_mm256_madd_epi16(_mm256_and_si256(c, bytes02), ones),
+                         _mm256_add_epi32(_mm256_and_si256(_mm256_srli_epi32(u, 8), byte0),
+                                          _mm256_and_si256(_mm256_srli_epi32(d, 8), byte0)));
+    b32[half] = _mm256_madd_epi16(
+        _mm256_add_epi16(_mm256_and_si256(u, bytes02), _mm256_and_si256(d, bytes02)), ones);
+  }
   const __m256i two = _mm256_set1_epi16(2);
-  const __m256i r = everyFourth16<1>(p);
-  const __m256i g = _mm256_srli_epi16(
-      _mm256_add_epi16(
-          _mm256_add_epi16(everyFourth16<0>(p), everyFourth16<2>(p)),
-          _mm256_add_epi16(_mm256_add_epi16(everyFourth16<1>(pu), everyFourth16<1>(pd)), two)),
-      2);
-  const __m256i b = _mm256_srli_epi16(
-      _mm256_add_epi16(
-          _mm256_add_epi16(everyFourth16<0>(pu), everyFourth16<2>(pu)),
-          _mm256_add_epi16(_mm256_add_epi16(everyFourth16<0>(pd), everyFourth16<2>(pd)), two)),
-      2);
+  const __m256i r = _mm256_packs_epi32(r32[0], r32[1]);
+  const __m256i g = _mm256_srli_epi16(_mm256_add_epi16(_mm256_packs_epi32(g32[0], g32[1]), two), 2);
+  const __m256i b = _mm256_srli_epi16(_mm256_add_epi16(_mm256_packs_epi32(b32[0], b32[1]), two), 2);
   const __m256i g_max =
       _mm256_add_epi16(_mm256_srli_epi16(_mm256_mullo_epi16(r, _mm256_set1_epi16(k.g_slope)), 8),
                        _mm256_set1_epi16(k.g_offset));
