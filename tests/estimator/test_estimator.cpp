@@ -16,9 +16,10 @@ ImageView viewOf(const cv::Mat& m, PixelFormat f) {
 const Eigen::Isometry3d kHoverBody = makeT_world_body({1.6, 0.0, 0.8}, 0.03, -0.02, kPi + 0.1);
 
 // The target, mean |error| <= 1 cm per axis and <= 0.5 deg per angle over the
-// operating range, holds on full-colour frames; on raw Bayer frames the sub-pixel centres
-// are about twice as noisy (0.10 vs 0.04 px) and the small pattern's tilt ambiguity turns
-// that into 1-1.5 cm in y and z at 3-3.5 m (docs/benchmarks.md). Both are asserted as measured.
+// operating range, holds on full-colour frames, also with the wrong (> 10 cm) frames
+// counted; on raw Bayer frames the sub-pixel centres are noisier (0.06 vs 0.04 px: one
+// colour sample per pixel) and the small pattern's flat tilt direction at 2.5-3.5 m turns
+// that into 1-1.6 cm in z (docs/benchmarks.md). Both are asserted as measured.
 TEST(Estimator, AccuracyOverOperatingRangeOnBgrFramesMeetsTheTarget) {
   eval::AccuracyOptions opt;
   opt.frames = 200;
@@ -31,6 +32,7 @@ TEST(Estimator, AccuracyOverOperatingRangeOnBgrFramesMeetsTheTarget) {
   EXPECT_GE(r.found, r.frames * 98 / 100);
   EXPECT_LE(r.wrong, r.frames / 100);
   for (int k = 0; k < 3; ++k) EXPECT_LE(r.error[k].mean, 0.01) << "axis " << k;
+  for (int k = 0; k < 3; ++k) EXPECT_LE(r.error_all[k].mean, 0.01) << "axis " << k;
   for (int k = 3; k < 6; ++k) EXPECT_LE(r.error[k].mean, degToRad(0.5)) << "angle " << k - 3;
 }
 
@@ -43,10 +45,12 @@ TEST(Estimator, AccuracyOverOperatingRangeOnRawBayerFrames) {
   std::cout << eval::AccuracyReport::markdownHeader() << r.markdownRow("rggb") << std::endl;
   ASSERT_GE(r.frames, 190);
   EXPECT_GE(r.found, r.frames * 97 / 100);
-  EXPECT_LE(r.wrong, r.frames * 5 / 100);  // tilt flips at 3-3.5 m
-  EXPECT_LE(r.error[0].mean, 0.01);
-  EXPECT_LE(r.error[1].mean, 0.015);
-  EXPECT_LE(r.error[2].mean, 0.02);
+  EXPECT_LE(r.wrong, r.frames * 4 / 100);  // least-squares optima far off at 2.8-3.5 m
+  EXPECT_LE(r.error[0].mean, 0.005);
+  EXPECT_LE(r.error[1].mean, 0.011);
+  EXPECT_LE(r.error[2].mean, 0.013);
+  EXPECT_LE(r.error_all[2].mean, 0.016);
+  EXPECT_LE(r.centre_error_px.mean, 0.07);
   for (int k = 3; k < 6; ++k) EXPECT_LE(r.error[k].mean, degToRad(0.5)) << "angle " << k - 3;
 }
 

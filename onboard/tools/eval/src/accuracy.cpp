@@ -70,7 +70,7 @@ AccuracyReport measureAccuracy(const CameraModel& camera, const Pattern& pattern
   sim::Renderer renderer(camera, pattern, options.render);
   Estimator estimator(camera, pattern, config);
   std::mt19937_64 rng(options.seed);
-  std::array<std::vector<double>, 6> errs;
+  std::array<std::vector<double>, 6> errs, errs_all;
   std::vector<double> centre_errs;
   cv::Mat image;
   sim::RenderTruth truth;
@@ -90,19 +90,22 @@ AccuracyReport measureAccuracy(const CameraModel& camera, const Pattern& pattern
     if (!e.found) continue;
     ++rep.found;
     const Eigen::Vector3d dp = e.T_world_body.translation() - Twb.translation();
+    const Eigen::Vector3d rpy_est = rollPitchYaw(e.T_world_body.linear());
+    const Eigen::Vector3d rpy_true = rollPitchYaw(Twb.linear());
+    std::array<double, 6> err;
+    for (int k = 0; k < 3; ++k) err[k] = std::abs(dp[k]);
+    for (int k = 0; k < 3; ++k) err[3 + k] = std::abs(wrapAngle(rpy_est[k] - rpy_true[k]));
+    for (int k = 0; k < 6; ++k) errs_all[k].push_back(err[k]);
     if (dp.norm() > 0.1) {
       ++rep.wrong;
       continue;
     }
-    const Eigen::Vector3d rpy_est = rollPitchYaw(e.T_world_body.linear());
-    const Eigen::Vector3d rpy_true = rollPitchYaw(Twb.linear());
-    for (int k = 0; k < 3; ++k) errs[k].push_back(std::abs(dp[k]));
-    for (int k = 0; k < 3; ++k)
-      errs[3 + k].push_back(std::abs(wrapAngle(rpy_est[k] - rpy_true[k])));
+    for (int k = 0; k < 6; ++k) errs[k].push_back(err[k]);
     for (int m = 0; m < 4; ++m)
       centre_errs.push_back((e.pose.image_px[m] - truth.marker_px[m]).norm());
   }
   for (int k = 0; k < 6; ++k) accumulate(errs[k], &rep.error[k]);
+  for (int k = 0; k < 6; ++k) accumulate(errs_all[k], &rep.error_all[k]);
   accumulate(centre_errs, &rep.centre_error_px);
   if (rep.frames > 0) {
     rep.mean_detect_us = detect_sum / rep.frames;
@@ -113,8 +116,8 @@ AccuracyReport measureAccuracy(const CameraModel& camera, const Pattern& pattern
 
 std::string AccuracyReport::markdownHeader() {
   return "| configuration | frames | found | wrong | x cm | y cm | z cm | roll deg | pitch deg | "
-         "yaw deg | centre px |\n"
-         "|---|---|---|---|---|---|---|---|---|---|---|\n";
+         "yaw deg | centre px | x / y / z cm, all found |\n"
+         "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
 }
 
 std::string AccuracyReport::markdownRow(const std::string& label) const {
@@ -122,12 +125,13 @@ std::string AccuracyReport::markdownRow(const std::string& label) const {
   std::snprintf(
       buf, sizeof buf,
       "| %s | %d | %.1f %% | %d | %.2f ± %.2f | %.2f ± %.2f | %.2f ± %.2f | %.3f ± %.3f | "
-      "%.3f ± %.3f | %.3f ± %.3f | %.3f |\n",
+      "%.3f ± %.3f | %.3f ± %.3f | %.3f | %.2f / %.2f / %.2f |\n",
       label.c_str(), frames, frames ? 100.0 * found / frames : 0.0, wrong, 100 * error[0].mean,
       100 * error[0].stddev, 100 * error[1].mean, 100 * error[1].stddev, 100 * error[2].mean,
       100 * error[2].stddev, radToDeg(error[3].mean), radToDeg(error[3].stddev),
       radToDeg(error[4].mean), radToDeg(error[4].stddev), radToDeg(error[5].mean),
-      radToDeg(error[5].stddev), centre_error_px.mean);
+      radToDeg(error[5].stddev), centre_error_px.mean, 100 * error_all[0].mean,
+      100 * error_all[1].mean, 100 * error_all[2].mean);
   return buf;
 }
 

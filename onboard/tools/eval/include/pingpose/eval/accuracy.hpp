@@ -37,10 +37,13 @@ struct AccuracyReport {
   int frames = 0;
   int found = 0;
   int wrong = 0;  // found, but position error over 0.1 m (a wrong solution, not noise)
-  // |estimate - truth| of the vehicle pose in W over found frames: x, y, z (m) and roll,
-  // pitch, yaw (rad).
+  // |estimate - truth| of the vehicle pose in W over the found frames that are not wrong:
+  // x, y, z (m) and roll, pitch, yaw (rad).
   std::array<AxisStats, 6> error;
-  // Marker centre error (px) against the rendered truth, over found frames.
+  // The same over every found frame, the wrong ones included.
+  std::array<AxisStats, 6> error_all;
+  // Marker centre error (px) against the rendered truth, over the found frames that are not
+  // wrong.
   AxisStats centre_error_px;
   double mean_detect_us = 0, mean_pose_us = 0;
 
