@@ -16,15 +16,12 @@ constexpr double kMinSeparationPx = 0.5;
 constexpr double kCollinearPx = 0.5;
 // Round trip of the undistortion; worse means the pixel has no preimage in front of the lens.
 constexpr double kUndistortTolerancePx = 1e-3;
-// A candidate is given up once its Gauss-Newton model predicts no squared error below
-// kHopelessFactor * best + kHopelessPx2, best being the smallest of the candidates refined
-// before it; at its first pass, with the model taken at the P3P solution itself, the margin is
-// wider (kHopelessFirst...). (Measured: the same choices over the benchmark's 256 noisy poses
-// and the accuracy sweep, about half the passes for the losing candidates.)
+// A candidate is given up once, after its first step, its Gauss-Newton model predicts no
+// squared error below kHopelessFactor * best + kHopelessPx2, best being the smallest of the
+// candidates refined before it. (Measured: the same choices over the benchmark's 256 noisy
+// poses and the accuracy sweep, a third fewer passes for the losing candidates.)
 constexpr double kHopelessFactor = 1.5;
 constexpr double kHopelessPx2 = 0.3;
-constexpr double kHopelessFirstFactor = 4.5;
-constexpr double kHopelessFirstPx2 = 1.9;
 
 // The four markers side by side, one per lane: each line of the Gauss-Newton pass below is
 // one vector operation over the markers (two SSE2 or one AVX operation).
@@ -269,7 +266,8 @@ bool PoseSolver::evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_
     if (!refining && s_px[k] > best_s_px) continue;
     double sse = 0;
     if (refining) {
-      c.refined = refine(image_px, best_sse, &c.T_camera_pattern, &c.eps, &c.reprojected, &sse);
+      c.refined = refine(image_px, kHopelessFactor * best_sse + kHopelessPx2, &c.T_camera_pattern,
+                         &c.eps, &c.reprojected, &sse);
     } else {
       bool in_front = false;
       if (!std::isfinite(c.eps))
@@ -296,7 +294,7 @@ namespace {
 template <bool kDistorted>
 __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
     const CameraModel& cam, const std::array<Eigen::Vector3d, 4>& markers, int iterations,
-    double best_other_sse, const std::array<Eigen::Vector2d, 4>& image_px,
+    double hopeless_sse, const std::array<Eigen::Vector2d, 4>& image_px,
     Eigen::Isometry3d* T_camera_pattern, double* eps, std::array<Eigen::Vector2d, 4>* reprojected,
     double* sse_out) {
   const Lanes mx = {markers[0].x(), markers[1].x(), markers[2].x(), markers[3].x()};
@@ -379,10 +377,8 @@ __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
     if (gain < 1e-3 * sse) break;
     prev_gain = last_gain;
     last_gain = gain;
-    // Give up a basin that cannot win (see kHopelessFactor).
-    const double hopeless = it == 0 ? kHopelessFirstFactor * best_other_sse + kHopelessFirstPx2
-                                    : kHopelessFactor * best_other_sse + kHopelessPx2;
-    if (sse - gain > hopeless) break;
+    // After the first step the model is good enough to give up a basin that cannot win.
+    if (it >= 1 && sse - gain > hopeless_sse) break;
     // X_c -> dR (X_c - c) + c + d.
     const Eigen::Matrix3d dR = rotationOfStep(Eigen::Vector3d(delta[0], delta[1], delta[2]));
     R = dR * R;
@@ -406,13 +402,13 @@ __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
 
 }  // namespace
 
-bool PoseSolver::refine(const std::array<Eigen::Vector2d, 4>& image_px, double best_other_sse,
+bool PoseSolver::refine(const std::array<Eigen::Vector2d, 4>& image_px, double hopeless_sse,
                         Eigen::Isometry3d* T_camera_pattern, double* eps,
                         std::array<Eigen::Vector2d, 4>* reprojected, double* sse) const {
   const int n = config_.refine_iterations;
-  return distorted_ ? gaussNewton<true>(camera_, pattern_.markers_m, n, best_other_sse, image_px,
+  return distorted_ ? gaussNewton<true>(camera_, pattern_.markers_m, n, hopeless_sse, image_px,
                                         T_camera_pattern, eps, reprojected, sse)
-                    : gaussNewton<false>(camera_, pattern_.markers_m, n, best_other_sse, image_px,
+                    : gaussNewton<false>(camera_, pattern_.markers_m, n, hopeless_sse, image_px,
                                          T_camera_pattern, eps, reprojected, sse);
 }
 

@@ -79,8 +79,8 @@ class PoseSolver {
   // Gauss-Newton on all four markers from *T_camera_pattern; keeps the best pose it visited
   // with its reprojection, eps and squared error (*sse; infinite when even the start has no
   // valid reprojection); true when that is better than the start. Gives up early once its
-  // linear model predicts it cannot come near best_other_sse (see kHopelessFactor).
-  bool refine(const std::array<Eigen::Vector2d, 4>& image_px, double best_other_sse,
+  // linear model predicts no squared error below hopeless_sse.
+  bool refine(const std::array<Eigen::Vector2d, 4>& image_px, double hopeless_sse,
               Eigen::Isometry3d* T_camera_pattern, double* eps,
               std::array<Eigen::Vector2d, 4>* reprojected, double* sse) const;
 
