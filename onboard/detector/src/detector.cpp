@@ -81,8 +81,8 @@ bool solveSym3(const Eigen::Matrix3d& A, const Eigen::Vector3d& b, Eigen::Vector
 }
 
 // Least-squares circle: algebraic (Kasa) start, then Gauss-Newton on geometric distances,
-// once more without the points further than 1 px off (when there are any). Returns false
-// when ill-posed.
+// once more without the points further than 1 px off (when there are any, or when the first
+// pass has not converged). Returns false when ill-posed.
 bool fitCircle(const double* xs, const double* ys, int n, double* cx, double* cy, double* r) {
   if (n < 5) return false;
   double mx = 0, my = 0;
@@ -103,8 +103,10 @@ bool fitCircle(const double* xs, const double* ys, int n, double* cx, double* cy
   if (!(rr > 0)) return false;
   double rad = std::sqrt(rr);
   bool beyond_gate = true;  // some point of the last iteration was more than 1 px off
-  for (int pass = 0; pass < 2 && beyond_gate; ++pass) {
+  bool converged = false;   // the last pass ended on a step below 0.01 px
+  for (int pass = 0; pass < 2 && (beyond_gate || !converged); ++pass) {
     const double gate = pass == 0 ? std::numeric_limits<double>::infinity() : 1.0;
+    converged = false;
     for (int it = 0; it < 4; ++it) {
       beyond_gate = false;
       // J = -(ux, uy, 1) with u the unit vector from the centre; the six distinct entries
@@ -132,7 +134,10 @@ bool fitCircle(const double* xs, const double* ys, int n, double* cx, double* cy
       // Below 0.01 px the next step is smaller by the residual-to-radius ratio (about 0.005:
       // Gauss-Newton's rate on a fit this good), 1e-4 px or less, far below the centre's
       // noise (about 0.05 px).
-      if (step.squaredNorm() < 1e-4) break;
+      if (step.squaredNorm() < 1e-4) {
+        converged = true;
+        break;
+      }
     }
   }
   if (!(rad > 0.5) || !std::isfinite(a) || !std::isfinite(b)) return false;

@@ -233,14 +233,17 @@ bool PoseSolver::evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_
                                      c.T_camera_pattern.translation().z() >
                                  1e-9;
     if (!in_front) continue;
-    if (solutions[k].exact) {
+    // (A distortion model can have a pole in front of the camera, so with distortion all
+    // four are reprojected here.)
+    if (solutions[k].exact && !distorted_) {
       Eigen::Vector2d s;
       if (!project(c.T_camera_pattern * pattern_.markers_m[3], &s)) continue;
       s_px[num] = (s - image_px[3]).norm();
       c.eps = kInf;  // not reprojected yet
     } else {
       c.eps = reprojectionError(c.T_camera_pattern, image_px, &c.reprojected, &in_front);
-      s_px[num] = c.eps;
+      if (!std::isfinite(c.eps)) continue;
+      s_px[num] = solutions[k].exact ? (c.reprojected[3] - image_px[3]).norm() : c.eps;
     }
     if (!std::isfinite(s_px[num])) continue;
     c.found = true;
