@@ -1,11 +1,13 @@
 #include "pingpose/detector/detector.hpp"
 
-#include <Eigen/Cholesky>
+#include <Eigen/Core>
 #include <algorithm>
 #include <bit>
 #include <cmath>
 #include <limits>
 #include <numbers>
+
+#include "pingpose/common/sym3.hpp"
 #if defined(__GNUC__) && defined(__x86_64__)
 #include <immintrin.h>
 #define PINGPOSE_AVX2_SCAN 1
@@ -61,21 +63,16 @@ bool classify(double b, double g, double r, const ColourThresholds& t) {
   return hueInRange(h, t.hue_min_deg, t.hue_max_deg);
 }
 
-// x = A^-1 b for a symmetric 3x3 A through its adjugate; false when A is (nearly) singular.
-// Eigen's LDLT costs several times more at this size (pivoting, a generic loop).
+// x = A^-1 b for a symmetric 3x3 A (common/sym3.hpp); false when A is (nearly) singular.
 bool solveSym3(const Eigen::Matrix3d& A, const Eigen::Vector3d& b, Eigen::Vector3d* x) {
-  const double c00 = A(1, 1) * A(2, 2) - A(1, 2) * A(1, 2);
-  const double c01 = A(0, 2) * A(1, 2) - A(0, 1) * A(2, 2);
-  const double c02 = A(0, 1) * A(1, 2) - A(0, 2) * A(1, 1);
-  const double c11 = A(0, 0) * A(2, 2) - A(0, 2) * A(0, 2);
-  const double c12 = A(0, 1) * A(0, 2) - A(0, 0) * A(1, 2);
-  const double c22 = A(0, 0) * A(1, 1) - A(0, 1) * A(0, 1);
-  const double det = A(0, 0) * c00 + A(0, 1) * c01 + A(0, 2) * c02;
+  double det;
+  const Sym3 c = adjugate({A(0, 0), A(0, 1), A(0, 2), A(1, 1), A(1, 2), A(2, 2)}, &det);
   const double scale = A.cwiseAbs().maxCoeff();
   if (!(std::abs(det) > 1e-13 * scale * scale * scale)) return false;
   const double id = 1.0 / det;
-  *x = Eigen::Vector3d(c00 * b[0] + c01 * b[1] + c02 * b[2], c01 * b[0] + c11 * b[1] + c12 * b[2],
-                       c02 * b[0] + c12 * b[1] + c22 * b[2]) *
+  *x = Eigen::Vector3d(c.xx * b[0] + c.xy * b[1] + c.xz * b[2],
+                       c.xy * b[0] + c.yy * b[1] + c.yz * b[2],
+                       c.xz * b[0] + c.yz * b[1] + c.zz * b[2]) *
        id;
   return x->allFinite();
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "pingpose/common/sym3.hpp"
 #include "pingpose/pose/p3p.hpp"
 
 namespace pingpose {
@@ -55,25 +56,15 @@ void distortWithJacobian(const CameraModel& c, const Lanes& x, const Lanes& y, L
   *j11 = c.fy_px * (radial + 2.0 * y * y * dradial + 6.0 * p1 * y + 2.0 * p2 * x);
 }
 
-// A symmetric 3x3 matrix by its upper triangle.
-struct Sym3 {
-  double xx, xy, xz, yy, yz, zz;
-};
-
-// Inverse through the adjugate: no chain of pivots, one division. False unless positive
-// definite (Sylvester's criterion, judged relative to the largest diagonal entry).
+// Inverse through the adjugate. False unless positive definite (Sylvester's criterion,
+// judged relative to the largest diagonal entry).
 [[gnu::always_inline]] inline bool invertSpd3(const Sym3& m, Sym3* inv) {
-  const double c00 = m.yy * m.zz - m.yz * m.yz;
-  const double c01 = m.xz * m.yz - m.xy * m.zz;
-  const double c02 = m.xy * m.yz - m.xz * m.yy;
-  const double c11 = m.xx * m.zz - m.xz * m.xz;
-  const double c12 = m.xy * m.xz - m.xx * m.yz;
-  const double c22 = m.xx * m.yy - m.xy * m.xy;
-  const double det = m.xx * c00 + m.xy * c01 + m.xz * c02;
+  double det;
+  const Sym3 c = adjugate(m, &det);
   const double tiny = 1e-14 * std::max(m.xx, std::max(m.yy, m.zz));
-  if (!(m.xx > tiny && c22 > tiny * tiny && det > tiny * tiny * tiny)) return false;
+  if (!(m.xx > tiny && c.zz > tiny * tiny && det > tiny * tiny * tiny)) return false;
   const double id = 1.0 / det;
-  *inv = {c00 * id, c01 * id, c02 * id, c11 * id, c12 * id, c22 * id};
+  *inv = {c.xx * id, c.xy * id, c.xz * id, c.yy * id, c.yz * id, c.zz * id};
   return true;
 }
 
