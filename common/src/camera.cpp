@@ -49,11 +49,11 @@ Eigen::Vector2d CameraModel::distortNormalized(const Eigen::Vector2d& xy) const 
       (1.0 + k[0] * r2 + k[1] * r4 + k[4] * r6) / (1.0 + k[5] * r2 + k[6] * r4 + k[7] * r6);
   const double xd = x * radial + 2.0 * k[2] * x * y + k[3] * (r2 + 2.0 * x * x);
   const double yd = y * radial + k[2] * (r2 + 2.0 * y * y) + 2.0 * k[3] * x * y;
-  return {fx_px * xd + cx_px, fy_px * yd + cy_px};
+  return pixelOfNormalized({xd, yd});
 }
 
 Eigen::Vector2d CameraModel::undistortPixel(const Eigen::Vector2d& uv) const {
-  Eigen::Vector2d xy((uv.x() - cx_px) / fx_px, (uv.y() - cy_px) / fy_px);
+  Eigen::Vector2d xy = normalizedOfPixel(uv);
   if (!hasDistortion()) return xy;
   // Newton's method on distort(xy) = uv with a finite-difference Jacobian: robust for the
   // strong barrel distortion of wide lenses where the fixed-point iteration stalls.
@@ -71,7 +71,7 @@ Eigen::Vector2d CameraModel::undistortPixel(const Eigen::Vector2d& uv) const {
     const double det = J.determinant();
     if (!(std::abs(det) > 1e-12)) break;
     xy -= J.inverse() * f;
-    if (!xy.allFinite()) return Eigen::Vector2d((uv.x() - cx_px) / fx_px, (uv.y() - cy_px) / fy_px);
+    if (!xy.allFinite()) return normalizedOfPixel(uv);
   }
   return xy;
 }
@@ -79,11 +79,7 @@ Eigen::Vector2d CameraModel::undistortPixel(const Eigen::Vector2d& uv) const {
 bool CameraModel::project(const Eigen::Vector3d& p, Eigen::Vector2d* uv) const {
   if (!(p.z() > 1e-9)) return false;
   const Eigen::Vector2d xy(p.x() / p.z(), p.y() / p.z());
-  if (!hasDistortion()) {
-    *uv = Eigen::Vector2d(fx_px * xy.x() + cx_px, fy_px * xy.y() + cy_px);
-  } else {
-    *uv = distortNormalized(xy);
-  }
+  *uv = hasDistortion() ? distortNormalized(xy) : pixelOfNormalized(xy);
   return uv->allFinite();
 }
 

@@ -64,10 +64,11 @@ bool classify(double b, double g, double r, const ColourThresholds& t) {
 }
 
 // x = A^-1 b for a symmetric 3x3 A (common/sym3.hpp); false when A is (nearly) singular.
-bool solveSym3(const Eigen::Matrix3d& A, const Eigen::Vector3d& b, Eigen::Vector3d* x) {
+bool solveSym3(const Sym3& A, const Eigen::Vector3d& b, Eigen::Vector3d* x) {
   double det;
-  const Sym3 c = adjugate({A(0, 0), A(0, 1), A(0, 2), A(1, 1), A(1, 2), A(2, 2)}, &det);
-  const double scale = A.cwiseAbs().maxCoeff();
+  const Sym3 c = adjugate(A, &det);
+  const double scale = std::max({std::abs(A.xx), std::abs(A.xy), std::abs(A.xz), std::abs(A.yy),
+                                 std::abs(A.yz), std::abs(A.zz)});
   if (!(std::abs(det) > 1e-13 * scale * scale * scale)) return false;
   const double id = 1.0 / det;
   *x = Eigen::Vector3d(c.xx * b[0] + c.xy * b[1] + c.xz * b[2],
@@ -91,10 +92,10 @@ bool fitCircle(const double* xs, const double* ys, int n, double* cx, double* cy
     sxx += x * x, sxy += x * y, syy += y * y, sx += x, sy += y;
     sxz += x * z, syz += y * z, sz += z;
   }
-  Eigen::Matrix3d A;
-  A << sxx, sxy, sx, sxy, syy, sy, sx, sy, static_cast<double>(n);
   Eigen::Vector3d sol;
-  if (!solveSym3(A, -Eigen::Vector3d(sxz, syz, sz), &sol)) return false;
+  if (!solveSym3({sxx, sxy, sx, syy, sy, static_cast<double>(n)}, -Eigen::Vector3d(sxz, syz, sz),
+                 &sol))
+    return false;
   double a = -0.5 * sol[0], b = -0.5 * sol[1];
   double rr = a * a + b * b - sol[2];
   if (!(rr > 0)) return false;
@@ -123,10 +124,10 @@ bool fitCircle(const double* xs, const double* ys, int n, double* cx, double* cy
         ++used;
       }
       if (used < 5) return false;
-      Eigen::Matrix3d H;
-      H << hxx, hxy, hx, hxy, hyy, hy, hx, hy, static_cast<double>(used);
       Eigen::Vector3d step;
-      if (!solveSym3(H, Eigen::Vector3d(gx, gy, gr), &step)) return false;
+      if (!solveSym3({hxx, hxy, hx, hyy, hy, static_cast<double>(used)},
+                     Eigen::Vector3d(gx, gy, gr), &step))
+        return false;
       a += step[0], b += step[1], rad += step[2];
       // Below 0.01 px the next step is smaller by the residual-to-radius ratio (about 0.005:
       // Gauss-Newton's rate on a fit this good), 1e-4 px or less, far below the centre's
@@ -528,10 +529,10 @@ bool MarkerDetector::circleTest(int begin, int end, const RegionInfo& info, doub
           sz += z, ++m;
     }
     if (m < 6) break;
-    Eigen::Matrix3d A;
-    A << sxx, sxy, sx, sxy, syy, sy, sx, sy, m;
     Eigen::Vector3d sol;
-    if (!solveSym3(A, -Eigen::Vector3d(sxz, syz, sz), &sol)) break;
+    if (!solveSym3({sxx, sxy, sx, syy, sy, static_cast<double>(m)}, -Eigen::Vector3d(sxz, syz, sz),
+                   &sol))
+      break;
     const double a = -0.5 * sol[0], b = -0.5 * sol[1], rr = a * a + b * b - sol[2];
     if (!(rr > 1.0)) break;
     cx += a, cy += b, r = std::sqrt(rr);

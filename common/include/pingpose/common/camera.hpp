@@ -31,6 +31,13 @@ struct CameraModel {
   // Empty when valid; otherwise a message naming the offending field.
   std::optional<std::string> validate() const;
 
+  // The pinhole part alone: normalised coordinates (x/z, y/z) <-> pixels, no distortion.
+  Eigen::Vector2d pixelOfNormalized(const Eigen::Vector2d& xy) const {
+    return {fx_px * xy.x() + cx_px, fy_px * xy.y() + cy_px};
+  }
+  Eigen::Vector2d normalizedOfPixel(const Eigen::Vector2d& uv_px) const {
+    return {(uv_px.x() - cx_px) / fx_px, (uv_px.y() - cy_px) / fy_px};
+  }
   // Normalised undistorted coordinates (x/z, y/z) -> distorted pixel.
   Eigen::Vector2d distortNormalized(const Eigen::Vector2d& xy) const;
   // Distorted pixel -> normalised undistorted coordinates (iterative inverse; exact to

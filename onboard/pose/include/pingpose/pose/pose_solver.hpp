@@ -71,7 +71,7 @@ class PoseSolver {
   struct Candidate;
   bool evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_px,
                           const std::array<Eigen::Vector3d, 4>& bearings, Candidate* best) const;
-  // CameraModel::project(), the pinhole case written out.
+  // CameraModel::project() without its per-call distortion check (distorted_ is known).
   bool project(const Eigen::Vector3d& X_camera, Eigen::Vector2d* uv) const;
   double reprojectionError(const Eigen::Isometry3d& T_camera_pattern,
                            const std::array<Eigen::Vector2d, 4>& image_px,
