@@ -28,7 +28,7 @@ double bearingMismatchRad(const P3PSolution& s, const Pattern& pattern, const Pr
   double worst = 0;
   for (int i = 0; i < 3; ++i) {
     const Eigen::Vector3d to_marker =
-        s.R_canonical_camera.transpose() * (pattern.markers_m[i] - s.position_canonical_m);
+        s.R_camera_canonical * (pattern.markers_m[i] - s.position_canonical_m);
     worst = std::max(worst, std::acos(std::clamp(to_marker.normalized().dot(p.f[i]), -1.0, 1.0)));
   }
   return worst;
@@ -40,8 +40,8 @@ int bestByS(const std::array<P3PSolution, 4>& sol, int n, const Pattern& pattern
   int best = -1;
   double best_cos = -2;
   for (int k = 0; k < n; ++k) {
-    const Eigen::Vector3d to_s = sol[k].R_canonical_camera.transpose() *
-                                 (pattern.markers_m[3] - sol[k].position_canonical_m);
+    const Eigen::Vector3d to_s =
+        sol[k].R_camera_canonical * (pattern.markers_m[3] - sol[k].position_canonical_m);
     const double c = to_s.normalized().dot(p.f[3]);
     if (c > best_cos) {
       best_cos = c;
@@ -144,7 +144,8 @@ TEST(P3P, ExactCorrespondencesOverTheOperatingRangeRobustSelection) {
     }
     const double e = (sol[b].position_canonical_m - p.T_pattern_camera.translation()).norm();
     pos_err.push_back(e);
-    rot_err.push_back(test::rotationAngle(sol[b].R_canonical_camera, p.T_pattern_camera.linear()));
+    rot_err.push_back(
+        test::rotationAngle(sol[b].R_camera_canonical.transpose(), p.T_pattern_camera.linear()));
     within += e <= 1e-6;
   }
   const double pct = 100.0 * within / kPoses;

@@ -96,6 +96,38 @@ TEST(PoseSolver, ExactInputIsRecoveredWithConfidenceOne) {
   EXPECT_LE(bad, 1);
 }
 
+// The pattern frame is only a name: markers given in a frame rotated and shifted against
+// the canonical one (LR along x here, not y) and the same images give the same pose in
+// that frame, noisy or not.
+TEST(PoseSolver, PatternFrameOtherThanTheCanonicalOneGivesThePoseInIt) {
+  const CameraModel cam = CameraModel::defaultVga();
+  const Pattern pattern;
+  Eigen::Isometry3d T_other_pattern = Eigen::Isometry3d::Identity();
+  T_other_pattern.linear() =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.2, -0.3, 1.0).normalized()).toRotationMatrix();
+  T_other_pattern.translation() = Eigen::Vector3d(0.3, -1.2, 0.05);
+  Pattern other = pattern;
+  for (auto& m : other.markers_m) m = T_other_pattern * m;
+  ASSERT_FALSE(other.validate());
+  const PoseSolver solver(cam, pattern, PoseConfig{});
+  const PoseSolver other_solver(cam, other, PoseConfig{});
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.3);
+  int n = 0;
+  for (const auto& T_cp : samplePoses(500, 6)) {
+    auto px = test::projectMarkers(cam, pattern, T_cp);
+    if (++n % 2 == 0)
+      for (auto& p : px) p += Eigen::Vector2d(noise(rng), noise(rng));
+    const PoseEstimate a = solver.solve(px);
+    const PoseEstimate b = other_solver.solve(px);
+    ASSERT_TRUE(a.valid && b.valid) << a.reason << b.reason;
+    const Eigen::Isometry3d expected = T_other_pattern * a.T_pattern_camera;
+    EXPECT_LT((b.T_pattern_camera.translation() - expected.translation()).norm(), 1e-6);
+    EXPECT_LT(test::rotationAngle(b.T_pattern_camera.linear(), expected.linear()), 1e-6);
+    EXPECT_NEAR(b.reprojection_error_px, a.reprojection_error_px, 1e-6);
+  }
+}
+
 // Sum of squared reprojection errors: what the refinement minimises.
 double squaredError(const PoseEstimate& e) {
   double sse = 0;
@@ -144,6 +176,103 @@ TEST(PoseSolver, NoisyPixelsGiveSmallErrorsAndRefinementLowersEps) {
   EXPECT_LT(test::quantile(err_ref, 0.5), 0.15);
   EXPECT_LT(test::quantile(err_ref, 0.95), 1.0);
   EXPECT_LT(test::quantile(err_ref, 0.5), 0.9 * test::quantile(err_raw, 0.5));
+}
+
+// Independent reference for the early stops of the refinement (the give-up of a candidate
+// whose model cannot win, the stop of one that reached a basin already refined, the
+// convergence tests): a plain Levenberg-Marquardt on the squared pixel error with a
+// numerical Jacobian, run to a tight optimum.
+double sseOf(const CameraModel& cam, const Pattern& pattern, const Eigen::Isometry3d& T_cp,
+             const std::array<Eigen::Vector2d, 4>& px) {
+  double sse = 0;
+  for (int i = 0; i < 4; ++i) {
+    Eigen::Vector2d uv;
+    if (!cam.project(T_cp * pattern.markers_m[i], &uv)) return 1e300;
+    sse += (uv - px[i]).squaredNorm();
+  }
+  return sse;
+}
+
+Eigen::Isometry3d perturbed(const Eigen::Isometry3d& T, const Eigen::Matrix<double, 6, 1>& d) {
+  Eigen::Isometry3d out = T;
+  const Eigen::Vector3d w = d.head<3>();
+  if (w.norm() > 0) out.linear() = Eigen::AngleAxisd(w.norm(), w.normalized()) * T.linear();
+  out.translation() = T.translation() + d.tail<3>();
+  return out;
+}
+
+double referenceOptimum(const CameraModel& cam, const Pattern& pattern, Eigen::Isometry3d T,
+                        const std::array<Eigen::Vector2d, 4>& px,
+                        Eigen::Isometry3d* out = nullptr) {
+  double lambda = 1e-3;
+  double sse = sseOf(cam, pattern, T, px);
+  for (int it = 0; it < 200 && lambda < 1e12; ++it) {
+    const auto residuals = [&](const Eigen::Isometry3d& P) {
+      Eigen::Matrix<double, 8, 1> r;
+      for (int i = 0; i < 4; ++i) {
+        Eigen::Vector2d uv;
+        cam.project(P * pattern.markers_m[i], &uv);
+        r.segment<2>(2 * i) = uv - px[i];
+      }
+      return r;
+    };
+    const Eigen::Matrix<double, 8, 1> r = residuals(T);
+    Eigen::Matrix<double, 8, 6> J;
+    for (int k = 0; k < 6; ++k) {
+      Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Zero();
+      d[k] = 1e-7;
+      J.col(k) = (residuals(perturbed(T, d)) - residuals(perturbed(T, -d))) / 2e-7;
+    }
+    Eigen::Matrix<double, 6, 6> H = J.transpose() * J;
+    H.diagonal() *= 1.0 + lambda;
+    const Eigen::Matrix<double, 6, 1> step = -H.ldlt().solve(J.transpose() * r);
+    const Eigen::Isometry3d next = perturbed(T, step);
+    const double next_sse = sseOf(cam, pattern, next, px);
+    if (next_sse < sse) {
+      const bool tiny = sse - next_sse < 1e-12 * (1.0 + sse);
+      T = next;
+      sse = next_sse;
+      lambda *= 0.3;
+      if (tiny) break;
+    } else {
+      lambda *= 10;
+    }
+  }
+  if (out) *out = T;
+  return sse;
+}
+
+TEST(PoseSolver, EarlyStopsOfTheRefinementDoNotLoseTheOptimum) {
+  const CameraModel cam = CameraModel::defaultVga();
+  const Pattern pattern;
+  const PoseSolver solver(cam, pattern, PoseConfig{});
+  std::mt19937_64 rng(41);
+  std::normal_distribution<double> noise(0.0, 0.3);
+  int lost_basin = 0, not_converged = 0, n = 0;
+  for (const auto& T_cp : samplePoses(2000, 43)) {
+    auto px = test::projectMarkers(cam, pattern, T_cp);
+    for (auto& p : px) p += Eigen::Vector2d(noise(rng), noise(rng));
+    const PoseEstimate e = solver.solve(px);
+    ASSERT_TRUE(e.valid) << e.reason;
+    ++n;
+    const double ours = squaredError(e);
+    const double tol = 1e-3 + 2e-3 * ours;
+    // The optimum the solver's answer converges to: it stopped close to it (the tolerance
+    // of its stopping rule; the remaining convergence along the flat tilt direction is
+    // linear and moves the pose within its noise).
+    Eigen::Isometry3d T_own;
+    const double own = referenceOptimum(cam, pattern, e.T_pattern_camera.inverse(), px, &T_own);
+    not_converged += ours > own + tol;
+    // That optimum is the truth's (the one a candidate started at the right P3P root is
+    // after) or a better one.
+    lost_basin += own > referenceOptimum(cam, pattern, T_cp, px) + tol;
+  }
+  std::printf(
+      "[early stops] of %d noisy solves: %d not within tolerance of their optimum, "
+      "%d in a worse basin than the truth's\n",
+      n, not_converged, lost_basin);
+  EXPECT_LE(not_converged, n / 100);
+  EXPECT_LE(lost_basin, n / 500);
 }
 
 TEST(PoseSolver, AWrongMarkerGivesLowConfidence) {

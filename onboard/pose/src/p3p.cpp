@@ -140,14 +140,16 @@ int solveP3P(const Eigen::Vector3d& f_L, const Eigen::Vector3d& f_M, const Eigen
     // Not a root of the real problem; a near root only has to be roughly on circle w.
     if (!(std::abs(r_M - r_w) <= (exact ? 1e-4 : 0.25) * r_w)) continue;
     // delta = atan2(z_M, x_M): the canonical frame is I rotated about y so M = (r_w, 0, 0).
+    // R_camera_canonical = A_cam A_int^T R_can_int^T, with A_int the rotation about z_I that
+    // takes x_I to P->R and R_can_int = [cd 0 sd; 0 1 0; -sd 0 cd]; the last two written out.
     const double cd = x_M / r_M, sd = z_M / r_M;
-    Eigen::Matrix3d R_can_int;
-    R_can_int << cd, 0.0, sd, 0.0, 1.0, 0.0, -sd, 0.0, cd;
-    Eigen::Matrix3d A_int;
     const double ux = a_x / a_norm, uy = a_y / a_norm;
-    A_int << ux, -uy, 0.0, uy, ux, 0.0, 0.0, 0.0, 1.0;
+    Eigen::Matrix3d M;
+    M << ux * cd, uy, -ux * sd,  //
+        -uy * cd, ux, uy * sd,   //
+        sd, 0.0, cd;
     P3PSolution& out = (*solutions)[count++];
-    out.R_canonical_camera = R_can_int * (A_int * A_cam.transpose());
+    out.R_camera_canonical.noalias() = A_cam * M;
     out.position_canonical_m = Eigen::Vector3d(p_x * cd, p_y, -p_x * sd);
     out.root = x;
     out.exact = exact;

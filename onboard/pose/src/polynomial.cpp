@@ -180,15 +180,20 @@ int derivativeCascade(const Monic<4>& p, double lo, double hi, double scale, dou
   return rootsBetweenKnots(p, knots2.data(), k2, scale, out);
 }
 
-// Kioustelidis' bound: every positive root of x^4 + a3 x^3 + ... + a0 is below
-// 2 max over the negative a_i of |a_i|^(1 / (4 - i)); 0 when no coefficient is negative.
-double positiveRootBound(double a3, double a2, double a1, double a0) {
-  double m = 0.0;
-  if (a3 < 0) m = -a3;
-  if (a2 < 0) m = std::max(m, std::sqrt(-a2));
-  if (a1 < 0) m = std::max(m, std::cbrt(-a1));
-  if (a0 < 0) m = std::max(m, std::sqrt(std::sqrt(-a0)));
-  return 2.0 * m;
+// min(limit, Kioustelidis' bound): every positive root of x^4 + a3 x^3 + ... + a0 is below
+// 2 max over the negative a_i of |a_i|^(1 / (4 - i)) (0 when no coefficient is negative).
+// A term's root is taken only when it can raise the maximum, and none once the maximum
+// reaches limit / 2 (libm's cbrt alone was 2 % of the P4P).
+double positiveRootBound(double a3, double a2, double a1, double a0, double limit) {
+  const double half = 0.5 * limit;
+  double m = a3 < 0 ? -a3 : 0.0;
+  if (m >= half) return limit;
+  if (a2 < 0 && -a2 > m * m) m = std::sqrt(-a2);
+  if (m >= half) return limit;
+  if (a0 < 0 && -a0 > (m * m) * (m * m)) m = std::sqrt(std::sqrt(-a0));
+  if (m >= half) return limit;
+  if (a1 < 0 && -a1 > m * m * m) m = std::cbrt(-a1);
+  return std::min(limit, 2.0 * m);
 }
 
 }  // namespace
@@ -211,8 +216,9 @@ int realQuarticRootsInInterval(const std::array<double, 5>& c, double lo, double
 
   // Newton from above the largest and from below the smallest real root (start points
   // tightened by root bounds), then divide out both and solve the quadratic left over.
-  const double start_hi = std::min(hi, positiveRootBound(a[3], a[2], a[1], a[0]));
-  const double start_lo = std::max(lo, -positiveRootBound(-a[3], a[2], -a[1], a[0]));
+  // (A bound on the negative roots is one on the positive roots of p(-x).)
+  const double start_hi = hi > 0 ? positiveRootBound(a[3], a[2], a[1], a[0], hi) : hi;
+  const double start_lo = lo < 0 ? -positiveRootBound(-a[3], a[2], -a[1], a[0], -lo) : lo;
   std::array<double, 4> r{};
   int n = 0;
   bool converged = false;

@@ -23,6 +23,12 @@ constexpr double kUndistortTolerancePx = 1e-3;
 // poses and the accuracy sweep, and the P4P 11 % faster.)
 constexpr double kHopelessFactor = 1.5;
 constexpr double kHopelessPx2 = 0.3;
+// A candidate whose four reprojections come within this (sum of squares) of those of an
+// optimum an earlier candidate converged to is in that basin and can end no better (GN's
+// model: SSE(x) ~ SSE(x*) + |proj(x) - proj(x*)|^2 about a minimum x*); it is not
+// refined further. (Measured: on the benchmark's 256 noisy poses the P4P 7 % faster, bench
+// error 153.355 -> 153.34 mm; the same wrong frames in the accuracy sweep.)
+constexpr double kSameBasinPx2 = 0.01;
 
 // The four markers side by side, one per lane: each line of the Gauss-Newton pass below is
 // one vector operation over the markers (two SSE2 or one AVX operation).
@@ -154,6 +160,7 @@ PoseSolver::PoseSolver(const CameraModel& camera, const Pattern& pattern, const 
   distorted_ = camera_.hasDistortion();
   sort_order_ = pattern_.sortOrder();
   T_canonical_pattern_ = T_pattern_canonical_.inverse(Eigen::Isometry);
+  canonical_is_pattern_ = T_canonical_pattern_.linear() == Eigen::Matrix3d::Identity();
   half_base_m_ = 0.5 * (pattern_.marker(MarkerId::R) - pattern_.marker(MarkerId::L)).norm();
   // validate() keeps M within 0.5 mm of the bisector; refinement absorbs the rest.
   offset_m_ = (T_canonical_pattern_ * pattern_.marker(MarkerId::M)).x();
@@ -209,11 +216,14 @@ bool PoseSolver::evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_
   double best_s_px = kInf;
   for (int k = 0; k < considered; ++k) {
     // T_camera_pattern = T_canonical_camera^-1 T_canonical_pattern.
-    const Eigen::Matrix3d Rt = solutions[k].R_canonical_camera.transpose();
+    const Eigen::Matrix3d& Rcc = solutions[k].R_camera_canonical;
     Candidate& c = cands[num];
-    c.T_camera_pattern.linear() = Rt * T_canonical_pattern_.linear();
-    c.T_camera_pattern.translation() =
-        Rt * (T_canonical_pattern_.translation() - solutions[k].position_canonical_m);
+    if (canonical_is_pattern_)
+      c.T_camera_pattern.linear() = Rcc;
+    else
+      c.T_camera_pattern.linear().noalias() = Rcc * T_canonical_pattern_.linear();
+    c.T_camera_pattern.translation().noalias() =
+        Rcc * (T_canonical_pattern_.translation() - solutions[k].position_canonical_m);
     // An exact solution needs only S here (the refinement or the pick below reprojects all
     // four); a near one is judged on all four.
     bool in_front = true;
@@ -251,6 +261,8 @@ bool PoseSolver::evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_
     for (int j = i; j > 0 && s_px[order[j]] < s_px[order[j - 1]]; --j)
       std::swap(order[j], order[j - 1]);
   double best_sse = kInf;
+  std::array<const std::array<Eigen::Vector2d, 4>*, 4> optima{};
+  int num_optima = 0;
   for (int o = 0; o < num; ++o) {
     const int k = order[o];
     Candidate& c = cands[k];
@@ -258,8 +270,10 @@ bool PoseSolver::evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_
     if (!refining && s_px[k] > best_s_px) continue;
     double sse = 0;
     if (refining) {
-      c.refined = refine(image_px, kHopelessFactor * best_sse + kHopelessPx2, &c.T_camera_pattern,
-                         &c.eps, &c.reprojected, &sse);
+      bool converged = false;
+      c.refined = refine(image_px, kHopelessFactor * best_sse + kHopelessPx2, optima.data(),
+                         num_optima, &c.T_camera_pattern, &c.eps, &c.reprojected, &sse, &converged);
+      if (converged) optima[num_optima++] = &c.reprojected;
     } else {
       bool in_front = false;
       if (!std::isfinite(c.eps))
@@ -286,9 +300,9 @@ namespace {
 template <bool kDistorted>
 __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
     const CameraModel& cam, const std::array<Eigen::Vector3d, 4>& markers, int iterations,
-    double hopeless_sse, const std::array<Eigen::Vector2d, 4>& image_px,
-    Eigen::Isometry3d* T_camera_pattern, double* eps, std::array<Eigen::Vector2d, 4>* reprojected,
-    double* sse_out) {
+    double hopeless_sse, const std::array<Eigen::Vector2d, 4>* const* optima, int num_optima,
+    const std::array<Eigen::Vector2d, 4>& image_px, Eigen::Isometry3d* T_camera_pattern,
+    double* eps, std::array<Eigen::Vector2d, 4>* reprojected, double* sse_out, bool* converged) {
   const Lanes mx = {markers[0].x(), markers[1].x(), markers[2].x(), markers[3].x()};
   const Lanes my = {markers[0].y(), markers[1].y(), markers[2].y(), markers[3].y()};
   const Lanes mz = {markers[0].z(), markers[1].z(), markers[2].z(), markers[3].z()};
@@ -301,6 +315,14 @@ __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
   Eigen::Matrix3d best_R = R;
   Eigen::Vector3d best_t = t;
   Lanes best_u{}, best_v{}, best_r2{};
+  Lanes opt_u[3], opt_v[3];
+  num_optima = std::min(num_optima, 3);
+  for (int j = 0; j < num_optima; ++j) {
+    const auto& o = *optima[j];
+    opt_u[j] = Lanes{o[0].x(), o[1].x(), o[2].x(), o[3].x()};
+    opt_v[j] = Lanes{o[0].y(), o[1].y(), o[2].y(), o[3].y()};
+  }
+  *converged = false;
   // Each pass scores the pose first and builds the normal equations only when it goes on.
   for (int it = 0; it <= iterations; ++it) {
     const Lanes X = R(0, 0) * mx + R(0, 1) * my + R(0, 2) * mz + t.x();
@@ -330,11 +352,24 @@ __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
     // Stop once the last step gained less than 1e-3 of the squared error: the flat tilt
     // direction of a small planar pattern makes the remaining convergence linear and the
     // rest is far below the noise.
-    if (sse >= prev_sse * (1.0 - 1e-3) || it == iterations) break;
+    if (sse >= prev_sse * (1.0 - 1e-3)) {
+      *converged = true;
+      break;
+    }
+    if (it == iterations) break;
+    bool visited = false;
+    for (int j = 0; j < num_optima; ++j) {
+      const Lanes du = u - opt_u[j], dv = v - opt_v[j];
+      visited = visited || laneSum(du * du + dv * dv) < kSameBasinPx2;
+    }
+    if (visited) break;
     // Gains shrink geometrically (linear convergence): two steps with gains G0, G1 predict
     // a next gain of G1^2 / G0; below the threshold it would not be taken, so neither is
     // the pass that builds it.
-    if (prev_gain > 0 && last_gain * last_gain < 1e-3 * sse * prev_gain) break;
+    if (prev_gain > 0 && last_gain * last_gain < 1e-3 * sse * prev_gain) {
+      *converged = true;
+      break;
+    }
     prev_sse = sse;
     // Jacobian rows d uv_k / d(w, d) = (d uv_k / d X_c) [-[X_c - c]x | I] for a rotation
     // about the markers' centroid c (about the camera centre, rotation and translation
@@ -366,7 +401,10 @@ __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
     // threshold the step is not worth a pass to score it.
     double gain = 0;
     for (int a = 0; a < 6; ++a) gain -= g[a] * delta[a];
-    if (gain < 1e-3 * sse) break;
+    if (gain < 1e-3 * sse) {
+      *converged = true;
+      break;
+    }
     prev_gain = last_gain;
     last_gain = gain;
     // After the first step the model is good enough to give up a basin that cannot win.
@@ -378,7 +416,10 @@ __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
     // Converged (1e-9 rad / 1e-9 m); the last update is not worth another pass.
     double step2 = 0;
     for (double d : delta) step2 += d * d;
-    if (step2 < 1e-18) break;
+    if (step2 < 1e-18) {
+      *converged = true;
+      break;
+    }
   }
   *sse_out = best_sse;
   if (!(best_sse < kInf)) return false;
@@ -395,13 +436,16 @@ __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
 }  // namespace
 
 bool PoseSolver::refine(const std::array<Eigen::Vector2d, 4>& image_px, double hopeless_sse,
+                        const std::array<Eigen::Vector2d, 4>* const* optima, int num_optima,
                         Eigen::Isometry3d* T_camera_pattern, double* eps,
-                        std::array<Eigen::Vector2d, 4>* reprojected, double* sse) const {
+                        std::array<Eigen::Vector2d, 4>* reprojected, double* sse,
+                        bool* converged) const {
   const int n = config_.refine_iterations;
-  return distorted_ ? gaussNewton<true>(camera_, pattern_.markers_m, n, hopeless_sse, image_px,
-                                        T_camera_pattern, eps, reprojected, sse)
-                    : gaussNewton<false>(camera_, pattern_.markers_m, n, hopeless_sse, image_px,
-                                         T_camera_pattern, eps, reprojected, sse);
+  return distorted_
+             ? gaussNewton<true>(camera_, pattern_.markers_m, n, hopeless_sse, optima, num_optima,
+                                 image_px, T_camera_pattern, eps, reprojected, sse, converged)
+             : gaussNewton<false>(camera_, pattern_.markers_m, n, hopeless_sse, optima, num_optima,
+                                  image_px, T_camera_pattern, eps, reprojected, sse, converged);
 }
 
 PoseEstimate PoseSolver::solve(const std::array<Eigen::Vector2d, 4>& points_px) const {

@@ -8,8 +8,9 @@
 namespace pingpose {
 
 struct P3PSolution {
-  // Camera pose in the canonical pattern frame: X_canonical = R * X_camera + position.
-  Eigen::Matrix3d R_canonical_camera = Eigen::Matrix3d::Identity();
+  // Camera pose in the canonical pattern frame: X_canonical = R^T * X_camera + position,
+  // R = R_camera_canonical (the form a pose of the pattern in the camera frame is built from).
+  Eigen::Matrix3d R_camera_canonical = Eigen::Matrix3d::Identity();
   Eigen::Vector3d position_canonical_m = Eigen::Vector3d::Zero();
   // The quartic's root x = x_M - x_C (metres) this solution came from.
   double root = 0;

@@ -80,9 +80,14 @@ class PoseSolver {
   // with its reprojection, eps and squared error (*sse; infinite when even the start has no
   // valid reprojection); true when that is better than the start. Gives up early once its
   // linear model predicts no squared error below hopeless_sse.
+  // It also stops once its reprojections come within a hair of those of an optimum
+  // another candidate converged to (optima[0..num_optima-1]): it is in the same basin and
+  // cannot end better. *converged: it stopped at a minimum (not given up, not at the
+  // iteration limit).
   bool refine(const std::array<Eigen::Vector2d, 4>& image_px, double hopeless_sse,
+              const std::array<Eigen::Vector2d, 4>* const* optima, int num_optima,
               Eigen::Isometry3d* T_camera_pattern, double* eps,
-              std::array<Eigen::Vector2d, 4>* reprojected, double* sse) const;
+              std::array<Eigen::Vector2d, 4>* reprojected, double* sse, bool* converged) const;
 
   CameraModel camera_;
   Pattern pattern_;
@@ -92,6 +97,7 @@ class PoseSolver {
   double half_base_m_ = 0;
   double offset_m_ = 0;
   bool distorted_ = false;
+  bool canonical_is_pattern_ = false;  // T_canonical_pattern_ has no rotation
 };
 
 // Pattern markers (L, M, R, S) through T_pattern_camera and the camera model into distorted
