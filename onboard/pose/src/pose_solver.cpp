@@ -374,26 +374,52 @@ __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
     // Jacobian rows d uv_k / d(w, d) = (d uv_k / d X_c) [-[X_c - c]x | I] for a rotation
     // about the markers' centroid c (about the camera centre, rotation and translation
     // would be nearly the same motion of a distant pattern); the pinhole's
-    // d u / d X_c = fx / Z (1, 0, -xn).
-    Lanes a0, a1, a2, b0, b1, b2;  // d u / d X_c and d v / d X_c
-    if constexpr (kDistorted) {
-      a0 = j00 * iz, a1 = j01 * iz, b0 = j10 * iz, b1 = j11 * iz;
-      a2 = -(a0 * xn + a1 * yn);
-      b2 = -(b0 * xn + b1 * yn);
-    } else {
-      a0 = cam.fx_px * iz, a1 = Lanes{}, b0 = Lanes{}, b1 = cam.fy_px * iz;
-      a2 = -(a0 * xn);
-      b2 = -(b1 * yn);
-    }
+    // d u / d X_c = fx / Z (1, 0, -xn), d v / d X_c = fy / Z (0, 1, -yn).
     const Eigen::Vector3d c(0.25 * laneSum(X), 0.25 * laneSum(Y), 0.25 * laneSum(Z));
     const Lanes Xc = X - c.x(), Yc = Y - c.y(), Zc = Z - c.z();
-    const Lanes ju[6] = {a2 * Yc - a1 * Zc, a0 * Zc - a2 * Xc, a1 * Xc - a0 * Yc, a0, a1, a2};
-    const Lanes jv[6] = {b2 * Yc - b1 * Zc, b0 * Zc - b2 * Xc, b1 * Xc - b0 * Yc, b0, b1, b2};
     // Normal equations, upper triangle only.
     double H[6][6], g[6];
-    for (int a = 0; a < 6; ++a) {
-      g[a] = laneSum(ju[a] * ru + jv[a] * rv);
-      for (int b = a; b < 6; ++b) H[a][b] = laneSum(ju[a] * ju[b] + jv[a] * jv[b]);
+    if constexpr (kDistorted) {
+      const Lanes a0 = j00 * iz, a1 = j01 * iz, b0 = j10 * iz, b1 = j11 * iz;  // d u / d X_c
+      const Lanes a2 = -(a0 * xn + a1 * yn), b2 = -(b0 * xn + b1 * yn);        // d v / d X_c
+      const Lanes ju[6] = {a2 * Yc - a1 * Zc, a0 * Zc - a2 * Xc, a1 * Xc - a0 * Yc, a0, a1, a2};
+      const Lanes jv[6] = {b2 * Yc - b1 * Zc, b0 * Zc - b2 * Xc, b1 * Xc - b0 * Yc, b0, b1, b2};
+      for (int a = 0; a < 6; ++a) {
+        g[a] = laneSum(ju[a] * ru + jv[a] * rv);
+        for (int b = a; b < 6; ++b) H[a][b] = laneSum(ju[a] * ju[b] + jv[a] * jv[b]);
+      }
+    } else {
+      // The pinhole's rows with their common factors taken out, ju = fx/Z p and
+      // jv = fy/Z q: p = (-xn Yc, Zc + xn Xc, -Yc, 1, 0, -xn), q = (-yn Yc - Zc, yn Xc, Xc,
+      // 0, 1, -yn). Their zeros and ones are left out below (a product with a zero is no
+      // zero in IEEE arithmetic, so the compiler would not drop it).
+      const Lanes su = cam.fx_px * iz, sv = cam.fy_px * iz;
+      const Lanes A = su * su, B = sv * sv;
+      const Lanes pu = su * ru, pv = sv * rv;                   // weighted residuals
+      const Lanes p[4] = {-(xn * Yc), Zc + xn * Xc, -Yc, -xn};  // components 0, 1, 2, 5
+      const Lanes q[4] = {-(yn * Yc) - Zc, yn * Xc, Xc, -yn};
+      constexpr int kIdx[4] = {0, 1, 2, 5};
+      Lanes Ap[4], Bq[4];
+      for (int a = 0; a < 4; ++a) {
+        Ap[a] = A * p[a];
+        Bq[a] = B * q[a];
+      }
+      for (int a = 0; a < 4; ++a) {
+        const int ia = kIdx[a];
+        g[ia] = laneSum(pu * p[a] + pv * q[a]);
+        for (int b = a; b < 4; ++b) H[ia][kIdx[b]] = laneSum(Ap[a] * p[b] + Bq[a] * q[b]);
+        if (ia < 3) {
+          H[ia][3] = laneSum(Ap[a]);
+          H[ia][4] = laneSum(Bq[a]);
+        }
+      }
+      g[3] = laneSum(pu);
+      g[4] = laneSum(pv);
+      H[3][3] = laneSum(A);
+      H[3][4] = 0.0;
+      H[4][4] = laneSum(B);
+      H[3][5] = laneSum(Ap[3]);
+      H[4][5] = laneSum(Bq[3]);
     }
     double delta[6];
     if (!solveNormalEquations(H, g, delta)) break;
