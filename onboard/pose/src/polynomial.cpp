@@ -46,9 +46,10 @@ bool newtonPair(const Monic<4>& p, double x0, double x1, double lo, double hi, d
   for (int it = 0; it < kMaxNewtonIterations; ++it) {
     double f[2], df[2], noise[2];
     for (int k = 0; k < 2; ++k) {
-      const double v = x[k], av = std::abs(v);
-      f[k] = (((v + a[3]) * v + a[2]) * v + a[1]) * v + a[0];
-      df[k] = ((4.0 * v + 3.0 * a[3]) * v + 2.0 * a[2]) * v + a[1];
+      // Estrin's scheme: half of Horner's chain of dependent operations.
+      const double v = x[k], av = std::abs(v), v2 = v * v;
+      f[k] = (a[0] + a[1] * v) + v2 * ((a[2] + a[3] * v) + v2);
+      df[k] = (a[1] + 2.0 * a[2] * v) + v2 * (3.0 * a[3] + 4.0 * v);
       noise[k] = 16.0 * kEps *
                  ((((av + std::abs(a[3])) * av + std::abs(a[2])) * av + std::abs(a[1])) * av +
                   std::abs(a[0]));
