@@ -122,12 +122,13 @@ Eigen::Matrix3d rotationOfStep(const Eigen::Vector3d& w) {
   return R;
 }
 
-// Distance of point p from the line through a and b (a != b).
-double distanceFromLine(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
-                        const Eigen::Vector2d& b) {
+// Squared distance of point p from the line through a and b, times |b - a|^2 (a != b).
+double scaledSquaredDistanceFromLine(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
+                                     const Eigen::Vector2d& b) {
   const Eigen::Vector2d d = b - a;
   const Eigen::Vector2d q = p - a;
-  return std::abs(d.x() * q.y() - d.y() * q.x()) / d.norm();
+  const double cross = d.x() * q.y() - d.y() * q.x();
+  return cross * cross;
 }
 
 }  // namespace
@@ -211,9 +212,9 @@ bool PoseSolver::evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_
   // Every solution's pose and its reprojection; L, M and R reproject exactly for an exact
   // P3P solution, so S tells them apart.
   std::array<Candidate, 4> cands;
-  std::array<double, 4> s_px;
+  std::array<double, 4> s2_px;  // squared S error (squared eps for a near solution)
   int num = 0;
-  double best_s_px = kInf;
+  double best_s2_px = kInf;
   for (int k = 0; k < considered; ++k) {
     // T_camera_pattern = T_canonical_camera^-1 T_canonical_pattern.
     const Eigen::Matrix3d& Rcc = solutions[k].R_camera_canonical;
@@ -237,16 +238,17 @@ bool PoseSolver::evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_
     if (solutions[k].exact && !distorted_) {
       Eigen::Vector2d s;
       if (!project(c.T_camera_pattern * pattern_.markers_m[3], &s)) continue;
-      s_px[num] = (s - image_px[3]).norm();
+      s2_px[num] = (s - image_px[3]).squaredNorm();
       c.eps = kInf;  // not reprojected yet
     } else {
       c.eps = reprojectionError(c.T_camera_pattern, image_px, &c.reprojected, &in_front);
       if (!std::isfinite(c.eps)) continue;
-      s_px[num] = solutions[k].exact ? (c.reprojected[3] - image_px[3]).norm() : c.eps;
+      s2_px[num] =
+          solutions[k].exact ? (c.reprojected[3] - image_px[3]).squaredNorm() : c.eps * c.eps;
     }
-    if (!std::isfinite(s_px[num])) continue;
+    if (!std::isfinite(s2_px[num])) continue;
     c.found = true;
-    best_s_px = std::min(best_s_px, s_px[num]);
+    best_s2_px = std::min(best_s2_px, s2_px[num]);
     ++num;
   }
   if (num == 0) return false;
@@ -258,16 +260,19 @@ bool PoseSolver::evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_
   // ones can be given up early.
   std::array<int, 4> order{0, 1, 2, 3};
   for (int i = 1; i < num; ++i)
-    for (int j = i; j > 0 && s_px[order[j]] < s_px[order[j - 1]]; --j)
+    for (int j = i; j > 0 && s2_px[order[j]] < s2_px[order[j - 1]]; --j)
       std::swap(order[j], order[j - 1]);
+  // Refined are those with S error <= 3 best + 3 px.
+  const double plausible_s_px = 3.0 * std::sqrt(best_s2_px) + 3.0;
+  const double plausible_s2_px = plausible_s_px * plausible_s_px;
   double best_sse = kInf;
   std::array<const std::array<Eigen::Vector2d, 4>*, 4> optima{};
   int num_optima = 0;
   for (int o = 0; o < num; ++o) {
     const int k = order[o];
     Candidate& c = cands[k];
-    if (refining && robust && !(s_px[k] <= 3.0 * best_s_px + 3.0)) continue;
-    if (!refining && s_px[k] > best_s_px) continue;
+    if (refining && robust && !(s2_px[k] <= plausible_s2_px)) continue;
+    if (!refining && s2_px[k] > best_s2_px) continue;
     double sse = 0;
     if (refining) {
       bool converged = false;
@@ -520,10 +525,13 @@ PoseEstimate PoseSolver::solve(const std::array<Eigen::Vector2d, 4>& points_px) 
           ib = j;
         }
       }
-    double off = 0;
+    // max distance * fx < kCollinearPx, in squares (dmax = |xy[ib] - xy[ia]|^2).
+    double off2 = 0;
     for (int i = 0; i < 4; ++i)
-      if (i != ia && i != ib) off = std::max(off, distanceFromLine(xy[i], xy[ia], xy[ib]));
-    if (off * camera_.fx_px < kCollinearPx) {
+      if (i != ia && i != ib)
+        off2 = std::max(off2, scaledSquaredDistanceFromLine(xy[i], xy[ia], xy[ib]));
+    const double limit = kCollinearPx / camera_.fx_px;
+    if (off2 < limit * limit * dmax) {
       est.reason = "the marker positions are collinear (camera in the pattern plane)";
       return est;
     }
