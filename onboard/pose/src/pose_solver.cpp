@@ -110,15 +110,13 @@ void distortWithJacobian(const CameraModel& c, const Lanes& x, const Lanes& y, L
   return finite;
 }
 
-// The rotation of the quaternion (1, w / 2): exp(w) to second order, exact for any w, and
-// no trigonometry (a Gauss-Newton step needs a retraction, not the exponential itself).
-Eigen::Matrix3d rotationOfStep(const Eigen::Vector3d& w) {
-  const double x = 0.5 * w.x(), y = 0.5 * w.y(), z = 0.5 * w.z();
-  const double s = 2.0 / (1.0 + x * x + y * y + z * z);
+// The rotation of the quaternion (w, x, y, z), which need not be of unit length.
+Eigen::Matrix3d rotationOfQuaternion(double w, double x, double y, double z) {
+  const double s = 2.0 / (w * w + x * x + y * y + z * z);
   Eigen::Matrix3d R;
-  R << 1.0 - s * (y * y + z * z), s * (x * y - z), s * (x * z + y),  //
-      s * (x * y + z), 1.0 - s * (x * x + z * z), s * (y * z - x),   //
-      s * (x * z - y), s * (y * z + x), 1.0 - s * (x * x + y * y);
+  R << 1.0 - s * (y * y + z * z), s * (x * y - w * z), s * (x * z + w * y),  //
+      s * (x * y + w * z), 1.0 - s * (x * x + z * z), s * (y * z - w * x),   //
+      s * (x * z - w * y), s * (y * z + w * x), 1.0 - s * (x * x + y * y);
   return R;
 }
 
@@ -313,12 +311,19 @@ __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
   const Lanes mz = {markers[0].z(), markers[1].z(), markers[2].z(), markers[3].z()};
   const Lanes ix = {image_px[0].x(), image_px[1].x(), image_px[2].x(), image_px[3].x()};
   const Lanes iy = {image_px[0].y(), image_px[1].y(), image_px[2].y(), image_px[3].y()};
-  Eigen::Matrix3d R = T_camera_pattern->linear();
-  Eigen::Vector3d t = T_camera_pattern->translation();
+  // The state: the markers' camera-frame positions, moved by each step, and the rotation
+  // since the start as an unnormalised quaternion (a rotation matrix and a translation
+  // updated per step cost twice as much; the pose is built once, at the end).
+  const Eigen::Matrix3d& R0 = T_camera_pattern->linear();
+  const Eigen::Vector3d& t0 = T_camera_pattern->translation();
+  Lanes X = R0(0, 0) * mx + R0(0, 1) * my + R0(0, 2) * mz + t0.x();
+  Lanes Y = R0(1, 0) * mx + R0(1, 1) * my + R0(1, 2) * mz + t0.y();
+  Lanes Z = R0(2, 0) * mx + R0(2, 1) * my + R0(2, 2) * mz + t0.z();
+  double qw = 1, qx = 0, qy = 0, qz = 0;
   double start_sse = kInf, best_sse = kInf, prev_sse = kInf;
   double prev_gain = 0, last_gain = 0;  // predicted gains of the last two steps
-  Eigen::Matrix3d best_R = R;
-  Eigen::Vector3d best_t = t;
+  double best_q[4] = {1, 0, 0, 0};
+  Lanes best_X{}, best_Y{}, best_Z{};
   Lanes best_u{}, best_v{}, best_r2{};
   Lanes opt_u[3], opt_v[3];
   num_optima = std::min(num_optima, 3);
@@ -330,9 +335,6 @@ __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
   *converged = false;
   // Each pass scores the pose first and builds the normal equations only when it goes on.
   for (int it = 0; it <= iterations; ++it) {
-    const Lanes X = R(0, 0) * mx + R(0, 1) * my + R(0, 2) * mz + t.x();
-    const Lanes Y = R(1, 0) * mx + R(1, 1) * my + R(1, 2) * mz + t.y();
-    const Lanes Z = R(2, 0) * mx + R(2, 1) * my + R(2, 2) * mz + t.z();
     if (!(Z[0] > 1e-9 && Z[1] > 1e-9 && Z[2] > 1e-9 && Z[3] > 1e-9)) break;
     const Lanes iz = 1.0 / Z;
     const Lanes xn = X * iz, yn = Y * iz;
@@ -350,8 +352,8 @@ __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
     if (it == 0) start_sse = sse;
     if (sse < best_sse) {
       best_sse = sse;
-      best_R = R;
-      best_t = t;
+      best_q[0] = qw, best_q[1] = qx, best_q[2] = qy, best_q[3] = qz;
+      best_X = X, best_Y = Y, best_Z = Z;
       best_u = u, best_v = v, best_r2 = r2;
     }
     // Stop once the last step gained less than 1e-3 of the squared error: the flat tilt
@@ -440,10 +442,21 @@ __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
     last_gain = gain;
     // After the first step the model is good enough to give up a basin that cannot win.
     if (it >= 1 && sse - gain > hopeless_sse) break;
-    // X_c -> dR (X_c - c) + c + d.
-    const Eigen::Matrix3d dR = rotationOfStep(Eigen::Vector3d(delta[0], delta[1], delta[2]));
-    R = dR * R;
-    t = dR * (t - c) + c + Eigen::Vector3d(delta[3], delta[4], delta[5]);
+    // X_c -> dR (X_c - c) + c + d, dR the rotation of the quaternion (1, w / 2): exp(w) to
+    // second order and no trigonometry (a Gauss-Newton step needs a retraction, not the
+    // exponential itself).
+    const double hx = 0.5 * delta[0], hy = 0.5 * delta[1], hz = 0.5 * delta[2];
+    const Eigen::Matrix3d dR = rotationOfQuaternion(1.0, hx, hy, hz);
+    const double ex = c.x() + delta[3], ey = c.y() + delta[4], ez = c.z() + delta[5];
+    X = dR(0, 0) * Xc + dR(0, 1) * Yc + dR(0, 2) * Zc + ex;
+    Y = dR(1, 0) * Xc + dR(1, 1) * Yc + dR(1, 2) * Zc + ey;
+    Z = dR(2, 0) * Xc + dR(2, 1) * Yc + dR(2, 2) * Zc + ez;
+    // q -> (1, h) q.
+    const double nw = qw - (hx * qx + hy * qy + hz * qz);
+    const double nx = qx + qw * hx + (hy * qz - hz * qy);
+    const double ny = qy + qw * hy + (hz * qx - hx * qz);
+    const double nz = qz + qw * hz + (hx * qy - hy * qx);
+    qw = nw, qx = nx, qy = ny, qz = nz;
     // Converged (1e-9 rad / 1e-9 m); the last update is not worth another pass.
     double step2 = 0;
     for (double d : delta) step2 += d * d;
@@ -454,8 +467,13 @@ __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
   }
   *sse_out = best_sse;
   if (!(best_sse < kInf)) return false;
-  T_camera_pattern->linear() = best_R;
-  T_camera_pattern->translation() = best_t;
+  // R = dR_total R0; t from the markers' centroid, c_camera = R c_pattern + t.
+  const Eigen::Matrix3d R = rotationOfQuaternion(best_q[0], best_q[1], best_q[2], best_q[3]) * R0;
+  const Eigen::Vector3d c_camera(0.25 * laneSum(best_X), 0.25 * laneSum(best_Y),
+                                 0.25 * laneSum(best_Z));
+  const Eigen::Vector3d c_pattern(0.25 * laneSum(mx), 0.25 * laneSum(my), 0.25 * laneSum(mz));
+  T_camera_pattern->translation() = c_camera - R * c_pattern;
+  T_camera_pattern->linear() = R;
   *eps = 0;
   for (int i = 0; i < 4; ++i) {
     (*reprojected)[i] = Eigen::Vector2d(best_u[i], best_v[i]);
