@@ -142,8 +142,9 @@ int solveP3P(const Eigen::Vector3d& f_L, const Eigen::Vector3d& f_M, const Eigen
     // delta = atan2(z_M, x_M): the canonical frame is I rotated about y so M = (r_w, 0, 0).
     // R_camera_canonical = A_cam A_int^T R_can_int^T, with A_int the rotation about z_I that
     // takes x_I to P->R and R_can_int = [cd 0 sd; 0 1 0; -sd 0 cd]; the last two written out.
-    const double cd = x_M / r_M, sd = z_M / r_M;
-    const double ux = a_x / a_norm, uy = a_y / a_norm;
+    const double ir = 1.0 / r_M, ia = 1.0 / a_norm;
+    const double cd = x_M * ir, sd = z_M * ir;
+    const double ux = a_x * ia, uy = a_y * ia;
     Eigen::Matrix3d M;
     M << ux * cd, uy, -ux * sd,  //
         -uy * cd, ux, uy * sd,   //

@@ -185,7 +185,8 @@ int derivativeCascade(const Monic<4>& p, double lo, double hi, double scale, dou
 // 2 max over the negative a_i of |a_i|^(1 / (4 - i)) (0 when no coefficient is negative).
 // A term's root is taken only when it can raise the maximum, and none once the maximum
 // reaches limit / 2 (libm's cbrt alone was 2 % of the P4P).
-double positiveRootBound(double a3, double a2, double a1, double a0, double limit) {
+[[gnu::always_inline]] inline double positiveRootBound(double a3, double a2, double a1, double a0,
+                                                       double limit) {
   const double half = 0.5 * limit;
   double m = a3 < 0 ? -a3 : 0.0;
   if (m >= half) return limit;

@@ -111,7 +111,8 @@ void distortWithJacobian(const CameraModel& c, const Lanes& x, const Lanes& y, L
 }
 
 // The rotation of the quaternion (w, x, y, z), which need not be of unit length.
-Eigen::Matrix3d rotationOfQuaternion(double w, double x, double y, double z) {
+[[gnu::always_inline]] inline Eigen::Matrix3d rotationOfQuaternion(double w, double x, double y,
+                                                                   double z) {
   const double s = 2.0 / (w * w + x * x + y * y + z * z);
   Eigen::Matrix3d R;
   R << 1.0 - s * (y * y + z * z), s * (x * y - w * z), s * (x * z + w * y),  //
