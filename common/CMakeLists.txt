@@ -1,5 +1,6 @@
 add_library(pingpose_common
   src/camera.cpp
+  src/flight_state.cpp
   src/image.cpp
   src/json.cpp
   src/pattern.cpp

@@ -7,14 +7,6 @@ namespace pingpose::agent {
 
 namespace {
 
-protocol::FlightState toWire(pingpose::FlightState s) {
-  return static_cast<protocol::FlightState>(static_cast<int>(s));
-}
-static_assert(static_cast<int>(pingpose::FlightState::kFailsafe) ==
-              static_cast<int>(protocol::FlightState::kFailsafe));
-static_assert(static_cast<int>(pingpose::FlightState::kHovering) ==
-              static_cast<int>(protocol::FlightState::kHovering));
-
 std::array<double, 3> arr(const Eigen::Vector3d& v) {
   return {v.x(), v.y(), v.z()};
 }
@@ -73,7 +65,7 @@ const TelemetryOutput& TelemetryBuilder::build(const TickRecord& r) {
   out_.events.clear();
   StateMessage& m = out_.state;
   m.time_us = r.time_us;
-  m.flight_state = toWire(r.flight.state);
+  m.flight_state = r.flight.state;
   m.pose_valid = r.pose_found;
   m.markers_valid = r.pose_found;
   m.confidence = r.confidence;

@@ -38,26 +38,6 @@ VehicleCommand level(double thrust_n) {
 
 }  // namespace
 
-const char* toString(FlightState s) {
-  switch (s) {
-    case FlightState::kIdle:
-      return "idle";
-    case FlightState::kArmed:
-      return "armed";
-    case FlightState::kTakingOff:
-      return "taking_off";
-    case FlightState::kHovering:
-      return "hovering";
-    case FlightState::kLanding:
-      return "landing";
-    case FlightState::kLanded:
-      return "landed";
-    case FlightState::kFailsafe:
-      return "failsafe";
-  }
-  return "?";
-}
-
 const char* toString(ControlMode m) {
   switch (m) {
     case ControlMode::kMotorsOff:

@@ -8,6 +8,8 @@
 #include <variant>
 #include <vector>
 
+#include "pingpose/common/flight_state.hpp"
+
 namespace pingpose::protocol {
 
 inline constexpr std::uint8_t kProtocolVersion = 1;
@@ -24,19 +26,11 @@ enum class MessageType : std::uint8_t {
   kAck = 0x11,
 };
 
-// Wire values 0..6; lower-case names (toString) are used in JSON.
-enum class FlightState : std::uint8_t {
-  kIdle = 0,
-  kArmed = 1,
-  kTakingOff = 2,
-  kHovering = 3,
-  kLanding = 4,
-  kLanded = 5,
-  kFailsafe = 6,
-};
-inline constexpr int kFlightStateCount = 7;
-const char* toString(FlightState state);
-std::optional<FlightState> flightStateFromString(const std::string& name);
+// The flight manager's states (wire values 0..6), defined once in common.
+using pingpose::FlightState;
+using pingpose::flightStateFromString;
+using pingpose::kFlightStateCount;
+using pingpose::toString;
 
 // The paper's four loops: roll controls lateral y, pitch forward x, yaw the heading, thrust
 // the height z.

@@ -10,13 +10,11 @@
 #include <optional>
 #include <string>
 
+#include "pingpose/common/flight_state.hpp"
 #include "pingpose/common/vehicle.hpp"
 #include "pingpose/control/position_controller.hpp"
 
 namespace pingpose {
-
-enum class FlightState { kIdle, kArmed, kTakingOff, kHovering, kLanding, kLanded, kFailsafe };
-const char* toString(FlightState state);
 
 // What the returned command does.
 enum class ControlMode {

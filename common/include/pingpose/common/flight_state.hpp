@@ -1,0 +1,25 @@
+#pragma once
+// The flight manager's states, one type for the controller and the link protocol: the
+// numeric values are the wire values (docs/protocol.md), the lower-case names (toString)
+// are used in JSON, logs and the ground station.
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace pingpose {
+
+enum class FlightState : std::uint8_t {
+  kIdle = 0,
+  kArmed = 1,
+  kTakingOff = 2,
+  kHovering = 3,
+  kLanding = 4,
+  kLanded = 5,
+  kFailsafe = 6,
+};
+inline constexpr int kFlightStateCount = 7;
+const char* toString(FlightState state);
+// The state of a toString() name; nullopt for any other text.
+std::optional<FlightState> flightStateFromString(const std::string& name);
+
+}  // namespace pingpose
