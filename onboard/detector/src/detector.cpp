@@ -605,8 +605,11 @@ void MarkerDetector::subpixelCentre(const Candidate& cand, const RegionInfo& inf
   // level taken there puts the edge too far in (a 0.08 px mean centre bias away from the
   // shaded side over the operating range, half the raw centre error). The inside level of each
   // channel is therefore a line through its two nearest samples (t = -1, -3 and -2, -4;
-  // flat when the run is too short), held at its value at the edge (t = 0.5) for the samples
-  // beyond. The outside levels are flat (the board), so they average two samples of each
+  // flat when the run is too short), held at its value at t = -0.5 for the samples beyond.
+  // (Held at the edge, t = 0.5, it carried the shading's kink at the terminator and the
+  // slope's noise too far: against the renderer's silhouette, noise-free, edge points on
+  // the shaded side scattered by 0.18 px rms, on the lit side 0.09. Held at -0.5: centre
+  // error 0.062 -> 0.060 px, raw z 1.31 -> 1.25 cm (seed 7), 1.25 -> 1.21 (seed 12345).) The outside levels are flat (the board), so they average two samples of each
   // channel (t = 3, 5 and 4, 6; one near the image border, where the edge is still
   // measured) against noise.
   const auto edgeRaw = [&](auto raw, int green_par, int first_in, int last_in, int dir,
@@ -635,7 +638,7 @@ void MarkerDetector::subpixelCentre(const Candidate& cand, const RegionInfo& inf
     const auto coverage = [&](double v, int par, int t) {
       const double t_in = par ? -1.0 : -2.0;
       const double c0 = fg[par] - bg[par];
-      double c = c0 + slope[par] * (std::min(t + 0.0, 0.5) - t_in);
+      double c = c0 + slope[par] * (std::min(t + 0.0, -0.5) - t_in);
       if (c * c0 < 0.5 * c0 * c0) c = 0.5 * c0;
       return clamp01((v - bg[par]) / c);
     };
