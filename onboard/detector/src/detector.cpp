@@ -609,9 +609,10 @@ void MarkerDetector::subpixelCentre(const Candidate& cand, const RegionInfo& inf
   // (Held at the edge, t = 0.5, it carried the shading's kink at the terminator and the
   // slope's noise too far: against the renderer's silhouette, noise-free, edge points on
   // the shaded side scattered by 0.18 px rms, on the lit side 0.09. Held at -0.5: centre
-  // error 0.062 -> 0.060 px, raw z 1.31 -> 1.25 cm (seed 7), 1.25 -> 1.21 (seed 12345).) The outside levels are flat (the board), so they average two samples of each
-  // channel (t = 3, 5 and 4, 6; one near the image border, where the edge is still
-  // measured) against noise.
+  // error 0.062 -> 0.060 px, raw z 1.31 -> 1.25 cm (seed 7), 1.25 -> 1.21 (seed 12345);
+  // chosen among 0.5, 0, -0.5 and a damped slope on both seeds.) The outside levels are
+  // flat (the board), so they average two samples of each channel (t = 3, 5 and 4, 6; one
+  // near the image border, where the edge is still measured) against noise.
   const auto edgeRaw = [&](auto raw, int green_par, int first_in, int last_in, int dir,
                            int limit_lo, int limit_hi, double* pos) {
     const auto inside = [&](int t) {
