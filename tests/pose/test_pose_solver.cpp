@@ -11,6 +11,10 @@
 #include "pose_test_utils.hpp"
 
 // Counting allocator for the no-heap test: counts only while g_count_allocations is set.
+// (GCC, inlining these into the test bodies, takes the free() for a mismatch with the
+// operator new it replaces; they are a matched pair.)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 namespace {
 std::atomic<bool> g_count_allocations{false};
 std::atomic<long> g_allocations{0};
@@ -36,6 +40,7 @@ void operator delete(void* p, std::size_t) noexcept {
 void operator delete[](void* p, std::size_t) noexcept {
   std::free(p);
 }
+#pragma GCC diagnostic pop
 
 namespace pingpose {
 namespace {
