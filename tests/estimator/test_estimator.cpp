@@ -76,20 +76,27 @@ TEST(Estimator, EveryBayerOrderAndBgrGiveTheSamePose) {
     sim::RenderConfig rc;
     rc.format = f;
     sim::Renderer renderer(cam, Pattern{}, rc);
-    cv::Mat img;
-    sim::RenderTruth truth;
-    renderer.render(Tcp, 5, &img, &truth);
     Estimator est(cam, Pattern{}, EstimatorConfig{});
-    const Estimate& e = est.process(viewOf(img, f));
-    ASSERT_TRUE(e.found) << pixelFormatName(f) << ": " << e.reason;
-    EXPECT_LT((e.T_world_body.translation() - kHoverBody.translation()).norm(), 0.01)
-        << pixelFormatName(f);
-    // Telling the estimator the wrong order must not produce a confident pose: the colours
-    // are wrong and the balls are not orange any more.
-    if (f == PixelFormat::kRggb) {
-      const Estimate& wrong = est.process(viewOf(img, PixelFormat::kBggr));
-      EXPECT_FALSE(wrong.found);
+    // Ten noise draws: one frame's error is noise (at 1.6 m its norm is 0.5 cm on average
+    // for every raw order, 0.26 cm on BGR, and up to 1.6 cm over 30 draws).
+    double sum = 0;
+    for (int seed = 1; seed <= 10; ++seed) {
+      cv::Mat img;
+      sim::RenderTruth truth;
+      renderer.render(Tcp, seed, &img, &truth);
+      const Estimate& e = est.process(viewOf(img, f));
+      ASSERT_TRUE(e.found) << pixelFormatName(f) << " seed " << seed << ": " << e.reason;
+      const double err = (e.T_world_body.translation() - kHoverBody.translation()).norm();
+      EXPECT_LT(err, 0.02) << pixelFormatName(f) << " seed " << seed;
+      sum += err;
+      // Telling the estimator the wrong order must not produce a confident pose: the
+      // colours are wrong and the balls are not orange any more.
+      if (f == PixelFormat::kRggb && seed == 1) {
+        const Estimate& wrong = est.process(viewOf(img, PixelFormat::kBggr));
+        EXPECT_FALSE(wrong.found);
+      }
     }
+    EXPECT_LT(sum / 10, 0.008) << pixelFormatName(f);
   }
 }
 
