@@ -2,6 +2,7 @@
 // agent's LinkServer, both with 30 % datagram loss, the agent in lockstep on the simulator.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <boost/asio/io_context.hpp>
 #include <chrono>
@@ -34,7 +35,9 @@ struct Rig {
     auto c = loadAgentConfig(defaultConfigPath());
     EXPECT_TRUE(c.ok()) << c.error();
     AgentConfig cfg = c.value();
-    const fs::path key = fs::temp_directory_path() / "pingpose_e2e.key";
+    // Per process: ctest runs the tests of this file in parallel.
+    const fs::path key =
+        fs::temp_directory_path() / ("pingpose_e2e_" + std::to_string(getpid()) + ".key");
     fs::remove(key);
     cfg.link.listen = "127.0.0.1:0";
     cfg.link.key_file = key.string();
@@ -55,6 +58,7 @@ struct Rig {
       server->link().setSendFilter(&agent_loss);
       gs->setSendFilter(&gs_loss);
     }
+    fs::remove(key);  // both ends hold it now
   }
 
   // One agent tick, then the ground station catches up with what arrived (waiting at most

@@ -1,6 +1,7 @@
 // The pingpose-estimate command-line contract (docs/estimate-tool.md), run as a process.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -20,8 +21,16 @@ struct CliRun {
   std::string out, err;
 };
 
+// A directory of this test's own: ctest runs the tests of this file as parallel processes,
+// and a shared one let them read each other's half-written images and stderr.
+fs::path testDir() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  return fs::temp_directory_path() /
+         ("pingpose_cli_" + std::string(info->name()) + "_" + std::to_string(getpid()));
+}
+
 CliRun run(const std::string& args) {
-  const fs::path dir = fs::temp_directory_path() / "pingpose_cli";
+  const fs::path dir = testDir();
   fs::create_directories(dir);
   const std::string err_path = (dir / "stderr.txt").string();
   const std::string cmd = std::string(PINGPOSE_ESTIMATE_BIN) + " " + args + " 2>" + err_path;
@@ -42,7 +51,7 @@ CliRun run(const std::string& args) {
 class EstimateCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / "pingpose_cli";
+    dir_ = testDir();
     fs::create_directories(dir_);
     camera_ = std::string(PINGPOSE_RESOURCE_DIR) + "/cameras/default-vga.yaml";
     sim::Renderer r(CameraModel::defaultVga(), Pattern{}, sim::RenderConfig{});
@@ -60,6 +69,10 @@ class EstimateCli : public ::testing::Test {
     cv::imwrite(bgr_, img);
     black_ = (dir_ / "black.png").string();
     cv::imwrite(black_, cv::Mat(480, 640, CV_8UC1, cv::Scalar(0)));
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
   }
   fs::path dir_;
   std::string camera_, raw_, bgr_, black_;
