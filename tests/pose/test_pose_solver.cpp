@@ -130,6 +130,8 @@ TEST(PoseSolver, PatternFrameOtherThanTheCanonicalOneGivesThePoseInIt) {
     EXPECT_LT((b.T_pattern_camera.translation() - expected.translation()).norm(), 1e-6);
     EXPECT_LT(test::rotationAngle(b.T_pattern_camera.linear(), expected.linear()), 1e-6);
     EXPECT_NEAR(b.reprojection_error_px, a.reprojection_error_px, 1e-6);
+    const auto again = reprojectPattern(cam, other, b.T_pattern_camera);
+    for (int m = 0; m < 4; ++m) EXPECT_LT((again[m] - b.reprojected_px[m]).norm(), 1e-9);
   }
 }
 
@@ -216,7 +218,7 @@ double referenceOptimum(const CameraModel& cam, const Pattern& pattern, Eigen::I
       Eigen::Matrix<double, 8, 1> r;
       for (int i = 0; i < 4; ++i) {
         Eigen::Vector2d uv;
-        cam.project(P * pattern.markers_m[i], &uv);
+        if (!cam.project(P * pattern.markers_m[i], &uv)) uv.setConstant(1e6);  // behind
         r.segment<2>(2 * i) = uv - px[i];
       }
       return r;
@@ -262,6 +264,9 @@ TEST(PoseSolver, EarlyStopsOfTheRefinementDoNotLoseTheOptimum) {
     ++n;
     const double ours = squaredError(e);
     const double tol = 1e-3 + 2e-3 * ours;
+    // The pose and the reprojections it reports belong together.
+    const auto again = reprojectPattern(cam, pattern, e.T_pattern_camera);
+    for (int m = 0; m < 4; ++m) ASSERT_LT((again[m] - e.reprojected_px[m]).norm(), 1e-9);
     // The optimum the solver's answer converges to: it stopped close to it (the tolerance
     // of its stopping rule; the remaining convergence along the flat tilt direction is
     // linear and moves the pose within its noise).

@@ -26,7 +26,7 @@ constexpr double kHopelessPx2 = 0.3;
 // A candidate whose four reprojections come within this (sum of squares) of those of an
 // optimum an earlier candidate converged to is in that basin and can end no better (GN's
 // model: SSE(x) ~ SSE(x*) + |proj(x) - proj(x*)|^2 about a minimum x*); it is not
-// refined further. (Measured: on the benchmark's 256 noisy poses the P4P 7 % faster, bench
+// refined further. (Measured: on the benchmark's 256 noisy poses the P4P 5-7 % faster, bench
 // error 153.355 -> 153.34 mm; the same wrong frames in the accuracy sweep.)
 constexpr double kSameBasinPx2 = 0.01;
 
@@ -360,8 +360,10 @@ __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
     // Stop once the last step gained less than 1e-3 of the squared error: the flat tilt
     // direction of a small planar pattern makes the remaining convergence linear and the
     // rest is far below the noise.
+    // (A step that raised the error overshot: the best point, the one before, is then no
+    // minimum, and a later candidate passing it must not be stopped as in a known basin.)
     if (sse >= prev_sse * (1.0 - 1e-3)) {
-      *converged = true;
+      *converged = sse <= prev_sse;
       break;
     }
     if (it == iterations) break;
@@ -388,8 +390,9 @@ __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
     // Normal equations, upper triangle only.
     double H[6][6], g[6];
     if constexpr (kDistorted) {
-      const Lanes a0 = j00 * iz, a1 = j01 * iz, b0 = j10 * iz, b1 = j11 * iz;  // d u / d X_c
-      const Lanes a2 = -(a0 * xn + a1 * yn), b2 = -(b0 * xn + b1 * yn);        // d v / d X_c
+      // a0..a2 = d u / d X_c, b0..b2 = d v / d X_c.
+      const Lanes a0 = j00 * iz, a1 = j01 * iz, b0 = j10 * iz, b1 = j11 * iz;
+      const Lanes a2 = -(a0 * xn + a1 * yn), b2 = -(b0 * xn + b1 * yn);
       const Lanes ju[6] = {a2 * Yc - a1 * Zc, a0 * Zc - a2 * Xc, a1 * Xc - a0 * Yc, a0, a1, a2};
       const Lanes jv[6] = {b2 * Yc - b1 * Zc, b0 * Zc - b2 * Xc, b1 * Xc - b0 * Yc, b0, b1, b2};
       for (int a = 0; a < 6; ++a) {
