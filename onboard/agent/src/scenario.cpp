@@ -88,7 +88,7 @@ FlightReport autonomousFlight(const AgentConfig& c, const ScenarioOptions& o, in
   Agent& agent = rt.agent();
   FlightAccumulators acc;
   const auto wall0 = std::chrono::steady_clock::now();
-  FlightState last_state = agent.flight().state();
+  std::uint64_t transitions_seen = 0;
   double hover_start = -1, landing_started = -1, landed_at = -1;
   const double hover_end_rel = kSettle_s + o.hover_s;
   const double period = 1.0 / c.camera.rate_hz;
@@ -120,21 +120,22 @@ FlightReport autonomousFlight(const AgentConfig& c, const ScenarioOptions& o, in
     if (!rt.step(link_alive)) break;
     const TickRecord& r = agent.last();
     addEstimateError(r, world.deliveredTruth(), &acc);
-    const FlightState s = agent.flight().state();
-    if (s != last_state) {
-      f.events.push_back(stateEvent(t, (std::string(toString(last_state)) + " -> " + toString(s) +
-                                        " (" + agent.flight().lastTransitionReason() + ")")
-                                           .c_str()));
+    // Every state change of the tick (and of the commands before it), from the flight
+    // manager's log, as the telemetry reports them.
+    bool hover_reached = false;
+    agent.forEachTransitionSince(&transitions_seen, [&](const FlightManager::Transition& tr) {
+      f.events.push_back(stateEvent(t, toString(tr).c_str()));
+      const FlightState s = tr.to;
       if (s == FlightState::kFailsafe)
         f.failsafe = agent.flight().failsafeReason() == FailsafeReason::kPoseLoss ? "pose_loss"
                                                                                   : "link_loss";
-      if (s == FlightState::kHovering && hover_start < 0) {
-        hover_start = t;
-        agent.flight().setSetpoint(kHoverPoint.x(), kHoverPoint.y(), kHoverPoint.z(), kHoverYaw);
-      }
+      hover_reached = hover_reached || s == FlightState::kHovering;
       if ((s == FlightState::kLanded || s == FlightState::kIdle) && took_off && landed_at < 0)
         landed_at = t;
-      last_state = s;
+    });
+    if (hover_reached && hover_start < 0) {  // (outside the walk: it holds the command lock)
+      hover_start = t;
+      agent.flight().setSetpoint(kHoverPoint.x(), kHoverPoint.y(), kHoverPoint.z(), kHoverYaw);
     }
     const auto& truth = world.vehicle().state();
     if (hover_start >= 0 && landing_started < 0 && o.name == "paper-hover") {

@@ -127,8 +127,7 @@ const TelemetryOutput& TelemetryBuilder::build(const TickRecord& r) {
   // Every state change, also several between two ticks (arm and take-off sent at once).
   agent_->forEachTransitionSince(&transitions_seen_, [&](const FlightManager::Transition& t) {
     event(t.to == pingpose::FlightState::kFailsafe ? Severity::kWarning : Severity::kInfo,
-          std::string("flight state ") + toString(t.from) + " -> " + toString(t.to) + " (" +
-              t.reason + ")");
+          "flight state " + toString(t));
   });
   if (r.pose_found != last_found_) {
     event(r.pose_found ? Severity::kInfo : Severity::kWarning,

@@ -108,25 +108,28 @@ bool FlightManager::flying() const {
          state_ == FlightState::kLanding || state_ == FlightState::kFailsafe;
 }
 
-void FlightManager::transition(FlightState next, const char* reason) {
+const char* FlightManager::transition(FlightState next, const char* reason) {
   if (next != FlightState::kFailsafe) failsafe_ = FailsafeReason::kNone;
   transitions_[transition_count_ % kTransitionLog] = Transition{state_, next, reason};
   ++transition_count_;
   state_ = next;
   touchdown_since_s_ = -1;
+  return reason;
+}
+
+std::string toString(const FlightManager::Transition& t) {
+  return std::string(toString(t.from)) + " -> " + toString(t.to) + " (" + t.reason + ")";
 }
 
 CommandResult FlightManager::arm() {
   if (state_ != FlightState::kIdle && state_ != FlightState::kLanded)
     return refuse("arm refused: only from idle or landed");
-  transition(FlightState::kArmed, "armed by command");
-  return accept(lastTransitionReason());
+  return accept(transition(FlightState::kArmed, "armed by command"));
 }
 
 CommandResult FlightManager::disarm() {
   if (flying()) return refuse("disarm refused while flying: land or emergency_stop");
-  transition(FlightState::kIdle, "disarmed by command");
-  return accept(lastTransitionReason());
+  return accept(transition(FlightState::kIdle, "disarmed by command"));
 }
 
 CommandResult FlightManager::takeOff(double height_m) {
@@ -146,8 +149,7 @@ CommandResult FlightManager::takeOff(double height_m) {
   controller_.reset();
   trim_thrust_n_ = controller_.config().hoverThrust_n();
   have_control_time_ = false;
-  transition(FlightState::kTakingOff, "take-off by command");
-  return accept(lastTransitionReason());
+  return accept(transition(FlightState::kTakingOff, "take-off by command"));
 }
 
 CommandResult FlightManager::land() {
@@ -157,8 +159,7 @@ CommandResult FlightManager::land() {
     return refuse("land refused: not in a position-controlled flight");
   target_ = setpoint_;
   target_.position_world_m.z() = ground_z_m_ - config_.landing_push_below_m;
-  transition(FlightState::kLanding, "landing by command");
-  return accept(lastTransitionReason());
+  return accept(transition(FlightState::kLanding, "landing by command"));
 }
 
 CommandResult FlightManager::hold() {
@@ -166,8 +167,7 @@ CommandResult FlightManager::hold() {
       state_ != FlightState::kLanding)
     return refuse("hold refused: only while taking off, hovering or landing");
   target_ = setpoint_;
-  transition(FlightState::kHovering, "hold by command");
-  return accept(lastTransitionReason());
+  return accept(transition(FlightState::kHovering, "hold by command"));
 }
 
 CommandResult FlightManager::setSetpoint(double x_m, double y_m, double z_m, double yaw_rad) {
@@ -183,11 +183,11 @@ CommandResult FlightManager::setSetpoint(double x_m, double y_m, double z_m, dou
 }
 
 CommandResult FlightManager::emergencyStop() {
-  transition(FlightState::kIdle, "emergency stop: motors off");
+  const char* reason = transition(FlightState::kIdle, "emergency stop: motors off");
   output_.command = VehicleCommand{};
   output_.mode = ControlMode::kMotorsOff;
   output_.state = state_;
-  return accept(lastTransitionReason());
+  return accept(reason);
 }
 
 void FlightManager::enterPoseFailsafe() {

@@ -162,7 +162,8 @@ class FlightManager {
   const Eigen::Vector3d& velocityEstimate_world_m_s() const { return velocity_est_world_m_s_; }
 
  private:
-  void transition(FlightState next, const char* reason);
+  // Enters next and logs the change; returns reason (for the command's acknowledgement).
+  const char* transition(FlightState next, const char* reason);
   void enterPoseFailsafe();
   void slewSetpoint(double dt_s);
   VehicleCommand positionControl(const PoseInput& pose);
@@ -202,5 +203,8 @@ class FlightManager {
   double failsafe_cut_s_ = 0;
   bool failsafe_inertial_ = false;
 };
+
+// "from -> to (reason)", as events and logs show a state change.
+std::string toString(const FlightManager::Transition& t);
 
 }  // namespace pingpose
