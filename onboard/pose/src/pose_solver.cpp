@@ -148,7 +148,6 @@ struct PoseSolver::Candidate {
   Eigen::Isometry3d T_camera_pattern;  // read only when found (no fill per candidate)
   double eps = kInf;
   std::array<Eigen::Vector2d, 4> reprojected;
-  int num_solutions = 0;
 };
 
 PoseSolver::PoseSolver(const CameraModel& camera, const Pattern& pattern, const PoseConfig& config)
@@ -156,10 +155,9 @@ PoseSolver::PoseSolver(const CameraModel& camera, const Pattern& pattern, const 
   assert(!camera_.validate());
   assert(!pattern_.validate());
   assert(!config_.validate());
-  T_pattern_canonical_ = pattern_.T_pattern_canonical();
   distorted_ = camera_.hasDistortion();
   sort_order_ = pattern_.sortOrder();
-  T_canonical_pattern_ = T_pattern_canonical_.inverse(Eigen::Isometry);
+  T_canonical_pattern_ = pattern_.T_pattern_canonical().inverse(Eigen::Isometry);
   canonical_is_pattern_ = T_canonical_pattern_.linear() == Eigen::Matrix3d::Identity();
   half_base_m_ = 0.5 * (pattern_.marker(MarkerId::R) - pattern_.marker(MarkerId::L)).norm();
   // validate() keeps M within 0.5 mm of the bisector; refinement absorbs the rest.
@@ -197,8 +195,8 @@ double PoseSolver::reprojectionError(const Eigen::Isometry3d& T_camera_pattern,
 }
 
 bool PoseSolver::evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_px,
-                                    const std::array<Eigen::Vector3d, 4>& bearings,
-                                    Candidate* best) const {
+                                    const std::array<Eigen::Vector3d, 4>& bearings, Candidate* best,
+                                    int* num_exact) const {
   const bool robust = config_.root_policy == RootPolicy::kRobust;
   std::array<P3PSolution, 4> solutions;
   const int n = solveP3P(bearings[0], bearings[1], bearings[2], half_base_m_, offset_m_, &solutions,
@@ -207,7 +205,7 @@ bool PoseSolver::evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_
   for (int k = 0; k < n; ++k) exact += solutions[k].exact;
   const int considered = robust ? n : std::min(exact, 1);
   best->found = false;
-  best->num_solutions = exact;
+  *num_exact = exact;
   // Every solution's pose and its reprojection; L, M and R reproject exactly for an exact
   // P3P solution, so S tells them apart.
   std::array<Candidate, 4> cands;
@@ -287,9 +285,7 @@ bool PoseSolver::evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_
     if (!std::isfinite(sse)) continue;
     if (sse < best_sse) {
       best_sse = sse;
-      const int num_solutions = best->num_solutions;
       *best = c;
-      best->num_solutions = num_solutions;
     }
   }
   return best->found;
@@ -578,7 +574,7 @@ PoseEstimate PoseSolver::solve(const std::array<Eigen::Vector2d, 4>& points_px) 
 
   // sequence[k] = input index at sort position k; marker sort_order_[k] takes it.
   auto evaluate = [&](const std::array<int, 4>& sequence, std::array<int, 4>* assignment,
-                      Candidate* cand) {
+                      Candidate* cand, int* num_exact) {
     std::array<Eigen::Vector2d, 4> image;
     std::array<Eigen::Vector3d, 4> bearings;
     for (int k = 0; k < 4; ++k) {
@@ -587,13 +583,13 @@ PoseEstimate PoseSolver::solve(const std::array<Eigen::Vector2d, 4>& points_px) 
       image[marker] = points_px[sequence[k]];
       bearings[marker] = bearing_in[sequence[k]];
     }
-    return evaluateAssignment(image, bearings, cand);
+    return evaluateAssignment(image, bearings, cand, num_exact);
   };
 
   Candidate best;
   std::array<int, 4> best_assignment{};
-  const bool found = evaluate(sorted, &best_assignment, &best);
-  int num_solutions = best.num_solutions;
+  int num_solutions = 0;  // exact P3P solutions of the assignment the pose comes from
+  const bool found = evaluate(sorted, &best_assignment, &best, &num_solutions);
 
   if (config_.try_other_assignments && (!found || best.eps > config_.reassign_above_px)) {
     // A pair of sort neighbours whose separation is more across the sort axis than along it
@@ -612,10 +608,11 @@ PoseEstimate PoseSolver::solve(const std::array<Eigen::Vector2d, 4>& points_px) 
       if (sw[1] >= 0) std::swap(seq[sw[1]], seq[sw[1] + 1]);
       Candidate cand;
       std::array<int, 4> assignment{};
-      if (evaluate(seq, &assignment, &cand) && (!best.found || cand.eps < best.eps)) {
+      int num_exact = 0;
+      if (evaluate(seq, &assignment, &cand, &num_exact) && (!best.found || cand.eps < best.eps)) {
         best = cand;
         best_assignment = assignment;
-        num_solutions = cand.num_solutions;
+        num_solutions = num_exact;
         est.reassigned = true;
       }
     }

@@ -69,8 +69,10 @@ class PoseSolver {
 
  private:
   struct Candidate;
+  // The best candidate of one assignment; *num_exact: the P3P's exact solutions.
   bool evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_px,
-                          const std::array<Eigen::Vector3d, 4>& bearings, Candidate* best) const;
+                          const std::array<Eigen::Vector3d, 4>& bearings, Candidate* best,
+                          int* num_exact) const;
   // CameraModel::project() without its per-call distortion check (distorted_ is known).
   bool project(const Eigen::Vector3d& X_camera, Eigen::Vector2d* uv) const;
   double reprojectionError(const Eigen::Isometry3d& T_camera_pattern,
@@ -92,7 +94,7 @@ class PoseSolver {
   CameraModel camera_;
   Pattern pattern_;
   PoseConfig config_;
-  Eigen::Isometry3d T_pattern_canonical_, T_canonical_pattern_;
+  Eigen::Isometry3d T_canonical_pattern_;
   std::array<int, 4> sort_order_{};
   double half_base_m_ = 0;
   double offset_m_ = 0;
