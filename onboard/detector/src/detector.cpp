@@ -80,20 +80,31 @@ bool solveSym3(const Sym3& A, const Eigen::Vector3d& b, Eigen::Vector3d* x) {
 
 // Least-squares circle: algebraic (Kasa) start, then Gauss-Newton on geometric distances,
 // once more without the points further than 1 px off (when there are any, or when the first
-// pass has not converged). Returns false when ill-posed.
-bool fitCircle(const double* xs, const double* ys, int n, double* cx, double* cy, double* r) {
+// pass has not converged). Points from n_full on weigh rest_weight in both (two sets of sums,
+// so no product per point). Returns false when ill-posed.
+bool fitCircle(const double* xs, const double* ys, int n, int n_full, double rest_weight,
+               double* cx, double* cy, double* r) {
   if (n < 5) return false;
   double mx = 0, my = 0;
   for (int i = 0; i < n; ++i) mx += xs[i], my += ys[i];
   mx /= n, my /= n;
-  double sxx = 0, sxy = 0, syy = 0, sx = 0, sy = 0, sxz = 0, syz = 0, sz = 0;
-  for (int i = 0; i < n; ++i) {
-    const double x = xs[i] - mx, y = ys[i] - my, z = x * x + y * y;
-    sxx += x * x, sxy += x * y, syy += y * y, sx += x, sy += y;
-    sxz += x * z, syz += y * z, sz += z;
-  }
+  struct KasaSums {
+    double sxx = 0, sxy = 0, syy = 0, sx = 0, sy = 0, sxz = 0, syz = 0, sz = 0;
+  } kf, kr;
+  const auto kasa = [&](int begin, int end, KasaSums* q) {
+    for (int i = begin; i < end; ++i) {
+      const double x = xs[i] - mx, y = ys[i] - my, z = x * x + y * y;
+      q->sxx += x * x, q->sxy += x * y, q->syy += y * y, q->sx += x, q->sy += y;
+      q->sxz += x * z, q->syz += y * z, q->sz += z;
+    }
+  };
+  const double kw = rest_weight;
+  kasa(0, n_full, &kf);
+  kasa(n_full, n, &kr);
   Eigen::Vector3d sol;
-  if (!solveSym3({sxx, sxy, sx, syy, sy, static_cast<double>(n)}, -Eigen::Vector3d(sxz, syz, sz),
+  if (!solveSym3({kf.sxx + kw * kr.sxx, kf.sxy + kw * kr.sxy, kf.sx + kw * kr.sx,
+                  kf.syy + kw * kr.syy, kf.sy + kw * kr.sy, n_full + kw * (n - n_full)},
+                 -Eigen::Vector3d(kf.sxz + kw * kr.sxz, kf.syz + kw * kr.syz, kf.sz + kw * kr.sz),
                  &sol))
     return false;
   double a = -0.5 * sol[0], b = -0.5 * sol[1];
@@ -101,38 +112,53 @@ bool fitCircle(const double* xs, const double* ys, int n, double* cx, double* cy
   if (!(rr > 0)) return false;
   double rad = std::sqrt(rr);
   bool beyond_gate = true;  // some point of the last iteration was more than 1 px off
-  bool converged = false;   // the last pass ended on a step below 0.01 px
+  bool converged = false;   // the last pass ended on a small enough step (below)
   for (int pass = 0; pass < 2 && (beyond_gate || !converged); ++pass) {
     const double gate = pass == 0 ? std::numeric_limits<double>::infinity() : 1.0;
     converged = false;
     for (int it = 0; it < 4; ++it) {
-      beyond_gate = false;
+      double max_res = 0;
       // J = -(ux, uy, 1) with u the unit vector from the centre; the six distinct entries
       // of J^T J and J^T res accumulated as scalars.
-      double hxx = 0, hxy = 0, hyy = 0, hx = 0, hy = 0, gx = 0, gy = 0, gr = 0;
-      int used = 0;
-      for (int i = 0; i < n; ++i) {
-        const double dx = xs[i] - mx - a, dy = ys[i] - my - b;
-        const double d = std::sqrt(dx * dx + dy * dy);
-        if (d < 1e-9) continue;
-        const double res = d - rad;
-        beyond_gate = beyond_gate || std::abs(res) > 1.0;
-        if (std::abs(res) > gate) continue;
-        const double inv = 1.0 / d, ux = dx * inv, uy = dy * inv;
-        hxx += ux * ux, hxy += ux * uy, hyy += uy * uy, hx += ux, hy += uy;
-        gx += ux * res, gy += uy * res, gr += res;
-        ++used;
-      }
-      if (used < 5) return false;
+      struct Sums {
+        double hxx = 0, hxy = 0, hyy = 0, hx = 0, hy = 0, gx = 0, gy = 0, gr = 0;
+        int used = 0;
+      } full, rest;
+      const auto accumulate = [&](int begin, int end, Sums* q) {
+        for (int i = begin; i < end; ++i) {
+          const double dx = xs[i] - mx - a, dy = ys[i] - my - b;
+          const double d = std::sqrt(dx * dx + dy * dy);
+          if (d < 1e-9) continue;
+          const double res = d - rad;
+          max_res = std::max(max_res, std::abs(res));
+          if (std::abs(res) > gate) continue;
+          const double inv = 1.0 / d, ux = dx * inv, uy = dy * inv;
+          q->hxx += ux * ux, q->hxy += ux * uy, q->hyy += uy * uy, q->hx += ux, q->hy += uy;
+          q->gx += ux * res, q->gy += uy * res, q->gr += res;
+          ++q->used;
+        }
+      };
+      accumulate(0, n_full, &full);
+      accumulate(n_full, n, &rest);
+      beyond_gate = max_res > 1.0;
+      if (full.used + rest.used < 5) return false;
+      const double k = rest_weight;
       Eigen::Vector3d step;
-      if (!solveSym3({hxx, hxy, hx, hyy, hy, static_cast<double>(used)},
-                     Eigen::Vector3d(gx, gy, gr), &step))
+      if (!solveSym3(
+              {full.hxx + k * rest.hxx, full.hxy + k * rest.hxy, full.hx + k * rest.hx,
+               full.hyy + k * rest.hyy, full.hy + k * rest.hy, full.used + k * rest.used},
+              Eigen::Vector3d(full.gx + k * rest.gx, full.gy + k * rest.gy, full.gr + k * rest.gr),
+              &step))
         return false;
       a += step[0], b += step[1], rad += step[2];
-      // Below 0.01 px the next step is smaller by the residual-to-radius ratio (about 0.005:
-      // Gauss-Newton's rate on a fit this good), 1e-4 px or less, far below the centre's
-      // noise (about 0.05 px).
-      if (step.squaredNorm() < 1e-4) {
+      // The next step is smaller by about the residual-to-radius ratio (Gauss-Newton's rate
+      // on a fit this good: 0.005 near, 0.03 on a far ball's ragged edge), so after one below
+      // 0.1 px it would move the centre by 0.003 px or less, far below the centre's noise
+      // (about 0.05 px), and it is not taken when no point can have left the 1 px gate (the
+      // Kasa start is usually that close: one iteration instead of two, 1.7 us a VGA frame;
+      // the accuracy sweep's figures unchanged). Otherwise iterations stop below 0.01 px.
+      const double step2 = step.squaredNorm();
+      if ((step2 < 0.01 && max_res + 2 * std::sqrt(step2) < 1.0) || step2 < 1e-4) {
         converged = true;
         break;
       }
@@ -141,6 +167,27 @@ bool fitCircle(const double* xs, const double* ys, int n, double* cx, double* cy
   if (!(rad > 0.5) || !std::isfinite(a) || !std::isfinite(b)) return false;
   *cx = a + mx, *cy = b + my, *r = rad;
   return true;
+}
+
+// An edge's position along a scan line, in pixels outwards from the line's first region
+// pixel, from the coverages cov[0..3] (1 inside, 0 outside) of the samples t = -1 .. 2: the
+// sum of a window's coverages is the edge's distance from the window's inner end, exact for
+// a straight edge. A box-filtered edge covers a sample only partly when it passes within
+// 0.71 px of its centre (0.5 px across, 0.71 at 45 degrees), so the samples further than
+// 0.8 px from the first estimate are counted as fully in or out: their noise, and the bias
+// of its clipping at 0 and 1, leave the sum, which then rests on the one or two samples the
+// edge crosses. (pingpose-accuracy, seeds 7 / 12345, without this: raw z 1.09 / 1.09 cm
+// instead of 0.90 / 0.95, BGR 0.62 / 0.64 instead of 0.58 / 0.58; margins of 0.6 and 1.0 px
+// did worse. A wider, motion-blurred edge loses tails on both sides, which pull opposite
+// ways: mean centre errors under 4 and 8 times the simulator's blur 0.36 -> 0.35 and
+// 0.42 -> 0.44 px.)
+double edgeFromCoverages(const double* cov) {
+  constexpr double kSnapPx = 0.8;
+  const double e0 = cov[0] + cov[1] + cov[2] + cov[3] - 1.5;
+  double sum = 0;
+  for (int t = -1; t <= 2; ++t)
+    sum += t < e0 - kSnapPx ? 1.0 : (t > e0 + kSnapPx ? 0.0 : cov[t + 1]);
+  return sum - 1.5;
 }
 
 }  // namespace
@@ -469,6 +516,11 @@ bool MarkerDetector::circleTest(int begin, int end, const RegionInfo& info, doub
                  (0x9E3779B97F4A7C15ull * (static_cast<std::uint64_t>(num_regions_) + 1))};
   double* acc = rht_acc_.data();
   int cells = 0;
+  // A cell holding a sixth of the draws is the circle (on a ball nearly every valid triple
+  // votes for it); further draws only refine its mean, which the least squares below do
+  // anyway. Stops after about 20 of the 48 draws on a ball (-1 us a VGA frame, the accuracy
+  // sweep unchanged); a ragged blob whose votes scatter still takes all of them.
+  const int early_votes = std::max(4, config_.rht_iterations / 6);
   for (int it = 0; it < config_.rht_iterations; ++it) {
     const std::uint32_t pa = static_cast<std::uint32_t>(pts[rng.below(n)]);
     const std::uint32_t pb = static_cast<std::uint32_t>(pts[rng.below(n)]);
@@ -504,6 +556,7 @@ bool MarkerDetector::circleTest(int begin, int end, const RegionInfo& info, doub
       double* e = acc + 4 * cell;
       const double v = e[3] + 1;
       e[0] += (ux - e[0]) / v, e[1] += (uy - e[1]) / v, e[2] += (r - e[2]) / v, e[3] = v;
+      if (v >= early_votes) break;
     }
   }
   if (cells == 0) return false;
@@ -566,8 +619,12 @@ void MarkerDetector::subpixelCentre(const Candidate& cand, const RegionInfo& inf
   const std::uint32_t* labels = labels_.data();
   const int w = width_;
   const double cx0 = cand.cx, cy0 = cand.cy, r0 = cand.r;
-  // Only edges whose normal is within 45 degrees of the scan direction measure well.
-  const double min_off = 0.7 * r0;
+  // Lines whose edge normal is within 57 degrees of the scan direction (edge at least 0.55 r
+  // from the centre along the scan): past 45 degrees a boundary pixel is measured along both
+  // axes, and the extra points lower the centre's noise more than their worse geometry adds
+  // (with 0.7 r, the previous bound: raw z 0.98 / 0.95 cm instead of 0.90 / 0.95, BGR 0.65 /
+  // 0.65 instead of 0.58 / 0.58).
+  const double min_off = 0.55 * r0;
   // An edge lies within -1.5 .. 2.5 px outwards of the line's first region pixel (a 4-pixel
   // coverage window), so a line whose first pixel is nearer the centre than min_off - 2.5
   // is not measured at all.
@@ -577,8 +634,8 @@ void MarkerDetector::subpixelCentre(const Candidate& cand, const RegionInfo& inf
   double* ey = edge_y_.data();
   int n = 0;
   const auto clamp01 = [](double a) { return a < 0 ? 0.0 : (a > 1 ? 1.0 : a); };
-  // Edge position from the coverage sum over a 4-pixel window that contains the whole
-  // anti-aliased (and demosaic-blurred) transition: exact for a straight edge.
+  // Edge position from the coverages of a 4-pixel window that contains the whole
+  // anti-aliased (and demosaic-blurred) transition (edgeFromCoverages).
   const auto edge = [&](auto score, int first_in, int last_in, int dir, int limit_lo, int limit_hi,
                         double* pos) {
     // dir = -1: the outside is at lower coordinates.
@@ -590,10 +647,9 @@ void MarkerDetector::subpixelCentre(const Candidate& cand, const RegionInfo& inf
       s_in = score(first_in - 2 * dir);
     if (s_in - s_out < kMinContrast) return false;
     const double inv = 1.0 / (s_in - s_out);
-    double sum = 0;
-    for (int k = -2; k <= 1; ++k) sum += clamp01((score(first_in - k * dir) - s_out) * inv);
-    // Window spans first_in+2dir .. first_in-dir; its inner end lies at first_in-1.5dir.
-    *pos = first_in - 1.5 * dir + dir * sum;
+    double cov[4];
+    for (int t = -1; t <= 2; ++t) cov[t + 1] = clamp01((score(first_in + t * dir) - s_out) * inv);
+    *pos = first_in + dir * edgeFromCoverages(cov);
     return true;
   };
   // Raw Bayer: each sample is normalised by the local levels of its own channel, so the
@@ -633,25 +689,39 @@ void MarkerDetector::subpixelCentre(const Candidate& cand, const RegionInfo& inf
       ok[par] = std::abs(fg[par] - bg[par]) >= kMinContrast;
     }
     if (!ok[0] && !ok[1]) return false;
+    // The shading scales both channels alike (the ball's colour times the light falling on
+    // it; a power-law gamma keeps the ratio), so each channel's slope relative to its level
+    // measures the same thing. On a line with both in contrast (red and green), their mean
+    // weighted by level (shot noise: a relative slope's variance goes as 1 / level) is
+    // Sum slope / Sum level, and green's slope, three times noisier relatively, takes it.
+    // (Without this: raw z 0.93 / 0.97 cm, centre 0.052 px instead of 0.048 / 0.049.) The
+    // slopes are kept multiplied by that sum of levels, `scale`, whose division the
+    // coverage's own absorbs.
+    double scale = 1;
+    if (ok[0] && ok[1] && run >= 4 && fg[0] + fg[1] > 0) {
+      scale = fg[0] + fg[1];
+      const double s = slope[0] + slope[1];
+      slope[0] = s * fg[0], slope[1] = s * fg[1];
+    }
     // Coverage of the sample at t against its channel's levels; the extrapolated inside
     // level may not come closer to the outside one than half the measured contrast (a
-    // noisy slope must not blow the coverage up).
+    // noisy slope must not blow the coverage up). c is the level contrast times scale.
     const auto coverage = [&](double v, int par, int t) {
       const double t_in = par ? -1.0 : -2.0;
-      const double c0 = fg[par] - bg[par];
-      double c = c0 + slope[par] * (std::min(t + 0.0, -0.5) - t_in);
-      if (c * c0 < 0.5 * c0 * c0) c = 0.5 * c0;
-      return clamp01((v - bg[par]) / c);
+      const double c0 = fg[par] - bg[par], c0s = c0 * scale;
+      double c = c0s + slope[par] * (std::min(t + 0.0, -0.5) - t_in);
+      if (c * c0 < 0.5 * c0 * c0s) c = 0.5 * c0s;
+      return clamp01((v - bg[par]) * scale / c);
     };
     const int other_par = green_par ^ 1;
     const auto alphaAt = [&](int t) {
       const int par = t & 1;
       if (ok[par]) return coverage(raw(t, 0), par, t);
       // A red or blue site without contrast (blue on a dark board, every other line)
-      // takes the green sites above and below it across the scan line: for an edge
-      // within 45 degrees of across, their mean is at its distance from the edge to first
-      // order. (The green sites along the line are a pixel nearer and further, so their
-      // mean is the coverage at 2-px spacing: up to 0.5 px off, with the edge's phase.)
+      // takes the green sites above and below it across the scan line: for a straight
+      // edge, their mean is at its distance from the edge to first order. (The green sites
+      // along the line are a pixel nearer and further, so their mean is the coverage at 2-px
+      // spacing: up to 0.5 px off, with the edge's phase.)
       if (par == other_par && ok[green_par])
         return coverage(0.5 * (raw(t, -1) + raw(t, 1)), green_par, t);
       return -1.0;
@@ -661,17 +731,31 @@ void MarkerDetector::subpixelCentre(const Candidate& cand, const RegionInfo& inf
     for (int t = -1; t <= 2; ++t) alpha[t + 2] = alphaAt(t);
     alpha[0] = alpha[1] < 0 ? alphaAt(-2) : 0.0;
     alpha[5] = alpha[4] < 0 ? alphaAt(3) : 0.0;
-    double sum = 0;
+    double cov[4];
     for (int t = -1; t <= 2; ++t) {
-      double a = alpha[t + 2];
-      if (a < 0) a = 0.5 * (alpha[t + 1] + alpha[t + 3]);
-      sum += a;
+      const double a = alpha[t + 2];
+      cov[t + 1] = a < 0 ? 0.5 * (alpha[t + 1] + alpha[t + 3]) : a;
     }
-    // Window -1..2 from first_in: its inner end lies at first_in - 1.5 dir.
-    *pos = first_in - 1.5 * dir + dir * sum;
+    *pos = first_in + dir * edgeFromCoverages(cov);
     return true;
   };
   const bool bayer = isBayer(image_.format);
+  // Half the raw lines (rows and columns) hold no red sites: their edges rest on green
+  // alone, a third of red's contrast on an orange ball, and scatter twice as much (noise per
+  // edge point on far balls: 0.12 px against 0.06 on lines with red; inverse variances
+  // 0.26 : 1). They weigh 0.4 in the circle fit (0.3 and 0.5 gave the same pose errors;
+  // weight 1: raw z 1.00 / 1.08 cm instead of 0.90 / 0.95; weight 0: 1.01 / 0.98). Their
+  // points are collected from the end of the arrays and moved behind the others.
+  constexpr double kNoRedLineWeight = 0.4;
+  const auto noRed = [&](int site_a, int site_b) {
+    return bayer && bayer_channel_[site_a] != 2 && bayer_channel_[site_b] != 2;
+  };
+  const int capacity = static_cast<int>(edge_x_.size());
+  int n_rest = 0;
+  const auto addPoint = [&](bool rest, double x, double y) {
+    const int i = rest ? capacity - 1 - n_rest++ : n++;
+    ex[i] = x, ey[i] = y;
+  };
   for (int y = info.y_min; y <= info.y_max; ++y) {
     const std::uint32_t* row = labels + static_cast<std::size_t>(y) * w;
     int xl = info.x_min;
@@ -684,6 +768,7 @@ void MarkerDetector::subpixelCentre(const Candidate& cand, const RegionInfo& inf
     const std::uint8_t* rows[3] = {image_.row(y > 0 ? y - 1 : y + 1), image_.row(y),
                                    image_.row(y < height_ - 1 ? y + 1 : y - 1)};
     const auto score = [&](int x) { return scoreAt(x, y); };
+    const bool rest = noRed((y & 1) << 1, ((y & 1) << 1) | 1);
     double e;
     for (int side = 0; side < 2; ++side) {
       const int first = side == 0 ? xl : xr, last = side == 0 ? xr : xl, dir = side == 0 ? -1 : 1;
@@ -694,7 +779,7 @@ void MarkerDetector::subpixelCentre(const Candidate& cand, const RegionInfo& inf
       const int green_par = bayer_channel_[((y & 1) << 1) | (first & 1)] == 1 ? 0 : 1;
       const bool got = bayer ? edgeRaw(raw, green_par, first, last, dir, 0, w - 1, &e)
                              : edge(score, first, last, dir, 0, w - 1, &e);
-      if (got && std::abs(e - cx0) >= min_off) ex[n] = e, ey[n++] = y;
+      if (got && std::abs(e - cx0) >= min_off) addPoint(rest, e, y);
     }
   }
   for (int x = info.x_min; x <= info.x_max; ++x) {
@@ -706,6 +791,7 @@ void MarkerDetector::subpixelCentre(const Candidate& cand, const RegionInfo& inf
     if (yb - yt < 1) continue;
     const int cols[3] = {x > 0 ? x - 1 : x + 1, x, x < w - 1 ? x + 1 : x - 1};
     const auto score = [&](int y) { return scoreAt(x, y); };
+    const bool rest = noRed(x & 1, 2 | (x & 1));
     double e;
     for (int side = 0; side < 2; ++side) {
       const int first = side == 0 ? yt : yb, last = side == 0 ? yb : yt, dir = side == 0 ? -1 : 1;
@@ -716,11 +802,15 @@ void MarkerDetector::subpixelCentre(const Candidate& cand, const RegionInfo& inf
       const int green_par = bayer_channel_[((first & 1) << 1) | (x & 1)] == 1 ? 0 : 1;
       const bool got = bayer ? edgeRaw(raw, green_par, first, last, dir, 0, height_ - 1, &e)
                              : edge(score, first, last, dir, 0, height_ - 1, &e);
-      if (got && std::abs(e - cy0) >= min_off) ex[n] = x, ey[n++] = e;
+      if (got && std::abs(e - cy0) >= min_off) addPoint(rest, x, e);
     }
   }
+  const int n_full = n;
+  std::copy(ex + capacity - n_rest, ex + capacity, ex + n);
+  std::copy(ey + capacity - n_rest, ey + capacity, ey + n);
+  n += n_rest;
   double cx, cy, r;
-  if (fitCircle(ex, ey, n, &cx, &cy, &r) && std::abs(cx - cx0) < r0 + 2 &&
+  if (fitCircle(ex, ey, n, n_full, kNoRedLineWeight, &cx, &cy, &r) && std::abs(cx - cx0) < r0 + 2 &&
       std::abs(cy - cy0) < r0 + 2) {
     blob->fitted_centre_px = Eigen::Vector2d(cx, cy);
     blob->radius_px = r;
