@@ -172,15 +172,18 @@ bool fitCircle(const double* xs, const double* ys, int n, int n_full, double res
 // An edge's position along a scan line, in pixels outwards from the line's first region
 // pixel, from the coverages cov[0..3] (1 inside, 0 outside) of the samples t = -1 .. 2: the
 // sum of a window's coverages is the edge's distance from the window's inner end, exact for
-// a straight edge. A box-filtered edge covers a sample only partly when it passes within
-// 0.71 px of its centre (0.5 px across, 0.71 at 45 degrees), so the samples further than
-// 0.8 px from the first estimate are counted as fully in or out: their noise, and the bias
-// of its clipping at 0 and 1, leave the sum, which then rests on the one or two samples the
-// edge crosses. (pingpose-accuracy, seeds 7 / 12345, without this: raw z 1.09 / 1.09 cm
-// instead of 0.90 / 0.95, BGR 0.62 / 0.64 instead of 0.58 / 0.58; margins of 0.6 and 1.0 px
-// did worse. A wider, motion-blurred edge loses tails on both sides, which pull opposite
-// ways: mean centre errors under 4 and 8 times the simulator's blur 0.36 -> 0.35 and
-// 0.42 -> 0.44 px.)
+// a straight edge. Along the line a box-filtered edge covers a sample partly only within
+// (1 + tan theta) / 2 of it (theta between the edge normal and the line: 0.5 px across, 1 px
+// at 45 degrees), so the samples further than 0.8 px from the first estimate are counted as
+// fully in or out: their noise, and the bias of its clipping at 0 and 1, leave the sum,
+// which then rests on the one or two samples the edge crosses. On lines past 31 degrees
+// this also cuts a little real coverage, up to about 0.05 px per point and zero on average
+// over the edge's phase; a margin of max(0.8, (1 + tan theta) / 2) did worse in z (0.92 /
+// 0.96 cm). (pingpose-accuracy, seeds 7 / 12345, without the snapping: raw z 1.09 / 1.09 cm
+// instead of 0.90 / 0.95, BGR 0.62 / 0.64 instead of 0.58 / 0.58; fixed margins of 0.6 and
+// 1.0 px did worse. A wider, motion-blurred edge loses tails on both sides, which pull
+// opposite ways: mean centre errors under 4 and 8 times the simulator's blur 0.36 -> 0.35
+// and 0.42 -> 0.44 px.)
 double edgeFromCoverages(const double* cov) {
   constexpr double kSnapPx = 0.8;
   const double e0 = cov[0] + cov[1] + cov[2] + cov[3] - 1.5;
@@ -691,9 +694,10 @@ void MarkerDetector::subpixelCentre(const Candidate& cand, const RegionInfo& inf
     if (!ok[0] && !ok[1]) return false;
     // The shading scales both channels alike (the ball's colour times the light falling on
     // it; a power-law gamma keeps the ratio), so each channel's slope relative to its level
-    // measures the same thing. On a line with both in contrast (red and green), their mean
-    // weighted by level (shot noise: a relative slope's variance goes as 1 / level) is
-    // Sum slope / Sum level, and green's slope, three times noisier relatively, takes it.
+    // measures the same thing. On a line with both in contrast (red and green; blue and
+    // green on a bright board), their mean weighted by level (shot noise: a relative slope's
+    // variance goes as 1 / level) is Sum slope / Sum level, and green's slope, at a third of
+    // red's level about twice as noisy relatively, takes it.
     // (Without this: raw z 0.93 / 0.97 cm, centre 0.052 px instead of 0.048 / 0.049.) The
     // slopes are kept multiplied by that sum of levels, `scale`, whose division the
     // coverage's own absorbs.
@@ -742,7 +746,7 @@ void MarkerDetector::subpixelCentre(const Candidate& cand, const RegionInfo& inf
   const bool bayer = isBayer(image_.format);
   // Half the raw lines (rows and columns) hold no red sites: their edges rest on green
   // alone, a third of red's contrast on an orange ball, and scatter twice as much (noise per
-  // edge point on far balls: 0.12 px against 0.06 on lines with red; inverse variances
+  // edge point on far balls: 0.123 px against 0.063 on lines with red; inverse variances
   // 0.26 : 1). They weigh 0.4 in the circle fit (0.3 and 0.5 gave the same pose errors;
   // weight 1: raw z 1.00 / 1.08 cm instead of 0.90 / 0.95; weight 0: 1.01 / 0.98). Their
   // points are collected from the end of the arrays and moved behind the others.
