@@ -190,6 +190,32 @@ TEST(FlightManager, ShortPoseDropoutIsRiddenOut) {
   EXPECT_LT((f.truth().position_world_m - kHover).norm(), 0.1);
 }
 
+// A pose gap longer than the coast time but shorter than the failsafe's timeout: the
+// vehicle levels out, and with an inertial vertical speed it brakes towards still instead
+// of flying on the trim thrust: in the 0.35 s after the coast a climb slows to 0.13 m/s and
+// rises 8 cm (on the trim thrust it sped up to 0.39 m/s and rose 13 cm).
+TEST(FlightManager, PoseGapBrakesOnTheInertialVerticalSpeed) {
+  Flight f(17);
+  f.inertial = true;
+  f.takeOffToHover();
+  ASSERT_TRUE(f.fm.setSetpoint(kHover.x(), kHover.y(), kHover.z() + 0.4, kPi).accepted);
+  f.run(0.6);
+  ASSERT_GT(f.truth().velocity_world_m_s.z(), 0.2);  // climbing
+  f.pose_ok = false;
+  f.run(f.fm.config().pose_coast_s + 1e-9);
+  const double z0 = f.truth().position_world_m.z();
+  f.run(f.fm.config().pose_timeout_s - f.fm.config().pose_coast_s - 0.05);
+  EXPECT_EQ(f.fm.state(), FlightState::kHovering);
+  EXPECT_EQ(f.out.mode, ControlMode::kCoast);
+  EXPECT_DOUBLE_EQ(f.out.command.roll_rad, 0.0);
+  EXPECT_LT(std::abs(f.truth().velocity_world_m_s.z()), 0.2);
+  EXPECT_LT(std::abs(f.truth().position_world_m.z() - z0), 0.1);
+  f.pose_ok = true;
+  f.run(4.0);
+  EXPECT_EQ(f.fm.state(), FlightState::kHovering);
+  EXPECT_LT((f.truth().position_world_m - (kHover + Eigen::Vector3d(0, 0, 0.4))).norm(), 0.1);
+}
+
 TEST(FlightManager, PoseBackDuringFailsafeResumesAPositionControlledLanding) {
   Flight f;
   f.takeOffToHover();

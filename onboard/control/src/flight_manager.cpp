@@ -214,6 +214,13 @@ void FlightManager::enterPoseFailsafe() {
   transition(FlightState::kFailsafe, "failsafe: pose lost while flying, level descent");
 }
 
+double FlightManager::verticalSpeedThrust_n(double target_vz, double vz) const {
+  const PositionControllerConfig& cc = controller_.config();
+  return std::clamp(
+      trim_thrust_n_ + cc.mass_kg * config_.failsafe_descent_gain_1_s * (target_vz - vz),
+      cc.thrust_min_n, cc.thrust_max_n);
+}
+
 void FlightManager::slewSetpoint(double dt) {
   Eigen::Vector3d& sp = setpoint_.position_world_m;
   const Eigen::Vector3d& tg = target_.position_world_m;
@@ -232,8 +239,19 @@ void FlightManager::slewSetpoint(double dt) {
 VehicleCommand FlightManager::positionControl(const PoseInput& pose) {
   if (!pose_good_) {
     // Keep the last command through a dropout of a frame or two; beyond that, level out so
-    // a stale tilt does not carry the vehicle away before the failsafe decides.
+    // a stale tilt does not carry the vehicle away before the failsafe decides. With an
+    // inertial vertical speed, hold it (still, or the failsafe's descent rate when landing)
+    // rather than the trim thrust: a pattern coming back from under a card flickers for a
+    // second or more, and on trim thrust the vertical speed the last pose left behind
+    // carried some landings into the floor between the flickers (pattern-loss, seeds 1 and
+    // 11-34: 2 crashes of 25, 3 with the detector before this change).
     if (time_s_ - last_good_pose_time_s_ <= config_.pose_coast_s) return output_.command;
+    if (pose.inertial_vertical_velocity_m_s &&
+        std::isfinite(*pose.inertial_vertical_velocity_m_s)) {
+      const double target_vz =
+          state_ == FlightState::kLanding ? -config_.failsafe_descent_speed_m_s : 0.0;
+      return level(verticalSpeedThrust_n(target_vz, *pose.inertial_vertical_velocity_m_s));
+    }
     return level(trim_thrust_n_);
   }
   double dt_ctrl = config_.nominal_dt_s;
@@ -356,13 +374,9 @@ FlightOutput FlightManager::update(double time_s, const PoseInput& pose, bool li
         out.mode = ControlMode::kLevelDescent;
         double thrust = failsafe_thrust_n_;
         if (pose.inertial_vertical_velocity_m_s &&
-            std::isfinite(*pose.inertial_vertical_velocity_m_s)) {
-          const PositionControllerConfig& cc = controller_.config();
-          const double err =
-              -config_.failsafe_descent_speed_m_s - *pose.inertial_vertical_velocity_m_s;
-          thrust = std::clamp(trim_thrust_n_ + cc.mass_kg * config_.failsafe_descent_gain_1_s * err,
-                              cc.thrust_min_n, cc.thrust_max_n);
-        }
+            std::isfinite(*pose.inertial_vertical_velocity_m_s))
+          thrust = verticalSpeedThrust_n(-config_.failsafe_descent_speed_m_s,
+                                         *pose.inertial_vertical_velocity_m_s);
         out.command = level(thrust);
         break;
       }

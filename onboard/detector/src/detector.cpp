@@ -519,11 +519,13 @@ bool MarkerDetector::circleTest(int begin, int end, const RegionInfo& info, doub
                  (0x9E3779B97F4A7C15ull * (static_cast<std::uint64_t>(num_regions_) + 1))};
   double* acc = rht_acc_.data();
   int cells = 0;
-  // A cell holding a sixth of the draws is the circle (on a ball nearly every valid triple
-  // votes for it); further draws only refine its mean, which the least squares below do
-  // anyway. Stops after about 20 of the 48 draws on a ball (-1 us a VGA frame, the accuracy
-  // sweep unchanged); a ragged blob whose votes scatter still takes all of them.
-  const int early_votes = std::max(4, config_.rht_iterations / 6);
+  // A cell holding four votes (a twelfth of the default draws) is the circle: on a ball
+  // nearly every valid triple votes for it, and further draws only refine its mean, which
+  // the least squares below do anyway; the support is measured on all contour points either
+  // way. Stops after about 10 of the 48 draws on a ball (-1.5 us a VGA frame against all
+  // 48, the accuracy sweep unchanged; 8 votes: -1 us); a ragged blob whose votes scatter
+  // still takes all of them.
+  const int early_votes = std::max(4, config_.rht_iterations / 12);
   for (int it = 0; it < config_.rht_iterations; ++it) {
     const std::uint32_t pa = static_cast<std::uint32_t>(pts[rng.below(n)]);
     const std::uint32_t pb = static_cast<std::uint32_t>(pts[rng.below(n)]);
@@ -629,9 +631,11 @@ void MarkerDetector::subpixelCentre(const Candidate& cand, const RegionInfo& inf
   // 0.65 instead of 0.58 / 0.58).
   const double min_off = 0.55 * r0;
   // An edge lies within -1.5 .. 2.5 px outwards of the line's first region pixel (a 4-pixel
-  // coverage window), so a line whose first pixel is nearer the centre than min_off - 2.5
-  // is not measured at all.
-  constexpr double kMaxEdgeShift = 2.5;
+  // coverage window), and beyond 2 px almost never (15 of 67 000 edge points of far balls
+  // in the accuracy sweep), so a line whose first pixel is nearer the centre than
+  // min_off - 2 is not measured at all (-0.5 us a VGA frame against min_off - 2.5; the
+  // sweep's figures unchanged).
+  constexpr double kMaxEdgeShift = 2.0;
   constexpr double kMinContrast = 12.0;
   double* ex = edge_x_.data();
   double* ey = edge_y_.data();

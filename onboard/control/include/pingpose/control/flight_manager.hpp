@@ -167,6 +167,8 @@ class FlightManager {
   void enterPoseFailsafe();
   void slewSetpoint(double dt_s);
   VehicleCommand positionControl(const PoseInput& pose);
+  // Level-flight thrust that drives the inertial vertical speed vz to target_vz (m/s).
+  double verticalSpeedThrust_n(double target_vz, double vz) const;
   bool flying() const;
 
   FlightManagerConfig config_;
