@@ -142,13 +142,12 @@ bool fitCircle(const double* xs, const double* ys, int n, int n_full, double res
       accumulate(n_full, n, &rest);
       beyond_gate = max_res > 1.0;
       if (full.used + rest.used < 5) return false;
-      const double k = rest_weight;
       Eigen::Vector3d step;
-      if (!solveSym3(
-              {full.hxx + k * rest.hxx, full.hxy + k * rest.hxy, full.hx + k * rest.hx,
-               full.hyy + k * rest.hyy, full.hy + k * rest.hy, full.used + k * rest.used},
-              Eigen::Vector3d(full.gx + k * rest.gx, full.gy + k * rest.gy, full.gr + k * rest.gr),
-              &step))
+      if (!solveSym3({full.hxx + kw * rest.hxx, full.hxy + kw * rest.hxy, full.hx + kw * rest.hx,
+                      full.hyy + kw * rest.hyy, full.hy + kw * rest.hy, full.used + kw * rest.used},
+                     Eigen::Vector3d(full.gx + kw * rest.gx, full.gy + kw * rest.gy,
+                                     full.gr + kw * rest.gr),
+                     &step))
         return false;
       a += step[0], b += step[1], rad += step[2];
       // The next step is smaller by about the residual-to-radius ratio (Gauss-Newton's rate
