@@ -115,7 +115,7 @@ flight:                           # flight manager: states, setpoint motion, fai
   velocity_filter_hz: 5
   failsafe_touchdown_speed_m_s: 0.7
   failsafe_descent_speed_m_s: 0.35 # with the vehicle's accelerometer: held descent rate
-  failsafe_descent_gain_1_s: 3    # thrust = trim + mass * gain * (rate error)
+  failsafe_descent_gain_1_s: 3    # thrust = trim + mass * gain * (rate error); also in pose gaps
   trim_filter_tau_s: 2
   failsafe_min_descent_accel_m_s2: 0.05
   failsafe_time_margin: 2

@@ -78,6 +78,24 @@ bool solveSym3(const Sym3& A, const Eigen::Vector3d& b, Eigen::Vector3d* x) {
   return x->allFinite();
 }
 
+// Sums of a 3-parameter linear least-squares problem whose rows are (u, v, 1) with right-hand
+// side w: the normal matrix [uu uv u; uv vv v; u v n] and the vector (uw, vw, w). The
+// circle fit's algebraic start (u, v = x, y; w = x^2 + y^2) and its Gauss-Newton steps
+// (u, v = the unit vector from the centre; w = the residual) are both of this form.
+struct NormalSums {
+  double uu = 0, uv = 0, vv = 0, u = 0, v = 0, uw = 0, vw = 0, w = 0, n = 0;
+  void add(double pu, double pv, double pw) {
+    uu += pu * pu, uv += pu * pv, vv += pv * pv, u += pu, v += pv;
+    uw += pu * pw, vw += pv * pw, w += pw, n += 1;
+  }
+  // Solves the problem of these sums plus k times other's.
+  bool solve(const NormalSums& o, double k, Eigen::Vector3d* x) const {
+    return solveSym3(
+        {uu + k * o.uu, uv + k * o.uv, u + k * o.u, vv + k * o.vv, v + k * o.v, n + k * o.n},
+        Eigen::Vector3d(uw + k * o.uw, vw + k * o.vw, w + k * o.w), x);
+  }
+};
+
 // Least-squares circle: algebraic (Kasa) start, then Gauss-Newton on geometric distances,
 // once more without the points further than 1 px off (when there are any, or when the first
 // pass has not converged). Points from n_full on weigh rest_weight in both (two sets of sums,
@@ -88,27 +106,16 @@ bool fitCircle(const double* xs, const double* ys, int n, int n_full, double res
   double mx = 0, my = 0;
   for (int i = 0; i < n; ++i) mx += xs[i], my += ys[i];
   mx /= n, my /= n;
-  struct KasaSums {
-    double sxx = 0, sxy = 0, syy = 0, sx = 0, sy = 0, sxz = 0, syz = 0, sz = 0;
-  } kf, kr;
-  const auto kasa = [&](int begin, int end, KasaSums* q) {
-    for (int i = begin; i < end; ++i) {
-      const double x = xs[i] - mx, y = ys[i] - my, z = x * x + y * y;
-      q->sxx += x * x, q->sxy += x * y, q->syy += y * y, q->sx += x, q->sy += y;
-      q->sxz += x * z, q->syz += y * z, q->sz += z;
-    }
-  };
-  const double kw = rest_weight;
-  kasa(0, n_full, &kf);
-  kasa(n_full, n, &kr);
-  Eigen::Vector3d sol;
-  if (!solveSym3({kf.sxx + kw * kr.sxx, kf.sxy + kw * kr.sxy, kf.sx + kw * kr.sx,
-                  kf.syy + kw * kr.syy, kf.sy + kw * kr.sy, n_full + kw * (n - n_full)},
-                 -Eigen::Vector3d(kf.sxz + kw * kr.sxz, kf.syz + kw * kr.syz, kf.sz + kw * kr.sz),
-                 &sol))
-    return false;
-  double a = -0.5 * sol[0], b = -0.5 * sol[1];
-  double rr = a * a + b * b - sol[2];
+  // x^2 + y^2 + D x + E y + F = 0: (x, y, 1) . (D, E, F) = -(x^2 + y^2).
+  NormalSums kasa_full, kasa_rest;
+  for (int i = 0; i < n; ++i) {
+    const double x = xs[i] - mx, y = ys[i] - my;
+    (i < n_full ? kasa_full : kasa_rest).add(x, y, x * x + y * y);
+  }
+  Eigen::Vector3d sol;  // -(D, E, F)
+  if (!kasa_full.solve(kasa_rest, rest_weight, &sol)) return false;
+  double a = 0.5 * sol[0], b = 0.5 * sol[1];
+  double rr = a * a + b * b + sol[2];
   if (!(rr > 0)) return false;
   double rad = std::sqrt(rr);
   bool beyond_gate = true;  // some point of the last iteration was more than 1 px off
@@ -118,37 +125,22 @@ bool fitCircle(const double* xs, const double* ys, int n, int n_full, double res
     converged = false;
     for (int it = 0; it < 4; ++it) {
       double max_res = 0;
-      // J = -(ux, uy, 1) with u the unit vector from the centre; the six distinct entries
-      // of J^T J and J^T res accumulated as scalars.
-      struct Sums {
-        double hxx = 0, hxy = 0, hyy = 0, hx = 0, hy = 0, gx = 0, gy = 0, gr = 0;
-        int used = 0;
-      } full, rest;
-      const auto accumulate = [&](int begin, int end, Sums* q) {
-        for (int i = begin; i < end; ++i) {
-          const double dx = xs[i] - mx - a, dy = ys[i] - my - b;
-          const double d = std::sqrt(dx * dx + dy * dy);
-          if (d < 1e-9) continue;
-          const double res = d - rad;
-          max_res = std::max(max_res, std::abs(res));
-          if (std::abs(res) > gate) continue;
-          const double inv = 1.0 / d, ux = dx * inv, uy = dy * inv;
-          q->hxx += ux * ux, q->hxy += ux * uy, q->hyy += uy * uy, q->hx += ux, q->hy += uy;
-          q->gx += ux * res, q->gy += uy * res, q->gr += res;
-          ++q->used;
-        }
-      };
-      accumulate(0, n_full, &full);
-      accumulate(n_full, n, &rest);
+      // J = -(ux, uy, 1) with u the unit vector from the centre.
+      NormalSums full, rest;
+      for (int i = 0; i < n; ++i) {
+        const double dx = xs[i] - mx - a, dy = ys[i] - my - b;
+        const double d = std::sqrt(dx * dx + dy * dy);
+        if (d < 1e-9) continue;
+        const double res = d - rad;
+        max_res = std::max(max_res, std::abs(res));
+        if (std::abs(res) > gate) continue;
+        const double inv = 1.0 / d;
+        (i < n_full ? full : rest).add(dx * inv, dy * inv, res);
+      }
       beyond_gate = max_res > 1.0;
-      if (full.used + rest.used < 5) return false;
+      if (full.n + rest.n < 5) return false;
       Eigen::Vector3d step;
-      if (!solveSym3({full.hxx + kw * rest.hxx, full.hxy + kw * rest.hxy, full.hx + kw * rest.hx,
-                      full.hyy + kw * rest.hyy, full.hy + kw * rest.hy, full.used + kw * rest.used},
-                     Eigen::Vector3d(full.gx + kw * rest.gx, full.gy + kw * rest.gy,
-                                     full.gr + kw * rest.gr),
-                     &step))
-        return false;
+      if (!full.solve(rest, rest_weight, &step)) return false;
       a += step[0], b += step[1], rad += step[2];
       // The next step is smaller by about the residual-to-radius ratio (Gauss-Newton's rate
       // on a fit this good: 0.005 near, 0.03 on a far ball's ragged edge), so after one below

@@ -84,6 +84,7 @@ struct FlightManagerConfig {
   // floor), cutting early is a fall.
   double failsafe_touchdown_speed_m_s = 0.7;
   // With inertial vertical speed: descend at this rate, thrust = trim + mass * gain * error.
+  // The same law levels a pose gap past pose_coast_s: towards still, or this rate landing.
   double failsafe_descent_speed_m_s = 0.35;
   double failsafe_descent_gain_1_s = 3.0;
   double trim_filter_tau_s = 2.0;
