@@ -18,6 +18,10 @@ const char* toString(FlightState state) {
       return "landed";
     case FlightState::kFailsafe:
       return "failsafe";
+    case FlightState::kEmergencyStopped:
+      return "emergency_stopped";
+    case FlightState::kCrashed:
+      return "crashed";
   }
   return "unknown";
 }

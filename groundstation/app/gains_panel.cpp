@@ -16,11 +16,11 @@ const char* kColumns[6] = {"kp", "ki", "kd", "out min", "out max", "I limit"};
 const char* kUnits[protocol::kAxisCount] = {"rad per m", "rad per m", "rad/s per rad", "N per m"};
 
 double get(const AxisGains& g, int k) {
-  const double v[6] = {g.kp, g.ki, g.kd, g.output_min, g.output_max, g.integrator_limit};
+  const double v[6] = {g.kp, g.ki, g.kd, g.output_min, g.output_max, g.integral_limit};
   return v[k];
 }
 void set(AxisGains& g, int k, double v) {
-  double* f[6] = {&g.kp, &g.ki, &g.kd, &g.output_min, &g.output_max, &g.integrator_limit};
+  double* f[6] = {&g.kp, &g.ki, &g.kd, &g.output_min, &g.output_max, &g.integral_limit};
   *f[k] = v;
 }
 }  // namespace

@@ -65,6 +65,10 @@ QString flightStateStyle(std::optional<protocol::FlightState> s) {
       case protocol::FlightState::kFailsafe:
         bg = "#c81e1e";
         break;
+      case protocol::FlightState::kEmergencyStopped:
+      case protocol::FlightState::kCrashed:
+        bg = "#7a0f0f";  // latched: darker than a failsafe, until reset
+        break;
     }
   }
   return QString(

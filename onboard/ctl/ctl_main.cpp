@@ -178,7 +178,7 @@ int main(int argc, char** argv) {
       g.limits_given = true;
       g.output_min = nums[3];
       g.output_max = nums[4];
-      g.integrator_limit = nums[5];
+      g.integral_limit = nums[5];
     }
     body = g;
   } else if (cmd == "thumbnails") {

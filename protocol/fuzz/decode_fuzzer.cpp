@@ -92,7 +92,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   sealed.insert(sealed.end(), tag.begin(), tag.end());
   pp::Verifier v(key);
   const auto header = pp::decodeHeader(in);
-  const auto r = v.open(sealed, header ? header->stamp_10us : kStamp);
+  const std::uint64_t now = header ? header->stamp_10us : kStamp;
+  const auto r = v.open(sealed, now);
   if (!r.datagram) return 0;
 
   // Anything accepted must survive re-encoding, and replaying it must be refused.
@@ -100,7 +101,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   again.resize(pp::encodeUnsigned(r.datagram->header, r.datagram->message, again));
   const auto back = pp::decodeUnsigned(again);
   if (!back || back->message.index() != r.datagram->message.index()) __builtin_trap();
-  if (v.open(sealed, kStamp).reason != pp::DropReason::kReplayed) __builtin_trap();
+  if (v.open(sealed, now).reason != pp::DropReason::kReplayed) __builtin_trap();
 
   if (const auto* f = std::get_if<pp::Fragment>(&r.datagram->message)) {
     pp::Reassembler reassembler;

@@ -142,11 +142,17 @@ std::uint16_t randomSenderId() {
 }
 
 std::array<std::uint8_t, kTagBytes> computeTag(const Key& key,
-                                               std::span<const std::uint8_t> signed_bytes) {
+                                               std::span<const std::uint8_t> signed_bytes,
+                                               std::optional<std::uint64_t> session) {
   ensureSodium();
   std::uint8_t mac[crypto_auth_hmacsha256_BYTES];
   crypto_auth_hmacsha256_state st;
   crypto_auth_hmacsha256_init(&st, key.data(), key.size());
+  if (session) {
+    std::uint8_t le[8];
+    for (int i = 0; i < 8; ++i) le[i] = static_cast<std::uint8_t>(*session >> (8 * i));
+    crypto_auth_hmacsha256_update(&st, le, sizeof le);
+  }
   crypto_auth_hmacsha256_update(&st, signed_bytes.data(), signed_bytes.size());
   crypto_auth_hmacsha256_final(&st, mac);
   std::array<std::uint8_t, kTagBytes> tag{};
@@ -159,21 +165,23 @@ Signer::Signer(const Key& key, std::uint16_t sender_id) : key_(key), sender_id_(
 }
 
 std::size_t Signer::seal(const Message& message, std::uint64_t now_stamp_10us,
-                         std::span<std::uint8_t> out) {
-  const std::size_t n = seal(message, now_stamp_10us, out, sequence_);
+                         std::span<std::uint8_t> out, std::optional<std::uint64_t> bind_session) {
+  const std::size_t n = sealNumbered(message, now_stamp_10us, out, sequence_, bind_session);
   if (n) ++sequence_;
   return n;
 }
 
-std::size_t Signer::seal(const Message& message, std::uint64_t now_stamp_10us,
-                         std::span<std::uint8_t> out, std::uint16_t sequence) {
+std::size_t Signer::sealNumbered(const Message& message, std::uint64_t now_stamp_10us,
+                                 std::span<std::uint8_t> out, std::uint16_t sequence,
+                                 std::optional<std::uint64_t> bind_session) {
   Header h;
   h.sender_id = sender_id_;
   h.sequence = sequence;
   h.stamp_10us = std::max(now_stamp_10us, last_stamp_ + 1) & 0xFFFFFFFFFFFFull;
+  h.flags = bind_session ? kHeaderFlagBound : 0;
   const std::size_t n = encodeUnsigned(h, message, out);
   if (n == 0 || n + kTagBytes > out.size()) return 0;
-  const auto tag = computeTag(key_, out.subspan(0, n));
+  const auto tag = computeTag(key_, out.subspan(0, n), bind_session);
   std::memcpy(out.data() + n, tag.data(), kTagBytes);
   last_stamp_ = h.stamp_10us;
   return n + kTagBytes;
@@ -183,6 +191,7 @@ std::optional<std::string> VerifierConfig::validate() const {
   if (max_senders < 1) return "verifier.max_senders must be at least 1";
   if (!(max_new_sender_age_s == max_new_sender_age_s))
     return "verifier.max_new_sender_age_s must be a number";
+  if (!(max_future_s == max_future_s)) return "verifier.max_future_s must be a number";
   return std::nullopt;
 }
 
@@ -190,7 +199,8 @@ Verifier::Verifier(const Key& key, VerifierConfig config) : key_(key), config_(c
   ensureSodium();
 }
 
-Verified Verifier::open(std::span<const std::uint8_t> datagram, std::uint64_t now_stamp_10us) {
+Verified Verifier::open(std::span<const std::uint8_t> datagram, std::uint64_t now_stamp_10us,
+                        std::optional<std::uint64_t> own_session) {
   Verified v;
   if (datagram.size() > kMaxDatagramBytes) {
     v.reason = DropReason::kTooLong;
@@ -200,16 +210,34 @@ Verified Verifier::open(std::span<const std::uint8_t> datagram, std::uint64_t no
     v.reason = DropReason::kTooShort;
     return v;
   }
-  auto header = decodeHeader(datagram, &v.reason);
-  if (!header) return v;
+  // The header is reported even for a wrong version, so the receiver can answer it.
+  v.header = decodeHeader(datagram, &v.reason, /*accept_legacy=*/true);
+  if (!v.header) return v;
+  if (v.header->version != kProtocolVersion) {
+    v.reason = DropReason::kBadVersion;
+    return v;
+  }
+  const Header& header = *v.header;
+  v.bound = header.flags & kHeaderFlagBound;
+  if (v.bound && !own_session) {
+    v.reason = DropReason::kBadTag;
+    return v;
+  }
   const auto signed_bytes = datagram.first(datagram.size() - kTagBytes);
-  const auto tag = computeTag(key_, signed_bytes);
+  const auto tag =
+      computeTag(key_, signed_bytes, v.bound ? own_session : std::optional<std::uint64_t>());
   if (sodium_memcmp(tag.data(), datagram.data() + signed_bytes.size(), kTagBytes) != 0) {
     v.reason = DropReason::kBadTag;
     return v;
   }
-  const std::uint64_t stamp = header->stamp_10us;
-  auto it = last_stamp_.find(header->sender_id);
+  const std::uint64_t stamp = header.stamp_10us;
+  if (config_.max_future_s > 0 &&
+      (static_cast<double>(stamp) - static_cast<double>(now_stamp_10us)) * 1e-5 >
+          config_.max_future_s) {
+    v.reason = DropReason::kFutureStamp;
+    return v;
+  }
+  auto it = last_stamp_.find(header.sender_id);
   if (it != last_stamp_.end()) {
     if (stamp <= it->second) {
       v.reason = DropReason::kReplayed;
@@ -223,9 +251,10 @@ Verified Verifier::open(std::span<const std::uint8_t> datagram, std::uint64_t no
       return v;
     }
   }
-  auto decoded = decodeUnsigned(signed_bytes, &v.reason);
-  if (!decoded) return v;
-  // Only now, with the tag and the payload both good, does the window advance.
+  DropReason why = DropReason::kNone;
+  auto decoded = decodeUnsigned(signed_bytes, &why, &v.malformed_command);
+  // With the tag and the stamp both good the window advances, whether the payload parses or
+  // not: an authentic datagram is never taken twice.
   if (it != last_stamp_.end()) {
     it->second = stamp;
   } else {
@@ -236,7 +265,18 @@ Verified Verifier::open(std::span<const std::uint8_t> datagram, std::uint64_t no
       evicted_floor_ = std::max(evicted_floor_, oldest->second);
       last_stamp_.erase(oldest);
     }
-    last_stamp_.emplace(header->sender_id, stamp);
+    last_stamp_.emplace(header.sender_id, stamp);
+  }
+  if (!decoded) {
+    v.reason = why;
+    if (!v.malformed_command.empty()) {
+      const auto payload = signed_bytes.subspan(kHeaderBytes);
+      for (int i = 0; i < 4; ++i)
+        v.malformed_command_id |= static_cast<std::uint32_t>(payload[static_cast<std::size_t>(i)])
+                                  << (8 * i);
+      v.malformed_command_kind = payload[4];
+    }
+    return v;
   }
   v.reason = DropReason::kNone;
   v.datagram = std::move(decoded);

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
+#include <string>
 
 namespace pingpose::protocol {
 namespace {
@@ -27,6 +29,11 @@ class Writer {
     std::uint8_t b[6];
     for (int i = 0; i < 6; ++i) b[i] = static_cast<std::uint8_t>(v >> (8 * i));
     put(b, 6);
+  }
+  void u64(std::uint64_t v) {
+    std::uint8_t b[8];
+    for (int i = 0; i < 8; ++i) b[i] = static_cast<std::uint8_t>(v >> (8 * i));
+    put(b, 8);
   }
   void i16(std::int16_t v) { u16(static_cast<std::uint16_t>(v)); }
   void f32(double v) { u32(std::bit_cast<std::uint32_t>(static_cast<float>(v))); }
@@ -57,6 +64,7 @@ class Reader {
   std::uint16_t u16() { return static_cast<std::uint16_t>(get(2)); }
   std::uint32_t u32() { return static_cast<std::uint32_t>(get(4)); }
   std::uint64_t u48() { return get(6); }
+  std::uint64_t u64() { return get(8); }
   std::int16_t i16() { return static_cast<std::int16_t>(u16()); }
   double f32() { return static_cast<double>(std::bit_cast<float>(u32())); }
   double f16() { return static_cast<double>(halfToFloat(u16())); }
@@ -113,6 +121,10 @@ std::array<double, 3> readVec3(Reader& r, double scale) {
   for (double& x : v) x = dequantise(r.i16(), scale);
   return v;
 }
+
+constexpr std::uint8_t kHeartbeatSimulating = 0x01;
+constexpr std::size_t kHeartbeatBytes = 20;
+constexpr std::size_t kLegacyHeartbeatBytes = 8;
 
 constexpr std::uint8_t kStatePoseValid = 0x10;
 constexpr std::uint8_t kStateMarkersValid = 0x20;
@@ -241,7 +253,7 @@ void encodeCommand(Writer& w, const Command& c) {
           w.f32(b.kd);
           w.f32(b.output_min);
           w.f32(b.output_max);
-          w.f32(b.integrator_limit);
+          w.f32(b.integral_limit);
         } else if constexpr (std::is_same_v<T, SetThumbnailsCmd>) {
           w.f32(b.rate_hz);
           w.u16(b.width_px);
@@ -256,51 +268,66 @@ void encodeCommand(Writer& w, const Command& c) {
       c.body);
 }
 
-bool decodeCommand(Reader& r, Command& c) {
-  c.id = r.u32();
-  const std::uint8_t kind = r.u8();
-  if (!r.ok()) return false;
+// Parses a command's arguments; empty on success, else why, naming the argument.
+std::optional<std::string> decodeCommandBody(Reader& r, std::uint8_t kind, Command& c) {
   const std::size_t n = r.remaining();
+  const auto kindName = [&] { return std::string(toString(static_cast<CommandKind>(kind))); };
+  auto length = [&](std::size_t want) -> std::optional<std::string> {
+    if (n == want) return std::nullopt;
+    return kindName() + ": arguments are " + std::to_string(n) + " bytes, expected " +
+           std::to_string(want);
+  };
   switch (static_cast<CommandKind>(kind)) {
     case CommandKind::kArm:
       c.body = ArmCmd{};
-      return n == 0;
+      return length(0);
     case CommandKind::kDisarm:
       c.body = DisarmCmd{};
-      return n == 0;
+      return length(0);
     case CommandKind::kLand:
       c.body = LandCmd{};
-      return n == 0;
+      return length(0);
     case CommandKind::kHold:
       c.body = HoldCmd{};
-      return n == 0;
+      return length(0);
     case CommandKind::kGetConfig:
       c.body = GetConfigCmd{};
-      return n == 0;
+      return length(0);
     case CommandKind::kEmergencyStop:
       c.body = EmergencyStopCmd{};
-      return n == 0;
+      return length(0);
+    case CommandKind::kReset:
+      c.body = ResetCmd{};
+      return length(0);
     case CommandKind::kTakeOff: {
-      if (n != 4) return false;
+      if (auto e = length(4)) return e;
       c.body = TakeOffCmd{r.f32()};
-      return true;
+      return std::nullopt;
     }
     case CommandKind::kSetSetpoint: {
-      if (n != 16) return false;
+      if (auto e = length(16)) return e;
       SetSetpointCmd s;
       s.x_m = r.f32();
       s.y_m = r.f32();
       s.z_m = r.f32();
       s.yaw_rad = r.f32();
       c.body = s;
-      return true;
+      return std::nullopt;
     }
     case CommandKind::kSetGains: {
-      if (n != 26) return false;
+      if (auto e = length(26)) return e;
       SetGainsCmd g;
       const std::uint8_t axis = r.u8();
       const std::uint8_t flags = r.u8();
-      if (axis >= kAxisCount || flags > 1) return false;
+      if (axis >= kAxisCount)
+        return "set_gains: axis = " + std::to_string(axis) + " outside [0, " +
+               std::to_string(kAxisCount - 1) + "]";
+      if (flags > 1) {
+        char buf[96];
+        std::snprintf(buf, sizeof buf,
+                      "set_gains: flags = 0x%02x: only bit 0 (limits given) is defined", flags);
+        return std::string(buf);
+      }
       g.axis = static_cast<Axis>(axis);
       g.limits_given = flags & 1;
       g.kp = r.f32();
@@ -308,31 +335,32 @@ bool decodeCommand(Reader& r, Command& c) {
       g.kd = r.f32();
       g.output_min = r.f32();
       g.output_max = r.f32();
-      g.integrator_limit = r.f32();
+      g.integral_limit = r.f32();
       c.body = g;
-      return true;
+      return std::nullopt;
     }
     case CommandKind::kSetThumbnails: {
-      if (n != 8) return false;
+      if (auto e = length(8)) return e;
       SetThumbnailsCmd t;
       t.rate_hz = r.f32();
       t.width_px = r.u16();
       t.height_px = r.u16();
       c.body = t;
-      return true;
+      return std::nullopt;
     }
     case CommandKind::kSetColourThresholds: {
-      if (n != 16) return false;
+      if (auto e = length(16)) return e;
       SetColourThresholdsCmd t;
       t.hue_min_deg = r.f32();
       t.hue_max_deg = r.f32();
       t.min_saturation = r.f32();
       t.min_value = r.f32();
       c.body = t;
-      return true;
+      return std::nullopt;
     }
   }
-  return false;
+  return "unknown command kind " + std::to_string(kind) + " (known: 1.." +
+         std::to_string(kMaxCommandKind) + ")";
 }
 
 }  // namespace
@@ -359,6 +387,10 @@ const char* toString(DropReason reason) {
       return "unknown_type";
     case DropReason::kUnexpected:
       return "unexpected";
+    case DropReason::kFutureStamp:
+      return "future_stamp";
+    case DropReason::kUnbound:
+      return "unbound";
   }
   return "?";
 }
@@ -379,9 +411,13 @@ std::size_t encodeUnsigned(const Header& header, const Message& message,
         if constexpr (std::is_same_v<T, Heartbeat>) {
           w.u8(static_cast<std::uint8_t>(m.role));
           w.u8(static_cast<std::uint8_t>(m.flight_state));
-          w.u8(m.simulating ? 1 : 0);
+          w.u8(m.simulating ? kHeartbeatSimulating : 0);
           w.u8(0);
           w.u32(m.uptime_ms);
+          if (header.version != kLegacyProtocolVersion) {
+            w.u64(m.session_id);
+            w.u32(m.config_version);
+          }
         } else if constexpr (std::is_same_v<T, StateMessage>) {
           encodeState(w, m);
         } else if constexpr (std::is_same_v<T, Event>) {
@@ -404,13 +440,28 @@ std::size_t encodeUnsigned(const Header& header, const Message& message,
           w.u8(static_cast<std::uint8_t>(m.kind));
           w.u8(static_cast<std::uint8_t>(m.status));
           writeText(w, m.reason, kMaxAckReasonBytes);
+        } else if constexpr (std::is_same_v<T, Notice>) {
+          w.u8(m.reason);
+          w.u8(m.dropped_type);
+          w.u16(0);
+          w.u64(m.session_id);
+        } else if constexpr (std::is_same_v<T, LinkStats>) {
+          w.u48(m.time_us & 0xFFFFFFFFFFFFull);
+          w.u8(m.ground_stations);
+          w.u8(static_cast<std::uint8_t>(std::min<std::size_t>(m.dropped.size(), 255)));
+          w.u32(m.received);
+          w.u32(m.accepted);
+          w.u32(m.duplicate_commands);
+          for (std::size_t i = 0; i < std::min<std::size_t>(m.dropped.size(), 255); ++i)
+            w.u32(m.dropped[i]);
         }
       },
       message);
   return w.ok() ? w.size() : 0;
 }
 
-std::optional<Header> decodeHeader(std::span<const std::uint8_t> bytes, DropReason* why) {
+std::optional<Header> decodeHeader(std::span<const std::uint8_t> bytes, DropReason* why,
+                                   bool accept_legacy) {
   auto fail = [&](DropReason r) -> std::optional<Header> {
     if (why) *why = r;
     return std::nullopt;
@@ -420,7 +471,8 @@ std::optional<Header> decodeHeader(std::span<const std::uint8_t> bytes, DropReas
   if (r.u8() != kMagic) return fail(DropReason::kBadMagic);
   Header h;
   h.version = r.u8();
-  if (h.version != kProtocolVersion) return fail(DropReason::kBadVersion);
+  if (h.version != kProtocolVersion && !(accept_legacy && h.version == kLegacyProtocolVersion))
+    return fail(DropReason::kBadVersion);
   h.type = static_cast<MessageType>(r.u8());
   h.flags = r.u8();
   h.sender_id = r.u16();
@@ -430,21 +482,24 @@ std::optional<Header> decodeHeader(std::span<const std::uint8_t> bytes, DropReas
   return h;
 }
 
-std::optional<Datagram> decodeUnsigned(std::span<const std::uint8_t> bytes, DropReason* why) {
+std::optional<Datagram> decodeUnsigned(std::span<const std::uint8_t> bytes, DropReason* why,
+                                       std::string* error, bool accept_legacy) {
   DropReason reason = DropReason::kNone;
   auto fail = [&](DropReason r) -> std::optional<Datagram> {
     if (why) *why = r;
     return std::nullopt;
   };
   if (bytes.size() > kMaxDatagramBytes - kTagBytes) return fail(DropReason::kTooLong);
-  auto header = decodeHeader(bytes, &reason);
+  auto header = decodeHeader(bytes, &reason, accept_legacy);
   if (!header) return fail(reason);
+  const bool legacy = header->version == kLegacyProtocolVersion;
   Reader r(bytes.subspan(kHeaderBytes));
   Datagram d{*header, Heartbeat{}};
   bool ok = false;
   switch (header->type) {
     case MessageType::kHeartbeat: {
-      if (r.remaining() != 8) return fail(DropReason::kMalformed);
+      if (r.remaining() != (legacy ? kLegacyHeartbeatBytes : kHeartbeatBytes))
+        return fail(DropReason::kMalformed);
       Heartbeat hb;
       const std::uint8_t role = r.u8();
       if (role != static_cast<std::uint8_t>(Role::kAgent) &&
@@ -454,9 +509,14 @@ std::optional<Datagram> decodeUnsigned(std::span<const std::uint8_t> bytes, Drop
       const std::uint8_t fs = r.u8();
       if (fs >= kFlightStateCount) return fail(DropReason::kMalformed);
       hb.flight_state = static_cast<FlightState>(fs);
-      hb.simulating = r.u8() & 1;
+      const std::uint8_t hb_flags = r.u8();
+      hb.simulating = hb_flags & kHeartbeatSimulating;
       r.u8();
       hb.uptime_ms = r.u32();
+      if (!legacy) {
+        hb.session_id = r.u64();
+        hb.config_version = r.u32();
+      }
       d.message = hb;
       ok = r.ok();
       break;
@@ -505,8 +565,41 @@ std::optional<Datagram> decodeUnsigned(std::span<const std::uint8_t> bytes, Drop
     }
     case MessageType::kCommand: {
       Command c;
-      ok = decodeCommand(r, c);
+      c.id = r.u32();
+      const std::uint8_t kind = r.u8();
+      if (!r.ok()) return fail(DropReason::kMalformed);  // no id to answer
+      if (auto e = decodeCommandBody(r, kind, c)) {
+        if (error) *error = *e;
+        return fail(DropReason::kMalformed);
+      }
       d.message = std::move(c);
+      ok = true;
+      break;
+    }
+    case MessageType::kNotice: {
+      if (r.remaining() != 12) return fail(DropReason::kMalformed);
+      Notice n;
+      n.reason = r.u8();
+      n.dropped_type = r.u8();
+      r.u16();
+      n.session_id = r.u64();
+      d.message = n;
+      ok = r.ok();
+      break;
+    }
+    case MessageType::kLinkStats: {
+      LinkStats l;
+      l.time_us = r.u48();
+      l.ground_stations = r.u8();
+      const std::uint8_t count = r.u8();
+      l.received = r.u32();
+      l.accepted = r.u32();
+      l.duplicate_commands = r.u32();
+      if (!r.ok() || r.remaining() != 4u * count) return fail(DropReason::kMalformed);
+      l.dropped.resize(count);
+      for (auto& v : l.dropped) v = r.u32();
+      d.message = std::move(l);
+      ok = r.ok();
       break;
     }
     case MessageType::kAck: {
@@ -514,8 +607,7 @@ std::optional<Datagram> decodeUnsigned(std::span<const std::uint8_t> bytes, Drop
       a.command_id = r.u32();
       const std::uint8_t kind = r.u8();
       const std::uint8_t status = r.u8();
-      if (!r.ok() || kind < 1 || kind > static_cast<std::uint8_t>(CommandKind::kEmergencyStop) ||
-          status > static_cast<std::uint8_t>(AckStatus::kDone) ||
+      if (!r.ok() || status > static_cast<std::uint8_t>(AckStatus::kDone) ||
           r.remaining() > kMaxAckReasonBytes)
         return fail(DropReason::kMalformed);
       a.kind = static_cast<CommandKind>(kind);

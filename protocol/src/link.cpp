@@ -48,6 +48,54 @@ std::uint64_t LinkCounters::droppedTotal() const {
   return n;
 }
 
+LinkStats LinkCounters::toMessage(std::uint64_t time_us, std::size_t ground_stations) const {
+  auto u32 = [](std::uint64_t v) {
+    return static_cast<std::uint32_t>(std::min<std::uint64_t>(v, 0xFFFFFFFFu));
+  };
+  LinkStats m;
+  m.time_us = time_us;
+  m.ground_stations = static_cast<std::uint8_t>(std::min<std::size_t>(ground_stations, 255));
+  m.received = u32(received);
+  m.accepted = u32(accepted);
+  m.duplicate_commands = u32(duplicate_commands);
+  for (int r = 1; r < kDropReasonCount; ++r) m.dropped.push_back(u32(dropped[r]));
+  return m;
+}
+
+const char* toString(AgentLinkStatus status) {
+  switch (status) {
+    case AgentLinkStatus::kConnecting:
+      return "connecting";
+    case AgentLinkStatus::kConnected:
+      return "connected";
+    case AgentLinkStatus::kNoAgent:
+      return "no_agent";
+    case AgentLinkStatus::kNoAnswer:
+      return "no_answer";
+    case AgentLinkStatus::kKeyRejected:
+      return "key_rejected";
+    case AgentLinkStatus::kStampRejected:
+      return "stamp_rejected";
+    case AgentLinkStatus::kLost:
+      return "lost";
+  }
+  return "?";
+}
+
+namespace {
+std::uint64_t randomSessionId() {
+  std::random_device rd;
+  std::uint64_t id = 0;
+  while (id == 0) id = (static_cast<std::uint64_t>(rd()) << 32) ^ rd();
+  return id;
+}
+std::string endpointText(const Endpoint& ep) {
+  boost::system::error_code ec;
+  const std::string a = ep.address().to_string(ec);
+  return (ep.address().is_v6() ? "[" + a + "]" : a) + ":" + std::to_string(ep.port());
+}
+}  // namespace
+
 void LossyFilter::send(std::span<const std::uint8_t> datagram, const Endpoint& to,
                        const EmitFn& emit) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -93,7 +141,12 @@ AgentLink::AgentLink(asio::io_context& io, AgentLinkConfig config, const Key& ke
       socket_(io),
       signer_(key, config_.sender_id ? *config_.sender_id : randomSenderId()),
       verifier_(key, config_.verifier),
-      started_(clock.steadyNow()) {}
+      started_(clock.steadyNow()),
+      session_id_(config_.session_id && *config_.session_id ? *config_.session_id
+                                                            : randomSessionId()) {
+  heartbeat_.role = Role::kAgent;
+  heartbeat_.session_id = session_id_;
+}
 
 AgentLink::~AgentLink() {
   close();
@@ -166,7 +219,8 @@ void AgentLink::emitLocked(std::size_t bytes, const Endpoint& to) {
 
 void AgentLink::sendMessageLocked(const Message& message, GroundStation& to) {
   if (!socket_.is_open()) return;
-  const std::size_t n = signer_.seal(message, clock_.stamp10us(), tx_buffer_, to.tx_sequence++);
+  const std::size_t n =
+      signer_.sealNumbered(message, clock_.stamp10us(), tx_buffer_, to.tx_sequence++);
   if (n) emitLocked(n, to.endpoint);
 }
 
@@ -176,7 +230,7 @@ void AgentLink::broadcastLocked(const Message& message, SteadyTime now) {
     if (now - it->second.last_heard > timeout) {
       it = ground_stations_.erase(it);
     } else {
-      sendMessageLocked(message, it->second);
+      if (it->second.bound) sendMessageLocked(message, it->second);
       ++it;
     }
   }
@@ -189,9 +243,79 @@ void AgentLink::sendState(const StateMessage& state) {
 
 void AgentLink::sendHeartbeat(const Heartbeat& heartbeat) {
   std::lock_guard lock(mutex_);
-  Heartbeat hb = heartbeat;
-  hb.role = Role::kAgent;
-  broadcastLocked(hb, clock_.steadyNow());
+  heartbeat_ = heartbeat;
+  heartbeat_.role = Role::kAgent;
+  heartbeat_.session_id = session_id_;
+  broadcastLocked(heartbeat_, clock_.steadyNow());
+}
+
+void AgentLink::sendLinkStats(std::uint64_t time_us) {
+  std::lock_guard lock(mutex_);
+  const SteadyTime now = clock_.steadyNow();
+  const auto timeout = seconds(config_.ground_station_timeout_s);
+  const auto live = static_cast<std::size_t>(std::count_if(
+      ground_stations_.begin(), ground_stations_.end(),
+      [&](const auto& g) { return g.second.bound && now - g.second.last_heard <= timeout; }));
+  broadcastLocked(counters_.toMessage(time_us, live), now);
+}
+
+void AgentLink::sendOnceLocked(const Message& message, const Endpoint& to) {
+  if (!socket_.is_open()) return;
+  const std::size_t n =
+      signer_.sealNumbered(message, clock_.stamp10us(), tx_buffer_, once_sequence_++);
+  if (n) emitLocked(n, to);
+}
+
+void AgentLink::dropLocked(const Verified& v, std::size_t bytes) {
+  const auto r = static_cast<int>(v.reason);
+  ++counters_.dropped[r];
+  counters_.last_dropped_from[r] = rx_from_;
+  // Notices answer only datagrams that carry this protocol's header and failed on
+  // authentication, never more bytes than they came with, rate-limited: no reflector.
+  const bool auth_failure = v.reason == DropReason::kBadTag || v.reason == DropReason::kReplayed ||
+                            v.reason == DropReason::kFutureStamp ||
+                            v.reason == DropReason::kUnbound || v.reason == DropReason::kBadVersion;
+  constexpr std::size_t kNoticeBytes = kHeaderBytes + 12 + kTagBytes;
+  if (!auth_failure || !v.header || bytes < kNoticeBytes) return;
+  const SteadyTime now = clock_.steadyNow();
+  auto last = notice_last_.find(rx_from_);
+  if (last != notice_last_.end() && now - last->second < std::chrono::seconds(1)) return;
+  while (!notice_times_.empty() && now - notice_times_.front() >= std::chrono::seconds(1))
+    notice_times_.pop_front();
+  if (static_cast<double>(notice_times_.size()) >= config_.notice_rate_max_hz) return;
+  if (notice_last_.size() >= 256) {
+    for (auto it = notice_last_.begin(); it != notice_last_.end();)
+      it = now - it->second >= std::chrono::seconds(1) ? notice_last_.erase(it) : std::next(it);
+    if (notice_last_.size() >= 256) return;
+  }
+  notice_last_[rx_from_] = now;
+  notice_times_.push_back(now);
+  Notice notice;
+  notice.reason = static_cast<std::uint8_t>(v.reason);
+  notice.dropped_type = static_cast<std::uint8_t>(v.header->type);
+  notice.session_id = session_id_;
+  sendOnceLocked(notice, rx_from_);
+  ++counters_.notices_sent;
+}
+
+AgentLink::GroundStation& AgentLink::registerLocked(std::uint16_t sender_id, SteadyTime now,
+                                                    bool bound) {
+  auto gs = ground_stations_.find(sender_id);
+  if (gs == ground_stations_.end()) {
+    if (ground_stations_.size() >= config_.max_ground_stations) {
+      auto stalest = std::min_element(
+          ground_stations_.begin(), ground_stations_.end(),
+          [](const auto& a, const auto& b) { return a.second.last_heard < b.second.last_heard; });
+      ground_stations_.erase(stalest);
+    }
+    gs = ground_stations_.emplace(sender_id, GroundStation{rx_from_, now, 0}).first;
+  }
+  gs->second.endpoint = rx_from_;
+  if (bound) {
+    gs->second.last_heard = now;
+    gs->second.bound = true;
+  }
+  return gs->second;
 }
 
 void AgentLink::sendEvent(const Event& event) {
@@ -237,9 +361,23 @@ void AgentLink::sendConfig(std::uint16_t sender_id, std::uint32_t command_id) {
 void AgentLink::onDatagram(std::size_t bytes) {
   std::unique_lock lock(mutex_);
   ++counters_.received;
-  Verified v = verifier_.open({rx_buffer_.data(), bytes}, clock_.stamp10us());
+  Verified v = verifier_.open({rx_buffer_.data(), bytes}, clock_.stamp10us(), session_id_);
+  const SteadyTime now = clock_.steadyNow();
+  if (v.reason == DropReason::kMalformed && v.bound && !v.malformed_command.empty()) {
+    // Authentic and bound to this run, but its arguments do not parse: answered, not run.
+    ++counters_.dropped[static_cast<int>(DropReason::kMalformed)];
+    counters_.last_dropped_from[static_cast<int>(DropReason::kMalformed)] = rx_from_;
+    const std::uint16_t sender_id = v.header->sender_id;
+    GroundStation& gs = registerLocked(sender_id, now, true);
+    Ack ack = Ack::rejected(v.malformed_command);
+    ack.command_id = v.malformed_command_id;
+    ack.kind = static_cast<CommandKind>(v.malformed_command_kind);
+    rememberAckLocked(sender_id, ack);
+    sendMessageLocked(ack, gs);
+    return;
+  }
   if (v.reason != DropReason::kNone) {
-    ++counters_.dropped[static_cast<int>(v.reason)];
+    dropLocked(v, bytes);
     return;
   }
   const Header& header = v.datagram->header;
@@ -248,22 +386,25 @@ void AgentLink::onDatagram(std::size_t bytes) {
   const auto* cmd = std::get_if<Command>(&message);
   if (!(hb && hb->role == Role::kGroundStation) && !cmd) {
     ++counters_.dropped[static_cast<int>(DropReason::kUnexpected)];
+    counters_.last_dropped_from[static_cast<int>(DropReason::kUnexpected)] = rx_from_;
+    return;
+  }
+  if (!v.bound) {
+    if (hb) {
+      // A hello: answered with this run's heartbeat (and its session id); it neither
+      // registers the station for telemetry nor keeps the link alive.
+      ++counters_.accepted;
+      heartbeat_.uptime_ms = static_cast<std::uint32_t>(
+          std::chrono::duration_cast<std::chrono::milliseconds>(now - started_).count());
+      sendMessageLocked(heartbeat_, registerLocked(header.sender_id, now, false));
+      return;
+    }
+    v.reason = DropReason::kUnbound;  // a command must be bound to this run
+    dropLocked(v, bytes);
     return;
   }
   ++counters_.accepted;
-  const SteadyTime now = clock_.steadyNow();
-  auto gs = ground_stations_.find(header.sender_id);
-  if (gs == ground_stations_.end()) {
-    if (ground_stations_.size() >= config_.max_ground_stations) {
-      auto stalest = std::min_element(
-          ground_stations_.begin(), ground_stations_.end(),
-          [](const auto& a, const auto& b) { return a.second.last_heard < b.second.last_heard; });
-      ground_stations_.erase(stalest);
-    }
-    gs = ground_stations_.emplace(header.sender_id, GroundStation{rx_from_, now, 0}).first;
-  }
-  gs->second.endpoint = rx_from_;
-  gs->second.last_heard = now;
+  GroundStation* gs = &registerLocked(header.sender_id, now, true);
   if (!cmd) return;
 
   const std::uint16_t sender_id = header.sender_id;
@@ -272,7 +413,7 @@ void AgentLink::onDatagram(std::size_t bytes) {
     // A repeat: answer again, never execute again.
     ++counters_.duplicate_commands;
     const Ack ack = cached->second;
-    sendMessageLocked(ack, gs->second);
+    sendMessageLocked(ack, *gs);
     if (cmd->kind() == CommandKind::kGetConfig && ack.status != AckStatus::kRejected) {
       lock.unlock();
       sendConfig(sender_id, cmd->id);
@@ -304,24 +445,24 @@ void AgentLink::onDatagram(std::size_t bytes) {
   ack.command_id = cmd->id;
   ack.kind = cmd->kind();
   rememberAckLocked(sender_id, ack);
-  gs = ground_stations_.find(sender_id);  // the table may have changed while unlocked
-  if (gs != ground_stations_.end()) sendMessageLocked(ack, gs->second);
+  auto again = ground_stations_.find(sender_id);  // the table may have changed while unlocked
+  if (again != ground_stations_.end()) sendMessageLocked(ack, again->second);
 }
 
 bool AgentLink::linkAlive(SteadyTime now) const {
   std::lock_guard lock(mutex_);
   const auto timeout = seconds(config_.link_timeout_s);
   for (const auto& [id, gs] : ground_stations_)
-    if (now - gs.last_heard <= timeout) return true;
+    if (gs.bound && now - gs.last_heard <= timeout) return true;
   return false;
 }
 
 std::size_t AgentLink::groundStationCount(SteadyTime now) const {
   std::lock_guard lock(mutex_);
   const auto timeout = seconds(config_.ground_station_timeout_s);
-  return static_cast<std::size_t>(
-      std::count_if(ground_stations_.begin(), ground_stations_.end(),
-                    [&](const auto& g) { return now - g.second.last_heard <= timeout; }));
+  return static_cast<std::size_t>(std::count_if(
+      ground_stations_.begin(), ground_stations_.end(),
+      [&](const auto& g) { return g.second.bound && now - g.second.last_heard <= timeout; }));
 }
 
 LinkCounters AgentLink::counters() const {
@@ -372,10 +513,14 @@ std::optional<std::string> GroundLink::open() {
   boost::system::error_code ec;
   socket_.open(agent_.protocol(), ec);
   if (!ec) socket_.bind(Endpoint(agent_.protocol(), 0), ec);
+  // Connected, so the host's "port unreachable" reaches this socket (AgentLinkStatus::kNoAgent)
+  // and only the agent's address is heard.
+  if (!ec) socket_.connect(agent_, ec);
   if (ec) {
     socket_.close();
     return "cannot open a UDP socket: " + ec.message();
   }
+  opened_ = clock_.steadyNow();
   startReceive();
   sendHeartbeat(clock_.steadyNow());
   return std::nullopt;
@@ -387,21 +532,27 @@ void GroundLink::close() {
 }
 
 void GroundLink::startReceive() {
-  socket_.async_receive_from(asio::buffer(rx_buffer_), rx_from_,
-                             [this](const boost::system::error_code& ec, std::size_t n) {
-                               if (ec == asio::error::operation_aborted) return;
-                               if (!ec) onDatagram(n);
-                               if (socket_.is_open()) startReceive();
-                             });
+  socket_.async_receive(asio::buffer(rx_buffer_),
+                        [this](const boost::system::error_code& ec, std::size_t n) {
+                          if (ec == asio::error::operation_aborted) return;
+                          if (ec == asio::error::connection_refused)
+                            refused_at_ = clock_.steadyNow();
+                          if (!ec) {
+                            rx_from_ = agent_;
+                            onDatagram(n);
+                          }
+                          if (socket_.is_open()) startReceive();
+                        });
 }
 
 void GroundLink::send(const Message& message) {
   if (!socket_.is_open()) return;
-  const std::size_t n = signer_.seal(message, clock_.stamp10us(), tx_buffer_);
+  const std::size_t n = signer_.seal(message, clock_.stamp10us(), tx_buffer_, session_);
   if (!n) return;
-  auto out = [this](std::span<const std::uint8_t> d, const Endpoint& ep) {
+  auto out = [this](std::span<const std::uint8_t> d, const Endpoint&) {
     boost::system::error_code ec;
-    socket_.send_to(asio::buffer(d.data(), d.size()), ep, 0, ec);
+    socket_.send(asio::buffer(d.data(), d.size()), 0, ec);
+    if (ec == asio::error::connection_refused) refused_at_ = clock_.steadyNow();
     if (ec)
       ++counters_.send_errors;
     else
@@ -433,8 +584,29 @@ std::uint32_t GroundLink::sendCommand(const CommandBody& body, AckCallback on_ac
   p.last_sent = clock_.steadyNow();
   const Command command = p.command;
   pending_.emplace(id, std::move(p));
-  send(command);
+  if (session_) send(command);  // else sent once the agent's session is known
   return id;
+}
+
+void GroundLink::adoptSession(std::uint64_t session, SteadyTime now) {
+  if (session == 0 || session_ == session) return;
+  const bool restarted = session_.has_value();
+  session_ = session;
+  if (restarted) {
+    // A new agent run: commands meant for the old one are not carried over to it.
+    std::vector<std::uint32_t> ids;
+    for (const auto& [id, p] : pending_) ids.push_back(id);
+    in_progress_.clear();
+    for (auto id : ids) finish(id, std::nullopt);
+    latest_state_.reset();
+    agent_link_stats_.reset();
+  } else {
+    for (auto& [id, p] : pending_) {
+      p.last_sent = now;
+      send(p.command);
+    }
+  }
+  sendHeartbeat(now);
 }
 
 void GroundLink::finish(std::uint32_t id, const std::optional<Ack>& ack) {
@@ -459,7 +631,7 @@ void GroundLink::tick() {
     }
     ++p.attempts;
     p.last_sent = now;
-    resend.push_back(p.command);
+    if (session_) resend.push_back(p.command);
   }
   for (auto it = in_progress_.begin(); it != in_progress_.end();) {
     if (now - it->second.since > seconds(config_.progress_timeout_s)) {
@@ -494,6 +666,9 @@ void GroundLink::onDatagram(std::size_t bytes) {
   if (on_datagram_) on_datagram_({rx_buffer_.data(), bytes}, rx_from_, v.reason);
   if (v.reason != DropReason::kNone) {
     ++counters_.dropped[static_cast<int>(v.reason)];
+    // This protocol's header from the agent's address, but not our key's tag: the agent
+    // signs with another key (and so refuses ours).
+    if (v.reason == DropReason::kBadTag) bad_tag_at_ = clock_.steadyNow();
     return;
   }
   const Header& header = v.datagram->header;
@@ -526,8 +701,19 @@ void GroundLink::onDatagram(std::size_t bytes) {
     loss_window_.pop_front();
 
   if (auto* hb = std::get_if<Heartbeat>(&message)) {
+    adoptSession(hb->session_id, now);
     agent_heartbeat_ = *hb;
     last_agent_heartbeat_ = now;
+  } else if (auto* n = std::get_if<Notice>(&message)) {
+    const auto why = static_cast<DropReason>(n->reason);
+    if (why == DropReason::kReplayed || why == DropReason::kFutureStamp) {
+      stamp_refused_at_ = now;
+      stamp_refusal_ = why;
+    }
+    // Unbound or bound to an earlier run: bind to the session the agent signed here.
+    adoptSession(n->session_id, now);
+  } else if (auto* ls = std::get_if<LinkStats>(&message)) {
+    agent_link_stats_ = *ls;
   } else if (auto* s = std::get_if<StateMessage>(&message)) {
     ++states_received_;
     state_times_.push_back(now);
@@ -574,6 +760,41 @@ bool GroundLink::agentAlive() const {
          clock_.steadyNow() - *last_agent_datagram_ <= seconds(config_.agent_timeout_s);
 }
 
+AgentDiagnosis GroundLink::diagnose() const {
+  const SteadyTime now = clock_.steadyNow();
+  const auto window = seconds(config_.agent_timeout_s);
+  auto recent = [&](const std::optional<SteadyTime>& t) { return t && now - *t <= window; };
+  const std::string addr = endpointText(agent_);
+  char buf[64];
+  if (agentAlive() && session_ && !recent(stamp_refused_at_)) {
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(*session_));
+    return {AgentLinkStatus::kConnected,
+            "connected to the agent at " + addr + " (session " + buf + ")"};
+  }
+  if (recent(stamp_refused_at_))
+    return {AgentLinkStatus::kStampRejected,
+            "the agent at " + addr + " refuses this station's time stamps (" +
+                toString(stamp_refusal_) + "): check both hosts' clocks (NTP)"};
+  if (recent(bad_tag_at_) && !agentAlive())
+    return {
+        AgentLinkStatus::kKeyRejected,
+        "the agent at " + addr + " answers but does not accept this key (it signs with another)"};
+  if (recent(refused_at_))
+    return {AgentLinkStatus::kNoAgent, "no agent at " + addr + " (nothing listens on that port)"};
+  const double silent_s =
+      std::chrono::duration<double>(
+          now - (last_agent_datagram_ ? *last_agent_datagram_ : opened_.value_or(now)))
+          .count();
+  std::snprintf(buf, sizeof buf, "%.0f", silent_s);
+  if (last_agent_datagram_)
+    return {AgentLinkStatus::kLost, "the agent at " + addr + " has been silent for " + buf + " s"};
+  if (opened_ && now - *opened_ > window)
+    return {AgentLinkStatus::kNoAnswer,
+            "no answer from " + addr + " for " + buf +
+                " s: no agent there, or the network drops its datagrams"};
+  return {AgentLinkStatus::kConnecting, "connecting to " + addr + "..."};
+}
+
 GroundLinkStats GroundLink::stats() const {
   GroundLinkStats s;
   const SteadyTime now = clock_.steadyNow();
@@ -595,6 +816,8 @@ GroundLinkStats GroundLink::stats() const {
   if (last_agent_heartbeat_)
     s.since_agent_heartbeat_s = std::chrono::duration<double>(now - *last_agent_heartbeat_).count();
   s.agent_heartbeat = agent_heartbeat_;
+  s.agent_link_stats = agent_link_stats_;
+  s.session_id = session_;
   return s;
 }
 

@@ -64,6 +64,8 @@ const char* toString(CommandKind kind) {
       return "set_colour_thresholds";
     case CommandKind::kEmergencyStop:
       return "emergency_stop";
+    case CommandKind::kReset:
+      return "reset";
   }
   return "unknown";
 }
@@ -94,8 +96,12 @@ MessageType messageType(const Message& message) {
       return MessageType::kFragment;
     case 4:
       return MessageType::kCommand;
-    default:
+    case 5:
       return MessageType::kAck;
+    case 6:
+      return MessageType::kNotice;
+    default:
+      return MessageType::kLinkStats;
   }
 }
 

@@ -67,7 +67,7 @@ std::optional<std::string> checkCommand(const Command& command, const CommandBou
           const double L = b.output_limit_max;
           if (auto e = inRange("set_gains", "output_min", c.output_min, -L, L)) return e;
           if (auto e = inRange("set_gains", "output_max", c.output_max, -L, L)) return e;
-          if (auto e = inRange("set_gains", "integrator_limit", c.integrator_limit, 0, L)) return e;
+          if (auto e = inRange("set_gains", "integral_limit", c.integral_limit, 0, L)) return e;
           if (!(c.output_min < c.output_max))
             return std::string("set_gains: output_min must be below output_max");
           return std::nullopt;

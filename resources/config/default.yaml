@@ -105,6 +105,8 @@ flight:                           # flight manager: states, setpoint motion, fai
   setpoint_speed_xy_m_s: 0.5
   setpoint_yaw_rate_rad_s: 0.8
   takeoff_tolerance_m: 0.05
+  takeoff_timeout_s: 15           # height not reached in this time: land (or motors off on the floor)
+  airborne_height_m: 0.1          # above the take-off height by this counts as airborne (failsafes)
   min_takeoff_height_m: 0.2
   max_height_m: 2.5
   idle_thrust_n: 0.5
@@ -122,6 +124,11 @@ flight:                           # flight manager: states, setpoint motion, fai
   failsafe_max_descent_s: 15
   nominal_dt_s: 0.016666666666666666
   max_dt_s: 0.2
+  envelope:                       # refuse set-points and landings that lose the pattern (docs/envelope.md)
+    enabled: true
+    margin_px: 15                 # every ball's disc this far inside the image
+    tilt_margin_rad: 0.02         # ... also at +-this roll and pitch
+    path_step_m: 0.05             # sampling of the way to a set-point
 
 vehicle: sim                      # sim | none (estimate only)
 

@@ -325,18 +325,171 @@ TEST(FlightManager, EmergencyStopCutsTheMotorsFromAnyState) {
     }
     EXPECT_EQ(f.fm.state(), target) << toString(target);
     EXPECT_TRUE(f.fm.emergencyStop().accepted);
-    EXPECT_EQ(f.fm.state(), FlightState::kIdle);
+    EXPECT_EQ(f.fm.state(), FlightState::kEmergencyStopped);
     EXPECT_FALSE(f.fm.lastOutput().command.motors_on);
     f.tick();
     EXPECT_FALSE(f.out.command.motors_on);
     EXPECT_EQ(f.out.mode, ControlMode::kMotorsOff);
     f.run(0.5);
-    EXPECT_EQ(f.fm.state(), FlightState::kIdle);
+    EXPECT_EQ(f.fm.state(), FlightState::kEmergencyStopped);  // latched
   };
   for (FlightState s :
        {FlightState::kIdle, FlightState::kArmed, FlightState::kTakingOff, FlightState::kHovering,
         FlightState::kLanding, FlightState::kLanded, FlightState::kFailsafe})
     stopIn(s);
+}
+
+TEST(FlightManager, EmergencyStopLatchesUntilResetThenAFlightCompletes) {
+  Flight f;
+  f.takeOffToHover();
+  ASSERT_TRUE(f.fm.emergencyStop().accepted);
+  f.run(2.0);  // falls to the floor
+  EXPECT_EQ(f.fm.state(), FlightState::kEmergencyStopped);
+  const CommandResult arm = f.fm.arm();
+  EXPECT_FALSE(arm.accepted);
+  EXPECT_NE(arm.reason.find("reset"), std::string::npos) << arm.reason;
+  EXPECT_FALSE(f.fm.takeOff(0.8).accepted);
+  EXPECT_FALSE(f.fm.disarm().accepted);
+  f.link_ok = false;  // a link loss and return changes nothing
+  f.run(3.0);
+  f.link_ok = true;
+  f.run(1.0);
+  EXPECT_EQ(f.fm.state(), FlightState::kEmergencyStopped);
+  EXPECT_FALSE(f.out.command.motors_on);
+  ASSERT_TRUE(f.fm.reset().accepted);
+  EXPECT_EQ(f.fm.state(), FlightState::kIdle);
+  f.sim.reset(Eigen::Vector3d(1.6, 0, 0), kPi);
+  f.takeOffToHover();
+  ASSERT_TRUE(f.fm.land().accepted);
+  EXPECT_TRUE(f.reach(FlightState::kLanded, 10.0));
+}
+
+TEST(FlightManager, ACrashLatchesAndResetIsRefusedWhileFlying) {
+  Flight f;
+  f.takeOffToHover();
+  EXPECT_FALSE(f.fm.reset().accepted);  // motors on
+  f.fm.vehicleCrashed("vehicle crashed: test");
+  EXPECT_EQ(f.fm.state(), FlightState::kCrashed);
+  EXPECT_FALSE(f.fm.lastOutput().command.motors_on);
+  f.tick();
+  EXPECT_FALSE(f.out.command.motors_on);
+  EXPECT_FALSE(f.fm.arm().accepted);
+  EXPECT_TRUE(f.fm.reset().accepted);
+  EXPECT_TRUE(f.fm.arm().accepted);
+}
+
+TEST(FlightManager, TakeOffThatCannotLeaveTheFloorTimesOutWithMotorsOff) {
+  // A vehicle held on the floor (its pose stays at the start): the take-off never reaches its
+  // height; today's code held full thrust for ever.
+  FlightManagerConfig c;
+  c.takeoff_timeout_s = 4.0;
+  FlightManager fm(c);
+  PoseInput pose;
+  pose.valid = true;
+  pose.confidence = 1;
+  pose.T_world_body = makeT_world_body(Eigen::Vector3d(1.6, 0, 0.05), 0, 0, kPi);
+  double t = 0;
+  fm.update(t, pose, true);
+  ASSERT_TRUE(fm.arm().accepted);
+  ASSERT_TRUE(fm.takeOff(0.8).accepted);
+  FlightOutput out;
+  for (; t < 10.0 && fm.state() == FlightState::kTakingOff; t += kDt)
+    out = fm.update(t, pose, true);
+  EXPECT_EQ(fm.state(), FlightState::kLanded);
+  EXPECT_NEAR(t, 4.0, 0.1);
+  EXPECT_FALSE(out.command.motors_on);
+  EXPECT_NE(std::string(fm.lastTransitionReason()).find("take-off timeout"), std::string::npos);
+}
+
+TEST(FlightManager, TakeOffTimeoutInTheAirLands) {
+  // The pose hangs at 0.5 m, below the 1.5 m target, as for a vehicle too heavy to climb.
+  FlightManagerConfig c;
+  c.takeoff_timeout_s = 1.5;
+  FlightManager fm(c);
+  PoseInput pose;
+  pose.valid = true;
+  pose.confidence = 1;
+  pose.T_world_body = makeT_world_body(Eigen::Vector3d(1.6, 0, 0.05), 0, 0, kPi);
+  double t = 0;
+  fm.update(t, pose, true);
+  ASSERT_TRUE(fm.arm().accepted);
+  ASSERT_TRUE(fm.takeOff(1.5).accepted);
+  pose.T_world_body = makeT_world_body(Eigen::Vector3d(1.6, 0, 0.5), 0, 0, kPi);
+  for (; t < 5.0 && fm.state() == FlightState::kTakingOff; t += kDt) fm.update(t, pose, true);
+  EXPECT_EQ(fm.state(), FlightState::kLanding);
+  EXPECT_NEAR(t, 1.5, 0.1);
+}
+
+TEST(FlightManager, LinkLossOnTheFloorEndsLandedAndNeverHovering) {
+  // Taking off from a floor the vehicle cannot leave, then the link goes: no hold on the floor.
+  FlightManager fm;
+  PoseInput pose;
+  pose.valid = true;
+  pose.confidence = 1;
+  pose.T_world_body = makeT_world_body(Eigen::Vector3d(1.6, 0, 0.05), 0, 0, kPi);
+  double t = 0;
+  fm.update(t, pose, true);
+  ASSERT_TRUE(fm.arm().accepted);
+  ASSERT_TRUE(fm.takeOff(0.8).accepted);
+  std::set<FlightState> seen;
+  for (; t < 8.0; t += kDt) seen.insert(fm.update(t, pose, t < 1.0).state);
+  for (; t < 12.0; t += kDt) seen.insert(fm.update(t, pose, true).state);
+  EXPECT_EQ(fm.state(), FlightState::kLanded);
+  EXPECT_FALSE(seen.count(FlightState::kHovering));
+  EXPECT_FALSE(seen.count(FlightState::kFailsafe));
+}
+
+TEST(FlightManager, LinkRestoredAfterTheFailsafeLandedDoesNotHover) {
+  // Link-loss hold in the air, then the landing, then the link returns on the floor.
+  Flight f;
+  f.takeOffToHover();
+  f.link_ok = false;
+  ASSERT_TRUE(f.reach(FlightState::kLanding, 10.0));
+  ASSERT_TRUE(f.reach(FlightState::kLanded, 15.0));
+  f.link_ok = true;
+  f.run(2.0);
+  EXPECT_EQ(f.fm.state(), FlightState::kLanded);
+}
+
+TEST(FlightManager, TakeOffAboveTheMaximumHeightNamesTheNumbers) {
+  Flight f;
+  f.tick();
+  ASSERT_TRUE(f.fm.arm().accepted);
+  const CommandResult r = f.fm.takeOff(2.7);
+  EXPECT_FALSE(r.accepted);
+  EXPECT_EQ(r.reason,
+            "take_off: height_m = 2.7 outside [0.2, 2.5] (flight.min_takeoff_height_m, "
+            "flight.max_height_m)");
+}
+
+// A guard that refuses everything beyond x = 2 and landings below z = 0.3.
+class TestGuard final : public SetpointGuard {
+ public:
+  std::optional<std::string> checkMove(const Eigen::Vector3d&, double, const Eigen::Vector3d& to,
+                                       double) const override {
+    if (to.x() > 2.0) return "beyond x 2";
+    return std::nullopt;
+  }
+  std::optional<std::string> checkLanding(double, double, double, double,
+                                          double z_floor) const override {
+    if (z_floor < 0.3) return "too low";
+    return std::nullopt;
+  }
+};
+
+TEST(FlightManager, GuardRefusalsReachTheOperatorAndLeaveTheTargetAlone) {
+  Flight f;
+  TestGuard guard;
+  f.fm.setGuard(&guard);
+  f.takeOffToHover();
+  const CommandResult r = f.fm.setSetpoint(2.5, 0, 0.8, kPi);
+  EXPECT_FALSE(r.accepted);
+  EXPECT_EQ(r.reason, "set_setpoint refused: beyond x 2");
+  EXPECT_NEAR(f.fm.target().position_world_m.x(), kHover.x(), 1e-9);
+  const CommandResult l = f.fm.land();
+  EXPECT_FALSE(l.accepted);
+  EXPECT_EQ(l.reason, "land refused: too low");
+  EXPECT_EQ(f.fm.state(), FlightState::kHovering);
 }
 
 TEST(FlightManager, HoldDuringLandingStopsTheDescent) {

@@ -26,7 +26,7 @@ TEST(Gains, FromAgentConfigWithTheControllersLimits) {
   auto g = gainsFromAgentConfig(kAgentConfig);
   ASSERT_TRUE(g) << g.error();
   EXPECT_DOUBLE_EQ(g.value()[protocol::Axis::kPitch].kp, 0.7);
-  EXPECT_DOUBLE_EQ(g.value()[protocol::Axis::kRoll].integrator_limit, 0.1);
+  EXPECT_DOUBLE_EQ(g.value()[protocol::Axis::kRoll].integral_limit, 0.1);
   EXPECT_DOUBLE_EQ(g.value()[protocol::Axis::kRoll].output_max, 0.3);
   EXPECT_DOUBLE_EQ(g.value()[protocol::Axis::kYaw].output_min, -0.9);
   EXPECT_DOUBLE_EQ(g.value()[protocol::Axis::kThrust].output_min, -4.0);
@@ -63,17 +63,17 @@ TEST(Gains, PresetErrorsNameTheKey) {
 
 TEST(Gains, PercentStepsScaleGainsNotLimits) {
   AxisGains a{
-      .kp = 1.0, .ki = 0.5, .kd = 0.2, .output_min = -1, .output_max = 1, .integrator_limit = 0.3};
+      .kp = 1.0, .ki = 0.5, .kd = 0.2, .output_min = -1, .output_max = 1, .integral_limit = 0.3};
   const AxisGains up = scaleGains(a, 10);
   EXPECT_DOUBLE_EQ(up.kp, 1.1);
   EXPECT_DOUBLE_EQ(up.ki, 0.55);
   EXPECT_DOUBLE_EQ(up.kd, 0.22);
-  EXPECT_DOUBLE_EQ(up.integrator_limit, 0.3);
+  EXPECT_DOUBLE_EQ(up.integral_limit, 0.3);
   EXPECT_DOUBLE_EQ(scaleGains(a, -200).kp, 0.0);
   const auto cmd = toCommand(protocol::Axis::kThrust, a);
   EXPECT_TRUE(cmd.limits_given);
   EXPECT_EQ(cmd.axis, protocol::Axis::kThrust);
-  EXPECT_DOUBLE_EQ(cmd.integrator_limit, 0.3);
+  EXPECT_DOUBLE_EQ(cmd.integral_limit, 0.3);
 }
 
 }  // namespace

@@ -197,8 +197,60 @@ TEST(Verifier, AuthenticatedButMalformedPayloadIsMalformed) {
   const auto tag = computeTag(test::exampleKey(), d);
   d.insert(d.end(), tag.begin(), tag.end());
   Verifier verifier(test::exampleKey());
-  EXPECT_EQ(verifier.open(d, kNow).reason, DropReason::kMalformed);
+  const Verified v = verifier.open(d, kNow);
+  EXPECT_EQ(v.reason, DropReason::kMalformed);
+  // Authentic, so answered with a reason naming the argument, and never taken twice.
+  EXPECT_EQ(v.malformed_command, "take_off: arguments are 3 bytes, expected 4");
+  EXPECT_EQ(v.malformed_command_id, 1u);
+  EXPECT_EQ(v.malformed_command_kind, static_cast<std::uint8_t>(CommandKind::kTakeOff));
+  EXPECT_EQ(verifier.senderCount(), 1u);
+  EXPECT_EQ(verifier.open(d, kNow).reason, DropReason::kReplayed);
+}
+
+TEST(Verifier, ForgedMalformedDatagramNeitherParsesNorAdvancesTheWindow) {
+  std::vector<std::uint8_t> d(kMaxDatagramBytes);
+  Header h;
+  h.sender_id = 5;
+  h.stamp_10us = kNow;
+  d.resize(encodeUnsigned(h, Command{1, TakeOffCmd{1.0}}, d));
+  d.pop_back();
+  const std::array<std::uint8_t, kTagBytes> wrong{};
+  d.insert(d.end(), wrong.begin(), wrong.end());
+  Verifier verifier(test::exampleKey());
+  const Verified v = verifier.open(d, kNow);
+  EXPECT_EQ(v.reason, DropReason::kBadTag);
+  EXPECT_TRUE(v.malformed_command.empty());
   EXPECT_EQ(verifier.senderCount(), 0u);
+}
+
+TEST(Verifier, FarFutureStampIsDroppedAndDoesNotLockTheSenderOut) {
+  Signer forger(test::exampleKey(), 9);
+  Signer honest(test::exampleKey(), 9);
+  Verifier verifier(test::exampleKey());
+  std::vector<std::uint8_t> d(kMaxDatagramBytes);
+  const std::uint64_t year = 365ull * 24 * 3600 * 100000;  // 10 us units
+  d.resize(forger.seal(Heartbeat{}, kNow + year, d));
+  EXPECT_EQ(verifier.open(d, kNow).reason, DropReason::kFutureStamp);
+  std::vector<std::uint8_t> ok(kMaxDatagramBytes);
+  ok.resize(honest.seal(Heartbeat{}, kNow + 1, ok));
+  EXPECT_EQ(verifier.open(ok, kNow).reason, DropReason::kNone);
+  // Within the bound (10 s) a stamp ahead is taken: clocks a little apart still work.
+  std::vector<std::uint8_t> ahead(kMaxDatagramBytes);
+  ahead.resize(honest.seal(Heartbeat{}, kNow + 5 * 100000, ahead));
+  EXPECT_EQ(verifier.open(ahead, kNow).reason, DropReason::kNone);
+}
+
+TEST(Verifier, BoundDatagramsVerifyOnlyAgainstTheirSession) {
+  Signer gs(test::exampleKey(), 7);
+  Verifier agent(test::exampleKey());
+  std::vector<std::uint8_t> d(kMaxDatagramBytes);
+  d.resize(gs.seal(Command{3, ArmCmd{}}, kNow, d, std::uint64_t{0x1111}));
+  EXPECT_EQ(d[3], kHeaderFlagBound);
+  EXPECT_EQ(agent.open(d, kNow, std::uint64_t{0x2222}).reason, DropReason::kBadTag);
+  EXPECT_EQ(agent.open(d, kNow).reason, DropReason::kBadTag);  // no session at all
+  const Verified v = agent.open(d, kNow, std::uint64_t{0x1111});
+  EXPECT_EQ(v.reason, DropReason::kNone);
+  EXPECT_TRUE(v.bound);
 }
 
 }  // namespace

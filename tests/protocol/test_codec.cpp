@@ -137,7 +137,7 @@ TEST(CommandCodec, EveryKindRoundTrips) {
   EXPECT_DOUBLE_EQ(g.kp, 1.5);
   EXPECT_TRUE(g.limits_given);
   EXPECT_DOUBLE_EQ(g.output_min, -2.0);
-  EXPECT_DOUBLE_EQ(g.integrator_limit, 1.0);
+  EXPECT_DOUBLE_EQ(g.integral_limit, 1.0);
   const auto sp =
       std::get<SetSetpointCmd>(std::get<Command>(roundTrip(Command{2, bodies[5]})).body);
   EXPECT_DOUBLE_EQ(sp.y_m, -0.25);
@@ -213,7 +213,11 @@ TEST(Decoder, BadMagicVersionTypeAndValuesAreRefused) {
   EXPECT_FALSE(decodeUnsigned(b, &why));
   EXPECT_EQ(why, DropReason::kBadMagic);
   b = bytes;
-  b[1] = 2;
+  b[1] = 3;
+  EXPECT_FALSE(decodeUnsigned(b, &why));
+  EXPECT_EQ(why, DropReason::kBadVersion);
+  b = bytes;
+  b[1] = kLegacyProtocolVersion;  // only session files may hold version 1
   EXPECT_FALSE(decodeUnsigned(b, &why));
   EXPECT_EQ(why, DropReason::kBadVersion);
   b = bytes;

@@ -16,6 +16,7 @@ namespace {
 constexpr std::uint64_t kExampleStamp = 28399680000000ull;
 constexpr std::uint16_t kGroundId = 0x2A01;
 constexpr std::uint16_t kAgentId = 0x0A0A;
+constexpr std::uint64_t kSession = 0x0123456789ABCDEFull;
 
 struct Example {
   const char* name;
@@ -23,23 +24,30 @@ struct Example {
   std::uint16_t sequence;
   std::uint64_t stamp;
   Message message;
+  std::optional<std::uint64_t> bound_to;
 };
 
 std::vector<Example> examples() {
   return {
-      {"heartbeat", kGroundId, 0, kExampleStamp,
-       Heartbeat{Role::kGroundStation, FlightState::kIdle, false, 1500}},
-      {"command", kGroundId, 1, kExampleStamp + 1, Command{7, TakeOffCmd{0.8}}},
-      {"ack", kAgentId, 0, kExampleStamp + 35,
-       Ack{7, CommandKind::kTakeOff, AckStatus::kInProgress, "climbing"}},
-      {"state", kAgentId, 1, kExampleStamp + 1667, test::sampleState(true)},
+      {"hello", kGroundId, 0, kExampleStamp,
+       Heartbeat{Role::kGroundStation, FlightState::kIdle, false, 1500, 0, 0}, std::nullopt},
+      {"agent-heartbeat", kAgentId, 0, kExampleStamp + 20,
+       Heartbeat{Role::kAgent, FlightState::kArmed, true, 61000, kSession, 3}, std::nullopt},
+      {"command", kGroundId, 1, kExampleStamp + 100, Command{7, TakeOffCmd{0.8}}, kSession},
+      {"ack", kAgentId, 1, kExampleStamp + 135,
+       Ack{7, CommandKind::kTakeOff, AckStatus::kInProgress, "climbing"}, std::nullopt},
+      {"state", kAgentId, 2, kExampleStamp + 1667, test::sampleState(true), std::nullopt},
+      {"notice", kAgentId, 3, kExampleStamp + 1700,
+       Notice{static_cast<std::uint8_t>(DropReason::kBadTag),
+              static_cast<std::uint8_t>(MessageType::kCommand), kSession},
+       std::nullopt},
   };
 }
 
 std::vector<std::uint8_t> encodeExample(const Example& e) {
   Signer signer(test::exampleKey(), e.sender);
   std::vector<std::uint8_t> buf(kMaxDatagramBytes);
-  buf.resize(signer.seal(e.message, e.stamp, buf, e.sequence));
+  buf.resize(signer.sealNumbered(e.message, e.stamp, buf, e.sequence, e.bound_to));
   return buf;
 }
 
@@ -88,23 +96,41 @@ TEST(ProtocolDoc, HexExamplesMatchTheEncoderByteForByte) {
 TEST(ProtocolDoc, ExamplesDecodeFromTheDocumentWithTheExampleKey) {
   const std::string doc = readDoc();
   Verifier verifier(test::exampleKey());
-  auto open = [&](const char* name, std::uint64_t now) {
+  auto open = [&](const char* name, std::uint64_t now,
+                  std::optional<std::uint64_t> session = std::nullopt) {
     auto bytes = docExample(doc, name);
     EXPECT_TRUE(bytes) << name;
-    Verified v = verifier.open(bytes.value_or(std::vector<std::uint8_t>{}), now);
+    Verified v = verifier.open(bytes.value_or(std::vector<std::uint8_t>{}), now, session);
     EXPECT_EQ(v.reason, DropReason::kNone) << name << ": " << toString(v.reason);
     return v;
   };
-  auto hb = open("heartbeat", kExampleStamp);
+  auto hb = open("hello", kExampleStamp);
   ASSERT_TRUE(hb.datagram);
   EXPECT_EQ(hb.datagram->header.sender_id, kGroundId);
+  EXPECT_FALSE(hb.bound);
   EXPECT_EQ(std::get<Heartbeat>(hb.datagram->message).uptime_ms, 1500u);
 
-  auto cmd = open("command", kExampleStamp);
+  auto ahb = open("agent-heartbeat", kExampleStamp);
+  ASSERT_TRUE(ahb.datagram);
+  EXPECT_EQ(std::get<Heartbeat>(ahb.datagram->message).session_id, kSession);
+  EXPECT_EQ(std::get<Heartbeat>(ahb.datagram->message).config_version, 3u);
+
+  // The command is bound to the session of the heartbeat: void in any other run.
+  auto cmd_bytes = *docExample(doc, "command");
+  {
+    Verifier other_run(test::exampleKey());
+    EXPECT_EQ(other_run.open(cmd_bytes, kExampleStamp, kSession + 1).reason, DropReason::kBadTag);
+  }
+  auto cmd = open("command", kExampleStamp, kSession);
   ASSERT_TRUE(cmd.datagram);
+  EXPECT_TRUE(cmd.bound);
   const auto& c = std::get<Command>(cmd.datagram->message);
   EXPECT_EQ(c.id, 7u);
   EXPECT_NEAR(std::get<TakeOffCmd>(c.body).height_m, 0.8, 1e-7);
+
+  auto notice = open("notice", kExampleStamp);
+  ASSERT_TRUE(notice.datagram);
+  EXPECT_EQ(std::get<Notice>(notice.datagram->message).session_id, kSession);
 
   auto ack = open("ack", kExampleStamp);
   ASSERT_TRUE(ack.datagram);

@@ -263,7 +263,10 @@ TEST_F(LinkTest, TelemetryReachesEveryLiveGroundStationUntilItFallsSilent) {
   agent_->sendState(vehicle_.telemetry(1000));
   agent_->sendHeartbeat(Heartbeat{Role::kAgent, FlightState::kIdle, true, 5});
   ASSERT_TRUE(pumpUntil(io_, [&] { return got1 == 1 && got2 == 1; }));
-  ASSERT_TRUE(pumpUntil(io_, [&] { return gs2->stats().agent_heartbeat.has_value(); }));
+  ASSERT_TRUE(pumpUntil(io_, [&] {
+    const auto hb = gs2->stats().agent_heartbeat;
+    return hb && hb->simulating;  // the hello's answer came first
+  }));
   EXPECT_TRUE(gs2->stats().agent_heartbeat->simulating);
   EXPECT_EQ(gs_->latestState()->time_us, 1000u);
 

@@ -12,7 +12,7 @@ namespace pingpose::gs {
 
 namespace {
 
-constexpr const char* kKeys[] = {"kp", "ki", "kd", "output_min", "output_max", "integrator_limit"};
+constexpr const char* kKeys[] = {"kp", "ki", "kd", "output_min", "output_max", "integral_limit"};
 
 double* field(AxisGains& g, int k) {
   switch (k) {
@@ -27,7 +27,7 @@ double* field(AxisGains& g, int k) {
     case 4:
       return &g.output_max;
     default:
-      return &g.integrator_limit;
+      return &g.integral_limit;
   }
 }
 
@@ -35,7 +35,7 @@ double* field(AxisGains& g, int k) {
 
 std::optional<std::string> AxisGains::validate() const {
   for (const auto& [name, v] : {std::pair{"kp", kp}, std::pair{"ki", ki}, std::pair{"kd", kd},
-                                std::pair{"integrator_limit", integrator_limit}}) {
+                                std::pair{"integral_limit", integral_limit}}) {
     if (!std::isfinite(v)) return std::string(name) + ": must be finite";
     if (v < 0) return std::string(name) + ": must be >= 0";
   }
@@ -77,7 +77,7 @@ Result<GainSet> gainsFromAgentConfig(const std::string& yaml) {
       g.kp = n["kp"].as<double>(0.0);
       g.ki = n["ki"].as<double>(0.0);
       g.kd = n["kd"].as<double>(0.0);
-      g.integrator_limit = n["integral_limit"].as<double>(0.0);
+      g.integral_limit = n["integral_limit"].as<double>(0.0);
       switch (axis) {
         case protocol::Axis::kRoll:
         case protocol::Axis::kPitch:
@@ -190,7 +190,7 @@ protocol::SetGainsCmd toCommand(protocol::Axis axis, const AxisGains& gains) {
   c.limits_given = true;
   c.output_min = gains.output_min;
   c.output_max = gains.output_max;
-  c.integrator_limit = gains.integrator_limit;
+  c.integral_limit = gains.integral_limit;
   return c;
 }
 

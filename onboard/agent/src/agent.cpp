@@ -35,6 +35,28 @@ void RealtimeClock::waitUntilUs(std::uint64_t t_us) {
   }
 }
 
+namespace {
+Eigen::AlignedBox3d suggestionBox(const AgentConfig& c) {
+  const auto& v = c.link.bounds.volume;
+  return Eigen::AlignedBox3d(
+      Eigen::Vector3d(v.x_min_m, v.y_min_m, std::max(v.z_min_m, c.flight.min_takeoff_height_m)),
+      Eigen::Vector3d(v.x_max_m, v.y_max_m, std::min(v.z_max_m, c.flight.max_height_m)));
+}
+SlewRates slewRates(const FlightManagerConfig& f) {
+  SlewRates r;
+  r.speed_xy_m_s = f.setpoint_speed_xy_m_s;
+  r.climb_rate_m_s = f.takeoff_rate_m_s;
+  r.descent_rate_m_s = f.landing_rate_m_s;
+  r.yaw_rate_rad_s = f.setpoint_yaw_rate_rad_s;
+  return r;
+}
+}  // namespace
+
+EnvelopeGuard::EnvelopeGuard(const AgentConfig& c)
+    : envelope_(c.camera_model, c.estimator.mount, c.pattern, c.estimator.placement, c.envelope,
+                suggestionBox(c)),
+      rates_(slewRates(c.flight)) {}
+
 Agent::Agent(const AgentConfig& config, CameraSource* camera, VehicleLink* vehicle, Clock* clock)
     : config_(config),
       camera_(camera),
@@ -42,11 +64,23 @@ Agent::Agent(const AgentConfig& config, CameraSource* camera, VehicleLink* vehic
       clock_(clock),
       estimator_(config.camera_model, config.pattern, config.estimator),
       filter_(config.filter),
-      flight_(config.flight, config.control) {}
+      flight_(config.flight, config.control) {
+  if (config.envelope_enabled) {
+    guard_ = std::make_unique<EnvelopeGuard>(config);
+    flight_.setGuard(guard_.get());
+  }
+}
 
 void Agent::requestColourThresholds(const ColourThresholds& t) {
   std::lock_guard<std::mutex> lock(command_mutex_);
   pending_colour_ = t;
+}
+
+std::optional<std::string> Agent::resetLocked() {
+  const CommandResult r = flight_.reset();
+  if (!r.accepted) return r.reason;
+  pending_reset_ = true;
+  return std::nullopt;
 }
 
 bool Agent::tick(bool link_alive, std::optional<std::uint64_t> frame_time_us) {
@@ -62,6 +96,15 @@ bool Agent::tick(bool link_alive, std::optional<std::uint64_t> frame_time_us) {
   last_tick_start_us_ = clock_us;
   have_last_tick_ = true;
 
+  {
+    std::lock_guard<std::mutex> lock(command_mutex_);
+    if (pending_reset_) {
+      vehicle_->reset();
+      filter_.reset();
+      have_inertial_vz_ = false;
+      pending_reset_ = false;
+    }
+  }
   if (!camera_->grab(&frame_)) {
     VehicleCommand off;
     vehicle_->send(off, clock_->nowUs());
@@ -124,6 +167,18 @@ bool Agent::tick(bool link_alive, std::optional<std::uint64_t> frame_time_us) {
   }
   {
     std::lock_guard<std::mutex> lock(command_mutex_);
+    // A crash the vehicle reports while the motors may run (or just after an emergency
+    // stop) latches; one still flagged while a reset is pending is the old one.
+    const FlightState fs = flight_.state();
+    if (!pending_reset_ && fs != FlightState::kIdle && fs != FlightState::kLanded &&
+        fs != FlightState::kCrashed) {
+      const std::string why = vehicle_->crashReason();
+      if (!why.empty()) {
+        crash_reasons_.push_back("vehicle crashed: " + why + "; motors off until reset");
+        if (crash_reasons_.size() > FlightManager::kTransitionLog) crash_reasons_.pop_front();
+        flight_.vehicleCrashed(crash_reasons_.back().c_str());
+      }
+    }
     r.flight = flight_.update(now_s, pose, link_alive);
     r.control = flight_.controller().status();
     r.velocity_world_m_s = flight_.velocityEstimate_world_m_s();

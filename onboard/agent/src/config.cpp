@@ -150,6 +150,8 @@ void visitFlight(V v, FlightManagerConfig& f) {
   v.number("setpoint_speed_xy_m_s", f.setpoint_speed_xy_m_s, 0.0);
   v.number("setpoint_yaw_rate_rad_s", f.setpoint_yaw_rate_rad_s, 0.0);
   v.number("takeoff_tolerance_m", f.takeoff_tolerance_m, 0.0);
+  v.number("takeoff_timeout_s", f.takeoff_timeout_s, 0.0);
+  v.number("airborne_height_m", f.airborne_height_m, 0.0);
   v.number("min_takeoff_height_m", f.min_takeoff_height_m, 0.0);
   v.number("max_height_m", f.max_height_m, 0.0);
   v.number("idle_thrust_n", f.idle_thrust_n, 0.0);
@@ -262,6 +264,13 @@ void visitAgent(V v, AgentConfig& c) {
   }
   visitControl(v.child("control"), c.control);
   visitFlight(v.child("flight"), c.flight);
+  {
+    auto e = v.child("flight").child("envelope");
+    e.boolean("enabled", c.envelope_enabled);
+    e.number("margin_px", c.envelope.margin_px, 0.0, 1000.0);
+    e.number("tilt_margin_rad", c.envelope.tilt_margin_rad, 0.0, 0.5);
+    e.number("path_step_m", c.envelope.path_step_m, 1e-3, 1.0);
+  }
   v.text("vehicle", c.vehicle);
   v.child("agent").enumeration(
       "clock", c.clock, {{"lockstep", ClockMode::kLockstep}, {"realtime", ClockMode::kRealtime}});
@@ -335,6 +344,33 @@ std::string dumpAgentConfig(const AgentConfig& config) {
   AgentConfig copy = config;
   YAML::Node root(YAML::NodeType::Map);
   visitAgent(WriteVisitor{root}, copy);
+  YAML::Node resolved(YAML::NodeType::Map);
+  const CameraModel& m = config.camera_model;
+  YAML::Node cam(YAML::NodeType::Map);
+  cam["width_px"] = m.width_px;
+  cam["height_px"] = m.height_px;
+  cam["fx_px"] = m.fx_px;
+  cam["fy_px"] = m.fy_px;
+  cam["cx_px"] = m.cx_px;
+  cam["cy_px"] = m.cy_px;
+  YAML::Node dist(YAML::NodeType::Sequence);
+  for (int i = 0; i < m.num_distortion; ++i)
+    dist.push_back(m.distortion[static_cast<std::size_t>(i)]);
+  cam["distortion"] = dist;
+  resolved["camera"] = cam;
+  YAML::Node pat(YAML::NodeType::Map);
+  pat["ball_diameter_m"] = config.pattern.ball_diameter_m;
+  YAML::Node markers(YAML::NodeType::Map);
+  for (int i = 0; i < 4; ++i) {
+    YAML::Node p(YAML::NodeType::Sequence);
+    for (int k = 0; k < 3; ++k)
+      p.push_back(config.pattern.markers_m[static_cast<std::size_t>(i)][k]);
+    p.SetStyle(YAML::EmitterStyle::Flow);
+    markers[kMarkerNames[static_cast<std::size_t>(i)]] = p;
+  }
+  pat["markers"] = markers;
+  resolved["pattern"] = pat;
+  root["resolved"] = resolved;
   YAML::Emitter out;
   out << root;
   return std::string(out.c_str()) + "\n";
@@ -360,6 +396,7 @@ std::optional<std::string> AgentConfig::validate() const {
   if (auto e = filter.validate()) return e;
   if (auto e = control.validate()) return e;
   if (auto e = flight.validate()) return e;
+  if (auto e = envelope.validate()) return e;
   if (auto e = sim.vehicle.validate()) return e;
   if (auto e = sim.wind.validate()) return e;
   if (auto e = sim.render.validate()) return "sim.render: " + *e;
@@ -383,6 +420,8 @@ Result<AgentConfig> loadAgentConfig(const std::string& path,
     if (!loaded) return R::failure(loaded.error());
     root = loaded.value();
   }
+  // What dumpAgentConfig() adds for ground stations, not configuration.
+  if (root.IsMap() && root["resolved"]) root.remove("resolved");
   for (const auto& o : overrides)
     if (auto e = applyOverride(root, o)) return R::failure(*e);
 

@@ -1,6 +1,7 @@
 #include "pingpose/agent/link_server.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -82,7 +83,8 @@ protocol::Ack LinkServer::execute(const protocol::Command& command,
           Ack done = Ack::done("hovering");
           done.command_id = command.id;
           done.kind = command.kind();
-          pending_done_.push_back({sender, done, pingpose::FlightState::kHovering});
+          pending_done_.push_back({sender, done, pingpose::FlightState::kTakingOff,
+                                   pingpose::FlightState::kHovering, fm.transitionCount()});
           return Ack::inProgress("taking off");
         } else if constexpr (std::is_same_v<T, LandCmd>) {
           const CommandResult r = fm.land();
@@ -91,8 +93,14 @@ protocol::Ack LinkServer::execute(const protocol::Command& command,
           Ack done = Ack::done("landed");
           done.command_id = command.id;
           done.kind = command.kind();
-          pending_done_.push_back({sender, done, pingpose::FlightState::kLanded});
+          pending_done_.push_back({sender, done, pingpose::FlightState::kLanding,
+                                   pingpose::FlightState::kLanded, fm.transitionCount()});
           return Ack::inProgress("landing");
+        } else if constexpr (std::is_same_v<T, ResetCmd>) {
+          if (auto why = agent_->resetLocked()) return Ack::rejected(*why);
+          return Ack::accepted(agent_->config().vehicle == "sim"
+                                   ? "reset: idle; the simulated vehicle is back at its start pose"
+                                   : "reset: idle");
         } else if constexpr (std::is_same_v<T, HoldCmd>) {
           return fromResult(fm.hold());
         } else if constexpr (std::is_same_v<T, SetSetpointCmd>) {
@@ -106,16 +114,22 @@ protocol::Ack LinkServer::execute(const protocol::Command& command,
           if (c.limits_given) {
             g.output_min = c.output_min;
             g.output_max = c.output_max;
-            g.integral_limit = c.integrator_limit;
+            g.integral_limit = c.integral_limit;
           }
-          if (auto err = g.validate(std::string("gains.") + toString(c.axis)))
+          if (auto err = g.validate(std::string("control.") + toString(c.axis)))
             return Ack::rejected(*err);
           fm.controller().setGains(axis, g);
+          agent_->noteConfigChange();
+          char text[160];
+          std::snprintf(text, sizeof text, "gains %s set by %s:%u: kp %g ki %g kd %g",
+                        toString(c.axis), sender.address.c_str(), sender.port, g.kp, g.ki, g.kd);
+          telemetry_->addEvent(Severity::kInfo, text);
           return Ack::accepted();
         } else if constexpr (std::is_same_v<T, GetConfigCmd>) {
           return Ack::accepted();
         } else if constexpr (std::is_same_v<T, SetThumbnailsCmd>) {
           telemetry_->setThumbnails(c.rate_hz, c.width_px, c.height_px);
+          agent_->noteConfigChange();
           return Ack::accepted();
         } else if constexpr (std::is_same_v<T, SetColourThresholdsCmd>) {
           ColourThresholds t;
@@ -126,6 +140,9 @@ protocol::Ack LinkServer::execute(const protocol::Command& command,
           if (auto err = t.validate()) return Ack::rejected(*err);
           // The detector runs on the agent's thread: applied before its next frame.
           agent_->requestColourThresholdsLocked(t);
+          agent_->noteConfigChange();
+          telemetry_->addEvent(Severity::kInfo, "colour thresholds set by " + sender.address + ":" +
+                                                    std::to_string(sender.port));
           return Ack::accepted();
         } else if constexpr (std::is_same_v<T, EmergencyStopCmd>) {
           fm.emergencyStop();
@@ -148,14 +165,89 @@ std::string LinkServer::configYaml() {
   return dumpAgentConfig(c);
 }
 
+protocol::LinkStats LinkServer::linkStats(std::uint64_t time_us) const {
+  return link_->counters().toMessage(time_us, link_->groundStationCount(clock_.steadyNow()));
+}
+
+namespace {
+// The final ack of a take-off or land that transition t ended (t.from was its state).
+protocol::Ack finalAck(protocol::Ack done, FlightState until, const FlightManager::Transition& t) {
+  if (t.to == until) return done;
+  done.status = protocol::AckStatus::kRejected;
+  const std::string why = t.reason;
+  if (why == "hold by command")
+    done.reason = "superseded by hold";
+  else if (why == "landing by command")
+    done.reason = "superseded by land";
+  else
+    done.reason = "interrupted: " + toString(t);
+  return done;
+}
+}  // namespace
+
 void LinkServer::afterTick(const TickRecord& r, const TelemetryOutput& t) {
   using namespace protocol;
   link_->sendState(t.state);
-  if (t.heartbeat) link_->sendHeartbeat(*t.heartbeat);
+  if (t.heartbeat) {
+    link_->sendHeartbeat(*t.heartbeat);
+    link_->sendLinkStats(r.time_us);
+  }
   if (t.thumbnail) link_->sendThumbnail(*t.thumbnail);
   for (const auto& e : t.events) link_->sendEvent(e);
-  // Finish take-off / land acks.
+
+  // Dropped datagrams, summed up at most every 5 s (agent time).
+  if (r.time_us >= last_summary_us_ + 5000000) {
+    const LinkCounters now = link_->counters();
+    std::string text;
+    std::uint64_t total = 0;
+    for (int k = 1; k < kDropReasonCount; ++k) {
+      const std::uint64_t n = now.dropped[k] - summarised_.dropped[k];
+      if (!n) continue;
+      total += n;
+      const auto& from = now.last_dropped_from[k];
+      text += (text.empty() ? "" : ", ") + std::string(toString(static_cast<DropReason>(k))) + " " +
+              std::to_string(n) + " (last from " + from.address().to_string() + ":" +
+              std::to_string(from.port()) + ")";
+    }
+    if (total) {
+      const std::string line =
+          "link: dropped " + std::to_string(total) + " datagram(s) in the last 5 s: " + text;
+      std::fprintf(stderr, "pingpose-agent: %s\n", line.c_str());
+      telemetry_->addEvent(Severity::kWarning, line);
+    }
+    summarised_ = now;
+    last_summary_us_ = r.time_us;
+  }
+
+  // Final acks of take-off and land, from the flight manager's transitions.
+  std::vector<std::pair<Sender, Ack>> finished;
+  agent_->forEachTransitionSince(
+      &transitions_seen_, [&](std::uint64_t k, const FlightManager::Transition& tr) {
+        std::lock_guard<std::mutex> l(mutex_);
+        for (auto it = pending_done_.begin(); it != pending_done_.end();) {
+          if (k >= it->after && tr.from == it->during) {
+            finished.emplace_back(it->sender, finalAck(it->ack, it->until, tr));
+            it = pending_done_.erase(it);
+          } else {
+            ++it;
+          }
+        }
+      });
   std::lock_guard<std::mutex> l(mutex_);
+  // Transitions that left the log before they were seen: decide on the state itself.
+  for (auto it = pending_done_.begin(); it != pending_done_.end();) {
+    if (it->after < transitions_seen_ && r.flight.state != it->during) {
+      FlightManager::Transition tr{it->during, r.flight.state, "state changed"};
+      finished.emplace_back(it->sender, finalAck(it->ack, it->until, tr));
+      it = pending_done_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  for (auto& [sender, a] : finished) {
+    link_->updateAck(sender, a);
+    resends_.push_back({sender, a, 3, r.time_us + 100000});
+  }
   for (auto it = resends_.begin(); it != resends_.end();) {
     if (r.time_us >= it->next_us) {
       link_->updateAck(it->sender, it->ack);
@@ -166,27 +258,6 @@ void LinkServer::afterTick(const TickRecord& r, const TelemetryOutput& t) {
       }
     }
     ++it;
-  }
-  for (auto it = pending_done_.begin(); it != pending_done_.end();) {
-    const bool reached =
-        r.flight.state == it->until || (it->until == pingpose::FlightState::kLanded &&
-                                        r.flight.state == pingpose::FlightState::kIdle);
-    const bool aborted = r.flight.state == pingpose::FlightState::kFailsafe ||
-                         (it->until == pingpose::FlightState::kHovering &&
-                          (r.flight.state == pingpose::FlightState::kLanding ||
-                           r.flight.state == pingpose::FlightState::kIdle));
-    if (reached || aborted) {
-      Ack a = it->ack;
-      if (!reached) {
-        a.status = AckStatus::kRejected;
-        a.reason = std::string("interrupted: ") + toString(r.flight.state);
-      }
-      link_->updateAck(it->sender, a);
-      resends_.push_back({it->sender, a, 3, r.time_us + 100000});
-      it = pending_done_.erase(it);
-    } else {
-      ++it;
-    }
   }
 }
 

@@ -188,7 +188,10 @@ int main(int argc, char** argv) {
     }
     const TelemetryOutput& out = telemetry.build(rt.agent().last());
     if (link) link->afterTick(rt.agent().last(), out);
-    if (log) log->write(out);
+    if (log) {
+      log->write(out);
+      if (link && out.heartbeat) log->writeLinkStats(link->linkStats(rt.agent().last().time_us));
+    }
   }
   link.reset();
   if (log)

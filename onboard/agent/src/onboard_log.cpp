@@ -76,6 +76,10 @@ void OnboardLog::write(const TelemetryOutput& t) {
   for (const auto& e : t.events) writer_->writeMessage(now, e);
 }
 
+void OnboardLog::writeLinkStats(const protocol::LinkStats& stats) {
+  writer_->writeMessage(writer_->nowUs(), stats);
+}
+
 void OnboardLog::writeCommand(const protocol::Command& command) {
   writer_->writeCommand(writer_->nowUs(), command);
 }

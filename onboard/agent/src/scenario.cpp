@@ -54,10 +54,10 @@ void mergeTiming(const AgentTiming& t, ScenarioReport* rep) {
   rep->jitter_us.merge(t.period_jitter);
 }
 
-std::string stateEvent(double t, const char* what) {
-  char buf[160];
-  std::snprintf(buf, sizeof buf, "%.2f s: %s", t, what);
-  return buf;
+std::string stateEvent(double t, const std::string& what) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f s: ", t);
+  return buf + what;
 }
 
 AgentConfig flightConfig(const AgentConfig& base, const ScenarioOptions& o, int index,
@@ -97,13 +97,14 @@ FlightReport autonomousFlight(const AgentConfig& c, const ScenarioOptions& o, in
   for (double t = 0; t < max_time; t += period) {
     if (!armed && t >= 0.5) {
       const auto res = agent.flight().arm();
-      f.events.push_back(stateEvent(t, res.accepted ? "arm accepted" : res.reason));
+      f.events.push_back(stateEvent(t, res.accepted ? std::string("arm accepted") : res.reason));
       armed = true;
     }
     if (armed && !took_off && t >= 1.0) {
       const auto res = agent.flight().takeOff(kHoverPoint.z());
       if (res.accepted || t > 3.0) {
-        f.events.push_back(stateEvent(t, res.accepted ? "take_off accepted" : res.reason));
+        f.events.push_back(
+            stateEvent(t, res.accepted ? std::string("take_off accepted") : res.reason));
         took_off = true;
       }
     }
@@ -113,7 +114,7 @@ FlightReport autonomousFlight(const AgentConfig& c, const ScenarioOptions& o, in
       if (o.name == "link-loss" && rel >= 5.0) link_alive = false;
       if (rel >= hover_end_rel && agent.flight().state() == FlightState::kHovering) {
         const auto res = agent.flight().land();
-        f.events.push_back(stateEvent(t, res.accepted ? "land accepted" : res.reason));
+        f.events.push_back(stateEvent(t, res.accepted ? std::string("land accepted") : res.reason));
         landing_started = t;
       }
     }

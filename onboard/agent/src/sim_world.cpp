@@ -17,6 +17,11 @@ SimWorld::SimWorld(const AgentConfig& config)
   imu_bias_m_s2_ = Eigen::Vector3d(bias(imu_rng_), bias(imu_rng_), bias(imu_rng_));
 }
 
+void SimWorld::resetVehicle() {
+  quad_.reset(config_.sim.start_position_world_m, config_.sim.start_yaw_rad);
+  command_ = VehicleCommand{};
+}
+
 Eigen::Vector3d SimWorld::imuAcceleration_world_m_s2() {
   std::normal_distribution<double> noise(0.0, 0.05);
   return quad_.state().acceleration_world_m_s2 + imu_bias_m_s2_ +

@@ -98,6 +98,7 @@ const TelemetryOutput& TelemetryBuilder::build(const TickRecord& r) {
     hb.flight_state = m.flight_state;
     hb.simulating = sim_ != nullptr;
     hb.uptime_ms = static_cast<std::uint32_t>(r.time_us / 1000);
+    hb.config_version = agent_->configVersion();
     out_.heartbeat = hb;
     last_heartbeat_us_ = r.time_us;
     have_heartbeat_ = true;
@@ -126,8 +127,10 @@ const TelemetryOutput& TelemetryBuilder::build(const TickRecord& r) {
   };
   // Every state change, also several between two ticks (arm and take-off sent at once).
   agent_->forEachTransitionSince(&transitions_seen_, [&](const FlightManager::Transition& t) {
-    event(t.to == pingpose::FlightState::kFailsafe ? Severity::kWarning : Severity::kInfo,
-          "flight state " + toString(t));
+    const bool bad = t.to == pingpose::FlightState::kFailsafe ||
+                     t.to == pingpose::FlightState::kEmergencyStopped ||
+                     t.to == pingpose::FlightState::kCrashed;
+    event(bad ? Severity::kWarning : Severity::kInfo, "flight state " + toString(t));
   });
   if (r.pose_found != last_found_) {
     event(r.pose_found ? Severity::kInfo : Severity::kWarning,
@@ -135,11 +138,11 @@ const TelemetryOutput& TelemetryBuilder::build(const TickRecord& r) {
                        : std::string("pattern lost: ") + r.estimator_reason);
     last_found_ = r.pose_found;
   }
-  if (sim_ && sim_->vehicle().state().crashed && !was_crashed_) {
+  const bool crashed = sim_ && sim_->vehicle().state().crashed;
+  if (crashed && !was_crashed_)
     event(Severity::kCritical,
           std::string("simulator: crash: ") + sim_->vehicle().state().crash_reason);
-    was_crashed_ = true;
-  }
+  was_crashed_ = crashed;
   return out_;
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstdio>
 
 #include "pingpose/common/transforms.hpp"
 
@@ -17,11 +18,29 @@ bool nonNegative(double x) {
   return std::isfinite(x) && x >= 0;
 }
 
-CommandResult accept(const char* reason) {
-  return {true, reason};
+CommandResult accept(std::string reason) {
+  return {true, std::move(reason)};
 }
-CommandResult refuse(const char* reason) {
-  return {false, reason};
+CommandResult refuse(std::string reason) {
+  return {false, std::move(reason)};
+}
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+// The documented refusal format (PROTOCOL.md): "CMD: NAME = VALUE outside [LO, HI] (KEYS)".
+std::string outside(const char* cmd, const char* name, double v, double lo, double hi,
+                    const char* keys) {
+  return std::string(cmd) + ": " + name + " = " + num(v) + " outside [" + num(lo) + ", " + num(hi) +
+         "] (" + keys + ")";
+}
+
+const char* latchedRefusal(FlightState s) {
+  return s == FlightState::kCrashed ? "the vehicle crashed: send reset first"
+                                    : "emergency-stopped: send reset first";
 }
 
 double yawOf(const Eigen::Isometry3d& T) {
@@ -73,6 +92,8 @@ std::optional<std::string> FlightManagerConfig::validate() const {
   if (!positive(setpoint_speed_xy_m_s)) return bad("flight.setpoint_speed_xy_m_s: must be > 0");
   if (!positive(setpoint_yaw_rate_rad_s)) return bad("flight.setpoint_yaw_rate_rad_s: must be > 0");
   if (!positive(takeoff_tolerance_m)) return bad("flight.takeoff_tolerance_m: must be > 0");
+  if (!positive(takeoff_timeout_s)) return bad("flight.takeoff_timeout_s: must be > 0");
+  if (!positive(airborne_height_m)) return bad("flight.airborne_height_m: must be > 0");
   if (!positive(min_takeoff_height_m)) return bad("flight.min_takeoff_height_m: must be > 0");
   if (!(std::isfinite(max_height_m) && max_height_m > min_takeoff_height_m))
     return bad("flight.max_height_m: must exceed min_takeoff_height_m");
@@ -122,26 +143,55 @@ std::string toString(const FlightManager::Transition& t) {
 }
 
 CommandResult FlightManager::arm() {
+  if (latched()) return refuse(std::string("arm refused: ") + latchedRefusal(state_));
   if (state_ != FlightState::kIdle && state_ != FlightState::kLanded)
     return refuse("arm refused: only from idle or landed");
   return accept(transition(FlightState::kArmed, "armed by command"));
 }
 
 CommandResult FlightManager::disarm() {
+  if (latched()) return refuse(std::string("disarm refused: ") + latchedRefusal(state_));
   if (flying()) return refuse("disarm refused while flying: land or emergency_stop");
   return accept(transition(FlightState::kIdle, "disarmed by command"));
 }
 
+CommandResult FlightManager::reset() {
+  if (state_ != FlightState::kEmergencyStopped && state_ != FlightState::kCrashed &&
+      state_ != FlightState::kIdle && state_ != FlightState::kLanded)
+    return refuse(std::string("reset refused: only with the motors off (the state is ") +
+                  toString(state_) + ")");
+  controller_.reset();
+  have_control_time_ = false;
+  return accept(transition(FlightState::kIdle, "reset by command"));
+}
+
+void FlightManager::vehicleCrashed(const char* reason) {
+  if (state_ == FlightState::kCrashed) return;
+  transition(FlightState::kCrashed, reason);
+  output_.command = VehicleCommand{};
+  output_.mode = ControlMode::kMotorsOff;
+  output_.state = state_;
+}
+
 CommandResult FlightManager::takeOff(double height_m) {
+  if (latched()) return refuse(std::string("take_off refused: ") + latchedRefusal(state_));
   if (state_ != FlightState::kArmed) return refuse("take_off refused: only when armed");
   if (!(std::isfinite(height_m) && height_m >= config_.min_takeoff_height_m &&
         height_m <= config_.max_height_m))
-    return refuse("take_off refused: height outside [min_takeoff_height_m, max_height_m]");
+    return refuse(outside("take_off", "height_m", height_m, config_.min_takeoff_height_m,
+                          config_.max_height_m,
+                          "flight.min_takeoff_height_m, flight.max_height_m"));
   if (!pose_good_) return refuse("take_off refused: no good pose");
   const Eigen::Vector3d p = last_T_world_body_.translation();
   if (height_m <= p.z() + config_.takeoff_tolerance_m)
     return refuse("take_off refused: height not above the vehicle");
+  if (guard_) {
+    const double yaw = yawOf(last_T_world_body_);
+    const Eigen::Vector3d top(p.x(), p.y(), height_m);
+    if (auto why = guard_->checkMove(p, yaw, top, yaw)) return refuse("take_off refused: " + *why);
+  }
   ground_z_m_ = p.z();
+  takeoff_start_s_ = time_s_;
   setpoint_.position_world_m = p;
   setpoint_.yaw_rad = yawOf(last_T_world_body_);
   target_ = setpoint_;
@@ -157,9 +207,20 @@ CommandResult FlightManager::land() {
   const bool link_hold = state_ == FlightState::kFailsafe && failsafe_ == FailsafeReason::kLinkLoss;
   if (state_ != FlightState::kTakingOff && state_ != FlightState::kHovering && !link_hold)
     return refuse("land refused: not in a position-controlled flight");
+  if (guard_) {
+    // The set-point may still be slewing: the landing starts from where it is now.
+    const Eigen::Vector3d& sp = setpoint_.position_world_m;
+    if (auto why = guard_->checkLanding(sp.x(), sp.y(), setpoint_.yaw_rad, sp.z(), ground_z_m_))
+      return refuse("land refused: " + *why);
+  }
+  startLanding("landing by command");
+  return accept("landing by command");
+}
+
+void FlightManager::startLanding(const char* reason) {
   target_ = setpoint_;
   target_.position_world_m.z() = ground_z_m_ - config_.landing_push_below_m;
-  return accept(transition(FlightState::kLanding, "landing by command"));
+  transition(FlightState::kLanding, reason);
 }
 
 CommandResult FlightManager::hold() {
@@ -176,14 +237,24 @@ CommandResult FlightManager::setSetpoint(double x_m, double y_m, double z_m, dou
   if (!(std::isfinite(x_m) && std::isfinite(y_m) && std::isfinite(z_m) && std::isfinite(yaw_rad)))
     return refuse("set_setpoint refused: not finite");
   if (z_m < config_.min_takeoff_height_m || z_m > config_.max_height_m)
-    return refuse("set_setpoint refused: height outside [min_takeoff_height_m, max_height_m]");
+    return refuse(outside("set_setpoint", "z_m", z_m, config_.min_takeoff_height_m,
+                          config_.max_height_m,
+                          "flight.min_takeoff_height_m, flight.max_height_m"));
+  if (guard_) {
+    if (auto why = guard_->checkMove(setpoint_.position_world_m, setpoint_.yaw_rad,
+                                     Eigen::Vector3d(x_m, y_m, z_m), wrapAngle(yaw_rad)))
+      return refuse("set_setpoint refused: " + *why);
+  }
   target_.position_world_m = Eigen::Vector3d(x_m, y_m, z_m);
   target_.yaw_rad = wrapAngle(yaw_rad);
   return accept("setpoint set");
 }
 
 CommandResult FlightManager::emergencyStop() {
-  const char* reason = transition(FlightState::kIdle, "emergency stop: motors off");
+  const char* reason =
+      state_ == FlightState::kEmergencyStopped
+          ? "emergency stop: motors off (already stopped)"
+          : transition(FlightState::kEmergencyStopped, "emergency stop: motors off until reset");
   output_.command = VehicleCommand{};
   output_.mode = ControlMode::kMotorsOff;
   output_.state = state_;
@@ -332,18 +403,32 @@ FlightOutput FlightManager::update(double time_s, const PoseInput& pose, bool li
       enterPoseFailsafe();
     } else if (link_lost &&
                (state_ == FlightState::kTakingOff || state_ == FlightState::kHovering)) {
-      target_ = setpoint_;
-      failsafe_ = FailsafeReason::kLinkLoss;
-      failsafe_start_s_ = time_s;
-      transition(FlightState::kFailsafe, "failsafe: link silent, holding position");
+      if (!airborne()) {
+        // Nothing to hold on the floor: the failsafe ends where it starts, motors off.
+        transition(FlightState::kLanded, "failsafe: link silent on the ground, motors off");
+      } else {
+        target_ = setpoint_;
+        failsafe_ = FailsafeReason::kLinkLoss;
+        failsafe_start_s_ = time_s;
+        transition(FlightState::kFailsafe, "failsafe: link silent, holding position");
+      }
     } else if (state_ == FlightState::kFailsafe) {
       if (!link_lost) {
-        transition(FlightState::kHovering, "link restored: hovering");
+        if (airborne())
+          transition(FlightState::kHovering, "link restored: hovering");
+        else
+          startLanding("link restored on the ground: landing");
       } else if (time_s - failsafe_start_s_ > config_.link_hold_s) {
-        target_ = setpoint_;
-        target_.position_world_m.z() = ground_z_m_ - config_.landing_push_below_m;
-        transition(FlightState::kLanding, "failsafe: link silent after the hold time, landing");
+        startLanding("failsafe: link silent after the hold time, landing");
       }
+    } else if (state_ == FlightState::kTakingOff &&
+               time_s - takeoff_start_s_ > config_.takeoff_timeout_s) {
+      if (airborne())
+        startLanding("take-off timeout: height not reached in flight.takeoff_timeout_s, landing");
+      else
+        transition(FlightState::kLanded,
+                   "take-off timeout: still on the ground after flight.takeoff_timeout_s, "
+                   "motors off");
     }
   } else if (state_ == FlightState::kFailsafe && failsafe_ == FailsafeReason::kPoseLoss) {
     if (pose_good_ && time_s - good_since_s_ >= config_.pose_recover_s) {
@@ -363,6 +448,8 @@ FlightOutput FlightManager::update(double time_s, const PoseInput& pose, bool li
   switch (state_) {
     case FlightState::kIdle:
     case FlightState::kLanded:
+    case FlightState::kEmergencyStopped:
+    case FlightState::kCrashed:
       out.mode = ControlMode::kMotorsOff;
       break;
     case FlightState::kArmed:

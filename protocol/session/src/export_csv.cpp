@@ -145,14 +145,19 @@ Result<ExportStats> exportCsv(const SessionReader& session, const std::string& d
   CsvFile heartbeats(root / "heartbeats.csv", "t_s,flight_state,simulating,uptime_s");
   CsvFile commands(root / "commands.csv",
                    "t_s,command_id,kind,height_m,x_m,y_m,z_m,yaw_rad,axis,kp,ki,kd,output_min,"
-                   "output_max,integrator_limit,rate_hz,width_px,height_px,hue_min_deg,"
+                   "output_max,integral_limit,rate_hz,width_px,height_px,hue_min_deg,"
                    "hue_max_deg,min_saturation,min_value");
   CsvFile acks(root / "acks.csv", "t_s,command_id,kind,status,reason,since_command_s");
   CsvFile thumbnails(root / "thumbnails.csv", "t_s,agent_t_s,width_px,height_px,size_bytes,file");
   CsvFile gains(root / "gains.csv",
-                "t_s,command_id,axis,kp,ki,kd,limits_given,output_min,output_max,integrator_limit");
+                "t_s,command_id,axis,kp,ki,kd,limits_given,output_min,output_max,integral_limit");
   CsvFile notes(root / "notes.csv", "t_s,text");
-  CsvFile* files[] = {&state, &events, &heartbeats, &commands, &acks, &thumbnails, &gains, &notes};
+  std::string link_header = "t_s,agent_t_s,ground_stations,received,accepted,duplicate_commands";
+  for (int k = 1; k < pp::kDropReasonCount; ++k)
+    link_header += std::string(",dropped_") + pp::toString(static_cast<pp::DropReason>(k));
+  CsvFile link_stats(root / "link_stats.csv", link_header);
+  CsvFile* files[] = {&state,      &events, &heartbeats, &commands,  &acks,
+                      &thumbnails, &gains,  &notes,      &link_stats};
   for (auto* f : files)
     if (!f->ok()) return R::failure("cannot create " + f->path().string());
 
@@ -230,7 +235,7 @@ Result<ExportStats> exportCsv(const SessionReader& session, const std::string& d
                 if (b.limits_given) {
                   put(cells[9], b.output_min);
                   put(cells[10], b.output_max);
-                  put(cells[11], b.integrator_limit);
+                  put(cells[11], b.integral_limit);
                 }
               } else if constexpr (std::is_same_v<T, pp::SetThumbnailsCmd>) {
                 put(cells[12], b.rate_hz);
@@ -312,7 +317,7 @@ Result<ExportStats> exportCsv(const SessionReader& session, const std::string& d
         unum(r, g.gains.limits_given);
         num(r, g.gains.output_min);
         num(r, g.gains.output_max);
-        num(r, g.gains.integrator_limit);
+        num(r, g.gains.integral_limit);
         gains.end();
         break;
       }
@@ -321,6 +326,20 @@ Result<ExportStats> exportCsv(const SessionReader& session, const std::string& d
         time(r, t);
         text(r, std::get<Note>(item->value).text);
         notes.end();
+        break;
+      }
+      case ItemKind::kLinkStats: {
+        const auto& l = std::get<pp::LinkStats>(item->value);
+        auto& r = link_stats.row();
+        time(r, t);
+        num(r, static_cast<double>(l.time_us) * 1e-6);
+        unum(r, l.ground_stations);
+        unum(r, l.received);
+        unum(r, l.accepted);
+        unum(r, l.duplicate_commands);
+        for (int k = 1; k < pp::kDropReasonCount; ++k)
+          unum(r, static_cast<std::size_t>(k - 1) < l.dropped.size() ? l.dropped[k - 1] : 0);
+        link_stats.end();
         break;
       }
       case ItemKind::kConfig:

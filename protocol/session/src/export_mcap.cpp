@@ -179,7 +179,7 @@ void commandJson(std::string& out, std::uint64_t ns, const pp::Command& c) {
           if (b.limits_given)
             o.num("output_min", b.output_min)
                 .num("output_max", b.output_max)
-                .num("integrator_limit", b.integrator_limit);
+                .num("integral_limit", b.integral_limit);
         } else if constexpr (std::is_same_v<T, pp::SetThumbnailsCmd>) {
           o.num("rate_hz", b.rate_hz).uint("width_px", b.width_px).uint("height_px", b.height_px);
         } else if constexpr (std::is_same_v<T, pp::SetColourThresholdsCmd>) {
@@ -230,9 +230,17 @@ Result<ExportStats> exportMcap(const SessionReader& session, const std::string& 
       "pingpose.GainChange", "jsonschema",
       simpleSchema(
           "pingpose.GainChange",
-          R"("command_id":{"type":"integer"},"axis":{"type":"string"},"kp":{"type":"number"},"ki":{"type":"number"},"kd":{"type":"number"},"limits_given":{"type":"boolean"},"output_min":{"type":"number"},"output_max":{"type":"number"},"integrator_limit":{"type":"number"})"));
+          R"("command_id":{"type":"integer"},"axis":{"type":"string"},"kp":{"type":"number"},"ki":{"type":"number"},"kd":{"type":"number"},"limits_given":{"type":"boolean"},"output_min":{"type":"number"},"output_max":{"type":"number"},"integral_limit":{"type":"number"})"));
   const auto s_note = w.addSchema("pingpose.Note", "jsonschema",
                                   simpleSchema("pingpose.Note", R"("text":{"type":"string"})"));
+
+  std::string link_fields =
+      R"("agent_t_s":{"type":"number"},"ground_stations":{"type":"integer"},"received":{"type":"integer"},"accepted":{"type":"integer"},"duplicate_commands":{"type":"integer"})";
+  for (int k = 1; k < pp::kDropReasonCount; ++k)
+    link_fields += std::string(R"(,"dropped_)") + pp::toString(static_cast<pp::DropReason>(k)) +
+                   R"(":{"type":"integer"})";
+  const auto s_link = w.addSchema("pingpose.LinkStats", "jsonschema",
+                                  simpleSchema("pingpose.LinkStats", link_fields.c_str()));
 
   struct Topic {
     const char* name;
@@ -250,8 +258,9 @@ Result<ExportStats> exportMcap(const SessionReader& session, const std::string& 
   const Topic t_acks{"/pingpose/acks", w.addChannel(s_ack, "/pingpose/acks", "json")};
   const Topic t_gains{"/pingpose/gains", w.addChannel(s_gains, "/pingpose/gains", "json")};
   const Topic t_notes{"/pingpose/notes", w.addChannel(s_note, "/pingpose/notes", "json")};
-  const Topic all[] = {t_state,      t_pose,     t_truth, t_camera, t_events,
-                       t_heartbeats, t_commands, t_acks,  t_gains,  t_notes};
+  const Topic t_link{"/pingpose/link_stats", w.addChannel(s_link, "/pingpose/link_stats", "json")};
+  const Topic all[] = {t_state,    t_pose, t_truth, t_camera, t_events, t_heartbeats,
+                       t_commands, t_acks, t_gains, t_notes,  t_link};
 
   const std::uint64_t base_ns =
       static_cast<std::uint64_t>(std::max<std::int64_t>(0, session.header().created_unix_us)) *
@@ -353,7 +362,7 @@ Result<ExportStats> exportMcap(const SessionReader& session, const std::string& 
         o.num("kp", g.gains.kp).num("ki", g.gains.ki).num("kd", g.gains.kd);
         o.boolean("limits_given", g.gains.limits_given);
         o.num("output_min", g.gains.output_min).num("output_max", g.gains.output_max);
-        o.num("integrator_limit", g.gains.integrator_limit);
+        o.num("integral_limit", g.gains.integral_limit);
         o.close();
         emit(t_gains, ns);
         break;
@@ -364,6 +373,20 @@ Result<ExportStats> exportMcap(const SessionReader& session, const std::string& 
         o.str("text", std::get<Note>(item->value).text);
         o.close();
         emit(t_notes, ns);
+        break;
+      }
+      case ItemKind::kLinkStats: {
+        const auto& l = std::get<pp::LinkStats>(item->value);
+        JsonObject o(json);
+        stamp(o, ns);
+        o.num("agent_t_s", static_cast<double>(l.time_us) * 1e-6);
+        o.uint("ground_stations", l.ground_stations).uint("received", l.received);
+        o.uint("accepted", l.accepted).uint("duplicate_commands", l.duplicate_commands);
+        for (int k = 1; k < pp::kDropReasonCount; ++k)
+          o.uint((std::string("dropped_") + pp::toString(static_cast<pp::DropReason>(k))).c_str(),
+                 static_cast<std::size_t>(k - 1) < l.dropped.size() ? l.dropped[k - 1] : 0);
+        o.close();
+        emit(t_link, ns);
         break;
       }
       case ItemKind::kConfig:

@@ -43,6 +43,8 @@ const char* toString(ItemKind kind) {
       return "note";
     case ItemKind::kMetadata:
       return "metadata";
+    case ItemKind::kLinkStats:
+      return "link_stats";
   }
   return "unknown";
 }
@@ -79,9 +81,10 @@ Unwrapped unwrap(RecordType type, std::span<const std::uint8_t> payload) {
     }
     auto wire = payload.subspan(kDatagramPrefixBytes);
     if (wire.size() < pp::kHeaderBytes + pp::kTagBytes) return u;
-    u.datagram = pp::decodeUnsigned(wire.first(wire.size() - pp::kTagBytes));
+    u.datagram =
+        pp::decodeUnsigned(wire.first(wire.size() - pp::kTagBytes), nullptr, nullptr, true);
   } else {
-    u.datagram = pp::decodeUnsigned(payload);
+    u.datagram = pp::decodeUnsigned(payload, nullptr, nullptr, true);
   }
   return u;
 }
@@ -98,7 +101,10 @@ std::optional<ItemKind> kindOfMessage(const pp::Message& m) {
       return ItemKind::kCommand;
     case pp::MessageType::kAck:
       return ItemKind::kAck;
+    case pp::MessageType::kLinkStats:
+      return ItemKind::kLinkStats;
     case pp::MessageType::kFragment:
+    case pp::MessageType::kNotice:
       return std::nullopt;
   }
   return std::nullopt;
@@ -411,7 +417,8 @@ std::optional<Item> SessionReader::decodeRecordItem(const ItemRef& ref) const {
       std::visit(
           [&](auto&& m) {
             using T = std::decay_t<decltype(m)>;
-            if constexpr (!std::is_same_v<T, pp::Fragment>) it.value = std::move(m);
+            if constexpr (!std::is_same_v<T, pp::Fragment> && !std::is_same_v<T, pp::Notice>)
+              it.value = std::move(m);
           },
           std::move(u.datagram->message));
       return it;

@@ -71,7 +71,7 @@ void encodeGainChange(const GainChange& c, std::span<std::uint8_t, kGainChangeBy
   w.f64(c.gains.kd);
   w.f64(c.gains.output_min);
   w.f64(c.gains.output_max);
-  w.f64(c.gains.integrator_limit);
+  w.f64(c.gains.integral_limit);
 }
 
 std::optional<GainChange> decodeGainChange(std::span<const std::uint8_t> bytes) {
@@ -88,7 +88,7 @@ std::optional<GainChange> decodeGainChange(std::span<const std::uint8_t> bytes) 
   c.gains.kd = r.f64();
   c.gains.output_min = r.f64();
   c.gains.output_max = r.f64();
-  c.gains.integrator_limit = r.f64();
+  c.gains.integral_limit = r.f64();
   return c;
 }
 

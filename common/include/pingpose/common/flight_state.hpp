@@ -1,6 +1,6 @@
 #pragma once
 // The flight manager's states, one type for the controller and the link protocol: the
-// numeric values are the wire values (docs/protocol.md), the lower-case names (toString)
+// numeric values are the wire values (protocol/PROTOCOL.md), the lower-case names (toString)
 // are used in JSON, logs and the ground station.
 #include <cstdint>
 #include <optional>
@@ -16,8 +16,11 @@ enum class FlightState : std::uint8_t {
   kLanding = 4,
   kLanded = 5,
   kFailsafe = 6,
+  // Latched: motors off until a reset command. Arm and take-off are refused meanwhile.
+  kEmergencyStopped = 7,
+  kCrashed = 8,
 };
-inline constexpr int kFlightStateCount = 7;
+inline constexpr int kFlightStateCount = 9;
 const char* toString(FlightState state);
 // The state of a toString() name; nullopt for any other text.
 std::optional<FlightState> flightStateFromString(const std::string& name);

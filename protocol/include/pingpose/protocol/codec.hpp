@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <string>
 
 #include "pingpose/protocol/messages.hpp"
 
@@ -21,7 +22,7 @@ inline constexpr std::size_t kMaxFragmentData = kMaxPayloadBytes - kFragmentHead
 struct Header {
   std::uint8_t version = kProtocolVersion;
   MessageType type = MessageType::kHeartbeat;
-  std::uint8_t flags = 0;  // reserved: 0 when sent, ignored when received
+  std::uint8_t flags = 0;  // bit 0: the tag is bound to the receiver's session; others 0
   std::uint16_t sender_id = 0;
   std::uint16_t sequence = 0;
   std::uint64_t stamp_10us = 0;  // signing time stamp: 10 us units since 2015-01-01 UTC, 48 bits
@@ -38,9 +39,12 @@ enum class DropReason : std::uint8_t {
   kReplayed,   // stamp not newer than the sender's last accepted one (or too old)
   kMalformed,  // authenticated but the payload does not parse
   kUnknownType,
-  kUnexpected,  // well-formed but not a message this side takes (e.g. a command to a GS)
+  kUnexpected,   // well-formed but not a message this side takes (e.g. a command to a GS)
+  kFutureStamp,  // stamp further ahead of the receiver's wall clock than it allows
+  kUnbound,      // a command (or a flagged datagram) not bound to the receiver's session
 };
-inline constexpr int kDropReasonCount = 10;
+inline constexpr int kDropReasonCount = 12;
+inline constexpr std::uint8_t kHeaderFlagBound = 0x01;
 const char* toString(DropReason reason);
 
 struct Datagram {
@@ -53,13 +57,18 @@ struct Datagram {
 std::size_t encodeUnsigned(const Header& header, const Message& message,
                            std::span<std::uint8_t> out);
 
-// Parses the 14-byte header (magic and version checked). bytes may be longer.
-std::optional<Header> decodeHeader(std::span<const std::uint8_t> bytes, DropReason* why = nullptr);
+// Parses the 14-byte header (magic and version checked; accept_legacy also takes version 1,
+// for old session files). bytes may be longer.
+std::optional<Header> decodeHeader(std::span<const std::uint8_t> bytes, DropReason* why = nullptr,
+                                   bool accept_legacy = false);
 
 // Parses header + payload (the tag already stripped). Never reads outside bytes; a payload
-// whose length does not match its type's layout is kMalformed.
+// whose length does not match its type's layout is kMalformed. For a command whose id and
+// kind parse but whose arguments do not, *error says why, naming the argument (the agent
+// answers it with a rejected ack).
 std::optional<Datagram> decodeUnsigned(std::span<const std::uint8_t> bytes,
-                                       DropReason* why = nullptr);
+                                       DropReason* why = nullptr, std::string* error = nullptr,
+                                       bool accept_legacy = false);
 
 // IEEE 754 binary16 conversion used for PID and vehicle-command terms (round to nearest even,
 // overflow to infinity, NaN kept).

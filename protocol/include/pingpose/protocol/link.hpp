@@ -99,9 +99,13 @@ struct LinkCounters {
   std::uint64_t sent = 0;
   std::uint64_t send_errors = 0;
   std::uint64_t duplicate_commands = 0;  // repeats of a known (sender, id): answered, not run
-  std::array<std::uint64_t, kDropReasonCount> dropped{};  // indexed by DropReason
+  std::array<std::uint64_t, kDropReasonCount> dropped{};       // indexed by DropReason
+  std::array<Endpoint, kDropReasonCount> last_dropped_from{};  // source of the latest drop
+  std::uint64_t notices_sent = 0;
   std::uint64_t droppedTotal() const;
   std::uint64_t droppedBy(DropReason r) const { return dropped[static_cast<int>(r)]; }
+  // The LinkStats message of these counters (reasons 1..kDropReasonCount-1).
+  LinkStats toMessage(std::uint64_t time_us, std::size_t ground_stations) const;
 };
 
 // Who sent a command.
@@ -134,7 +138,11 @@ struct AgentLinkConfig {
   std::size_t ack_cache_size = 512;  // remembered (sender, command id) -> ack
   CommandBounds bounds;
   VerifierConfig verifier;
-  std::optional<std::uint16_t> sender_id;  // random if unset
+  std::optional<std::uint16_t> sender_id;   // random if unset
+  std::optional<std::uint64_t> session_id;  // this run's session; random if unset (tests)
+  // Notices (answers to datagrams dropped for authentication reasons): at most one per
+  // second per source address and notice_rate_max_hz in all.
+  double notice_rate_max_hz = 10.0;
   std::optional<std::string> validate() const;
 };
 
@@ -157,9 +165,15 @@ class AgentLink {
   // Processes whatever is pending on the io_context (tests; the agent runs it instead).
   std::size_t poll();
 
+  // This run's session id: ground stations sign their datagrams bound to it.
+  std::uint64_t sessionId() const { return session_id_; }
+
   // Telemetry to every live ground station.
   void sendState(const StateMessage& state);
-  void sendHeartbeat(const Heartbeat& heartbeat);  // call at 1 Hz
+  // Call at 1 Hz. The link fills in the role and the session id; the heartbeat is also kept
+  // to answer hellos (unbound ground-station heartbeats) at once.
+  void sendHeartbeat(const Heartbeat& heartbeat);
+  void sendLinkStats(std::uint64_t time_us);  // the counters, call at about 1 Hz
   void sendEvent(const Event& event);
   void sendThumbnail(const Thumbnail& thumbnail);
   // A later status of a command (in_progress -> done, or rejected): stored for repeats of
@@ -180,6 +194,9 @@ class AgentLink {
     Endpoint endpoint;
     SteadyTime last_heard;
     std::uint16_t tx_sequence = 0;
+    // Heard bound to this run's session: gets telemetry and keeps the link alive. A station
+    // that only said hello is numbered in the same sequence but gets its answer alone.
+    bool bound = false;
   };
   void startReceive();
   void onDatagram(std::size_t bytes);
@@ -188,6 +205,9 @@ class AgentLink {
   void rememberAckLocked(std::uint16_t sender_id, const Ack& ack);
   void sendConfig(std::uint16_t sender_id, std::uint32_t command_id);
   void emitLocked(std::size_t bytes, const Endpoint& to);
+  void dropLocked(const Verified& v, std::size_t bytes);
+  void sendOnceLocked(const Message& message, const Endpoint& to);
+  GroundStation& registerLocked(std::uint16_t sender_id, SteadyTime now, bool bound);
 
   boost::asio::io_context& io_;
   AgentLinkConfig config_;
@@ -207,6 +227,11 @@ class AgentLink {
   std::uint16_t next_transfer_id_ = 1;
   LinkCounters counters_;
   SteadyTime started_;
+  std::uint64_t session_id_;
+  Heartbeat heartbeat_;                         // the latest agent heartbeat, for hello replies
+  std::uint16_t once_sequence_ = 0;             // datagrams to endpoints that are no ground station
+  std::map<Endpoint, SteadyTime> notice_last_;  // per source address
+  std::deque<SteadyTime> notice_times_;         // the last second's notices
 };
 
 struct GroundLinkConfig {
@@ -227,6 +252,22 @@ struct GroundLinkConfig {
   std::optional<std::string> validate() const;
 };
 
+// What a ground station knows about the agent it talks to (GroundLink::diagnose()).
+enum class AgentLinkStatus {
+  kConnecting,     // opened less than agent_timeout_s ago, nothing heard yet
+  kConnected,      // authenticated datagrams from the agent within agent_timeout_s
+  kNoAgent,        // the agent's host says nothing listens on that port (ICMP refused)
+  kNoAnswer,       // nothing at all for agent_timeout_s: no agent, or the network drops it
+  kKeyRejected,    // the agent answers, but its datagrams fail this key's tag
+  kStampRejected,  // the agent refuses this station's stamps (replayed or future): clocks
+  kLost,           // was connected, silent for agent_timeout_s
+};
+const char* toString(AgentLinkStatus status);
+struct AgentDiagnosis {
+  AgentLinkStatus status = AgentLinkStatus::kConnecting;
+  std::string text;  // one line for an operator, naming the address
+};
+
 struct GroundLinkStats {
   double state_rate_hz = 0;       // state messages per second over the last second
   double loss_percent = 0;        // from gaps in the agent's sequence numbers, last loss_window_s
@@ -237,6 +278,8 @@ struct GroundLinkStats {
   double mean_rtt_ms = -1;
   double since_agent_heartbeat_s = -1;  // -1: no heartbeat yet
   std::optional<Heartbeat> agent_heartbeat;
+  std::optional<LinkStats> agent_link_stats;  // the agent's counters (1 Hz)
+  std::optional<std::uint64_t> session_id;    // the agent run this station is bound to
 };
 
 // A ground station. Callbacks run inside poll()/the io_context's thread.
@@ -280,6 +323,8 @@ class GroundLink {
 
   const std::optional<StateMessage>& latestState() const { return latest_state_; }
   bool agentAlive() const;
+  // Connected, or why not, within agent_timeout_s of open() (see AgentLinkStatus).
+  AgentDiagnosis diagnose() const;
   GroundLinkStats stats() const;
   const LinkCounters& counters() const { return counters_; }
   const ReassemblyStats& reassemblyStats() const { return reassembler_.stats(); }
@@ -291,7 +336,7 @@ class GroundLink {
   struct Pending {
     Command command;
     AckCallback on_ack;
-    int attempts = 0;
+    int attempts = 0;  // counted also while no session is known (then nothing is sent)
     SteadyTime last_sent;
     std::optional<Ack> ack;  // get_config: ack arrived, text not yet
     bool config_received = false;
@@ -302,9 +347,11 @@ class GroundLink {
   };
   void startReceive();
   void onDatagram(std::size_t bytes);
+  // Sends bound to the agent's session when one is known; commands only then.
   void send(const Message& message);
   void sendHeartbeat(SteadyTime now);
   void finish(std::uint32_t id, const std::optional<Ack>& ack);
+  void adoptSession(std::uint64_t session, SteadyTime now);
 
   boost::asio::io_context& io_;
   GroundLinkConfig config_;
@@ -344,6 +391,10 @@ class GroundLink {
   double last_rtt_ms_ = -1, rtt_sum_ms_ = 0;
   std::uint64_t rtt_count_ = 0;
   LinkCounters counters_;
+  std::optional<std::uint64_t> session_;
+  std::optional<LinkStats> agent_link_stats_;
+  std::optional<SteadyTime> opened_, refused_at_, bad_tag_at_, stamp_refused_at_;
+  DropReason stamp_refusal_ = DropReason::kNone;
 };
 
 }  // namespace pingpose::protocol

@@ -12,7 +12,10 @@
 
 namespace pingpose::protocol {
 
-inline constexpr std::uint8_t kProtocolVersion = 1;
+inline constexpr std::uint8_t kProtocolVersion = 2;
+// Version 1 (no session binding, 8-byte heartbeats) is still decoded for old session files;
+// live links refuse it.
+inline constexpr std::uint8_t kLegacyProtocolVersion = 1;
 inline constexpr std::uint16_t kDefaultPort = 14650;
 // No datagram of this protocol is larger, so none is fragmented by IP on a 1280-byte MTU.
 inline constexpr std::size_t kMaxDatagramBytes = 1200;
@@ -22,11 +25,13 @@ enum class MessageType : std::uint8_t {
   kState = 0x02,
   kEvent = 0x03,
   kFragment = 0x04,
+  kNotice = 0x05,
+  kLinkStats = 0x06,
   kCommand = 0x10,
   kAck = 0x11,
 };
 
-// The flight manager's states (wire values 0..6), defined once in common.
+// The flight manager's states (wire values 0..8), defined once in common.
 using pingpose::FlightState;
 using pingpose::flightStateFromString;
 using pingpose::kFlightStateCount;
@@ -46,6 +51,12 @@ struct Heartbeat {
   FlightState flight_state = FlightState::kIdle;  // the agent's; kIdle from ground stations
   bool simulating = false;                        // agent flies the simulator
   std::uint32_t uptime_ms = 0;                    // sender's time since start, wraps
+  // Agent: the random, non-zero id of this run, which ground stations bind their datagrams
+  // to (PROTOCOL.md, "Sessions"). Ground stations send 0.
+  std::uint64_t session_id = 0;
+  // Agent: +1 on every configuration change (gains, colour thresholds, thumbnails), so
+  // ground stations know when to fetch the configuration again. Ground stations send 0.
+  std::uint32_t config_version = 0;
 };
 
 struct PidTerms {
@@ -104,6 +115,25 @@ struct Event {
   std::string text;  // UTF-8; the encoder truncates it to fit one datagram
 };
 
+// Agent -> the sender of a datagram it dropped for authentication reasons (bad tag, stale
+// or future stamp, not bound to this run's session, wrong version), so that the ground
+// station can tell a wrong key or clock from an absent agent. Rate-limited and never larger
+// than the datagram it answers (PROTOCOL.md, "Notices").
+struct Notice {
+  std::uint8_t reason = 0;        // the DropReason code (codec.hpp)
+  std::uint8_t dropped_type = 0;  // message type byte of the dropped datagram
+  std::uint64_t session_id = 0;   // the agent's current session
+};
+
+// Agent -> ground stations at 1 Hz: the link's datagram counters since the agent started.
+struct LinkStats {
+  std::uint64_t time_us = 0;  // agent time, as StateMessage::time_us
+  std::uint8_t ground_stations = 0;
+  std::uint32_t received = 0, accepted = 0, duplicate_commands = 0;
+  // Dropped datagrams per DropReason code 1..dropped.size() (index 0 is code 1).
+  std::vector<std::uint32_t> dropped;
+};
+
 // Content carried by fragments (generic fragmentation of payloads larger than a datagram).
 enum class ContentType : std::uint8_t { kThumbnail = 1, kConfig = 2 };
 
@@ -145,8 +175,10 @@ enum class CommandKind : std::uint8_t {
   kSetThumbnails = 9,
   kSetColourThresholds = 10,
   kEmergencyStop = 11,
+  kReset = 12,
 };
-const char* toString(CommandKind kind);  // e.g. "take_off"
+inline constexpr std::uint8_t kMaxCommandKind = 12;
+const char* toString(CommandKind kind);  // e.g. "take_off"; "unknown" for other values
 
 struct ArmCmd {};
 struct DisarmCmd {};
@@ -164,7 +196,7 @@ struct SetGainsCmd {
   // When false the three limits are not sent meaningfully and the agent keeps its own.
   bool limits_given = false;
   double output_min = 0, output_max = 0;  // controller output limits, output units
-  double integrator_limit = 0;            // |integral term| limit, output units
+  double integral_limit = 0;              // |integral term| limit, output units
 };
 struct GetConfigCmd {};
 struct SetThumbnailsCmd {
@@ -175,11 +207,14 @@ struct SetColourThresholdsCmd {  // the detector's HSV thresholds (detector.colo
   double hue_min_deg = 6, hue_max_deg = 40, min_saturation = 0.6, min_value = 0.18;
 };
 struct EmergencyStopCmd {};
+// Leaves emergency_stopped or crashed (or idle, landed) for idle; the simulator puts the
+// vehicle back at its start pose.
+struct ResetCmd {};
 
 // Alternative order matches CommandKind - 1.
-using CommandBody =
-    std::variant<ArmCmd, DisarmCmd, TakeOffCmd, LandCmd, HoldCmd, SetSetpointCmd, SetGainsCmd,
-                 GetConfigCmd, SetThumbnailsCmd, SetColourThresholdsCmd, EmergencyStopCmd>;
+using CommandBody = std::variant<ArmCmd, DisarmCmd, TakeOffCmd, LandCmd, HoldCmd, SetSetpointCmd,
+                                 SetGainsCmd, GetConfigCmd, SetThumbnailsCmd,
+                                 SetColourThresholdsCmd, EmergencyStopCmd, ResetCmd>;
 
 struct Command {
   std::uint32_t id = 0;  // chosen by the sender; a repeat of (sender, id) is not re-executed
@@ -192,7 +227,8 @@ const char* toString(AckStatus status);
 
 struct Ack {
   std::uint32_t command_id = 0;
-  CommandKind kind = CommandKind::kArm;  // the acknowledged command's kind
+  // The acknowledged command's kind byte as received (an unknown kind is answered too).
+  CommandKind kind = CommandKind::kArm;
   AckStatus status = AckStatus::kAccepted;
   std::string reason;  // why rejected (or progress text); <= 255 bytes on the wire
   static Ack accepted(std::string reason = {}) {
@@ -209,7 +245,8 @@ struct Ack {
   }
 };
 
-using Message = std::variant<Heartbeat, StateMessage, Event, Fragment, Command, Ack>;
+using Message =
+    std::variant<Heartbeat, StateMessage, Event, Fragment, Command, Ack, Notice, LinkStats>;
 MessageType messageType(const Message& message);
 
 }  // namespace pingpose::protocol

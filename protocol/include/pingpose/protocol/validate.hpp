@@ -20,7 +20,7 @@ struct CommandBounds {
   FlightVolume volume;
   double take_off_min_m = 0.2;    // take_off height range; also capped by volume.z_max_m
   double gain_max = 1000.0;       // kp, ki, kd in [0, gain_max]
-  double output_limit_max = 1e6;  // |output_min|, |output_max|, integrator_limit <= this
+  double output_limit_max = 1e6;  // |output_min|, |output_max|, integral_limit <= this
   double thumbnail_rate_max_hz = 30.0;
   int thumbnail_width_max_px = 640, thumbnail_height_max_px = 480;
   std::optional<std::string> validate() const;

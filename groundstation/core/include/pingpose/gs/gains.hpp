@@ -16,8 +16,8 @@ namespace pingpose::gs {
 struct AxisGains {
   double kp = 0, ki = 0, kd = 0;
   double output_min = -1, output_max = 1;
-  double integrator_limit = 0;
-  // Empty when usable: finite, gains >= 0, output_min < output_max, integrator_limit >= 0.
+  double integral_limit = 0;
+  // Empty when usable: finite, gains >= 0, output_min < output_max, integral_limit >= 0.
   std::optional<std::string> validate() const;
   bool operator==(const AxisGains&) const = default;
 };
@@ -37,7 +37,7 @@ struct GainSet {
 // feed-forward mass_kg * gravity_m_s2 (thrust), which is how the controller clips them.
 Result<GainSet> gainsFromAgentConfig(const std::string& yaml);
 
-// Preset files: {roll: {kp, ki, kd, output_min, output_max, integrator_limit}, pitch: ...,
+// Preset files: {roll: {kp, ki, kd, output_min, output_max, integral_limit}, pitch: ...,
 // yaw: ..., thrust: ...}. Every axis and key is required; unknown keys are refused.
 std::string gainsToPresetYaml(const GainSet& gains);
 Result<GainSet> gainsFromPresetYaml(const std::string& yaml);

@@ -2,11 +2,14 @@
 // The onboard agent's 60 Hz pipeline: frame -> estimator -> flight manager and the four
 // PIDs -> vehicle command, with per-stage timing. Never throws inside the loop: a bad frame
 // or a failed stage is held and reported, and the flight manager's failsafes take over.
+#include <atomic>
 #include <functional>
+#include <list>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
+#include <type_traits>
 
 #include "pingpose/agent/config.hpp"
 #include "pingpose/agent/interfaces.hpp"
@@ -44,6 +47,25 @@ struct AgentTiming {
   RunningStats capture, detect, pose, control, latency, period_jitter;
 };
 
+// The visibility envelope as the flight manager's guard, slewing at the flight manager's rates.
+class EnvelopeGuard final : public SetpointGuard {
+ public:
+  EnvelopeGuard(const AgentConfig& config);
+  std::optional<std::string> checkMove(const Eigen::Vector3d& from, double from_yaw,
+                                       const Eigen::Vector3d& to, double to_yaw) const override {
+    return envelope_.checkMove(from, from_yaw, to, to_yaw, rates_);
+  }
+  std::optional<std::string> checkLanding(double x, double y, double yaw, double z_from,
+                                          double z_floor) const override {
+    return envelope_.checkLanding(x, y, yaw, z_from, z_floor);
+  }
+  const VisibilityEnvelope& envelope() const { return envelope_; }
+
+ private:
+  VisibilityEnvelope envelope_;
+  SlewRates rates_;
+};
+
 class Agent {
  public:
   // The parts are owned by the caller and outlive the agent.
@@ -59,14 +81,21 @@ class Agent {
   // Commands from other threads (the link) take this lock around flight() calls; tick()
   // holds it while it runs the flight manager.
   std::mutex& commandMutex() { return command_mutex_; }
-  // The flight manager's state changes from number *seen on, under the command lock; *seen
-  // becomes the count. Transitions that left the log meanwhile are skipped.
+  // The flight manager's state changes from number *seen on, under the command lock, as
+  // fn(transition) or fn(number, transition); *seen becomes the count. Transitions that left
+  // the log meanwhile are skipped.
   template <class Fn>
   void forEachTransitionSince(std::uint64_t* seen, Fn fn) const {
     std::lock_guard<std::mutex> lock(command_mutex_);
     const std::uint64_t n = flight_.transitionCount();
-    for (std::uint64_t k = *seen; k < n; ++k)
-      if (const auto* t = flight_.transitionAt(k)) fn(*t);
+    for (std::uint64_t k = *seen; k < n; ++k) {
+      const auto* t = flight_.transitionAt(k);
+      if (!t) continue;
+      if constexpr (std::is_invocable_v<Fn, std::uint64_t, const FlightManager::Transition&>)
+        fn(k, *t);
+      else
+        fn(*t);
+    }
     *seen = n;
   }
   // Applied by the next tick, before its frame is processed (the detector is not
@@ -74,6 +103,14 @@ class Agent {
   void requestColourThresholds(const ColourThresholds& t);
   // The same with commandMutex() already held by the caller.
   void requestColourThresholdsLocked(const ColourThresholds& t) { pending_colour_ = t; }
+  // The reset command, with commandMutex() held: the flight manager leaves its latched state
+  // now; the vehicle (the simulator: back to its start pose) and the pose filter are reset at
+  // the start of the next tick. Empty when taken, else why not.
+  std::optional<std::string> resetLocked();
+  // +1 on each configuration change taken from the link (gains, colour thresholds,
+  // thumbnails): heartbeats carry it so ground stations refetch the configuration. Any thread.
+  std::uint32_t configVersion() const { return config_version_.load(); }
+  void noteConfigChange() { ++config_version_; }
   const CameraFrame& lastFrame() const { return frame_; }
 
   FlightManager& flight() { return flight_; }
@@ -94,6 +131,7 @@ class Agent {
   Estimator estimator_;
   PoseFilter filter_;
   FlightManager flight_;
+  std::unique_ptr<EnvelopeGuard> guard_;  // null when flight.envelope.enabled is false
   CameraFrame frame_;
   TickRecord last_;
   AgentTiming timing_;
@@ -102,6 +140,11 @@ class Agent {
   std::function<void(const TickRecord&)> observer_;
   mutable std::mutex command_mutex_;
   std::optional<ColourThresholds> pending_colour_;
+  bool pending_reset_ = false;
+  std::atomic<std::uint32_t> config_version_{1};
+  // Back the crash transitions' reasons (the flight manager's log keeps pointers to them): as
+  // many as that log holds, so every crash still in it has its text.
+  std::list<std::string> crash_reasons_;
   double inertial_vz_m_s_ = 0;
   bool have_inertial_vz_ = false;
 };

@@ -10,6 +10,7 @@
 #include "pingpose/common/camera.hpp"
 #include "pingpose/common/pattern.hpp"
 #include "pingpose/common/result.hpp"
+#include "pingpose/control/envelope.hpp"
 #include "pingpose/control/flight_manager.hpp"
 #include "pingpose/estimator/estimator.hpp"
 #include "pingpose/estimator/pose_filter.hpp"
@@ -68,6 +69,10 @@ struct AgentConfig {
   PoseFilterConfig filter;
   PositionControllerConfig control;
   FlightManagerConfig flight;
+  // flight.envelope.*: set-points, take-offs and landings that would lose the pattern are
+  // refused (docs/envelope.md).
+  bool envelope_enabled = true;
+  EnvelopeConfig envelope;
   std::string vehicle = "sim";  // sim | none
   ClockMode clock = ClockMode::kLockstep;
   SimSection sim;
@@ -86,8 +91,10 @@ struct AgentConfig {
 Result<AgentConfig> loadAgentConfig(const std::string& path,
                                     const std::vector<std::string>& overrides = {});
 
-// The configuration as YAML in the layout loadAgentConfig() reads (every key, the loaded
-// camera and pattern files by name only). For get_config and diagnostics.
+// The configuration as YAML in the layout loadAgentConfig() reads (every key), followed by a
+// `resolved:` section with the camera model and pattern the agent loaded (ground stations
+// draw the visible region from them; loadAgentConfig() ignores the section). For get_config
+// and diagnostics.
 std::string dumpAgentConfig(const AgentConfig& config);
 
 // resources/config/default.yaml in the source tree.

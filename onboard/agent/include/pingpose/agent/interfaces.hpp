@@ -51,6 +51,12 @@ class VehicleLink {
   // The vehicle's inertial acceleration in the world frame (gravity removed), from its IMU
   // and attitude estimate, if the vehicle reports one (the AscTec low-level board does).
   virtual std::optional<Eigen::Vector3d> accelerationWorld_m_s2() const { return std::nullopt; }
+  // Why the vehicle reports itself crashed (the simulator's crash detector); empty while it
+  // does not. The agent then latches the flight manager in `crashed`.
+  virtual std::string crashReason() const { return {}; }
+  // Puts the vehicle back in its start state where that is possible (the simulator: on the
+  // floor at its start pose, crash cleared). false: there is nothing this link can reset.
+  virtual bool reset() { return false; }
 };
 
 // Microseconds since the agent's start.

@@ -46,8 +46,11 @@ class LinkServer final : public protocol::CommandHandler {
   ~LinkServer() override;
 
   // Call after every agent tick (the agent loop's thread) with its telemetry: sends it,
-  // and finishes take-off and land acks.
+  // finishes take-off and land acks, sends the link counters with each heartbeat and sums
+  // up dropped datagrams in a rate-limited event (stderr too).
   void afterTick(const TickRecord& record, const TelemetryOutput& telemetry);
+  // The counters as the LinkStats message sent with each heartbeat (for the onboard log).
+  protocol::LinkStats linkStats(std::uint64_t time_us) const;
   // A ground station was heard from recently.
   bool linkAlive() const { return link_->linkAlive(); }
   std::uint16_t port() const { return link_->localPort(); }
@@ -77,12 +80,19 @@ class LinkServer final : public protocol::CommandHandler {
   std::function<void(const protocol::Command&, const protocol::Ack&)> command_observer_;
 
   std::mutex mutex_;  // guards the fields below (network thread vs agent loop)
+  // A take-off or land acked in_progress: the first transition out of `during` numbered
+  // `after` or later decides its final ack (done when it goes to `until`).
   struct PendingDone {
     protocol::Sender sender;
     protocol::Ack ack;
-    FlightState until;
+    FlightState during, until;
+    std::uint64_t after = 0;
   };
   std::vector<PendingDone> pending_done_;
+  std::uint64_t transitions_seen_ = 0;  // agent thread only
+  // Drop summaries: counters at the last summary, and when it was (agent time).
+  protocol::LinkCounters summarised_;
+  std::uint64_t last_summary_us_ = 0;
   // Final acks are sent a few times, 0.1 s apart: unlike commands they are not retried by
   // the ground station, and one lost datagram would leave it waiting.
   struct Resend {

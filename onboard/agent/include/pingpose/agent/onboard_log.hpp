@@ -19,6 +19,8 @@ class OnboardLog {
   static Result<std::unique_ptr<OnboardLog>> create(const std::string& path,
                                                     const AgentConfig& config);
   void write(const TelemetryOutput& telemetry);
+  // The link's counters (written with each heartbeat while the link runs).
+  void writeLinkStats(const protocol::LinkStats& stats);
   // A command the agent took from the link and its ack (for the record).
   void writeCommand(const protocol::Command& command);
   const std::string& path() const { return writer_->path(); }

@@ -41,6 +41,9 @@ class SimWorld {
   // Test and scenario hooks: cover the pattern with a black card (it is not seen) and
   // set the wind model.
   void setPatternHidden(bool hidden) { pattern_hidden_ = hidden; }
+  // Back to the start: on the floor at sim.start_position_world_m / start_yaw_rad, motors
+  // off, crash cleared (the reset command). Frames already in the latency queue still arrive.
+  void resetVehicle();
   bool patternHidden() const { return pattern_hidden_; }
 
  private:
@@ -87,6 +90,14 @@ class SimVehicle final : public VehicleLink {
   std::string describe() const override { return "simulator (quadrotor dynamics)"; }
   std::optional<Eigen::Vector3d> accelerationWorld_m_s2() const override {
     return world_->imuAcceleration_world_m_s2();
+  }
+  std::string crashReason() const override {
+    const auto& s = world_->vehicle().state();
+    return s.crashed ? std::string(s.crash_reason) : std::string();
+  }
+  bool reset() override {
+    world_->resetVehicle();
+    return true;
   }
 
  private:

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -41,10 +42,24 @@ struct PoseInput {
   std::optional<double> inertial_vertical_velocity_m_s;
 };
 
-// Outcome of a command. reason is a static string: why it was refused, or what happened.
+// Outcome of a command: why it was refused, or what happened.
 struct CommandResult {
   bool accepted = false;
-  const char* reason = "";
+  std::string reason;
+};
+
+// Predicts whether the camera keeps the pattern in view, for set-points the flight manager is
+// asked to fly (the agent implements it with the visibility envelope). Empty: fine; else the
+// reason, for the operator. Poses are the set-point's: world frame W, metres, radians.
+class SetpointGuard {
+ public:
+  virtual ~SetpointGuard() = default;
+  // The set-point slewing from `from` to `to` (the flight manager's slew law).
+  virtual std::optional<std::string> checkMove(const Eigen::Vector3d& from, double from_yaw,
+                                               const Eigen::Vector3d& to, double to_yaw) const = 0;
+  // A vertical landing at (x, y, yaw) from z_from down to z_floor.
+  virtual std::optional<std::string> checkLanding(double x, double y, double yaw, double z_from,
+                                                  double z_floor) const = 0;
 };
 
 struct FlightManagerConfig {
@@ -62,6 +77,11 @@ struct FlightManagerConfig {
   double setpoint_speed_xy_m_s = 0.5;
   double setpoint_yaw_rate_rad_s = 0.8;
   double takeoff_tolerance_m = 0.05;  // take-off done when within this of the height
+  // Taking off longer than this without reaching the height: land (airborne) or motors off
+  // (still on the ground), with the reason. Never thrust on the floor indefinitely.
+  double takeoff_timeout_s = 15.0;
+  // Above the take-off height by more than this counts as airborne (failsafe outcomes).
+  double airborne_height_m = 0.1;
   double min_takeoff_height_m = 0.2;  // take_off and set_setpoint height bounds, world Z, m
   double max_height_m = 2.5;
   double idle_thrust_n = 0.5;  // armed on the ground
@@ -113,9 +133,10 @@ class FlightManager {
   explicit FlightManager(const FlightManagerConfig& config = {},
                          const PositionControllerConfig& control = {});
 
-  // Idle or landed -> armed.
+  // Idle or landed -> armed. Refused in the latched states (emergency_stopped, crashed).
   CommandResult arm();
-  // Idle, armed or landed -> idle. Refused while flying (land, or emergency_stop).
+  // Idle, armed or landed -> idle. Refused while flying (land, or emergency_stop) and in the
+  // latched states (reset).
   CommandResult disarm();
   // Armed -> taking off to world height height_m above the current x, y, keeping the yaw.
   // Needs a good pose on the last tick.
@@ -126,8 +147,14 @@ class FlightManager {
   CommandResult hold();
   // New target while taking off or hovering; the setpoint slews there. World frame, m, rad.
   CommandResult setSetpoint(double x_m, double y_m, double z_m, double yaw_rad);
-  // Any state -> idle with the motors off at once.
+  // Any state -> emergency_stopped with the motors off at once; latched until reset().
   CommandResult emergencyStop();
+  // The vehicle reports a crash: crashed with the motors off, latched until reset().
+  void vehicleCrashed(const char* reason);
+  // Emergency_stopped, crashed, idle or landed -> idle. Refused while armed or flying.
+  CommandResult reset();
+  // Consulted by takeOff, setSetpoint and land (not owned; nullptr: no check).
+  void setGuard(const SetpointGuard* guard) { guard_ = guard; }
 
   // One tick at time_s (seconds, any origin, increasing). link_alive: a message from the
   // ground station arrived since the last tick (or the link is otherwise known alive).
@@ -171,8 +198,16 @@ class FlightManager {
   // Level-flight thrust that drives the inertial vertical speed vz to target_vz (m/s).
   double verticalSpeedThrust_n(double target_vz, double vz) const;
   bool flying() const;
+  bool latched() const {
+    return state_ == FlightState::kEmergencyStopped || state_ == FlightState::kCrashed;
+  }
+  bool airborne() const {
+    return last_T_world_body_.translation().z() > ground_z_m_ + config_.airborne_height_m;
+  }
+  void startLanding(const char* reason);
 
   FlightManagerConfig config_;
+  const SetpointGuard* guard_ = nullptr;
   PositionController controller_;
   FlightState state_ = FlightState::kIdle;
   FailsafeReason failsafe_ = FailsafeReason::kNone;
@@ -198,6 +233,7 @@ class FlightManager {
   double last_link_time_s_ = 0;
   // Take-off and landing.
   double ground_z_m_ = 0;
+  double takeoff_start_s_ = 0;
   double touchdown_since_s_ = -1;
   // Failsafe.
   double failsafe_start_s_ = 0;

@@ -55,8 +55,9 @@ enum class ItemKind : std::uint8_t {
   kGainChange,
   kNote,
   kMetadata,
+  kLinkStats,  // the agent's link counters (1 Hz)
 };
-inline constexpr int kItemKindCount = 11;
+inline constexpr int kItemKindCount = 12;
 const char* toString(ItemKind kind);
 
 struct CommandTimeout {
@@ -69,7 +70,7 @@ struct Note {
 using ItemValue =
     std::variant<protocol::StateMessage, protocol::Event, protocol::Heartbeat, protocol::Thumbnail,
                  protocol::ConfigText, protocol::Command, protocol::Ack, CommandTimeout, GainChange,
-                 Note, Metadata>;  // order of ItemKind
+                 Note, Metadata, protocol::LinkStats>;  // order of ItemKind
 
 struct Item {
   ItemKind kind = ItemKind::kState;
