@@ -104,6 +104,7 @@ flight:                           # flight manager: states, setpoint motion, fai
   landing_rate_m_s: 0.3
   setpoint_speed_xy_m_s: 0.5
   setpoint_yaw_rate_rad_s: 0.8
+  yaw_towards_pattern: false      # true: the heading keeps facing the pattern (set-point yaw ignored)
   takeoff_tolerance_m: 0.05
   takeoff_timeout_s: 15           # height not reached in this time: land (or motors off on the floor)
   airborne_height_m: 0.1          # above the take-off height by this counts as airborne (failsafes)
@@ -128,6 +129,8 @@ flight:                           # flight manager: states, setpoint motion, fai
     enabled: true
     margin_px: 15                 # every ball's disc this far inside the image
     tilt_margin_rad: 0.02         # ... also at +-this roll and pitch
+    move_tilt_rad: 0.12           # moving: balls inside the image at +-this tilt into the move
+    max_distance_m: 2.5             # the estimator's operating range (camera to the balls)
     path_step_m: 0.05             # sampling of the way to a set-point
 
 vehicle: sim                      # sim | none (estimate only)

@@ -25,10 +25,23 @@ VisibilityEnvelope defaultEnvelope(const EnvelopeConfig& config = {}) {
                             config);
 }
 
-// Level attitude only, so that the independent check below is comparable.
+// Level attitude only and no range limit, so that the independent check below is comparable.
 EnvelopeConfig levelConfig() {
   EnvelopeConfig c;
   c.tilt_margin_rad = 0;
+  c.move_tilt_rad = 0;
+  c.max_distance_m = 1e3;
+  c.position_tolerance_m = 0;
+  return c;
+}
+
+// The default margins without the move tilt and the range limit: the sampling of the path
+// alone.
+EnvelopeConfig geometricMoves() {
+  EnvelopeConfig c;
+  c.move_tilt_rad = 0;
+  c.max_distance_m = 1e3;
+  c.position_tolerance_m = 0;
   return c;
 }
 
@@ -161,7 +174,7 @@ TEST(Envelope, DiscsFollowTheCamerasLensDistortion) {
 }
 
 TEST(Envelope, TiltMarginChecksTheFourRollPitchCorners) {
-  EnvelopeConfig c;
+  EnvelopeConfig c = geometricMoves();
   c.tilt_margin_rad = 0.05;
   const VisibilityEnvelope env = defaultEnvelope(c);
   int tilt_decides = 0;
@@ -181,12 +194,16 @@ TEST(Envelope, TiltMarginChecksTheFourRollPitchCorners) {
 }
 
 TEST(Envelope, KnownPointsOfTheDefaultRig) {
+  const VisibilityEnvelope geo = defaultEnvelope(geometricMoves());
   const VisibilityEnvelope env = defaultEnvelope();
   // Hover: by hand, ball S (0.3 m to the side at 1.54 m) is 718.7 * 0.3 / 1.54 = 140 px from
   // the centre row, its disc 9.3 px: 240 - 140 - 9 = 90 px inside (pinhole: 89).
   EXPECT_NEAR(pinholeMarginPx(kHover, kPi), 89.0, 1.0);
   EXPECT_TRUE(env.visible(kHover, kPi));
-  EXPECT_GT(env.marginPx(kHover, kPi), 80.0);
+  EXPECT_GT(geo.marginPx(kHover, kPi), 80.0);
+  // With the vehicle up to 0.1 m off the hover point (the position tolerance) less is left.
+  EXPECT_GT(env.marginPx(kHover, kPi), 30.0);
+  EXPECT_LT(env.marginPx(kHover, kPi), 60.0);
   // Facing away from the pattern, behind the board, or right under it: out of view.
   EXPECT_EQ(env.marginPx(kHover, 0.0), VisibilityEnvelope::kFloorMarginPx);
   EXPECT_EQ(env.marginPx(Eigen::Vector3d(-1.0, 0, 1.0), 0.0), VisibilityEnvelope::kFloorMarginPx);
@@ -194,8 +211,13 @@ TEST(Envelope, KnownPointsOfTheDefaultRig) {
   // Turned 25 deg: the pattern is outside the 37 deg wide (horizontal) view.
   EXPECT_LT(pinholeMarginPx(kHover, kPi + degToRad(25.0)), 0.0);
   EXPECT_LT(env.marginPx(kHover, kPi + degToRad(25.0)), 0.0);
-  // Far out and centred: in view.
-  EXPECT_TRUE(env.visible(Eigen::Vector3d(3.5, 0.05, 1.0), kPi));
+  // Far out and centred: in the image, but beyond the estimator's range (2.5 m by default).
+  EXPECT_TRUE(geo.visible(Eigen::Vector3d(3.5, 0.05, 1.0), kPi));
+  EXPECT_FALSE(env.visible(Eigen::Vector3d(3.5, 0.05, 1.0), kPi));
+  EXPECT_TRUE(env.visible(Eigen::Vector3d(2.2, 0.05, 0.9), kPi));
+  const auto far = env.checkMove(kHover, kPi, Eigen::Vector3d(3.5, 0.05, 1.0), kPi);
+  ASSERT_TRUE(far);
+  EXPECT_NE(far->find("beyond the estimator's range of 2.5 m"), std::string::npos) << *far;
   // The heading towards the centre of the balls (y 0.05).
   EXPECT_NEAR(env.yawTowardsPattern(kHover), std::atan2(0.05, -1.6), 1e-12);
 }
@@ -264,8 +286,17 @@ TEST(Envelope, DefaultHoverAndItsLandingAreAccepted) {
   EXPECT_FALSE(env.checkLanding(kHover.x(), kHover.y(), kPi, kHover.z(), kFloorZ));
   // Small moves around the hover point.
   EXPECT_FALSE(env.checkMove(kHover, kPi, Eigen::Vector3d(1.8, 0.1, 0.9), kPi));
-  EXPECT_FALSE(env.checkMove(kHover, kPi, Eigen::Vector3d(2.5, 0.0, 1.2), kPi + 0.05));
-  EXPECT_FALSE(env.checkMove(Eigen::Vector3d(2.5, 0.0, 1.2), kPi + 0.05, kHover, kPi));
+  EXPECT_FALSE(env.checkMove(kHover, kPi, Eigen::Vector3d(2.2, 0.0, 0.9), kPi + 0.05));
+  EXPECT_FALSE(env.checkMove(Eigen::Vector3d(2.2, 0.0, 0.9), kPi + 0.05, kHover, kPi));
+  // Up to (2.3, 0, 1.2) the balls are in view level, but not pitched into the move there (the
+  // closed loop lost the pattern on such moves).
+  EnvelopeConfig no_tilt;
+  no_tilt.move_tilt_rad = 0;
+  EXPECT_FALSE(
+      defaultEnvelope(no_tilt).checkMove(kHover, kPi, Eigen::Vector3d(2.3, 0.0, 1.2), kPi + 0.05));
+  const auto tilted = env.checkMove(kHover, kPi, Eigen::Vector3d(2.3, 0.0, 1.2), kPi + 0.05);
+  ASSERT_TRUE(tilted);
+  EXPECT_NE(tilted->find("into the move"), std::string::npos) << *tilted;
   // Yaw given as -pi is the same heading.
   EXPECT_FALSE(env.checkMove(kHover, -kPi, kHover, kPi));
 }
@@ -322,7 +353,7 @@ TEST(Envelope, MoveWithVisibleEndsButAnInvisibleWayIsRefused) {
 }
 
 TEST(Envelope, TurningFirstLosesThePatternSoTwoMovesAreSuggested) {
-  const VisibilityEnvelope env = defaultEnvelope();
+  const VisibilityEnvelope env = defaultEnvelope(geometricMoves());
   // Low and close, out to 2.5 m with a 10 deg turn: the turn arrives while still close.
   const Eigen::Vector3d a(1.5, 0.0, 0.4), b(2.5, 0.0, 0.4);
   const double yb = kPi - degToRad(10.0);
@@ -340,7 +371,7 @@ TEST(Envelope, PathSamplingAgreesWithTheFlightManagersTickBySlew) {
   // For many moves around the default rig: an accepted move keeps every 60 Hz set-point of
   // the slew within a few px of the margin (the path is sampled every 5 cm and 1 deg), and a
   // move refused on the way has a tick below the margin.
-  const VisibilityEnvelope env = defaultEnvelope();
+  const VisibilityEnvelope env = defaultEnvelope(geometricMoves());
   const double need = env.config().margin_px;
   int accepted = 0, refused_on_way = 0;
   double worst_accepted = 1e9;
@@ -372,7 +403,7 @@ TEST(Envelope, PathSamplingAgreesWithTheFlightManagersTickBySlew) {
 }
 
 TEST(Envelope, AMoveOutOfAMarginalSpotIsAllowedWhileItGetsNoWorse) {
-  const VisibilityEnvelope env = defaultEnvelope();
+  const VisibilityEnvelope env = defaultEnvelope(geometricMoves());
   const Eigen::Vector3d marginal(1.4, 0.2, 1.0);  // margin between 0 and 15 px
   const double m = env.marginPx(marginal, kPi);
   ASSERT_GT(m, 0.0);
@@ -477,7 +508,13 @@ TEST(Envelope, ViewGridsHoldMarginPxRowMajor) {
 }
 
 TEST(Envelope, CheckMoveIsCheapEnoughForACommandHandler) {
-  const VisibilityEnvelope env = defaultEnvelope();
+  // Without the range limit, so that 3 m moves exist; the move tilt costs two more attitudes
+  // per sample of a horizontal move.
+  EnvelopeConfig c;
+  c.max_distance_m = 1e3;
+  c.move_tilt_rad = 0;
+  c.position_tolerance_m = 0;
+  const VisibilityEnvelope env = defaultEnvelope(c);
   // 3 m moves with a turn and a climb: accepted ones (all samples), refused ones (with the
   // suggestion search).
   const Eigen::Vector3d far(4.6, 0.0, 1.2);
@@ -514,9 +551,8 @@ TEST(Envelope, VisibleFlightVolumeFixedYawVersusYawTowardsThePattern) {
     const char* name;
     EnvelopeConfig config;
   };
-  EnvelopeConfig geometric;
+  EnvelopeConfig geometric = levelConfig();
   geometric.margin_px = 0;
-  geometric.tilt_margin_rad = 0;
   const Variant variants[] = {{"default margins", EnvelopeConfig{}}, {"geometric", geometric}};
   for (const Variant& v : variants) {
     const VisibilityEnvelope env = defaultEnvelope(v.config);
@@ -547,9 +583,9 @@ TEST(Envelope, VisibleFlightVolumeFixedYawVersusYawTowardsThePattern) {
         "%.1f %% and %.1f %%\n",
         v.name, n, 100 * f_fixed, 100 * f_origin, 100 * f_balls,
         100.0 * static_cast<double>(fixed_45) / n, 100.0 * static_cast<double>(towards_45) / n);
-    EXPECT_GT(f_fixed, 0.01);
+    EXPECT_GT(f_fixed, 0.003);
     EXPECT_LT(f_fixed, 0.9);
-    EXPECT_GT(f_origin, f_fixed);
+    EXPECT_GT(f_origin, 4 * f_fixed);
   }
 }
 

@@ -42,8 +42,17 @@ Eigen::AlignedBox3d suggestionBox(const AgentConfig& c) {
       Eigen::Vector3d(v.x_min_m, v.y_min_m, std::max(v.z_min_m, c.flight.min_takeoff_height_m)),
       Eigen::Vector3d(v.x_max_m, v.y_max_m, std::min(v.z_max_m, c.flight.max_height_m)));
 }
-SlewRates slewRates(const FlightManagerConfig& f) {
+Eigen::Vector2d facePoint(const AgentConfig& c) {
+  // The centre of the balls in the world: what yaw-towards-the-pattern faces.
+  const Eigen::Isometry3d T = c.estimator.placement.T_world_pattern();
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (const auto& m : c.pattern.markers_m) sum += T * m;
+  return (sum / 4.0).head<2>();
+}
+SlewRates slewRates(const AgentConfig& c) {
+  const FlightManagerConfig& f = c.flight;
   SlewRates r;
+  if (f.yaw_towards_pattern) r.face_point_world_m = facePoint(c);
   r.speed_xy_m_s = f.setpoint_speed_xy_m_s;
   r.climb_rate_m_s = f.takeoff_rate_m_s;
   r.descent_rate_m_s = f.landing_rate_m_s;
@@ -55,7 +64,7 @@ SlewRates slewRates(const FlightManagerConfig& f) {
 EnvelopeGuard::EnvelopeGuard(const AgentConfig& c)
     : envelope_(c.camera_model, c.estimator.mount, c.pattern, c.estimator.placement, c.envelope,
                 suggestionBox(c)),
-      rates_(slewRates(c.flight)) {}
+      rates_(slewRates(c)) {}
 
 Agent::Agent(const AgentConfig& config, CameraSource* camera, VehicleLink* vehicle, Clock* clock)
     : config_(config),
@@ -65,6 +74,7 @@ Agent::Agent(const AgentConfig& config, CameraSource* camera, VehicleLink* vehic
       estimator_(config.camera_model, config.pattern, config.estimator),
       filter_(config.filter),
       flight_(config.flight, config.control) {
+  flight_.setFacePoint(facePoint(config));
   if (config.envelope_enabled) {
     guard_ = std::make_unique<EnvelopeGuard>(config);
     flight_.setGuard(guard_.get());

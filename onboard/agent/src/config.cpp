@@ -149,6 +149,7 @@ void visitFlight(V v, FlightManagerConfig& f) {
   v.number("landing_rate_m_s", f.landing_rate_m_s, 0.0);
   v.number("setpoint_speed_xy_m_s", f.setpoint_speed_xy_m_s, 0.0);
   v.number("setpoint_yaw_rate_rad_s", f.setpoint_yaw_rate_rad_s, 0.0);
+  v.boolean("yaw_towards_pattern", f.yaw_towards_pattern);
   v.number("takeoff_tolerance_m", f.takeoff_tolerance_m, 0.0);
   v.number("takeoff_timeout_s", f.takeoff_timeout_s, 0.0);
   v.number("airborne_height_m", f.airborne_height_m, 0.0);
@@ -269,6 +270,9 @@ void visitAgent(V v, AgentConfig& c) {
     e.boolean("enabled", c.envelope_enabled);
     e.number("margin_px", c.envelope.margin_px, 0.0, 1000.0);
     e.number("tilt_margin_rad", c.envelope.tilt_margin_rad, 0.0, 0.5);
+    e.number("move_tilt_rad", c.envelope.move_tilt_rad, 0.0, 0.5);
+    e.number("max_distance_m", c.envelope.max_distance_m, 0.0, 100.0);
+    e.number("position_tolerance_m", c.envelope.position_tolerance_m, 0.0, 1.0);
     e.number("path_step_m", c.envelope.path_step_m, 1e-3, 1.0);
   }
   v.text("vehicle", c.vehicle);

@@ -1,5 +1,6 @@
 #include "pingpose/agent/link_server.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <opencv2/imgcodecs.hpp>
@@ -40,6 +41,10 @@ Result<std::unique_ptr<LinkServer>> LinkServer::start(const LinkOptions& options
   lc.listen_host = hp->first;
   lc.listen_port = hp->second;
   lc.bounds = options.bounds;
+  // One take-off and set-point height range on the link and in the flight manager.
+  const FlightManagerConfig& fc = agent->config().flight;
+  lc.bounds.take_off_min_m = std::max(lc.bounds.take_off_min_m, fc.min_takeoff_height_m);
+  lc.bounds.volume.z_max_m = std::min(lc.bounds.volume.z_max_m, fc.max_height_m);
   // "Heard since the last tick": the flight manager measures the silence itself
   // (flight.link_timeout_s), so the link's own window is just over one frame.
   lc.link_timeout_s = 1.5 / agent->config().camera.rate_hz;

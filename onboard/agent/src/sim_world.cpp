@@ -18,7 +18,7 @@ SimWorld::SimWorld(const AgentConfig& config)
 }
 
 void SimWorld::resetVehicle() {
-  quad_.reset(config_.sim.start_position_world_m, config_.sim.start_yaw_rad);
+  quad_.reset(config_.sim.start_position_world_m, config_.sim.start_yaw_rad, quad_.state().time_s);
   command_ = VehicleCommand{};
 }
 

@@ -52,6 +52,13 @@ std::optional<std::string> EnvelopeConfig::validate() const {
     return std::string("flight.envelope.margin_px: must be >= 0");
   if (!(std::isfinite(tilt_margin_rad) && tilt_margin_rad >= 0 && tilt_margin_rad <= 0.5))
     return std::string("flight.envelope.tilt_margin_rad: must be within [0, 0.5]");
+  if (!(std::isfinite(move_tilt_rad) && move_tilt_rad >= 0 && move_tilt_rad <= 0.5))
+    return std::string("flight.envelope.move_tilt_rad: must be within [0, 0.5]");
+  if (!(std::isfinite(max_distance_m) && max_distance_m > 0))
+    return std::string("flight.envelope.max_distance_m: must be > 0");
+  if (!(std::isfinite(position_tolerance_m) && position_tolerance_m >= 0 &&
+        position_tolerance_m <= 1))
+    return std::string("flight.envelope.position_tolerance_m: must be within [0, 1]");
   if (!(std::isfinite(path_step_m) && path_step_m >= 0.005 && path_step_m <= 1.0))
     return std::string("flight.envelope.path_step_m: must be within [0.005, 1]");
   return std::nullopt;
@@ -90,6 +97,7 @@ VisibilityEnvelope::VisibilityEnvelope(const CameraModel& camera, const CameraMo
   board_normal_world_ = T_world_pattern.linear().col(2);
 
   const Eigen::Isometry3d T_body_camera = mount.T_body_camera();
+  T_body_camera_ = T_body_camera;
   const double t = config.tilt_margin_rad;
   attitudes_ = t > 0 ? 5 : 1;
   const double corners[5][2] = {{0, 0}, {t, t}, {t, -t}, {-t, t}, {-t, -t}};
@@ -114,53 +122,109 @@ VisibilityEnvelope::Worst VisibilityEnvelope::worst(const Eigen::Vector3d& p, do
   for (int i = 0; i < 4; ++i) balls[i] = unyaw(balls_world_m_[i] - p);
   const Eigen::Vector3d board = unyaw(board_origin_world_m_ - p);
   const Eigen::Vector3d normal = unyaw(board_normal_world_);
-  const double r = ball_radius_m_;
-  const double u_max = camera_.width_px - 0.5, v_max = camera_.height_px - 0.5;
-  const bool distorted = camera_.hasDistortion();
-  auto take = [&](double m, int ball, int k, int edge) {
-    if (m < w.margin_px) w = Worst{m, ball, k, edge};
-  };
-  for (int k = 0, n = level_only ? 1 : attitudes_; k < n; ++k) {
-    const Eigen::Vector3d& cam = camera_level_m_[k];
-    if ((cam - board).dot(normal) <= 0) {
-      take(kFloorMarginPx, 0, k, -2);
-      continue;
-    }
-    const Eigen::Matrix3d& R = R_level_camera_[k];
-    for (int i = 0; i < 4; ++i) {
-      const Eigen::Vector3d q = R.transpose() * (balls[i] - cam);
-      if (!(q.z() > r * 1.001)) {
-        take(kFloorMarginPx, i, k, -1);
-        continue;
-      }
-      double a0, a1, b0, b1;
-      silhouette(q.x(), q.z(), r, &a0, &a1);
-      silhouette(q.y(), q.z(), r, &b0, &b1);
-      double u0, u1, v0, v1;
-      if (distorted) {
-        const double xc = q.x() / q.z(), yc = q.y() / q.z();
-        u0 = camera_.distortNormalized({a0, yc}).x();
-        u1 = camera_.distortNormalized({a1, yc}).x();
-        v0 = camera_.distortNormalized({xc, b0}).y();
-        v1 = camera_.distortNormalized({xc, b1}).y();
-      } else {
-        u0 = camera_.fx_px * a0 + camera_.cx_px;
-        u1 = camera_.fx_px * a1 + camera_.cx_px;
-        v0 = camera_.fy_px * b0 + camera_.cy_px;
-        v1 = camera_.fy_px * b1 + camera_.cy_px;
-      }
-      take(u0 + 0.5, i, k, 0);
-      take(u_max - u1, i, k, 1);
-      take(v0 + 0.5, i, k, 2);
-      take(v_max - v1, i, k, 3);
-    }
+  for (int k = 0, n = level_only ? 1 : attitudes_; k < n; ++k)
+    takeAttitude(R_level_camera_[k], camera_level_m_[k], balls, board, normal, k, &w);
+  // Beyond the operating range: out of view, by 100 px per metre too far (monotone, for the
+  // searches of a fix).
+  const double range = (balls_centre_world_m_ - p).norm();
+  if (range > config_.max_distance_m) {
+    const double m = -100.0 * (range - config_.max_distance_m);
+    if (m < w.margin_px) w = Worst{m, 0, 0, -3};
   }
   if (!(w.margin_px >= kFloorMarginPx)) w.margin_px = kFloorMarginPx;  // also NaN
   return w;
 }
 
+void VisibilityEnvelope::takeAttitude(const Eigen::Matrix3d& R, const Eigen::Vector3d& cam,
+                                      const std::array<Eigen::Vector3d, 4>& balls,
+                                      const Eigen::Vector3d& board, const Eigen::Vector3d& normal,
+                                      int k, Worst* w) const {
+  const double r = ball_radius_m_;
+  const double u_max = camera_.width_px - 0.5, v_max = camera_.height_px - 0.5;
+  const bool distorted = camera_.hasDistortion();
+  auto take = [&](double m, int ball, int edge) {
+    if (m < w->margin_px) *w = Worst{m, ball, k, edge};
+  };
+  if ((cam - board).dot(normal) <= 0) {
+    take(kFloorMarginPx, 0, -2);
+    return;
+  }
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Vector3d q = R.transpose() * (balls[i] - cam);
+    if (!(q.z() > r * 1.001)) {
+      take(kFloorMarginPx, i, -1);
+      continue;
+    }
+    double a0, a1, b0, b1;
+    silhouette(q.x(), q.z(), r, &a0, &a1);
+    silhouette(q.y(), q.z(), r, &b0, &b1);
+    double u0, u1, v0, v1;
+    if (distorted) {
+      const double xc = q.x() / q.z(), yc = q.y() / q.z();
+      u0 = camera_.distortNormalized({a0, yc}).x();
+      u1 = camera_.distortNormalized({a1, yc}).x();
+      v0 = camera_.distortNormalized({xc, b0}).y();
+      v1 = camera_.distortNormalized({xc, b1}).y();
+    } else {
+      u0 = camera_.fx_px * a0 + camera_.cx_px;
+      u1 = camera_.fx_px * a1 + camera_.cx_px;
+      v0 = camera_.fy_px * b0 + camera_.cy_px;
+      v1 = camera_.fy_px * b1 + camera_.cy_px;
+    }
+    take(u0 + 0.5, i, 0);
+    take(u_max - u1, i, 1);
+    take(v0 + 0.5, i, 2);
+    take(v_max - v1, i, 3);
+  }
+}
+
+VisibilityEnvelope::Worst VisibilityEnvelope::worstMoving(const Eigen::Vector3d& p, double yaw,
+                                                          const Eigen::Vector2d& dir) const {
+  Worst w;
+  if (invalid_ || !p.allFinite() || !std::isfinite(yaw) || !dir.allFinite()) return w;
+  w.margin_px = 1e300;
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  auto unyaw = [&](const Eigen::Vector3d& v) {
+    return Eigen::Vector3d(c * v.x() + s * v.y(), -s * v.x() + c * v.y(), v.z());
+  };
+  std::array<Eigen::Vector3d, 4> balls;
+  for (int i = 0; i < 4; ++i) balls[i] = unyaw(balls_world_m_[i] - p);
+  const Eigen::Vector3d board = unyaw(board_origin_world_m_ - p);
+  const Eigen::Vector3d normal = unyaw(board_normal_world_);
+  // Thrust tilted along the motion in the body frame (FLU): forward needs nose down (+pitch),
+  // leftward needs the right side up (-roll); braking the opposite.
+  const Eigen::Vector3d d = unyaw(Eigen::Vector3d(dir.x(), dir.y(), 0.0));
+  const double t = config_.move_tilt_rad;
+  for (int j = 0; j < 2; ++j) {
+    const double sign = j == 0 ? 1.0 : -1.0;
+    const Eigen::Matrix3d R_tilt = fromRollPitchYaw(-sign * t * d.y(), sign * t * d.x(), 0.0);
+    R_moving_camera_[static_cast<std::size_t>(j)] = R_tilt * T_body_camera_.linear();
+    takeAttitude(R_moving_camera_[static_cast<std::size_t>(j)],
+                 R_tilt * T_body_camera_.translation(), balls, board, normal, 5 + j, &w);
+  }
+  if (!(w.margin_px >= kFloorMarginPx)) w.margin_px = kFloorMarginPx;
+  return w;
+}
+
+VisibilityEnvelope::Worst VisibilityEnvelope::target(const Eigen::Vector3d& p, double yaw) const {
+  Worst w = worst(p, yaw);
+  const double tol = config_.position_tolerance_m;
+  if (!(tol > 0) || w.margin_px <= kFloorMarginPx) return w;
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3d q =
+        p + tol * Eigen::Vector3d(c & 1 ? 1 : -1, c & 2 ? 1 : -1, c & 4 ? 1 : -1);
+    Worst wc = worst(q, yaw, true);
+    wc.margin_px = std::max(kFloorMarginPx, wc.margin_px + config_.margin_px);
+    if (wc.margin_px < w.margin_px) {
+      w = wc;
+      w.attitude = 7 + c;  // a corner of the tolerance box
+    }
+  }
+  return w;
+}
+
 double VisibilityEnvelope::marginPx(const Eigen::Vector3d& p, double yaw_rad) const {
-  return worst(p, yaw_rad).margin_px;
+  return target(p, yaw_rad).margin_px;
 }
 
 bool VisibilityEnvelope::visible(const Eigen::Vector3d& p, double yaw_rad) const {
@@ -179,25 +243,43 @@ std::string VisibilityEnvelope::describe(const Eigen::Vector3d& p, double yaw,
                                          const Worst& w) const {
   std::string where =
       format("(%.2f, %.2f, %.2f) yaw %.0f deg", p.x(), p.y(), p.z(), yawDeg360(yaw));
-  if (w.attitude > 0)
+  if (w.attitude >= 7) {
+    const int c = w.attitude - 7;
+    const double tol = config_.position_tolerance_m;
+    const Eigen::Vector3d at =
+        p + tol * Eigen::Vector3d(c & 1 ? 1 : -1, c & 2 ? 1 : -1, c & 4 ? 1 : -1);
+    where += format(" with the vehicle %.2f m off it, at (%.2f, %.2f, %.2f)", tol, at.x(), at.y(),
+                    at.z());
+  } else if (w.attitude >= 5)
+    where += format(" tilted %.1f deg into the move", radToDeg(config_.move_tilt_rad));
+  else if (w.attitude > 0)
     where += format(" at %.1f deg roll and pitch", radToDeg(config_.tilt_margin_rad));
   const char* ball = kMarkerNames[static_cast<std::size_t>(w.ball)];
   const bool far_out = w.margin_px <= kFloorMarginPx;
   if (w.edge == -2) return where + " (the camera is behind the pattern board)";
+  if (w.edge == -3)
+    return where + format(" (the pattern is %.2f m away, beyond the estimator's range of %.1f m)",
+                          (balls_centre_world_m_ - p).norm(), config_.max_distance_m);
   if (w.edge == -1) return where + format(" (ball %s behind the camera)", ball);
   // The image edge as seen from the vehicle: the camera axis the edge lies along, in the
   // yaw-less body frame.
   Eigen::Vector3d axis = Eigen::Vector3d::Zero();
   axis[w.edge / 2] = (w.edge % 2) ? 1.0 : -1.0;
-  const Eigen::Vector3d d = R_level_camera_[static_cast<std::size_t>(w.attitude)] * axis;
+  const Eigen::Vector3d d =
+      (w.attitude >= 7   ? R_level_camera_[0]
+       : w.attitude >= 5 ? R_moving_camera_[static_cast<std::size_t>(w.attitude - 5)]
+                         : R_level_camera_[static_cast<std::size_t>(w.attitude)]) *
+      axis;
   const char* side = std::abs(d.z()) >= std::hypot(d.x(), d.y())
                          ? (d.z() > 0 ? "above the view" : "below the view")
                          : (d.y() > 0 ? "left of the view" : "right of the view");
   if (far_out) return where + format(" (ball %s far outside the image, %s)", ball, side);
-  if (w.margin_px < 0)
-    return where + format(" (ball %s %.0f px beyond the image edge, %s)", ball, -w.margin_px, side);
+  // A tolerance corner's margin carries margin_px on top (target()): it needs 0 px itself.
+  const bool corner = w.attitude >= 7;
+  const double m = corner ? w.margin_px - config_.margin_px : w.margin_px;
+  if (m < 0) return where + format(" (ball %s %.0f px beyond the image edge, %s)", ball, -m, side);
   return where + format(" (ball %s only %.0f px inside the image edge, %s; margin %.0f px)", ball,
-                        w.margin_px, side, config_.margin_px);
+                        m, side, corner ? 0.0 : config_.margin_px);
 }
 
 std::optional<VisibilityEnvelope::Fix> VisibilityEnvelope::yawFix(const Eigen::Vector3d& p,
@@ -360,6 +442,17 @@ bool VisibilityEnvelope::pathFails(const Slew& slew, Sample* fail) const {
     *fail = Sample{slew.from, slew.from_yaw, w_from};
     return true;
   }
+  // While xy moves (also at its start and end) the vehicle tilts into the move and out of it.
+  const bool moves = config_.move_tilt_rad > 0 && slew.len_xy > 1e-9;
+  const Eigen::Vector2d dir = moves ? Eigen::Vector2d(slew.dxy / slew.len_xy) : Eigen::Vector2d();
+  auto tiltFails = [&](const Eigen::Vector3d& p, double yaw) {
+    if (!moves) return false;
+    const Worst w = worstMoving(p, yaw, dir);
+    if (w.margin_px >= 0) return false;
+    *fail = Sample{p, yaw, w};
+    return true;
+  };
+  if (tiltFails(slew.from, slew.from_yaw)) return true;
   for (std::size_t j = 0; j < 3; ++j) {
     const double ta = slew.breaks[j], tb = slew.breaks[j + 1];
     const long n = slew.counts[j];
@@ -368,11 +461,14 @@ bool VisibilityEnvelope::pathFails(const Slew& slew, Sample* fail) const {
       if (t >= slew.t_end) break;  // the target is checked by the caller, at the full margin
       Sample s;
       slew.at(t, &s.position_world_m, &s.yaw_rad);
+      if (const auto& f = slew.rates.face_point_world_m)
+        s.yaw_rad = std::atan2(f->y() - s.position_world_m.y(), f->x() - s.position_world_m.x());
       s.worst = worst(s.position_world_m, s.yaw_rad);
       if (s.worst.margin_px < thr) {
         *fail = s;
         return true;
       }
+      if (t <= slew.t_xy && tiltFails(s.position_world_m, s.yaw_rad)) return true;
     }
   }
   return false;
@@ -406,7 +502,7 @@ std::optional<std::string> VisibilityEnvelope::checkMove(const Eigen::Vector3d& 
 
   Sample s;
   const bool path_fails = pathFails(slew, &s);
-  const Worst w_to = worst(to, to_yaw);
+  const Worst w_to = target(to, to_yaw);
   if (!path_fails && w_to.margin_px >= config_.margin_px) return std::nullopt;
   if (w_to.margin_px < config_.margin_px)
     return std::string(lead(w_to.margin_px)) + " at the target " + describe(to, to_yaw, w_to) +

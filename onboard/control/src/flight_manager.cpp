@@ -155,6 +155,11 @@ CommandResult FlightManager::disarm() {
   return accept(transition(FlightState::kIdle, "disarmed by command"));
 }
 
+double FlightManager::headingFor(const Eigen::Vector3d& p, double yaw_rad) const {
+  if (!config_.yaw_towards_pattern) return yaw_rad;
+  return std::atan2(face_point_world_m_.y() - p.y(), face_point_world_m_.x() - p.x());
+}
+
 CommandResult FlightManager::reset() {
   if (state_ != FlightState::kEmergencyStopped && state_ != FlightState::kCrashed &&
       state_ != FlightState::kIdle && state_ != FlightState::kLanded)
@@ -188,7 +193,8 @@ CommandResult FlightManager::takeOff(double height_m) {
   if (guard_) {
     const double yaw = yawOf(last_T_world_body_);
     const Eigen::Vector3d top(p.x(), p.y(), height_m);
-    if (auto why = guard_->checkMove(p, yaw, top, yaw)) return refuse("take_off refused: " + *why);
+    if (auto why = guard_->checkMove(p, yaw, top, headingFor(top, yaw)))
+      return refuse("take_off refused: " + *why);
   }
   ground_z_m_ = p.z();
   takeoff_start_s_ = time_s_;
@@ -240,13 +246,14 @@ CommandResult FlightManager::setSetpoint(double x_m, double y_m, double z_m, dou
     return refuse(outside("set_setpoint", "z_m", z_m, config_.min_takeoff_height_m,
                           config_.max_height_m,
                           "flight.min_takeoff_height_m, flight.max_height_m"));
+  const Eigen::Vector3d to(x_m, y_m, z_m);
+  const double to_yaw = wrapAngle(headingFor(to, yaw_rad));
   if (guard_) {
-    if (auto why = guard_->checkMove(setpoint_.position_world_m, setpoint_.yaw_rad,
-                                     Eigen::Vector3d(x_m, y_m, z_m), wrapAngle(yaw_rad)))
+    if (auto why = guard_->checkMove(setpoint_.position_world_m, setpoint_.yaw_rad, to, to_yaw))
       return refuse("set_setpoint refused: " + *why);
   }
-  target_.position_world_m = Eigen::Vector3d(x_m, y_m, z_m);
-  target_.yaw_rad = wrapAngle(yaw_rad);
+  target_.position_world_m = to;
+  target_.yaw_rad = to_yaw;
   return accept("setpoint set");
 }
 
@@ -301,6 +308,7 @@ void FlightManager::slewSetpoint(double dt) {
   sp.head<2>() += dxy;
   const double dz = tg.z() - sp.z();
   sp.z() += std::clamp(dz, -config_.landing_rate_m_s * dt, config_.takeoff_rate_m_s * dt);
+  if (config_.yaw_towards_pattern) target_.yaw_rad = headingFor(sp, target_.yaw_rad);
   const double max_yaw = config_.setpoint_yaw_rate_rad_s * dt;
   setpoint_.yaw_rad =
       wrapAngle(setpoint_.yaw_rad +

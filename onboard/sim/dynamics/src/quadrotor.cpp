@@ -72,8 +72,9 @@ Quadrotor::Quadrotor(QuadrotorParams params, WindParams wind_params, uint64_t se
   reset(Eigen::Vector3d(0, 0, params_.gear_height_m), 0.0);
 }
 
-void Quadrotor::reset(const Eigen::Vector3d& position_world_m, double yaw_rad) {
+void Quadrotor::reset(const Eigen::Vector3d& position_world_m, double yaw_rad, double time_s) {
   state_ = VehicleState{};
+  state_.time_s = time_s;
   state_.position_world_m = position_world_m;
   state_.q_world_body = levelWithYaw(yaw_rad);
   if (position_world_m.z() <= params_.gear_height_m + 1e-9) {

@@ -24,6 +24,18 @@ struct EnvelopeConfig {
   // The vehicle tilts while it flies: a pose is in view when it is at level attitude and at
   // each of the four corners (roll, pitch) = (+-t, +-t), t = this. 0 checks level only.
   double tilt_margin_rad = 0.02;
+  // While the set-point moves horizontally the vehicle pitches or rolls into the move and
+  // out of it (up to 5-6.5 deg at the default slew speed in the simulator): path samples of a
+  // horizontal move are also checked at +-this about the body axis across the motion, and
+  // must keep every ball inside the image there (margin >= 0 px). 0: not checked.
+  double move_tilt_rad = 0.12;
+  // The vehicle holds a set-point only so well (overshoot after a descent, gusts): a target
+  // also needs every ball inside the image (margin >= 0 px, level) from each corner of the box
+  // +-this around it, in x, y and z. 0: the set-point alone.
+  double position_tolerance_m = 0.1;
+  // The estimator's operating range: a camera further than this from the centre of the balls
+  // counts as out of view (docs/envelope.md: the closed loop lost the pattern on moves beyond).
+  double max_distance_m = 2.5;
   // A path is sampled at most this far apart in position (m); yaw at most 1 deg apart.
   double path_step_m = 0.05;
   // Empty when valid, else a message naming the key (flight.envelope.*).
@@ -40,6 +52,9 @@ struct SlewRates {
   double climb_rate_m_s = 0.4;
   double descent_rate_m_s = 0.3;
   double yaw_rate_rad_s = 0.8;
+  // The flight manager's yaw-towards-the-pattern mode: on the way, the heading at each point
+  // is the one facing this world point (x, y) instead of the slewed yaw.
+  std::optional<Eigen::Vector2d> face_point_world_m;
 };
 
 // A regular grid axis: count >= 2 values from min to max inclusive (count 1: min alone).
@@ -112,8 +127,9 @@ class VisibilityEnvelope {
   struct Worst {
     double margin_px = kFloorMarginPx;
     int ball = 0;      // MarkerId of the worst ball
-    int attitude = 0;  // 0 level, 1..4 tilt corners
-    int edge = 0;      // 0 u low, 1 u high, 2 v low, 3 v high; -1 behind camera, -2 board
+    int attitude = 0;  // 0 level, 1..4 tilt corners, 5 and 6 the move's tilt
+    // 0 u low, 1 u high, 2 v low, 3 v high; -1 behind camera, -2 board, -3 out of range
+    int edge = 0;
   };
   struct Sample {
     Eigen::Vector3d position_world_m = Eigen::Vector3d::Zero();
@@ -124,6 +140,18 @@ class VisibilityEnvelope {
   // level_only: the level attitude alone (the vehicle resting on the floor).
   Worst worst(const Eigen::Vector3d& position_world_m, double yaw_rad,
               bool level_only = false) const;
+  // As a set-point: worst() at the point, and at the corners of the position tolerance box
+  // (level) with margin_px added, so that margin_px is the one threshold.
+  Worst target(const Eigen::Vector3d& position_world_m, double yaw_rad) const;
+  // The two attitudes tilted by +-move_tilt_rad into a horizontal move along dir_world (unit,
+  // world x-y) at the heading yaw_rad; attitude 5 and 6.
+  Worst worstMoving(const Eigen::Vector3d& position_world_m, double yaw_rad,
+                    const Eigen::Vector2d& dir_world) const;
+  // The margins of the balls seen by a camera at rotation R and centre cam (yaw-less body
+  // frame at the vehicle) into w, as attitude k.
+  void takeAttitude(const Eigen::Matrix3d& R, const Eigen::Vector3d& cam,
+                    const std::array<Eigen::Vector3d, 4>& balls, const Eigen::Vector3d& board,
+                    const Eigen::Vector3d& normal, int k, Worst* w) const;
   // The margin a path sample needs when the path starts at margin from_margin_px.
   double threshold(double from_margin_px) const;
   std::string describe(const Eigen::Vector3d& p, double yaw_rad, const Worst& w) const;
@@ -168,6 +196,9 @@ class VisibilityEnvelope {
   // R_world_camera = Rz(yaw) * R_level_camera_[k].
   std::array<Eigen::Matrix3d, 5> R_level_camera_{};
   std::array<Eigen::Vector3d, 5> camera_level_m_{};
+  Eigen::Isometry3d T_body_camera_ = Eigen::Isometry3d::Identity();
+  // The last move-tilt attitude worstMoving() used, for describe() (5 and 6).
+  mutable std::array<Eigen::Matrix3d, 2> R_moving_camera_{};
   std::array<Eigen::Vector3d, 4> balls_world_m_{};
   double ball_radius_m_ = 0.02;
   Eigen::Vector3d board_origin_world_m_ = Eigen::Vector3d::Zero();

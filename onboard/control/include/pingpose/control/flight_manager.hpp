@@ -76,6 +76,10 @@ struct FlightManagerConfig {
   double landing_rate_m_s = 0.3;
   double setpoint_speed_xy_m_s = 0.5;
   double setpoint_yaw_rate_rad_s = 0.8;
+  // Yaw towards the pattern: the set-point's heading keeps facing the point setFacePoint()
+  // gave (the pattern), wherever the set-point moves; the yaw of set_setpoint is ignored.
+  // Widens where the pattern stays in view about twelve-fold (docs/envelope.md).
+  bool yaw_towards_pattern = false;
   double takeoff_tolerance_m = 0.05;  // take-off done when within this of the height
   // Taking off longer than this without reaching the height: land (airborne) or motors off
   // (still on the ground), with the reason. Never thrust on the floor indefinitely.
@@ -155,6 +159,11 @@ class FlightManager {
   CommandResult reset();
   // Consulted by takeOff, setSetpoint and land (not owned; nullptr: no check).
   void setGuard(const SetpointGuard* guard) { guard_ = guard; }
+  // The world point (x, y) that yaw_towards_pattern faces.
+  void setFacePoint(const Eigen::Vector2d& point_world_m) { face_point_world_m_ = point_world_m; }
+  // The heading the set-point at p should have: facing the face point in yaw_towards_pattern
+  // mode, else yaw_rad.
+  double headingFor(const Eigen::Vector3d& p, double yaw_rad) const;
 
   // One tick at time_s (seconds, any origin, increasing). link_alive: a message from the
   // ground station arrived since the last tick (or the link is otherwise known alive).
@@ -208,6 +217,7 @@ class FlightManager {
 
   FlightManagerConfig config_;
   const SetpointGuard* guard_ = nullptr;
+  Eigen::Vector2d face_point_world_m_ = Eigen::Vector2d::Zero();
   PositionController controller_;
   FlightState state_ = FlightState::kIdle;
   FailsafeReason failsafe_ = FailsafeReason::kNone;

@@ -84,10 +84,11 @@ class Quadrotor {
   // Both params must validate(). The seed drives the wind only.
   Quadrotor(QuadrotorParams params, WindParams wind_params, uint64_t seed);
 
-  // Puts the vehicle at rest at position_world_m with the given yaw, level, time 0, no
+  // Puts the vehicle at rest at position_world_m with the given yaw, level, at time_s, no
   // crash. At or below gear_height_m it rests on the floor with the motors stopped;
   // above, it starts in trimmed hover (motors at hover thrust). The wind keeps its state.
-  void reset(const Eigen::Vector3d& position_world_m, double yaw_rad);
+  // time_s: the simulated time to carry on from (a reset mid-run keeps the clock going).
+  void reset(const Eigen::Vector3d& position_world_m, double yaw_rad, double time_s = 0.0);
 
   // Advances by dt_s (> 0; otherwise nothing happens) holding cmd. Non-finite command
   // fields are treated as motors off. After a crash the motors stop and the vehicle falls
