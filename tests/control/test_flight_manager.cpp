@@ -462,17 +462,18 @@ TEST(FlightManager, TakeOffAboveTheMaximumHeightNamesTheNumbers) {
             "flight.max_height_m)");
 }
 
-// A guard that refuses everything beyond x = 2 and landings below z = 0.3.
+// A guard that refuses everything beyond x = 2 and, once told to, every vertical segment (a
+// take-off's climb is checked as one too).
 class TestGuard final : public SetpointGuard {
  public:
+  bool refuse_vertical = false;
   std::optional<std::string> checkMove(const Eigen::Vector3d&, double, const Eigen::Vector3d& to,
                                        double) const override {
     if (to.x() > 2.0) return "beyond x 2";
     return std::nullopt;
   }
-  std::optional<std::string> checkLanding(double, double, double, double,
-                                          double z_floor) const override {
-    if (z_floor < 0.3) return "too low";
+  std::optional<std::string> checkLanding(double, double, double, double, double) const override {
+    if (refuse_vertical) return "too low";
     return std::nullopt;
   }
 };
@@ -486,10 +487,26 @@ TEST(FlightManager, GuardRefusalsReachTheOperatorAndLeaveTheTargetAlone) {
   EXPECT_FALSE(r.accepted);
   EXPECT_EQ(r.reason, "set_setpoint refused: beyond x 2");
   EXPECT_NEAR(f.fm.target().position_world_m.x(), kHover.x(), 1e-9);
+  guard.refuse_vertical = true;
   const CommandResult l = f.fm.land();
   EXPECT_FALSE(l.accepted);
   EXPECT_EQ(l.reason, "land refused: too low");
   EXPECT_EQ(f.fm.state(), FlightState::kHovering);
+}
+
+TEST(FlightManager, YawTowardsThePatternFacesItWhereverTheSetpointGoes) {
+  FlightManagerConfig c;
+  c.yaw_towards_pattern = true;
+  Flight f;
+  f.fm = FlightManager(c);
+  f.fm.setFacePoint(Eigen::Vector2d(0.0, 0.05));
+  f.takeOffToHover();
+  ASSERT_TRUE(f.fm.setSetpoint(1.6, 0.6, 0.8, 0.0).accepted);  // its yaw is ignored
+  f.run(6.0);
+  const double facing = std::atan2(0.05 - 0.6, 0.0 - 1.6);
+  EXPECT_NEAR(wrapAngle(f.fm.setpoint().yaw_rad - facing), 0.0, 1e-6);
+  const Eigen::Vector3d rpy = rollPitchYaw(f.truth().q_world_body.toRotationMatrix());
+  EXPECT_NEAR(wrapAngle(rpy.z() - facing), 0.0, degToRad(2.0));
 }
 
 TEST(FlightManager, HoldDuringLandingStopsTheDescent) {

@@ -7,6 +7,11 @@
 namespace pingpose {
 
 namespace {
+// How far the heading may lag the facing one on the way, in yaw-towards-the-pattern mode.
+constexpr double kFaceLagRad = 0.1;
+}  // namespace
+
+namespace {
 
 constexpr double kYawStepRad = kPi / 180.0;  // path and suggestion sampling of yaw
 constexpr long kMaxPathSamples = 100000;     // longer paths are refused, not checked
@@ -461,9 +466,22 @@ bool VisibilityEnvelope::pathFails(const Slew& slew, Sample* fail) const {
       if (t >= slew.t_end) break;  // the target is checked by the caller, at the full margin
       Sample s;
       slew.at(t, &s.position_world_m, &s.yaw_rad);
-      if (const auto& f = slew.rates.face_point_world_m)
-        s.yaw_rad = std::atan2(f->y() - s.position_world_m.y(), f->x() - s.position_world_m.x());
       s.worst = worst(s.position_world_m, s.yaw_rad);
+      if (const auto& f = slew.rates.face_point_world_m) {
+        // Facing the pattern, the heading lags the facing one while the set-point moves: the
+        // facing heading and +-kFaceLagRad about it.
+        const double facing =
+            std::atan2(f->y() - s.position_world_m.y(), f->x() - s.position_world_m.x());
+        s.yaw_rad = facing;
+        s.worst = worst(s.position_world_m, facing);
+        for (double lag : {kFaceLagRad, -kFaceLagRad}) {
+          const Worst w = worst(s.position_world_m, facing + lag);
+          if (w.margin_px < s.worst.margin_px) {
+            s.worst = w;
+            s.yaw_rad = facing + lag;
+          }
+        }
+      }
       if (s.worst.margin_px < thr) {
         *fail = s;
         return true;

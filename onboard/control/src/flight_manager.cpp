@@ -191,9 +191,8 @@ CommandResult FlightManager::takeOff(double height_m) {
   if (height_m <= p.z() + config_.takeoff_tolerance_m)
     return refuse("take_off refused: height not above the vehicle");
   if (guard_) {
-    const double yaw = yawOf(last_T_world_body_);
-    const Eigen::Vector3d top(p.x(), p.y(), height_m);
-    if (auto why = guard_->checkMove(p, yaw, top, headingFor(top, yaw)))
+    // The climb is straight up at the vehicle's heading: the landing's vertical check.
+    if (auto why = guard_->checkLanding(p.x(), p.y(), yawOf(last_T_world_body_), height_m, p.z()))
       return refuse("take_off refused: " + *why);
   }
   ground_z_m_ = p.z();
@@ -308,7 +307,9 @@ void FlightManager::slewSetpoint(double dt) {
   sp.head<2>() += dxy;
   const double dz = tg.z() - sp.z();
   sp.z() += std::clamp(dz, -config_.landing_rate_m_s * dt, config_.takeoff_rate_m_s * dt);
-  if (config_.yaw_towards_pattern) target_.yaw_rad = headingFor(sp, target_.yaw_rad);
+  // Facing the pattern from the hover on: a take-off climbs at the heading it started with.
+  if (config_.yaw_towards_pattern && state_ != FlightState::kTakingOff)
+    target_.yaw_rad = headingFor(sp, target_.yaw_rad);
   const double max_yaw = config_.setpoint_yaw_rate_rad_s * dt;
   setpoint_.yaw_rad =
       wrapAngle(setpoint_.yaw_rad +

@@ -76,8 +76,9 @@ struct FlightManagerConfig {
   double landing_rate_m_s = 0.3;
   double setpoint_speed_xy_m_s = 0.5;
   double setpoint_yaw_rate_rad_s = 0.8;
-  // Yaw towards the pattern: the set-point's heading keeps facing the point setFacePoint()
-  // gave (the pattern), wherever the set-point moves; the yaw of set_setpoint is ignored.
+  // Yaw towards the pattern: from the hover on, the set-point's heading keeps facing the point
+  // setFacePoint() gave (the pattern), wherever the set-point moves; the yaw of set_setpoint is
+  // ignored. A take-off climbs at the heading it started with.
   // Widens where the pattern stays in view about twelve-fold (docs/envelope.md).
   bool yaw_towards_pattern = false;
   double takeoff_tolerance_m = 0.05;  // take-off done when within this of the height
