@@ -276,15 +276,24 @@ struct CommandOutcome {
 CommandOutcome runCommand(Station& st, const pp::CommandBody& body, bool wait_final,
                           double final_timeout_s) {
   CommandOutcome out;
-  bool answered = false;
-  std::optional<pp::Ack> first, final_ack;
-  std::uint32_t id = 0;
-  st.link().onAnyAck([&](const pp::Ack& a) {
-    if (id != 0 && a.command_id == id && a.status != pp::AckStatus::kInProgress) final_ack = a;
+  // Shared with the link's callbacks, which can outlive this call (late acks, a give-up).
+  struct Shared {
+    bool answered = false;
+    std::optional<pp::Ack> first, final_ack;
+    std::uint32_t id = 0;
+  };
+  const auto shared = std::make_shared<Shared>();
+  bool& answered = shared->answered;
+  std::optional<pp::Ack>& first = shared->first;
+  std::optional<pp::Ack>& final_ack = shared->final_ack;
+  std::uint32_t& id = shared->id;
+  st.link().onAnyAck([shared](const pp::Ack& a) {
+    if (shared->id != 0 && a.command_id == shared->id && a.status != pp::AckStatus::kInProgress)
+      shared->final_ack = a;
   });
-  id = st.link().sendCommand(body, [&](const std::optional<pp::Ack>& a) {
-    first = a;
-    answered = true;
+  id = st.link().sendCommand(body, [shared](const std::optional<pp::Ack>& a) {
+    shared->first = a;
+    shared->answered = true;
   });
   out.command_id = id;
   // The link gives up after its retries (GroundLinkConfig::max_attempts); the deadline only

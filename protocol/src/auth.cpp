@@ -141,6 +141,13 @@ std::uint16_t randomSenderId() {
   return id;
 }
 
+std::uint64_t randomSessionId() {
+  ensureSodium();
+  std::uint64_t id = 0;
+  while (id == 0) randombytes_buf(&id, sizeof id);
+  return id;
+}
+
 std::array<std::uint8_t, kTagBytes> computeTag(const Key& key,
                                                std::span<const std::uint8_t> signed_bytes,
                                                std::optional<std::uint64_t> session) {

@@ -83,12 +83,6 @@ const char* toString(AgentLinkStatus status) {
 }
 
 namespace {
-std::uint64_t randomSessionId() {
-  std::random_device rd;
-  std::uint64_t id = 0;
-  while (id == 0) id = (static_cast<std::uint64_t>(rd()) << 32) ^ rd();
-  return id;
-}
 std::string endpointText(const Endpoint& ep) {
   boost::system::error_code ec;
   const std::string a = ep.address().to_string(ec);
@@ -278,6 +272,14 @@ void AgentLink::dropLocked(const Verified& v, std::size_t bytes) {
   constexpr std::size_t kNoticeBytes = kHeaderBytes + 12 + kTagBytes;
   if (!auth_failure || !v.header || bytes < kNoticeBytes) return;
   const SteadyTime now = clock_.steadyNow();
+  // A duplicated or reordered datagram of a station served right now is no clock problem:
+  // telling it "replayed" would only mislead its operator.
+  if (v.reason == DropReason::kReplayed) {
+    auto gs = ground_stations_.find(v.header->sender_id);
+    if (gs != ground_stations_.end() && gs->second.bound &&
+        now - gs->second.last_heard < std::chrono::seconds(1))
+      return;
+  }
   auto last = notice_last_.find(rx_from_);
   if (last != notice_last_.end() && now - last->second < std::chrono::seconds(1)) return;
   while (!notice_times_.empty() && now - notice_times_.front() >= std::chrono::seconds(1))
@@ -333,6 +335,12 @@ void AgentLink::sendThumbnail(const Thumbnail& thumbnail) {
 
 void AgentLink::rememberAckLocked(std::uint16_t sender_id, const Ack& ack) {
   const auto key = std::make_pair(sender_id, ack.command_id);
+  // A final status stays: an in_progress stored after it (the network thread's, racing the
+  // agent thread's final ack) would be answered to repeats.
+  if (auto it = ack_cache_.find(key);
+      it != ack_cache_.end() && ack.status == AckStatus::kInProgress &&
+      (it->second.status == AckStatus::kDone || it->second.status == AckStatus::kRejected))
+    return;
   if (ack_cache_.insert_or_assign(key, ack).second) {
     ack_order_.push_back(key);
     while (ack_order_.size() > config_.ack_cache_size) {
@@ -363,6 +371,11 @@ void AgentLink::onDatagram(std::size_t bytes) {
   ++counters_.received;
   Verified v = verifier_.open({rx_buffer_.data(), bytes}, clock_.stamp10us(), session_id_);
   const SteadyTime now = clock_.steadyNow();
+  if (v.reason == DropReason::kMalformed && !v.bound && !v.malformed_command.empty()) {
+    v.reason = DropReason::kUnbound;  // not bound to this run: not answered with an ack
+    dropLocked(v, bytes);
+    return;
+  }
   if (v.reason == DropReason::kMalformed && v.bound && !v.malformed_command.empty()) {
     // Authentic and bound to this run, but its arguments do not parse: answered, not run.
     ++counters_.dropped[static_cast<int>(DropReason::kMalformed)];
@@ -396,7 +409,12 @@ void AgentLink::onDatagram(std::size_t bytes) {
       ++counters_.accepted;
       heartbeat_.uptime_ms = static_cast<std::uint32_t>(
           std::chrono::duration_cast<std::chrono::milliseconds>(now - started_).count());
-      sendMessageLocked(heartbeat_, registerLocked(header.sender_id, now, false));
+      // Numbered in the station's sequence when it has an entry; a hello never evicts one.
+      if (ground_stations_.count(header.sender_id) ||
+          ground_stations_.size() < config_.max_ground_stations)
+        sendMessageLocked(heartbeat_, registerLocked(header.sender_id, now, false));
+      else
+        sendOnceLocked(heartbeat_, rx_from_);
       return;
     }
     v.reason = DropReason::kUnbound;  // a command must be bound to this run
@@ -680,6 +698,14 @@ void GroundLink::onDatagram(std::size_t bytes) {
     ++counters_.dropped[static_cast<int>(DropReason::kUnexpected)];
     return;
   }
+  // One replay floor for the agent's address across its sender ids: an agent restarted with a
+  // new id stamps later than everything of its last run, so a replay of that run (a new id
+  // to this station's verifier) never binds this station to it.
+  if (header.sender_id != agent_sender_id_ && header.stamp_10us <= agent_stamp_floor_) {
+    ++counters_.dropped[static_cast<int>(DropReason::kReplayed)];
+    return;
+  }
+  agent_stamp_floor_ = std::max(agent_stamp_floor_, header.stamp_10us);
   ++counters_.accepted;
   last_agent_datagram_ = now;
   // Loss from gaps in the agent's per-destination sequence numbers; a new sender id means a
@@ -766,7 +792,11 @@ AgentDiagnosis GroundLink::diagnose() const {
   auto recent = [&](const std::optional<SteadyTime>& t) { return t && now - *t <= window; };
   const std::string addr = endpointText(agent_);
   char buf[64];
-  if (agentAlive() && session_ && !recent(stamp_refused_at_)) {
+  // State telemetry reaches only stations the agent takes: with it arriving, a stray stamp
+  // notice (a duplicated datagram) is no refusal.
+  const bool states_flowing =
+      !state_times_.empty() && now - state_times_.back() <= std::chrono::seconds(1);
+  if (agentAlive() && session_ && (states_flowing || !recent(stamp_refused_at_))) {
     std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(*session_));
     return {AgentLinkStatus::kConnected,
             "connected to the agent at " + addr + " (session " + buf + ")"};

@@ -74,8 +74,8 @@ int sweep(const std::vector<std::string>& overrides) {
                     << y << ", " << z << ", yaw " << radToDeg(yaw)
                     << "): " << fm.lastTransitionReason();
       // Start again from the floor, so the sweep goes on and counts.
-      for (int i = 0; i < 60 * 20 && fm.state() != FlightState::kLanded &&
-                      fm.state() != FlightState::kCrashed;
+      for (int i = 0;
+           i < 60 * 20 && fm.state() != FlightState::kLanded && fm.state() != FlightState::kCrashed;
            ++i)
         step();
       {

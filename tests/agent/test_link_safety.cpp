@@ -186,8 +186,8 @@ TEST(LinkSafety, EveryMalformedButSignedCommandIsRejectedNamingTheField) {
   };
   std::uint32_t id = 100;
   for (const auto& c : cases) {
-    raw.send(raw.datagram(protocol::MessageType::kCommand, commandPayload(id, c.kind, c.args),
-                          session));
+    raw.send(
+        raw.datagram(protocol::MessageType::kCommand, commandPayload(id, c.kind, c.args), session));
     auto ack = raw.ackFor(rig, id);
     ASSERT_TRUE(ack) << c.expect;
     EXPECT_EQ(ack->status, AckStatus::kRejected);
@@ -217,9 +217,8 @@ TEST(LinkSafety, SetpointsAndLandingsThatLoseThePatternAreRefusedWithAReason) {
   Rig rig(false);
   armAndTakeOff(rig);
   ticks(rig, 120);
-  for (const auto& sp :
-       {protocol::SetSetpointCmd{1.4, 0.2, 1.0, kPi}, protocol::SetSetpointCmd{1.6, 0.0, 0.8,
-                                                                              degToRad(160.0)}}) {
+  for (const auto& sp : {protocol::SetSetpointCmd{1.4, 0.2, 1.0, kPi},
+                         protocol::SetSetpointCmd{1.6, 0.0, 0.8, degToRad(160.0)}}) {
     auto r = command(rig, sp, 300, false);
     ASSERT_TRUE(r);
     EXPECT_EQ(r->status, AckStatus::kRejected);

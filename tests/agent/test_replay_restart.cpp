@@ -1,9 +1,9 @@
 // A command captured in one run of the real agent binary, replayed from another socket after
 // the agent restarted on the same port with the same key, within seconds of its stamp, must
 // not act: it is bound to the first run's session (PROTOCOL.md, "Sessions").
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <fcntl.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -45,8 +45,8 @@ class AgentProcess {
       ::dup2(fd, 1);
       ::dup2(fd, 2);
       const std::string listen = "127.0.0.1:" + std::to_string(port);
-      ::execl(PINGPOSE_AGENT_BIN, PINGPOSE_AGENT_BIN, "--sim", "--realtime", "--no-log",
-              "--listen", listen.c_str(), "--key", key.c_str(), static_cast<char*>(nullptr));
+      ::execl(PINGPOSE_AGENT_BIN, PINGPOSE_AGENT_BIN, "--sim", "--realtime", "--no-log", "--listen",
+              listen.c_str(), "--key", key.c_str(), static_cast<char*>(nullptr));
       ::_exit(127);
     }
   }
@@ -90,7 +90,8 @@ std::optional<protocol::Ack> send(asio::io_context& io, protocol::GroundLink& gs
     ack = a;
     done = true;
   });
-  pump(io, gs, [&] { return done; }, 5000ms);
+  pump(
+      io, gs, [&] { return done; }, 5000ms);
   return ack;
 }
 
@@ -165,7 +166,8 @@ TEST(ReplayAcrossRestart, ACapturedArmFromTheLastRunIsRefused) {
       << "the agent never counted the replay";
   // Two more state messages later the vehicle is still idle.
   const std::uint64_t seen = gs.stats().states_received;
-  ASSERT_TRUE(pump(io, gs, [&] { return gs.stats().states_received >= seen + 30; }, 3000ms));
+  ASSERT_TRUE(pump(
+      io, gs, [&] { return gs.stats().states_received >= seen + 30; }, 3000ms));
   EXPECT_EQ(gs.latestState()->flight_state, FlightState::kIdle);
   agent.stop();
   fs::remove_all(dir);

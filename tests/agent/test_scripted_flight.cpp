@@ -160,9 +160,8 @@ TEST(ScriptedFlight, TheReadmeFlightCompletesAgainstTheRealAgent) {
                                                     << agent.err();
   const std::string address = "127.0.0.1:" + m[1].str();
 
-  const CtlRun fly =
-      ctl({"--agent", address, "--key", key, "fly", script}, dir,
-          std::min(test_deadline, SteadyClock::now() + 45s));
+  const CtlRun fly = ctl({"--agent", address, "--key", key, "fly", script}, dir,
+                         std::min(test_deadline, SteadyClock::now() + 45s));
   EXPECT_EQ(fly.status, 0) << "fly stdout:\n"
                            << fly.out << "fly stderr:\n"
                            << fly.err << "agent stderr:\n"

@@ -279,6 +279,18 @@ TEST(Envelope, SuggestionsAreThemselvesAccepted) {
   EXPECT_TRUE(env.checkLanding(x - 0.02, 0.0, kPi, 0.8, kFloorZ)) << x;
 }
 
+TEST(Envelope, TakeOffsNearTheHoverPointClimbInView) {
+  const VisibilityEnvelope env = defaultEnvelope();
+  // The paper-hover scenario starts within a few cm of x 1.6; the climb passes z 0.1 with the
+  // top balls 13 px from the edge at x 1.56: in view, if not as a hover point.
+  for (double x : {1.54, 1.56, 1.6, 1.65})
+    EXPECT_FALSE(env.checkClimb(x, 0.0, kPi, kFloorZ, 0.8)) << x;
+  // Under the pattern the balls leave the view on the way up.
+  const auto r = env.checkClimb(0.6, 0.0, kPi, kFloorZ, 0.8);
+  ASSERT_TRUE(r);
+  EXPECT_NE(r->find("on the climb at z"), std::string::npos) << *r;
+}
+
 TEST(Envelope, DefaultHoverAndItsLandingAreAccepted) {
   const VisibilityEnvelope env = defaultEnvelope();
   EXPECT_FALSE(env.checkMove(kHover, kPi, kHover, kPi));

@@ -462,8 +462,7 @@ TEST(FlightManager, TakeOffAboveTheMaximumHeightNamesTheNumbers) {
             "flight.max_height_m)");
 }
 
-// A guard that refuses everything beyond x = 2 and, once told to, every vertical segment (a
-// take-off's climb is checked as one too).
+// A guard that refuses everything beyond x = 2 and, once told to, every vertical segment.
 class TestGuard final : public SetpointGuard {
  public:
   bool refuse_vertical = false;
@@ -473,6 +472,10 @@ class TestGuard final : public SetpointGuard {
     return std::nullopt;
   }
   std::optional<std::string> checkLanding(double, double, double, double, double) const override {
+    if (refuse_vertical) return "too low";
+    return std::nullopt;
+  }
+  std::optional<std::string> checkClimb(double, double, double, double, double) const override {
     if (refuse_vertical) return "too low";
     return std::nullopt;
   }
@@ -492,6 +495,45 @@ TEST(FlightManager, GuardRefusalsReachTheOperatorAndLeaveTheTargetAlone) {
   EXPECT_FALSE(l.accepted);
   EXPECT_EQ(l.reason, "land refused: too low");
   EXPECT_EQ(f.fm.state(), FlightState::kHovering);
+}
+
+TEST(FlightManager, HoldOnTheFloorDuringATakeOffIsRefused) {
+  // A hold before the vehicle leaves the floor would hover there for ever (no take-off
+  // timeout once hovering).
+  FlightManager fm;
+  PoseInput pose;
+  pose.valid = true;
+  pose.confidence = 1;
+  pose.T_world_body = makeT_world_body(Eigen::Vector3d(1.6, 0, 0.05), 0, 0, kPi);
+  fm.update(0.0, pose, true);
+  ASSERT_TRUE(fm.arm().accepted);
+  ASSERT_TRUE(fm.takeOff(0.8).accepted);
+  fm.update(kDt, pose, true);
+  const CommandResult r = fm.hold();
+  EXPECT_FALSE(r.accepted);
+  EXPECT_NE(r.reason.find("still on the ground"), std::string::npos) << r.reason;
+  EXPECT_EQ(fm.state(), FlightState::kTakingOff);
+}
+
+TEST(FlightManager, TakeOffAfterAResetWaitsForAFreshSteadyPose) {
+  // Poses from before a reset (the simulator's vehicle is put back elsewhere, and frames in
+  // flight still show the old place) must not start a take-off.
+  FlightManager fm;
+  PoseInput pose;
+  pose.valid = true;
+  pose.confidence = 1;
+  pose.T_world_body = makeT_world_body(Eigen::Vector3d(1.6, 0, 0.05), 0, 0, kPi);
+  double t = 0;
+  for (; t < 1.0; t += kDt) fm.update(t, pose, true);
+  ASSERT_TRUE(fm.emergencyStop().accepted);
+  ASSERT_TRUE(fm.reset().accepted);
+  ASSERT_TRUE(fm.arm().accepted);
+  EXPECT_FALSE(fm.takeOff(0.8).accepted);  // no pose since the reset
+  fm.update(t, pose, true);
+  t += kDt;
+  EXPECT_FALSE(fm.takeOff(0.8).accepted);  // one pose is not steady
+  for (; t < 1.4; t += kDt) fm.update(t, pose, true);
+  EXPECT_TRUE(fm.takeOff(0.8).accepted);
 }
 
 TEST(FlightManager, YawTowardsThePatternFacesItWhereverTheSetpointGoes) {

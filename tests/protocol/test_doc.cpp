@@ -128,10 +128,6 @@ TEST(ProtocolDoc, ExamplesDecodeFromTheDocumentWithTheExampleKey) {
   EXPECT_EQ(c.id, 7u);
   EXPECT_NEAR(std::get<TakeOffCmd>(c.body).height_m, 0.8, 1e-7);
 
-  auto notice = open("notice", kExampleStamp);
-  ASSERT_TRUE(notice.datagram);
-  EXPECT_EQ(std::get<Notice>(notice.datagram->message).session_id, kSession);
-
   auto ack = open("ack", kExampleStamp);
   ASSERT_TRUE(ack.datagram);
   const auto& a = std::get<Ack>(ack.datagram->message);
@@ -146,6 +142,9 @@ TEST(ProtocolDoc, ExamplesDecodeFromTheDocumentWithTheExampleKey) {
   EXPECT_NEAR(s.position_m[0], 1.601, 1e-9);  // 1601 mm, as the document's table says
   EXPECT_NEAR(s.setpoint_yaw_rad, 3.1416, 1e-9);
   EXPECT_EQ(st.datagram->header.stamp_10us, kExampleStamp + 1667);
+  auto notice = open("notice", kExampleStamp);
+  ASSERT_TRUE(notice.datagram);
+  EXPECT_EQ(std::get<Notice>(notice.datagram->message).session_id, kSession);
   // The document's replay example: the same state datagram again is refused.
   EXPECT_EQ(verifier.open(*docExample(doc, "state"), kExampleStamp).reason, DropReason::kReplayed);
 }

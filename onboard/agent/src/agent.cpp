@@ -177,11 +177,11 @@ bool Agent::tick(bool link_alive, std::optional<std::uint64_t> frame_time_us) {
   }
   {
     std::lock_guard<std::mutex> lock(command_mutex_);
-    // A crash the vehicle reports while the motors may run (or just after an emergency
-    // stop) latches; one still flagged while a reset is pending is the old one.
+    // A crash the vehicle reports latches (also one after the motors were cut: a failsafe
+    // descent's end, an emergency stop); one still flagged while a reset is pending, or in
+    // idle after it, is the old one.
     const FlightState fs = flight_.state();
-    if (!pending_reset_ && fs != FlightState::kIdle && fs != FlightState::kLanded &&
-        fs != FlightState::kCrashed) {
+    if (!pending_reset_ && fs != FlightState::kIdle && fs != FlightState::kCrashed) {
       const std::string why = vehicle_->crashReason();
       if (!why.empty()) {
         crash_reasons_.push_back("vehicle crashed: " + why + "; motors off until reset");

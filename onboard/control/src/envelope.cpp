@@ -9,6 +9,13 @@ namespace pingpose {
 namespace {
 // How far the heading may lag the facing one on the way, in yaw-towards-the-pattern mode.
 constexpr double kFaceLagRad = 0.1;
+
+// The six points of the position tolerance, unit offsets along +-x, +-y, +-z.
+Eigen::Vector3d toleranceOffset(int k) {
+  Eigen::Vector3d d = Eigen::Vector3d::Zero();
+  d[k / 2] = k % 2 ? 1.0 : -1.0;
+  return d;
+}
 }  // namespace
 
 namespace {
@@ -215,14 +222,13 @@ VisibilityEnvelope::Worst VisibilityEnvelope::target(const Eigen::Vector3d& p, d
   Worst w = worst(p, yaw);
   const double tol = config_.position_tolerance_m;
   if (!(tol > 0) || w.margin_px <= kFloorMarginPx) return w;
-  for (int c = 0; c < 8; ++c) {
-    const Eigen::Vector3d q =
-        p + tol * Eigen::Vector3d(c & 1 ? 1 : -1, c & 2 ? 1 : -1, c & 4 ? 1 : -1);
+  for (int c = 0; c < 6; ++c) {
+    const Eigen::Vector3d q = p + tol * toleranceOffset(c);
     Worst wc = worst(q, yaw, true);
     wc.margin_px = std::max(kFloorMarginPx, wc.margin_px + config_.margin_px);
     if (wc.margin_px < w.margin_px) {
       w = wc;
-      w.attitude = 7 + c;  // a corner of the tolerance box
+      w.attitude = 7 + c;  // a point of the tolerance
     }
   }
   return w;
@@ -249,10 +255,8 @@ std::string VisibilityEnvelope::describe(const Eigen::Vector3d& p, double yaw,
   std::string where =
       format("(%.2f, %.2f, %.2f) yaw %.0f deg", p.x(), p.y(), p.z(), yawDeg360(yaw));
   if (w.attitude >= 7) {
-    const int c = w.attitude - 7;
     const double tol = config_.position_tolerance_m;
-    const Eigen::Vector3d at =
-        p + tol * Eigen::Vector3d(c & 1 ? 1 : -1, c & 2 ? 1 : -1, c & 4 ? 1 : -1);
+    const Eigen::Vector3d at = p + tol * toleranceOffset(w.attitude - 7);
     where += format(" with the vehicle %.2f m off it, at (%.2f, %.2f, %.2f)", tol, at.x(), at.y(),
                     at.z());
   } else if (w.attitude >= 5)
@@ -637,6 +641,32 @@ std::optional<std::string> VisibilityEnvelope::checkLanding(double x, double y, 
     }
   }
   return r + "; no landing spot in view found along the line to the pattern";
+}
+
+std::optional<std::string> VisibilityEnvelope::checkClimb(double x, double y, double yaw,
+                                                          double z_floor, double z_to) const {
+  if (invalid_) return *invalid_;
+  if (!(std::isfinite(x) && std::isfinite(y) && std::isfinite(yaw) && std::isfinite(z_floor) &&
+        std::isfinite(z_to)))
+    return std::string("the take-off is not finite");
+  const double span = std::abs(z_to - z_floor);
+  if (span / config_.path_step_m >= static_cast<double>(kMaxPathSamples))
+    return format("the climb is too long to check (%.1f m)", span);
+  const long n = std::max(1L, static_cast<long>(std::ceil(span / config_.path_step_m)));
+  for (long i = 0; i < n; ++i) {
+    const double z = z_floor + (z_to - z_floor) * static_cast<double>(i) / n;
+    const Eigen::Vector3d p(x, y, z);
+    const Worst w = worst(p, yaw, i == 0);  // resting level on the floor
+    if (w.margin_px < 0)
+      return std::string(lead(w.margin_px)) + format(" on the climb at z %.2f m, at ", z) +
+             describe(p, yaw, w);
+  }
+  const Eigen::Vector3d top(x, y, z_to);
+  const Worst w = target(top, yaw);
+  if (w.margin_px < config_.margin_px)
+    return std::string(lead(w.margin_px)) + " at the take-off height " + describe(top, yaw, w) +
+           "; " + suggestPose(top, yaw);
+  return std::nullopt;
 }
 
 bool VisibilityEnvelope::viewGrid(const GridAxis& a, const GridAxis& b, int axis_b, double fixed,

@@ -167,6 +167,12 @@ CommandResult FlightManager::reset() {
                   toString(state_) + ")");
   controller_.reset();
   have_control_time_ = false;
+  // The vehicle may be put back elsewhere (the simulator's start pose): poses from before the
+  // reset count for nothing, so a take-off waits for fresh ones.
+  pose_good_ = false;
+  ever_good_pose_ = false;
+  have_velocity_est_ = false;
+  fresh_pose_needed_ = true;
   return accept(transition(FlightState::kIdle, "reset by command"));
 }
 
@@ -187,12 +193,16 @@ CommandResult FlightManager::takeOff(double height_m) {
                           config_.max_height_m,
                           "flight.min_takeoff_height_m, flight.max_height_m"));
   if (!pose_good_) return refuse("take_off refused: no good pose");
+  if (fresh_pose_needed_ && time_s_ - good_since_s_ < config_.pose_recover_s)
+    return refuse(
+        "take_off refused: no steady pose since the reset yet (good for less than "
+        "flight.pose_recover_s)");
   const Eigen::Vector3d p = last_T_world_body_.translation();
   if (height_m <= p.z() + config_.takeoff_tolerance_m)
     return refuse("take_off refused: height not above the vehicle");
   if (guard_) {
-    // The climb is straight up at the vehicle's heading: the landing's vertical check.
-    if (auto why = guard_->checkLanding(p.x(), p.y(), yawOf(last_T_world_body_), height_m, p.z()))
+    // The climb is straight up at the vehicle's heading.
+    if (auto why = guard_->checkClimb(p.x(), p.y(), yawOf(last_T_world_body_), p.z(), height_m))
       return refuse("take_off refused: " + *why);
   }
   ground_z_m_ = p.z();
@@ -215,7 +225,8 @@ CommandResult FlightManager::land() {
   if (guard_) {
     // The set-point may still be slewing: the landing starts from where it is now.
     const Eigen::Vector3d& sp = setpoint_.position_world_m;
-    if (auto why = guard_->checkLanding(sp.x(), sp.y(), setpoint_.yaw_rad, sp.z(), ground_z_m_))
+    if (auto why = guard_->checkLanding(sp.x(), sp.y(), headingFor(sp, setpoint_.yaw_rad), sp.z(),
+                                        ground_z_m_))
       return refuse("land refused: " + *why);
   }
   startLanding("landing by command");
@@ -232,6 +243,9 @@ CommandResult FlightManager::hold() {
   if (state_ != FlightState::kTakingOff && state_ != FlightState::kHovering &&
       state_ != FlightState::kLanding)
     return refuse("hold refused: only while taking off, hovering or landing");
+  // A hover on the floor would hold thrust there with no take-off timeout left to end it.
+  if (state_ == FlightState::kTakingOff && !airborne())
+    return refuse("hold refused: still on the ground (land or emergency_stop)");
   target_ = setpoint_;
   return accept(transition(FlightState::kHovering, "hold by command"));
 }
@@ -399,6 +413,7 @@ FlightOutput FlightManager::update(double time_s, const PoseInput& pose, bool li
     ever_good_pose_ = true;
   }
   pose_good_ = good;
+  if (good && time_s - good_since_s_ >= config_.pose_recover_s) fresh_pose_needed_ = false;
   if (link_alive) last_link_time_s_ = time_s;
   const bool pose_lost =
       !ever_good_pose_ || time_s - last_good_pose_time_s_ > config_.pose_timeout_s;

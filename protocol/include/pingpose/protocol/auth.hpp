@@ -32,6 +32,8 @@ Result<Key> loadKeyFile(const std::string& path);
 std::uint64_t wallClockStamp10us();
 // A random sender id in [1, 65535] (0 is reserved).
 std::uint16_t randomSenderId();
+// A random, non-zero session id (the agent's, one per run).
+std::uint64_t randomSessionId();
 
 // Seals outgoing datagrams of one sender: sequence numbers and strictly increasing stamps.
 class Signer {

@@ -392,6 +392,7 @@ class GroundLink {
   std::uint64_t rtt_count_ = 0;
   LinkCounters counters_;
   std::optional<std::uint64_t> session_;
+  std::uint64_t agent_stamp_floor_ = 0;  // newest stamp accepted from the agent, any sender id
   std::optional<LinkStats> agent_link_stats_;
   std::optional<SteadyTime> opened_, refused_at_, bad_tag_at_, stamp_refused_at_;
   DropReason stamp_refusal_ = DropReason::kNone;

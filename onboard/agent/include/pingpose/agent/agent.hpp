@@ -59,6 +59,10 @@ class EnvelopeGuard final : public SetpointGuard {
                                           double z_floor) const override {
     return envelope_.checkLanding(x, y, yaw, z_from, z_floor);
   }
+  std::optional<std::string> checkClimb(double x, double y, double yaw, double z_floor,
+                                        double z_to) const override {
+    return envelope_.checkClimb(x, y, yaw, z_floor, z_to);
+  }
   const VisibilityEnvelope& envelope() const { return envelope_; }
 
  private:

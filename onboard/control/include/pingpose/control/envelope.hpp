@@ -30,8 +30,8 @@ struct EnvelopeConfig {
   // must keep every ball inside the image there (margin >= 0 px). 0: not checked.
   double move_tilt_rad = 0.12;
   // The vehicle holds a set-point only so well (overshoot after a descent, gusts): a target
-  // also needs every ball inside the image (margin >= 0 px, level) from each corner of the box
-  // +-this around it, in x, y and z. 0: the set-point alone.
+  // also needs every ball inside the image (margin >= 0 px, level) with the vehicle this far
+  // off it along +-x, +-y and +-z. 0: the set-point alone.
   double position_tolerance_m = 0.1;
   // The estimator's operating range: a camera further than this from the centre of the balls
   // counts as out of view (docs/envelope.md: the closed loop lost the pattern on moves beyond).
@@ -112,6 +112,13 @@ class VisibilityEnvelope {
   std::optional<std::string> checkLanding(double x, double y, double yaw, double z_from,
                                           double z_floor) const;
 
+  // A vertical take-off at (x, y, yaw) from z_floor (resting, level) up to z_to. Empty when
+  // every ball stays inside the image on the way (margin >= 0 px, tilt corners included) and
+  // the top is a set-point in view (margin_px, with the position tolerance); else where the
+  // pattern is lost.
+  std::optional<std::string> checkClimb(double x, double y, double yaw, double z_floor,
+                                        double z_to) const;
+
   // Margins for the ground station's views, row-major: out[j * a.count + i] is the margin at
   // grid point (a.at(i), b.at(j)). Top view: x = a, y = b at height z. Side view: x = a, z = b
   // at lateral y. out is resized (allocates only when it grows). False, with out empty, when
@@ -126,8 +133,9 @@ class VisibilityEnvelope {
  private:
   struct Worst {
     double margin_px = kFloorMarginPx;
-    int ball = 0;      // MarkerId of the worst ball
-    int attitude = 0;  // 0 level, 1..4 tilt corners, 5 and 6 the move's tilt
+    int ball = 0;  // MarkerId of the worst ball
+    // 0 level, 1..4 tilt corners, 5 and 6 the move's tilt, 7..12 the tolerance points
+    int attitude = 0;
     // 0 u low, 1 u high, 2 v low, 3 v high; -1 behind camera, -2 board, -3 out of range
     int edge = 0;
   };
@@ -140,7 +148,7 @@ class VisibilityEnvelope {
   // level_only: the level attitude alone (the vehicle resting on the floor).
   Worst worst(const Eigen::Vector3d& position_world_m, double yaw_rad,
               bool level_only = false) const;
-  // As a set-point: worst() at the point, and at the corners of the position tolerance box
+  // As a set-point: worst() at the point, and at the six points of the position tolerance
   // (level) with margin_px added, so that margin_px is the one threshold.
   Worst target(const Eigen::Vector3d& position_world_m, double yaw_rad) const;
   // The two attitudes tilted by +-move_tilt_rad into a horizontal move along dir_world (unit,

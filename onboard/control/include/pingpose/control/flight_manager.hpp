@@ -60,6 +60,9 @@ class SetpointGuard {
   // A vertical landing at (x, y, yaw) from z_from down to z_floor.
   virtual std::optional<std::string> checkLanding(double x, double y, double yaw, double z_from,
                                                   double z_floor) const = 0;
+  // A vertical take-off at (x, y, yaw) from z_floor up to z_to.
+  virtual std::optional<std::string> checkClimb(double x, double y, double yaw, double z_floor,
+                                                double z_to) const = 0;
 };
 
 struct FlightManagerConfig {
@@ -233,6 +236,8 @@ class FlightManager {
   // Pose bookkeeping.
   bool pose_good_ = false;
   bool ever_good_pose_ = false;
+  // After a reset: take-off waits until the pose has been good for pose_recover_s.
+  bool fresh_pose_needed_ = false;
   double last_good_pose_time_s_ = 0;
   double good_since_s_ = 0;
   Eigen::Isometry3d last_T_world_body_ = Eigen::Isometry3d::Identity();
