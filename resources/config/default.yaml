@@ -130,7 +130,9 @@ flight:                           # flight manager: states, setpoint motion, fai
     margin_px: 15                 # every ball's disc this far inside the image
     tilt_margin_rad: 0.02         # ... also at +-this roll and pitch
     move_tilt_rad: 0.12           # moving: balls inside the image at +-this tilt into the move
-    max_distance_m: 2.5             # the estimator's operating range (camera to the balls)
+    max_distance_m: 2.5           # the estimator's operating range (camera to the balls)
+    position_tolerance_m: 0.1     # a set-point also in view with the vehicle this far off in x, y
+    vertical_tolerance_m: 0.1     # ... and this far off in z (9 cm undershoot after a descent)
     path_step_m: 0.05             # sampling of the way to a set-point
 
 vehicle: sim                      # sim | none (estimate only)

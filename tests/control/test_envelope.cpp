@@ -32,6 +32,7 @@ EnvelopeConfig levelConfig() {
   c.move_tilt_rad = 0;
   c.max_distance_m = 1e3;
   c.position_tolerance_m = 0;
+  c.vertical_tolerance_m = 0;
   return c;
 }
 
@@ -42,6 +43,7 @@ EnvelopeConfig geometricMoves() {
   c.move_tilt_rad = 0;
   c.max_distance_m = 1e3;
   c.position_tolerance_m = 0;
+  c.vertical_tolerance_m = 0;
   return c;
 }
 
@@ -201,9 +203,10 @@ TEST(Envelope, KnownPointsOfTheDefaultRig) {
   EXPECT_NEAR(pinholeMarginPx(kHover, kPi), 89.0, 1.0);
   EXPECT_TRUE(env.visible(kHover, kPi));
   EXPECT_GT(geo.marginPx(kHover, kPi), 80.0);
-  // With the vehicle up to 0.1 m off the hover point (the position tolerance) less is left.
+  // With the vehicle up to 10 cm off the hover point along x, y or z (the position
+  // tolerance) less is left.
   EXPECT_GT(env.marginPx(kHover, kPi), 30.0);
-  EXPECT_LT(env.marginPx(kHover, kPi), 60.0);
+  EXPECT_LT(env.marginPx(kHover, kPi), geo.marginPx(kHover, kPi) - 5.0);
   // Facing away from the pattern, behind the board, or right under it: out of view.
   EXPECT_EQ(env.marginPx(kHover, 0.0), VisibilityEnvelope::kFloorMarginPx);
   EXPECT_EQ(env.marginPx(Eigen::Vector3d(-1.0, 0, 1.0), 0.0), VisibilityEnvelope::kFloorMarginPx);
@@ -526,6 +529,7 @@ TEST(Envelope, CheckMoveIsCheapEnoughForACommandHandler) {
   c.max_distance_m = 1e3;
   c.move_tilt_rad = 0;
   c.position_tolerance_m = 0;
+  c.vertical_tolerance_m = 0;
   const VisibilityEnvelope env = defaultEnvelope(c);
   // 3 m moves with a turn and a climb: accepted ones (all samples), refused ones (with the
   // suggestion search).

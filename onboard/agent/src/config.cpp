@@ -273,6 +273,7 @@ void visitAgent(V v, AgentConfig& c) {
     e.number("move_tilt_rad", c.envelope.move_tilt_rad, 0.0, 0.5);
     e.number("max_distance_m", c.envelope.max_distance_m, 0.0, 100.0);
     e.number("position_tolerance_m", c.envelope.position_tolerance_m, 0.0, 1.0);
+    e.number("vertical_tolerance_m", c.envelope.vertical_tolerance_m, 0.0, 1.0);
     e.number("path_step_m", c.envelope.path_step_m, 1e-3, 1.0);
   }
   v.text("vehicle", c.vehicle);

@@ -71,6 +71,9 @@ std::optional<std::string> EnvelopeConfig::validate() const {
   if (!(std::isfinite(position_tolerance_m) && position_tolerance_m >= 0 &&
         position_tolerance_m <= 1))
     return std::string("flight.envelope.position_tolerance_m: must be within [0, 1]");
+  if (!(std::isfinite(vertical_tolerance_m) && vertical_tolerance_m >= 0 &&
+        vertical_tolerance_m <= 1))
+    return std::string("flight.envelope.vertical_tolerance_m: must be within [0, 1]");
   if (!(std::isfinite(path_step_m) && path_step_m >= 0.005 && path_step_m <= 1.0))
     return std::string("flight.envelope.path_step_m: must be within [0.005, 1]");
   return std::nullopt;
@@ -220,9 +223,10 @@ VisibilityEnvelope::Worst VisibilityEnvelope::worstMoving(const Eigen::Vector3d&
 
 VisibilityEnvelope::Worst VisibilityEnvelope::target(const Eigen::Vector3d& p, double yaw) const {
   Worst w = worst(p, yaw);
-  const double tol = config_.position_tolerance_m;
-  if (!(tol > 0) || w.margin_px <= kFloorMarginPx) return w;
+  if (w.margin_px <= kFloorMarginPx) return w;
   for (int c = 0; c < 6; ++c) {
+    const double tol = c < 4 ? config_.position_tolerance_m : config_.vertical_tolerance_m;
+    if (!(tol > 0)) continue;
     const Eigen::Vector3d q = p + tol * toleranceOffset(c);
     Worst wc = worst(q, yaw, true);
     wc.margin_px = std::max(kFloorMarginPx, wc.margin_px + config_.margin_px);
@@ -255,8 +259,9 @@ std::string VisibilityEnvelope::describe(const Eigen::Vector3d& p, double yaw,
   std::string where =
       format("(%.2f, %.2f, %.2f) yaw %.0f deg", p.x(), p.y(), p.z(), yawDeg360(yaw));
   if (w.attitude >= 7) {
-    const double tol = config_.position_tolerance_m;
-    const Eigen::Vector3d at = p + tol * toleranceOffset(w.attitude - 7);
+    const int c = w.attitude - 7;
+    const double tol = c < 4 ? config_.position_tolerance_m : config_.vertical_tolerance_m;
+    const Eigen::Vector3d at = p + tol * toleranceOffset(c);
     where += format(" with the vehicle %.2f m off it, at (%.2f, %.2f, %.2f)", tol, at.x(), at.y(),
                     at.z());
   } else if (w.attitude >= 5)
@@ -661,8 +666,10 @@ std::optional<std::string> VisibilityEnvelope::checkClimb(double x, double y, do
       return std::string(lead(w.margin_px)) + format(" on the climb at z %.2f m, at ", z) +
              describe(p, yaw, w);
   }
+  // The top at the full margin, not with the position tolerance of a set-point: the vehicle
+  // climbs from where it rests, and the next set-point is checked with it.
   const Eigen::Vector3d top(x, y, z_to);
-  const Worst w = target(top, yaw);
+  const Worst w = worst(top, yaw);
   if (w.margin_px < config_.margin_px)
     return std::string(lead(w.margin_px)) + " at the take-off height " + describe(top, yaw, w) +
            "; " + suggestPose(top, yaw);

@@ -31,8 +31,9 @@ struct EnvelopeConfig {
   double move_tilt_rad = 0.12;
   // The vehicle holds a set-point only so well (overshoot after a descent, gusts): a target
   // also needs every ball inside the image (margin >= 0 px, level) with the vehicle this far
-  // off it along +-x, +-y and +-z. 0: the set-point alone.
+  // off it along +-x and +-y, and vertical_tolerance_m along +-z. 0: the set-point alone.
   double position_tolerance_m = 0.1;
+  double vertical_tolerance_m = 0.1;
   // The estimator's operating range: a camera further than this from the centre of the balls
   // counts as out of view (docs/envelope.md: the closed loop lost the pattern on moves beyond).
   double max_distance_m = 2.5;
@@ -114,8 +115,8 @@ class VisibilityEnvelope {
 
   // A vertical take-off at (x, y, yaw) from z_floor (resting, level) up to z_to. Empty when
   // every ball stays inside the image on the way (margin >= 0 px, tilt corners included) and
-  // the top is a set-point in view (margin_px, with the position tolerance); else where the
-  // pattern is lost.
+  // the top is in view at margin_px (without the position tolerance: the vehicle climbs from
+  // where it rests, and the next set-point is checked with it); else where it is lost.
   std::optional<std::string> checkClimb(double x, double y, double yaw, double z_floor,
                                         double z_to) const;
 
