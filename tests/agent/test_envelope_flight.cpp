@@ -73,9 +73,9 @@ SweepResult sweep(const std::vector<std::string>& overrides) {
     }
     if (fm.state() != FlightState::kHovering) {
       ++failed;
-      std::cout << "set-point " << k << " from (" << from.transpose() << ") to (" << x << ", "
-                    << y << ", " << z << ", yaw " << radToDeg(yaw)
-                    << "): " << fm.lastTransitionReason() << "\n";
+      std::cout << "set-point " << k << " from (" << from.transpose() << ") to (" << x << ", " << y
+                << ", " << z << ", yaw " << radToDeg(yaw) << "): " << fm.lastTransitionReason()
+                << "\n";
       // Start again from the floor, so the sweep goes on and counts.
       for (int i = 0;
            i < 60 * 20 && fm.state() != FlightState::kLanded && fm.state() != FlightState::kCrashed;
