@@ -50,7 +50,7 @@ if [[ -n "$shot" ]]; then
   "$ctl" --agent "127.0.0.1:$port" --key "$key" take-off 0.8
   # A height step after the climb, so the step-response readout has something to show.
   sleep 8
-  "$ctl" --agent "127.0.0.1:$port" --key "$key" setpoint 1.6 0.0 0.95 3.14159
+  "$ctl" --agent "127.0.0.1:$port" --key "$key" setpoint 1.6 0.0 0.95 180
   wait "$gs_pid"
   echo "saved $shot"
   exit 0

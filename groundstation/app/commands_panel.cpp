@@ -9,6 +9,8 @@
 #include <QPushButton>
 #include <QVBoxLayout>
 
+#include "pingpose/gs/link_health.hpp"
+
 namespace pingpose::gs::ui {
 
 namespace {
@@ -36,13 +38,14 @@ CommandsPanel::CommandsPanel(SendFn send_fn, ConfirmFn* confirm, QWidget* parent
   auto* layout = new QVBoxLayout(this);
   auto* flight = new QGroupBox(tr("Flight"));
   auto* grid = new QGridLayout(flight);
+  grid->setVerticalSpacing(3);
   grid->setColumnStretch(2, 1);
   int row = 0;
   auto add_button = [&](const QString& text, const char* name, protocol::CommandKind kind,
                         QWidget* extra = nullptr) {
     auto* b = new QPushButton(text);
     b->setObjectName(name);
-    b->setMinimumHeight(30);
+    b->setMinimumHeight(26);
     grid->addWidget(b, row, 0);
     if (extra) grid->addWidget(extra, row, 1);
     grid->addWidget(statusLabel(kind), row, 2);
@@ -63,6 +66,11 @@ CommandsPanel::CommandsPanel(SendFn send_fn, ConfirmFn* confirm, QWidget* parent
   QPushButton* land = add_button(tr("Land"), "landButton", protocol::CommandKind::kLand);
   QPushButton* hold = add_button(tr("Hold"), "holdButton", protocol::CommandKind::kHold);
   hold->setToolTip(tr("Hover where the vehicle is now"));
+  reset_ = add_button(tr("Reset"), "resetButton", protocol::CommandKind::kReset);
+  reset_->setToolTip(
+      tr("Leave emergency_stopped or crashed (latched) for idle; also from idle or landed. The "
+         "simulator puts the vehicle back at its start pose."));
+  reset_->setEnabled(false);
   layout->addWidget(flight);
 
   auto* sp_box = new QGroupBox(tr("Setpoint (world frame)"));
@@ -79,6 +87,11 @@ CommandsPanel::CommandsPanel(SendFn send_fn, ConfirmFn* confirm, QWidget* parent
     sp_[i]->setSingleStep(i == 3 ? 5 : 0.1);
     sp_[i]->setSuffix(i == 3 ? QString::fromUtf8(" °") : QString(" m"));
     sp_[i]->setValue(defaults[i]);
+    connect(sp_[i], &QDoubleSpinBox::valueChanged, this, [this] {
+      if (filling_) return;
+      target_typed_ = true;
+      setpoint_ticket_ = 0;  // a new target: an answer to the previous one does not clear it
+    });
     form->addWidget(new QLabel(names[i]), i / 2, (i % 2) * 2);
     form->addWidget(sp_[i], i / 2, (i % 2) * 2 + 1);
   }
@@ -90,6 +103,11 @@ CommandsPanel::CommandsPanel(SendFn send_fn, ConfirmFn* confirm, QWidget* parent
   form->addWidget(sp_send, 2, 0, 1, 2);
   form->addWidget(sp_current, 2, 2, 1, 2);
   form->addWidget(statusLabel(protocol::CommandKind::kSetSetpoint), 3, 0, 1, 4);
+  verdict_ = new QLabel;
+  verdict_->setObjectName("setpointEnvelopeWarning");
+  verdict_->setWordWrap(true);
+  verdict_->hide();
+  form->addWidget(verdict_, 4, 0, 1, 4);
   layout->addWidget(sp_box);
 
   auto* log_box = new QGroupBox(tr("Command log"));
@@ -112,17 +130,54 @@ CommandsPanel::CommandsPanel(SendFn send_fn, ConfirmFn* confirm, QWidget* parent
   });
   connect(land, &QPushButton::clicked, this, [this] { send(protocol::LandCmd{}); });
   connect(hold, &QPushButton::clicked, this, [this] { send(protocol::HoldCmd{}); });
+  connect(reset_, &QPushButton::clicked, this, [this] { send(protocol::ResetCmd{}); });
   connect(sp_send, &QPushButton::clicked, this, [this] {
-    send(protocol::SetSetpointCmd{sp_[0]->value(), sp_[1]->value(), sp_[2]->value(),
-                                  sp_[3]->value() / kDeg});
+    const std::uint64_t ticket = send_(protocol::SetSetpointCmd{
+        sp_[0]->value(), sp_[1]->value(), sp_[2]->value(), sp_[3]->value() / kDeg});
+    if (ticket == 0) {
+      QLabel* l = status_[protocol::CommandKind::kSetSetpoint];
+      l->setText(tr("not connected"));
+      l->setStyleSheet("color: rgb(200,30,30);");
+    }
+    setpoint_ticket_ = ticket;
   });
   connect(sp_current, &QPushButton::clicked, this, [this] {
     if (!last_session_ || !last_session_->store().latest()) return;
     const auto& s = *last_session_->store().latest();
-    for (int i = 0; i < 3; ++i)
-      sp_[i]->setValue(s.setpoint_position_m[static_cast<std::size_t>(i)]);
-    sp_[3]->setValue(s.setpoint_yaw_rad * kDeg);
+    setEditor({Eigen::Vector3d(s.setpoint_position_m[0], s.setpoint_position_m[1],
+                               s.setpoint_position_m[2]),
+               s.setpoint_yaw_rad});
+    target_typed_ = false;
   });
+}
+
+void CommandsPanel::setEditor(const SetpointPose& pose) {
+  filling_ = true;
+  for (int i = 0; i < 3; ++i) sp_[i]->setValue(pose.position_m[i]);
+  sp_[3]->setValue(pose.yaw_rad * kDeg);
+  filling_ = false;
+}
+
+std::optional<SetpointPose> CommandsPanel::typedTarget() const {
+  if (!target_typed_) return std::nullopt;
+  return SetpointPose{Eigen::Vector3d(sp_[0]->value(), sp_[1]->value(), sp_[2]->value()),
+                      sp_[3]->value() / kDeg};
+}
+
+void CommandsPanel::setEnvelopeVerdict(const QString& text, bool refused) {
+  verdict_->setText(text);
+  verdict_->setStyleSheet(refused ? "QLabel { color: white; background: #b3261e; padding: 4px; "
+                                    "border-radius: 3px; font-weight: bold; }"
+                                  : "QLabel { color: rgb(20,120,40); }");
+  verdict_->setVisible(!text.isEmpty());
+}
+
+QWidget* CommandsPanel::verdictLabel() const {
+  return verdict_;
+}
+
+QString CommandsPanel::envelopeVerdict() const {
+  return verdict_->isVisible() ? verdict_->text() : QString();
 }
 
 QLabel* CommandsPanel::statusLabel(protocol::CommandKind kind) {
@@ -146,9 +201,18 @@ void CommandsPanel::send(const protocol::CommandBody& body) {
 
 void CommandsPanel::refresh(const GroundSession& session) {
   last_session_ = &session;
+  reset_->setEnabled(resetAllowed(session.flightState()));
   const CommandTracker& t = session.commands();
   if (t.version() == drawn_version_) return;
   drawn_version_ = t.version();
+  if (setpoint_ticket_ != 0) {
+    // The agent took the typed target as its set-point: nothing typed any more.
+    if (const CommandRecord* r = t.find(setpoint_ticket_); r && isFinal(r->phase)) {
+      if (r->phase == CommandPhase::kAccepted || r->phase == CommandPhase::kDone)
+        target_typed_ = false;
+      setpoint_ticket_ = 0;
+    }
+  }
   for (auto& [kind, label] : status_) {
     const CommandRecord* r = t.latest(kind);
     if (!r) continue;

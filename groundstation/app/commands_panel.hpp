@@ -1,10 +1,14 @@
 #pragma once
-// Flight commands: arm/disarm, take-off (height), land, hold and the setpoint editor, each
-// with the latest answer of the agent beside it, and the command log.
+// Flight commands: arm/disarm, take-off (height), land, hold, reset (leaves the latched
+// emergency_stopped and crashed states) and the setpoint editor, each with the latest answer
+// of the agent beside it, and the command log. A target typed into the editor is checked
+// against the visibility envelope by the window (setEnvelopeVerdict).
 #include <QWidget>
 #include <functional>
+#include <optional>
 
 #include "pingpose/gs/session.hpp"
+#include "pingpose/gs/visibility.hpp"
 
 class QPushButton;
 class QDoubleSpinBox;
@@ -23,17 +27,33 @@ class CommandsPanel : public QWidget {
   Q_OBJECT
  public:
   CommandsPanel(SendFn send, ConfirmFn* confirm, QWidget* parent = nullptr);
-  // Updates the answer labels and the log from the session's command tracker.
+  // Updates the answer labels and the log from the session's command tracker, and enables
+  // Reset in the states the agent accepts it in (emergency_stopped, crashed, idle, landed).
   void refresh(const GroundSession& session);
+
+  // The target typed into the setpoint editor: set once the operator edits a field, until
+  // "From current" or until the agent accepts it as its set-point.
+  std::optional<SetpointPose> typedTarget() const;
+  // The envelope's verdict on moving the current set-point to typedTarget(): empty text
+  // hides it; refused shows it as a warning.
+  void setEnvelopeVerdict(const QString& text, bool refused);
+  QString envelopeVerdict() const;
+  QWidget* verdictLabel() const;
 
  private:
   void send(const protocol::CommandBody& body);
   QLabel* statusLabel(protocol::CommandKind kind);
+  void setEditor(const SetpointPose& pose);
 
   SendFn send_;
   ConfirmFn* confirm_;
   QDoubleSpinBox* take_off_height_ = nullptr;
   QDoubleSpinBox* sp_[4] = {};
+  QPushButton* reset_ = nullptr;
+  QLabel* verdict_ = nullptr;
+  bool target_typed_ = false;
+  bool filling_ = false;               // the editor is being set by the program, not typed
+  std::uint64_t setpoint_ticket_ = 0;  // the last set_setpoint sent from the editor
   std::map<protocol::CommandKind, QLabel*> status_;
   QListWidget* log_ = nullptr;
   std::uint64_t drawn_version_ = ~std::uint64_t{0};

@@ -48,6 +48,7 @@ GainsPanel::GainsPanel(SendFn send, QWidget* parent) : QWidget(parent), send_(st
       f->setMinimumWidth(80);
       grid->addWidget(f, a + 1, k + 1);
       fields_[a][k] = f;
+      connect(f, &QDoubleSpinBox::valueChanged, this, [this, a, k] { updateMark(a, k); });
     }
     auto* apply = new QPushButton(tr("Apply"));
     apply->setObjectName(QString("applyGains_%1").arg(protocol::toString(axis)));
@@ -137,11 +138,54 @@ void GainsPanel::setEditorGains(const GainSet& gains) {
       fields_[a][k]->setValue(get(gains.axes[static_cast<std::size_t>(a)], k));
 }
 
-void GainsPanel::setAgentGains(const GainSet& gains) {
+double GainsPanel::shown(int axis, int field, double v) const {
+  QDoubleSpinBox* f = fields_[axis][field];
+  return f->valueFromText(f->textFromValue(v));
+}
+
+void GainsPanel::updateMark(int a, int k) {
+  const double agent = get(applied_.axes[static_cast<std::size_t>(a)], k);
+  const bool marked = have_applied_ && fields_[a][k]->value() != shown(a, k, agent);
+  if (marked == marked_[a][k] && !marked) return;
+  marked_[a][k] = marked;
+  fields_[a][k]->setStyleSheet(marked ? "QDoubleSpinBox { background: #ffe08a; }" : QString());
+  fields_[a][k]->setToolTip(
+      marked ? tr("edited, not applied (the agent has %1)").arg(agent, 0, 'g', 6) : QString());
+}
+
+bool GainsPanel::isMarked(protocol::Axis axis, int field) const {
+  return marked_[static_cast<int>(axis)][field];
+}
+
+int GainsPanel::markedCount() const {
+  int n = 0;
+  for (const auto& axis : marked_)
+    for (bool m : axis) n += m;
+  return n;
+}
+
+void GainsPanel::setAgentGains(const GainSet& gains, const QString& reason) {
+  // Fields the operator edited and has not applied keep the edit (and stay marked).
+  GainSet next = gains;
+  int kept = 0;
+  if (have_applied_) {
+    for (int a = 0; a < protocol::kAxisCount; ++a)
+      for (int k = 0; k < 6; ++k)
+        if (marked_[a][k]) {
+          set(next.axes[static_cast<std::size_t>(a)], k, fields_[a][k]->value());
+          ++kept;
+        }
+  }
+  const bool changed = have_applied_ && !(applied_ == gains);
   applied_ = gains;
   have_applied_ = true;
-  setEditorGains(gains);
-  showMessage(tr("gains read from the agent's configuration"), false);
+  setEditorGains(next);
+  for (int a = 0; a < protocol::kAxisCount; ++a)
+    for (int k = 0; k < 6; ++k) updateMark(a, k);
+  QString text = changed ? tr("gains updated from the agent") : tr("gains read from the agent");
+  if (!reason.isEmpty()) text += QString(" (%1)").arg(reason);
+  if (kept > 0) text += tr("; %n edit(s) not applied yet kept, marked yellow", "", kept);
+  showMessage(text, false);
 }
 
 bool GainsPanel::applyAxis(protocol::Axis axis) {
@@ -185,12 +229,15 @@ void GainsPanel::step(double percent) {
 
 std::optional<std::string> GainsPanel::savePreset(const QString& path) {
   auto e = saveGainPreset(path.toStdString(), editorGains());
-  showMessage(e ? QString::fromStdString(*e) : tr("saved %1").arg(path), e.has_value());
+  showMessage(e ? QString::fromStdString(*e)
+                : tr("saved %1 (kp, ki, kd, I limit; also pingpose-agent --config)").arg(path),
+              e.has_value());
   return e;
 }
 
 std::optional<std::string> GainsPanel::loadPreset(const QString& path) {
-  auto g = loadGainPreset(path.toStdString());
+  // A preset has no output limits (the agent's layout): the editor's stay.
+  auto g = loadGainPreset(path.toStdString(), editorGains());
   if (!g) {
     showMessage(QString::fromStdString(g.error()), true);
     return g.error();
@@ -219,8 +266,10 @@ void GainsPanel::refresh(const GroundSession& session) {
                                   .arg(c.red())
                                   .arg(c.green())
                                   .arg(c.blue()));
-    if (r->phase == CommandPhase::kAccepted || r->phase == CommandPhase::kDone)
+    if (r->phase == CommandPhase::kAccepted || r->phase == CommandPhase::kDone) {
       applied_.axes[static_cast<std::size_t>(a)] = it->second.second;
+      for (int k = 0; k < 6; ++k) updateMark(a, k);
+    }
     it = isFinal(r->phase) ? in_flight_.erase(it) : std::next(it);
   }
 }

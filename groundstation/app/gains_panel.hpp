@@ -1,7 +1,8 @@
 #pragma once
 // Gains of the four loops: kp, ki, kd and limits per axis; apply (one acked set_gains per
 // axis), revert to the last values the agent accepted, +-percentage steps, and presets as
-// YAML files.
+// YAML files (the agent's --config layout). Fields that differ from what the agent has
+// (edited, not applied) are marked; new values from the agent never overwrite them.
 #include <QWidget>
 #include <map>
 
@@ -18,8 +19,10 @@ class GainsPanel : public QWidget {
   Q_OBJECT
  public:
   GainsPanel(SendFn send, QWidget* parent = nullptr);
-  // Takes the agent's gains (from its configuration) as the applied values and the editor's.
-  void setAgentGains(const GainSet& gains);
+  // Takes the agent's gains (from its configuration) as the applied values and into the
+  // editor, except fields the operator edited and has not applied: those keep the edit and
+  // stay marked. reason says why they came (e.g. "configuration version 3 -> 4").
+  void setAgentGains(const GainSet& gains, const QString& reason = {});
   bool hasAgentGains() const { return have_applied_; }
   GainSet editorGains() const;
   void setEditorGains(const GainSet& gains);
@@ -35,12 +38,18 @@ class GainsPanel : public QWidget {
   std::optional<std::string> savePreset(const QString& path);
   std::optional<std::string> loadPreset(const QString& path);
   void refresh(const GroundSession& session);
+  // Fields edited and not applied (editor value != the agent's), marked in the panel.
+  bool isMarked(protocol::Axis axis, int field) const;
+  int markedCount() const;
 
  signals:
   void fetchRequested();
 
  private:
   void showMessage(const QString& text, bool error);
+  void updateMark(int axis, int field);
+  // The value as the field shows it (rounded to its decimals).
+  double shown(int axis, int field, double v) const;
 
   SendFn send_;
   QDoubleSpinBox* fields_[protocol::kAxisCount][6] = {};
@@ -50,6 +59,7 @@ class GainsPanel : public QWidget {
   QLabel* message_ = nullptr;
   GainSet applied_;
   bool have_applied_ = false;
+  bool marked_[protocol::kAxisCount][6] = {};
   // ticket -> (axis, gains sent)
   std::map<std::uint64_t, std::pair<protocol::Axis, AxisGains>> in_flight_;
   std::uint64_t drawn_version_ = ~std::uint64_t{0};

@@ -1,5 +1,5 @@
 // pingpose-gs [--connect HOST:PORT] [--key FILE] [--replay FILE [--seek S] [--play]]
-//             [--record] [--screenshot FILE --screenshot-after S]
+//             [--record] [--window-size WxH] [--screenshot FILE --screenshot-after S]
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QTimer>
@@ -29,8 +29,9 @@ int main(int argc, char** argv) {
   QCommandLineOption seek_opt("seek", "Replay: start S seconds into the session.", "S", "0");
   QCommandLineOption play_opt("play", "Replay: start playing.");
   QCommandLineOption record_opt("record", "Record the session from the start.");
-  parser.addOptions(
-      {connect_opt, key_opt, replay_opt, seek_opt, play_opt, record_opt, shot_opt, after_opt});
+  QCommandLineOption size_opt("window-size", "Window size in pixels (default 1600x1000).", "WxH");
+  parser.addOptions({connect_opt, key_opt, replay_opt, seek_opt, play_opt, record_opt, size_opt,
+                     shot_opt, after_opt});
   parser.process(app);
 
   pingpose::gs::ui::MainWindowOptions options;
@@ -39,6 +40,17 @@ int main(int argc, char** argv) {
   options.connect = parser.isSet(connect_opt);
   options.record = parser.isSet(record_opt);
   pingpose::gs::ui::MainWindow window(options);
+  if (parser.isSet(size_opt)) {
+    const QStringList wh = parser.value(size_opt).split('x');
+    bool ok_w = false, ok_h = false;
+    const int w = wh.size() == 2 ? wh[0].toInt(&ok_w) : 0;
+    const int h = wh.size() == 2 ? wh[1].toInt(&ok_h) : 0;
+    if (!ok_w || !ok_h || w < 200 || h < 200) {
+      std::fprintf(stderr, "pingpose-gs: --window-size takes WxH, e.g. 1280x720\n");
+      return 2;
+    }
+    window.resize(w, h);
+  }
   window.show();
   if (parser.isSet(replay_opt)) {
     if (!window.openSession(parser.value(replay_opt))) {

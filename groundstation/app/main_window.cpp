@@ -14,10 +14,12 @@
 #include <QMessageBox>
 #include <QProgressDialog>
 #include <QPushButton>
+#include <QScrollArea>
 #include <QSettings>
 #include <QSlider>
 #include <QSplitter>
 #include <QStatusBar>
+#include <QStyle>
 #include <QTableWidget>
 #include <QTimer>
 #include <QToolBar>
@@ -27,6 +29,7 @@
 #include "gains_panel.hpp"
 #include "pingpose/gs/address.hpp"
 #include "pingpose/gs/gains.hpp"
+#include "pingpose/gs/link_health.hpp"
 #include "pingpose/gs/recording.hpp"
 #include "pingpose/protocol/auth.hpp"
 #include "plots_view.hpp"
@@ -39,7 +42,12 @@ namespace {
 
 QString flightStateText(std::optional<protocol::FlightState> s) {
   if (!s) return QObject::tr("NO STATE");
-  return QString::fromUtf8(protocol::toString(*s)).toUpper().replace('_', ' ');
+  const QString name = QString::fromUtf8(protocol::toString(*s)).toUpper().replace('_', ' ');
+  // Latched: nothing but a reset leaves the state, so say so where the operator looks.
+  if (isLatched(*s))
+    return QString("%1 <span style=\"font-size: 11pt; font-weight: normal;\">%2</span>")
+        .arg(name, QObject::tr("latched: send Reset"));
+  return name;
 }
 
 QString flightStateStyle(std::optional<protocol::FlightState> s) {
@@ -75,6 +83,17 @@ QString flightStateStyle(std::optional<protocol::FlightState> s) {
              "QLabel { background: %1; color: white; font-size: 20pt; font-weight: bold; "
              "padding: 2px 14px; border-radius: 4px; }")
       .arg(bg);
+}
+
+// A panel in a scroll area, so that its height does not set the window's minimum (the
+// window fits 1280 x 720).
+QScrollArea* scrollable(QWidget* panel, bool horizontal = true) {
+  auto* area = new QScrollArea;
+  if (!horizontal) area->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+  area->setWidget(panel);
+  area->setWidgetResizable(true);
+  area->setFrameShape(QFrame::NoFrame);
+  return area;
 }
 
 QColor severityColour(protocol::Severity s) {
@@ -199,7 +218,17 @@ void MainWindow::buildUi() {
   splitter->addWidget(right);
   splitter->setStretchFactor(0, 3);
   splitter->setStretchFactor(1, 2);
-  setCentralWidget(splitter);
+  auto* central = new QWidget;
+  auto* central_layout = new QVBoxLayout(central);
+  central_layout->setContentsMargins(0, 0, 0, 0);
+  central_layout->setSpacing(2);
+  diagnosis_label_ = new QLabel;
+  diagnosis_label_->setObjectName("linkDiagnosisLabel");
+  diagnosis_label_->setWordWrap(true);
+  diagnosis_label_->hide();
+  central_layout->addWidget(diagnosis_label_);
+  central_layout->addWidget(splitter, 1);
+  setCentralWidget(central);
 
   // --- Docks ---
   SendFn send = [this](const protocol::CommandBody& b) { return sendCommand(b); };
@@ -207,9 +236,14 @@ void MainWindow::buildUi() {
   commands_->setObjectName("commandsPanel");
   auto* commands_dock = new QDockWidget(tr("Commands"), this);
   commands_dock->setObjectName("commandsDock");
-  commands_dock->setWidget(commands_);
+  commands_scroll_ = scrollable(commands_, false);
+  commands_scroll_->setMinimumWidth(commands_->minimumSizeHint().width() +
+                                    style()->pixelMetric(QStyle::PM_ScrollBarExtent) + 2);
+  commands_dock->setWidget(commands_scroll_);
   commands_dock->setFeatures(QDockWidget::DockWidgetMovable);
   addDockWidget(Qt::LeftDockWidgetArea, commands_dock);
+  // The commands take the whole height on the left; the other docks go under the views.
+  setCorner(Qt::BottomLeftCorner, Qt::LeftDockWidgetArea);
 
   events_ = new QTableWidget(0, 3);
   events_->setObjectName("eventLog");
@@ -232,7 +266,7 @@ void MainWindow::buildUi() {
   stats_->setObjectName("statsPanel");
   auto* stats_dock = new QDockWidget(tr("Statistics"), this);
   stats_dock->setObjectName("statsDock");
-  stats_dock->setWidget(stats_);
+  stats_dock->setWidget(scrollable(stats_));
   stats_dock->setFeatures(QDockWidget::DockWidgetMovable);
   addDockWidget(Qt::BottomDockWidgetArea, stats_dock);
   splitDockWidget(events_dock, stats_dock, Qt::Horizontal);
@@ -241,16 +275,18 @@ void MainWindow::buildUi() {
   gains_->setObjectName("gainsPanel");
   auto* gains_dock = new QDockWidget(tr("Gains"), this);
   gains_dock->setObjectName("gainsDock");
-  gains_dock->setWidget(gains_);
+  gains_dock->setWidget(scrollable(gains_));
   gains_dock->setFeatures(QDockWidget::DockWidgetMovable);
   addDockWidget(Qt::BottomDockWidgetArea, gains_dock);
   tabifyDockWidget(stats_dock, gains_dock);
   stats_dock->raise();
-  resizeDocks({events_dock}, {290}, Qt::Vertical);
+  resizeDocks({events_dock}, {330}, Qt::Vertical);
   resizeDocks({events_dock, stats_dock}, {700, 900}, Qt::Horizontal);
-  resizeDocks({commands_dock}, {330}, Qt::Horizontal);
-  connect(gains_, &GainsPanel::fetchRequested, this,
-          [this] { sendCommand(protocol::GetConfigCmd{}); });
+  resizeDocks({commands_dock}, {345}, Qt::Horizontal);
+  connect(gains_, &GainsPanel::fetchRequested, this, [this] {
+    config_reason_ = tr("read from the agent");
+    sendCommand(protocol::GetConfigCmd{});
+  });
 
   // --- Status bar ---
   auto* sb = statusBar();
@@ -263,10 +299,12 @@ void MainWindow::buildUi() {
     return l;
   };
   link_label_ = add("linkStateLabel", 150);
-  rate_label_ = add("rateLabel", 110);
-  loss_label_ = add("lossLabel", 100);
-  rtt_label_ = add("rttLabel", 110);
-  heartbeat_label_ = add("heartbeatLabel", 150);
+  drops_label_ = add("agentDropsLabel", 0);
+  drops_label_->hide();
+  rate_label_ = add("rateLabel", 80);
+  loss_label_ = add("lossLabel", 80);
+  rtt_label_ = add("rttLabel", 100);
+  heartbeat_label_ = add("heartbeatLabel", 140);
   flight_label_ = new QLabel;
   flight_label_->setObjectName("flightStateLabel");
   flight_label_->setMinimumWidth(220);
@@ -306,7 +344,7 @@ bool MainWindow::connectToAgent(const QString& address, const QString& key_path)
     return false;
   }
   link_ = std::move(link);
-  config_requested_ = false;
+  config_sync_.reset();
   QSettings settings;
   settings.setValue("agent/address", QString::fromStdString(formatHostPort(*hp)));
   settings.setValue("agent/key", key_path);
@@ -359,21 +397,19 @@ void MainWindow::onFrame() {
     session_->ingest(items_);
     updateReplayBar();
   }
-  // The rig and the gains come from the agent's configuration, asked for once linked.
-  if (link_ && !config_requested_ && session_->link().state == LinkStatus::State::kConnected) {
-    config_requested_ = true;
-    sendCommand(protocol::GetConfigCmd{});
+  // The rig, the gains and the visibility envelope come from the agent's configuration,
+  // asked for at every (re)connection, agent restart and configuration change.
+  if (link_) {
+    if (auto reason = config_sync_.due(session_->link(), session_->commands())) {
+      config_reason_ = QString::fromStdString(*reason);
+      config_sync_.sent(sendCommand(protocol::GetConfigCmd{}));
+    }
   }
   if (session_->configVersion() != config_seen_ && session_->config()) {
     config_seen_ = session_->configVersion();
-    const std::string& yaml = session_->config()->yaml;
-    if (auto rig = rigFromAgentConfig(yaml)) {
-      rig_ = rig.value();
-      trajectory_->setRig(rig_);
-    }
-    if (auto g = gainsFromAgentConfig(yaml)) gains_->setAgentGains(g.value());
-    config_recorded_ = false;
+    applyConfig();
   }
+  checkTarget();
   // The agent's configuration goes into the recording's metadata too (the raw config
   // datagrams are recorded anyway; metadata is what a reader looks at first).
   if (recorder_ && !config_recorded_ && session_->config()) {
@@ -394,6 +430,72 @@ void MainWindow::onFrame() {
   gains_->refresh(*session_);
   updateEvents();
   if (frames_ % 3 == 0) updateStatusBar();
+}
+
+void MainWindow::applyConfig() {
+  const std::string& yaml = session_->config()->yaml;
+  if (auto rig = rigFromAgentConfig(yaml)) {
+    rig_ = rig.value();
+    trajectory_->setRig(rig_);
+  }
+  if (auto g = gainsFromAgentConfig(yaml)) gains_->setAgentGains(g.value(), config_reason_);
+  if (auto m = envelopeFromAgentConfig(yaml)) {
+    envelope_model_ = m.value();
+    envelope_.emplace(envelope_model_->envelope());
+  } else {
+    envelope_model_.reset();
+    envelope_.reset();
+    statusBar()->showMessage(
+        tr("visible region not shown: %1").arg(QString::fromStdString(m.error())), 15000);
+  }
+  trajectory_->setEnvelope(envelope_model_);
+  checked_.reset();
+  config_recorded_ = false;
+  config_reason_.clear();
+}
+
+void MainWindow::checkTarget() {
+  const std::optional<SetpointPose> target = commands_->typedTarget();
+  const auto& latest = session_->store().latest();
+  std::optional<SetpointPose> from;
+  if (latest)
+    from =
+        SetpointPose{Eigen::Vector3d(latest->setpoint_position_m[0], latest->setpoint_position_m[1],
+                                     latest->setpoint_position_m[2]),
+                     latest->setpoint_yaw_rad};
+  // Checked again when the target or the set-point moved (1 mm, 0.05 deg).
+  auto near = [](const std::optional<SetpointPose>& a, const std::optional<SetpointPose>& b) {
+    if (a.has_value() != b.has_value()) return false;
+    return !a || ((a->position_m - b->position_m).norm() < 1e-3 &&
+                  std::abs(std::remainder(a->yaw_rad - b->yaw_rad, 2 * M_PI)) < 1e-3);
+  };
+  if (checked_ && near(checked_->first, target) && near(checked_->second, from)) return;
+  checked_ = std::make_pair(target, from);
+  if (!target) {
+    commands_->setEnvelopeVerdict({}, false);
+    trajectory_->setTarget(std::nullopt, false);
+    return;
+  }
+  if (!envelope_ || !from) {
+    commands_->setEnvelopeVerdict(
+        envelope_ ? tr("Visible region: no set-point from the agent yet.") : QString(), false);
+    trajectory_->setTarget(target, false);
+    return;
+  }
+  const auto verdict = gs::checkTarget(*envelope_model_, *envelope_, *from, *target);
+  QString text;
+  if (!verdict)
+    text = tr("The pattern stays in view all the way from the current set-point.");
+  else if (envelope_model_->enabled)
+    text = tr("The agent would refuse this target: %1").arg(QString::fromStdString(*verdict));
+  else
+    text = tr("The pattern would leave the view (the agent's envelope check is off): %1")
+               .arg(QString::fromStdString(*verdict));
+  commands_->setEnvelopeVerdict(text, verdict.has_value());
+  // On a small screen the panel scrolls: bring the verdict into view once it is laid out.
+  QTimer::singleShot(0, this,
+                     [this] { commands_scroll_->ensureWidgetVisible(commands_->verdictLabel()); });
+  trajectory_->setTarget(target, verdict.has_value());
 }
 
 void MainWindow::updateEvents() {
@@ -437,15 +539,60 @@ void MainWindow::updateStatusBar() {
   } else if (l.state == LinkStatus::State::kLost) {
     colour = "#c81e1e";
   } else if (l.state == LinkStatus::State::kConnecting) {
-    colour = "#d9822b";
-    text = tr("connecting...");
+    // Not up yet: the diagnosis in two words (the banner above the views says the rest).
+    colour = "#c81e1e";
+    switch (l.diagnosis) {
+      case protocol::AgentLinkStatus::kNoAgent:
+        text = tr("NO AGENT");
+        break;
+      case protocol::AgentLinkStatus::kNoAnswer:
+        text = tr("NO ANSWER");
+        break;
+      case protocol::AgentLinkStatus::kKeyRejected:
+        text = tr("KEY REJECTED");
+        break;
+      case protocol::AgentLinkStatus::kStampRejected:
+        text = tr("STAMPS REFUSED");
+        break;
+      default:
+        colour = "#d9822b";
+        text = tr("connecting...");
+        break;
+    }
   }
   link_label_->setText(text);
+  QString tip = QString::fromStdString(l.diagnosis_text);
+  if (l.session_id)
+    tip += tr("\nagent session %1").arg(QString::number(*l.session_id, 16).rightJustified(16, '0'));
+  if (l.config_version) tip += tr(", configuration version %1").arg(*l.config_version);
+  link_label_->setToolTip(tip.trimmed());
   link_label_->setStyleSheet(
       QString("QLabel { font-size: 11pt; font-weight: bold; color: white; background: %1; "
               "padding: 2px 8px; border-radius: 3px; }")
           .arg(colour));
   const bool live = link_ && l.state != LinkStatus::State::kDisconnected;
+  // Why the link is not up (no agent there, another key, stamps, silence), persistently
+  // above the views while it is not.
+  const bool diagnose = live && !replay_ && l.diagnosis != protocol::AgentLinkStatus::kConnected;
+  if (diagnose) {
+    const bool connecting = l.diagnosis == protocol::AgentLinkStatus::kConnecting;
+    diagnosis_label_->setText(l.diagnosis_text.empty() ? tr("connecting...")
+                                                       : QString::fromStdString(l.diagnosis_text));
+    diagnosis_label_->setStyleSheet(
+        QString("QLabel { background: %1; color: white; font-size: 12pt; font-weight: bold; "
+                "padding: 5px 10px; border-radius: 3px; }")
+            .arg(connecting ? "#d9822b" : "#b3261e"));
+  }
+  diagnosis_label_->setVisible(diagnose);
+  // The agent's counters: what it dropped, by reason.
+  if (live && l.agent_link_stats) {
+    const std::string drops = describeDrops(*l.agent_link_stats);
+    drops_label_->setText(QString::fromStdString(drops));
+    drops_label_->setToolTip(QString::fromStdString(describeAgentCounters(*l.agent_link_stats)));
+    drops_label_->setStyleSheet(QString("QLabel { font-size: 11pt; padding: 0 6px; color: %1; }")
+                                    .arg(drops == "dropped: none" ? "#495057" : "#b35c00"));
+  }
+  drops_label_->setVisible(live && l.agent_link_stats.has_value());
   rate_label_->setText(live ? tr("%1 msg/s").arg(l.state_rate_hz, 0, 'f', 0) : tr("- msg/s"));
   loss_label_->setText(live ? tr("loss %1 %").arg(l.loss_percent, 0, 'f', 1) : tr("loss -"));
   rtt_label_->setText(live && l.rtt_ms >= 0 ? tr("RTT %1 ms").arg(l.rtt_ms, 0, 'f', 1)

@@ -8,10 +8,12 @@
 
 #include "commands_panel.hpp"
 #include "export_runner.hpp"
+#include "pingpose/gs/config_sync.hpp"
 #include "pingpose/gs/link_client.hpp"
 #include "pingpose/gs/replay_source.hpp"
 #include "pingpose/gs/reprojection.hpp"
 #include "pingpose/gs/session.hpp"
+#include "pingpose/gs/visibility.hpp"
 
 class QAction;
 class QComboBox;
@@ -21,6 +23,7 @@ class QSlider;
 class QToolBar;
 class QLineEdit;
 class QPushButton;
+class QScrollArea;
 class QTableWidget;
 class QTimer;
 
@@ -62,7 +65,10 @@ class MainWindow : public QMainWindow {
   StatsPanel* stats() const { return stats_; }
   CameraView* camera() const { return camera_; }
   TrajectoryView* trajectory() const { return trajectory_; }
+  CommandsPanel* commands() const { return commands_; }
   std::uint64_t frames() const { return frames_; }
+  // The visibility envelope from the agent's configuration (nullopt before get_config).
+  const std::optional<EnvelopeModel>& envelope() const { return envelope_model_; }
 
   // --- Recording (docs/groundstation.md, "Recording") ---
   // Starts recording into path (empty: a new gs-UTC.ppsession in the remembered session
@@ -111,6 +117,8 @@ class MainWindow : public QMainWindow {
   QString sessionFolder() const;
   void updateStatusBar();
   void updateEvents();
+  void applyConfig();
+  void checkTarget();
 
   MainWindowOptions options_;
   std::unique_ptr<GroundSession> session_;
@@ -121,7 +129,13 @@ class MainWindow : public QMainWindow {
   std::vector<TelemetryItem> items_;
   std::uint64_t frames_ = 0;
   std::uint64_t thumbnail_drawn_ = 0, config_seen_ = 0, events_seen_ = 0;
-  bool config_requested_ = false;
+  // get_config again on reconnection, agent restart and configuration change.
+  ConfigSync config_sync_;
+  QString config_reason_;  // why the latest fetch was made, for the gains panel
+  std::optional<EnvelopeModel> envelope_model_;
+  std::optional<VisibilityEnvelope> envelope_;
+  // The last target check: (target, set-point) it was made for.
+  std::optional<std::pair<std::optional<SetpointPose>, std::optional<SetpointPose>>> checked_;
 
   std::shared_ptr<session::SessionWriter> recorder_;
   QString session_path_;
@@ -147,6 +161,7 @@ class MainWindow : public QMainWindow {
   TrajectoryView* trajectory_ = nullptr;
   CameraView* camera_ = nullptr;
   CommandsPanel* commands_ = nullptr;
+  QScrollArea* commands_scroll_ = nullptr;
   GainsPanel* gains_ = nullptr;
   StatsPanel* stats_ = nullptr;
   QTableWidget* events_ = nullptr;
@@ -156,6 +171,9 @@ class MainWindow : public QMainWindow {
   QLabel* rtt_label_ = nullptr;
   QLabel* heartbeat_label_ = nullptr;
   QLabel* flight_label_ = nullptr;
+  QLabel* drops_label_ = nullptr;
+  // Why the link is not up (GroundLink::diagnose()), above the views while it is not.
+  QLabel* diagnosis_label_ = nullptr;
 };
 
 }  // namespace pingpose::gs::ui

@@ -157,7 +157,7 @@ PlotsView::Plot PlotsView::makePlot(
     const std::vector<std::tuple<QString, Series, double, QColor, bool, bool>>& graphs) {
   Plot p;
   p.plot = new QCustomPlot(parent);
-  p.plot->setMinimumHeight(120);
+  p.plot->setMinimumHeight(80);  // four plots and the controls fit a 720-pixel window
   QFont small = p.plot->font();
   small.setPointSize(9);
   p.plot->xAxis->setLabel(tr("agent time [s]"));

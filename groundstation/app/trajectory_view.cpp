@@ -11,6 +11,18 @@ namespace pingpose::gs::ui {
 namespace {
 constexpr int kTrailSegments = 6;
 const QColor kTrail(31, 119, 180);
+constexpr double kPi = 3.14159265358979323846;
+const QColor kTarget(148, 52, 170);
+const QColor kRefused(200, 20, 20);
+
+double wrapAngle(double a) {
+  return std::remainder(a, 2 * kPi);
+}
+// Degrees in (-180, 180], as the editor shows a heading towards the pattern: 180, not -180.
+double yawDegrees(double yaw_rad) {
+  const double d = wrapAngle(yaw_rad) * 180.0 / kPi;
+  return d <= -179.5 ? d + 360.0 : d;
+}
 }  // namespace
 
 TrajectoryView::TrajectoryView(QWidget* parent) : QWidget(parent) {
@@ -21,7 +33,139 @@ TrajectoryView::TrajectoryView(QWidget* parent) : QWidget(parent) {
   side_ = makeView(tr("side view (x-z)"), 2);
   layout->addWidget(top_.plot);
   layout->addWidget(side_.plot);
+  warning_ = new QCPItemText(top_.plot);
+  warning_->position->setType(QCPItemPosition::ptAxisRectRatio);
+  warning_->position->setCoords(0.02, 0.02);
+  warning_->setPositionAlignment(Qt::AlignLeft | Qt::AlignTop);
+  QFont bold = top_.plot->font();
+  bold.setPointSize(9);
+  bold.setBold(true);
+  warning_->setFont(bold);
+  warning_->setColor(Qt::white);
+  warning_->setBrush(QBrush(kRefused));
+  warning_->setPadding(QMargins(4, 2, 4, 2));
+  warning_->setText(tr("target out of view"));
+  warning_->setVisible(false);
   setRig(rig_);
+}
+
+QString TrajectoryView::title(bool top) const {
+  return (top ? top_ : side_).title->text();
+}
+
+bool TrajectoryView::targetShown() const {
+  return top_.target->dataCount() > 0;
+}
+
+void TrajectoryView::setEnvelope(const std::optional<EnvelopeModel>& model) {
+  model_ = model;
+  envelope_.reset();
+  if (model_) envelope_.emplace(model_->envelope());
+  for (View* v : {&top_, &side_}) {
+    v->grid.reset();
+    v->shade->setVisible(false);
+    v->title->setText(v->base_title);
+  }
+  drawn_version_ = ~std::uint64_t{0};
+}
+
+void TrajectoryView::setTarget(const std::optional<SetpointPose>& target, bool refused) {
+  const bool same = target_.has_value() == target.has_value() && refused == target_refused_ &&
+                    (!target || (target_->position_m == target->position_m &&
+                                 target_->yaw_rad == target->yaw_rad));
+  if (same) return;
+  target_ = target;
+  target_refused_ = refused && target.has_value();
+  drawn_version_ = ~std::uint64_t{0};
+}
+
+void TrajectoryView::drawGrid(View& v) {
+  QCPColorMapData* d = v.shade->data();
+  if (!v.grid || v.grid->margin_px.empty()) {
+    v.shade->setVisible(false);
+    v.title->setText(v.base_title);
+    return;
+  }
+  const VisibilityGrid& g = *v.grid;
+  d->setSize(g.a.count, g.b.count);
+  d->setRange(QCPRange(g.a.min, g.a.max), QCPRange(g.b.min, g.b.max));
+  const double need = model_->config.margin_px;
+  for (int j = 0; j < g.b.count; ++j)
+    for (int i = 0; i < g.a.count; ++i) {
+      const float m = g.margin_px[static_cast<std::size_t>(j) * g.a.count + i];
+      d->setCell(i, j, m >= need ? 2.0 : (m >= 0 ? 1.0 : 0.0));
+    }
+  v.shade->setDataRange(QCPRange(0, 2));
+  v.shade->setVisible(true);
+  const double fixed = std::abs(g.fixed) < 0.005 ? 0.0 : g.fixed;  // no "-0.00"
+  const QString where =
+      v.axis_b == 1 ? tr("z %1 m").arg(fixed, 0, 'f', 2) : tr("y %1 m").arg(fixed, 0, 'f', 2);
+  // Second line: the slice shaded, at the set-point (green: in view with the margin).
+  QString text = g.facing ? tr("%1\nin view at %2, facing the pattern").arg(v.base_title, where)
+                          : tr("%1\nin view at %2, yaw %3°")
+                                .arg(v.base_title, where)
+                                .arg(yawDegrees(g.yaw_rad), 0, 'f', 0);
+  if (!model_->enabled) text += tr(" (check off)");
+  v.title->setText(text);
+}
+
+void TrajectoryView::updateShading(const protocol::StateMessage* latest, bool force) {
+  if (!envelope_ || !latest) return;
+  const SetpointPose sp{
+      Eigen::Vector3d(latest->setpoint_position_m[0], latest->setpoint_position_m[1],
+                      latest->setpoint_position_m[2]),
+      latest->setpoint_yaw_rad};
+  if (!sp.position_m.allFinite() || !std::isfinite(sp.yaw_rad)) return;
+  constexpr double kMoved_m = 0.005, kTurned_rad = 0.2 * kPi / 180.0;
+  auto stale = [&](const View& v, double fixed) {
+    return !v.grid || std::abs(v.grid->fixed - fixed) > kMoved_m ||
+           (!v.grid->facing && std::abs(wrapAngle(v.grid->yaw_rad - sp.yaw_rad)) > kTurned_rad);
+  };
+  const bool top = stale(top_, sp.position_m.z()), side = stale(side_, sp.position_m.y());
+  if (!top && !side) return;
+  // While the set-point slews, at most five times a second (each grid is a few ms).
+  shading_pending_ = !force && shaded_at_.isValid() && shaded_at_.elapsed() < 200;
+  if (shading_pending_) return;
+  shaded_at_.restart();
+  if (top) {
+    top_.grid = topViewGrid(*model_, *envelope_, sp);
+    drawGrid(top_);
+  }
+  if (side) {
+    side_.grid = sideViewGrid(*model_, *envelope_, sp);
+    drawGrid(side_);
+  }
+}
+
+void TrajectoryView::drawTarget(const protocol::StateMessage* latest) {
+  for (View* v : {&top_, &side_}) {
+    v->target->data()->clear();
+    v->target_line->data()->clear();
+  }
+  warning_->setVisible(false);
+  if (!target_) return;
+  const QColor c = target_refused_ ? kRefused : kTarget;
+  for (View* v : {&top_, &side_}) {
+    const double b = target_->position_m[v->axis_b];
+    v->target->addData(target_->position_m.x(), b);
+    v->target->setScatterStyle(
+        QCPScatterStyle(QCPScatterStyle::ssStar, QPen(c, 2.5), Qt::NoBrush, 16));
+    if (latest) {
+      QPen dashed(c, 1.5, Qt::DashLine);
+      v->target_line->setPen(dashed);
+      v->target_line->addData(0, latest->setpoint_position_m[0],
+                              latest->setpoint_position_m[static_cast<std::size_t>(v->axis_b)]);
+      v->target_line->addData(1, target_->position_m.x(), b);
+    }
+  }
+  if (target_->position_m.allFinite()) {
+    top_.target->setName(tr("target"));
+    // The target's heading, as the vehicle's.
+    top_.target_line->addData(2, target_->position_m.x(), target_->position_m.y());
+    top_.target_line->addData(3, target_->position_m.x() + 0.2 * std::cos(target_->yaw_rad),
+                              target_->position_m.y() + 0.2 * std::sin(target_->yaw_rad));
+  }
+  warning_->setVisible(target_refused_);
 }
 
 TrajectoryView::View TrajectoryView::makeView(const QString& title, int axis_b) {
@@ -32,14 +176,29 @@ TrajectoryView::View TrajectoryView::makeView(const QString& title, int axis_b) 
   QFont small = v.plot->font();
   small.setPointSize(9);
   v.plot->plotLayout()->insertRow(0);
-  auto* t = new QCPTextElement(v.plot, title, small);
-  v.plot->plotLayout()->addElement(0, 0, t);
+  v.title = new QCPTextElement(v.plot, title, small);
+  v.base_title = title;
+  v.plot->plotLayout()->addElement(0, 0, v.title);
   v.plot->xAxis->setLabel("x [m]");
   v.plot->yAxis->setLabel(axis_b == 1 ? "y [m]" : "z [m]");
   for (QCPAxis* a : {v.plot->xAxis, v.plot->yAxis}) {
     a->setLabelFont(small);
     a->setTickLabelFont(small);
   }
+  // The visible region first, so that everything else is drawn over it: transparent where
+  // the pattern is out of view, amber where a ball is nearer the image edge than the
+  // envelope's margin, green where the agent would accept a set-point.
+  v.shade = new QCPColorMap(v.plot->xAxis, v.plot->yAxis);
+  QCPColorGradient gradient;
+  gradient.clearColorStops();
+  gradient.setColorStopAt(0.0, QColor(255, 255, 255, 0));
+  gradient.setColorStopAt(0.5, QColor(240, 170, 40, 45));
+  gradient.setColorStopAt(1.0, QColor(60, 170, 80, 60));
+  gradient.setLevelCount(3);
+  v.shade->setGradient(gradient);
+  v.shade->setInterpolate(false);
+  v.shade->setTightBoundary(false);
+  v.shade->setVisible(false);
   // Top view: looking down with +X right and +Y up the page. Side view: +Z up.
   for (int i = 0; i < kTrailSegments; ++i) {
     auto* c = new QCPCurve(v.plot->xAxis, v.plot->yAxis);
@@ -62,6 +221,9 @@ TrajectoryView::View TrajectoryView::makeView(const QString& title, int axis_b) 
                                              QColor(31, 119, 180), 10));
   v.heading = new QCPCurve(v.plot->xAxis, v.plot->yAxis);
   v.heading->setPen(QPen(QColor(20, 20, 20), 2));
+  v.target_line = new QCPCurve(v.plot->xAxis, v.plot->yAxis);
+  v.target = v.plot->addGraph();
+  v.target->setLineStyle(QCPGraph::lsNone);
   v.plot->setInteractions(QCP::iRangeDrag | QCP::iRangeZoom);
   return v;
 }
@@ -100,7 +262,7 @@ void TrajectoryView::fitAspect(View& v) {
   for (auto* c : v.trail)
     for (auto it = c->data()->constBegin(); it != c->data()->constEnd(); ++it)
       grow(it->key, it->value);
-  for (QCPGraph* g : {v.setpoint, v.vehicle, v.pattern})
+  for (QCPGraph* g : {v.setpoint, v.vehicle, v.pattern, v.target})
     for (auto it = g->data()->constBegin(); it != g->data()->constEnd(); ++it)
       grow(it->key, it->value);
   const double w = std::max(1, v.plot->axisRect()->width());
@@ -112,8 +274,12 @@ void TrajectoryView::fitAspect(View& v) {
 }
 
 bool TrajectoryView::refresh(const TelemetryStore& store, bool force) {
-  if (!force && store.version() == drawn_version_) return false;
+  const protocol::StateMessage* latest = store.latest() ? &*store.latest() : nullptr;
+  const bool stale = drawn_version_ == ~std::uint64_t{0};
+  if (!force && !stale && !shading_pending_ && store.version() == drawn_version_) return false;
   drawn_version_ = store.version();
+  updateShading(latest, force || stale);
+  drawTarget(latest);
   for (View* v : {&top_, &side_}) {
     for (auto* c : v->trail) c->data()->clear();
     v->setpoint->data()->clear();

@@ -2,15 +2,19 @@
 add_library(pingpose_gs_core STATIC
   src/address.cpp
   src/command_tracker.cpp
+  src/config_sync.cpp
   src/gains.cpp
   src/link_client.cpp
+  src/link_health.cpp
   src/recording.cpp
   src/replay_source.cpp
   src/reprojection.cpp
   src/session.cpp
   src/statistics.cpp
   src/telemetry_store.cpp
+  src/visibility.cpp
 )
 target_include_directories(pingpose_gs_core PUBLIC include)
-target_link_libraries(pingpose_gs_core PUBLIC pingpose_protocol pingpose_session pingpose_common Threads::Threads
+target_link_libraries(pingpose_gs_core PUBLIC pingpose_protocol pingpose_session pingpose_control
+  pingpose_common Threads::Threads
   PRIVATE yaml-cpp)

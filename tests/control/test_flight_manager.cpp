@@ -378,16 +378,22 @@ TEST(FlightManager, ACrashLatchesAndResetIsRefusedWhileFlying) {
   EXPECT_TRUE(f.fm.arm().accepted);
 }
 
+// A good pose of the vehicle resting on the floor at the default start.
+PoseInput restingPose(double z = 0.05) {
+  PoseInput pose;
+  pose.valid = true;
+  pose.confidence = 1;
+  pose.T_world_body = makeT_world_body(Eigen::Vector3d(1.6, 0, z), 0, 0, kPi);
+  return pose;
+}
+
 TEST(FlightManager, TakeOffThatCannotLeaveTheFloorTimesOutWithMotorsOff) {
   // A vehicle held on the floor (its pose stays at the start): the take-off never reaches its
   // height; today's code held full thrust for ever.
   FlightManagerConfig c;
   c.takeoff_timeout_s = 4.0;
   FlightManager fm(c);
-  PoseInput pose;
-  pose.valid = true;
-  pose.confidence = 1;
-  pose.T_world_body = makeT_world_body(Eigen::Vector3d(1.6, 0, 0.05), 0, 0, kPi);
+  PoseInput pose = restingPose();
   double t = 0;
   fm.update(t, pose, true);
   ASSERT_TRUE(fm.arm().accepted);
@@ -406,15 +412,12 @@ TEST(FlightManager, TakeOffTimeoutInTheAirLands) {
   FlightManagerConfig c;
   c.takeoff_timeout_s = 1.5;
   FlightManager fm(c);
-  PoseInput pose;
-  pose.valid = true;
-  pose.confidence = 1;
-  pose.T_world_body = makeT_world_body(Eigen::Vector3d(1.6, 0, 0.05), 0, 0, kPi);
+  PoseInput pose = restingPose();
   double t = 0;
   fm.update(t, pose, true);
   ASSERT_TRUE(fm.arm().accepted);
   ASSERT_TRUE(fm.takeOff(1.5).accepted);
-  pose.T_world_body = makeT_world_body(Eigen::Vector3d(1.6, 0, 0.5), 0, 0, kPi);
+  pose = restingPose(0.5);
   for (; t < 5.0 && fm.state() == FlightState::kTakingOff; t += kDt) fm.update(t, pose, true);
   EXPECT_EQ(fm.state(), FlightState::kLanding);
   EXPECT_NEAR(t, 1.5, 0.1);
@@ -423,10 +426,7 @@ TEST(FlightManager, TakeOffTimeoutInTheAirLands) {
 TEST(FlightManager, LinkLossOnTheFloorEndsLandedAndNeverHovering) {
   // Taking off from a floor the vehicle cannot leave, then the link goes: no hold on the floor.
   FlightManager fm;
-  PoseInput pose;
-  pose.valid = true;
-  pose.confidence = 1;
-  pose.T_world_body = makeT_world_body(Eigen::Vector3d(1.6, 0, 0.05), 0, 0, kPi);
+  PoseInput pose = restingPose();
   double t = 0;
   fm.update(t, pose, true);
   ASSERT_TRUE(fm.arm().accepted);
@@ -501,10 +501,7 @@ TEST(FlightManager, HoldOnTheFloorDuringATakeOffIsRefused) {
   // A hold before the vehicle leaves the floor would hover there for ever (no take-off
   // timeout once hovering).
   FlightManager fm;
-  PoseInput pose;
-  pose.valid = true;
-  pose.confidence = 1;
-  pose.T_world_body = makeT_world_body(Eigen::Vector3d(1.6, 0, 0.05), 0, 0, kPi);
+  PoseInput pose = restingPose();
   fm.update(0.0, pose, true);
   ASSERT_TRUE(fm.arm().accepted);
   ASSERT_TRUE(fm.takeOff(0.8).accepted);
@@ -519,10 +516,7 @@ TEST(FlightManager, TakeOffAfterAResetWaitsForAFreshSteadyPose) {
   // Poses from before a reset (the simulator's vehicle is put back elsewhere, and frames in
   // flight still show the old place) must not start a take-off.
   FlightManager fm;
-  PoseInput pose;
-  pose.valid = true;
-  pose.confidence = 1;
-  pose.T_world_body = makeT_world_body(Eigen::Vector3d(1.6, 0, 0.05), 0, 0, kPi);
+  PoseInput pose = restingPose();
   double t = 0;
   for (; t < 1.0; t += kDt) fm.update(t, pose, true);
   ASSERT_TRUE(fm.emergencyStop().accepted);

@@ -5,7 +5,16 @@ endif()
 pingpose_add_test(test_gs_core
   SOURCES test_store.cpp test_statistics.cpp test_gains.cpp test_reprojection.cpp
           test_session.cpp test_link_client.cpp test_recording.cpp test_replay.cpp
-  LIBS pingpose_gs_core)
+          test_sync.cpp test_visibility.cpp
+  LIBS pingpose_gs_core yaml-cpp)
+
+# The core against the agent's configuration code: presets load with --config, and the
+# envelope built from get_config is the agent's.
+if(TARGET pingpose_agent)
+  pingpose_add_test(test_gs_agent_config
+    SOURCES test_agent_config.cpp
+    LIBS pingpose_gs_core pingpose_agent)
+endif()
 
 # The widgets alone (QtTest, offscreen).
 if(TARGET pingpose_gs_gui)
@@ -22,6 +31,13 @@ if(TARGET pingpose_gs_gui)
     target_link_libraries(test_gs_replay PRIVATE pingpose_gs_gui Qt6::Test)
     add_test(NAME test_gs_replay COMMAND test_gs_replay)
     set_tests_properties(test_gs_replay PROPERTIES TIMEOUT 60
+      ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+    # The window against a small agent link on loopback (test_agent.hpp): link diagnostics,
+    # latched states and reset, two windows in sync, the visible region.
+    add_executable(test_gs_link_gui test_link_gui.cpp)
+    target_link_libraries(test_gs_link_gui PRIVATE pingpose_gs_gui Qt6::Test)
+    add_test(NAME test_gs_link_gui COMMAND test_gs_link_gui)
+    set_tests_properties(test_gs_link_gui PROPERTIES TIMEOUT 120
       ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
   endif()
 endif()

@@ -150,7 +150,17 @@ void GuiTest::flightWithTheAgent() {
   QTest::mouseClick(child<QPushButton>(w, "applyGains_thrust"), Qt::LeftButton);
   QTRY_VERIFY_WITH_TIMEOUT(child<QLabel>(w, "gainStatus_thrust")->text().startsWith("accepted"),
                            5000);
-  QCOMPARE(w.gains()->appliedGains()[protocol::Axis::kThrust].kp, kp * 1.1);
+  // (The agent's value is the float the link carried; it comes back with the next get_config,
+  // fetched because the agent's configuration version moved.)
+  QVERIFY(std::abs(w.gains()->appliedGains()[protocol::Axis::kThrust].kp - kp * 1.1) < 1e-5);
+  QTRY_VERIFY_WITH_TIMEOUT(w.session().link().config_version.value_or(0) >= 1, 5000);
+  QTRY_VERIFY_WITH_TIMEOUT(
+      child<QLabel>(w, "gainsMessage")->text().contains("configuration version"), 5000);
+  QCOMPARE(w.gains()->markedCount(), 0);
+  // The visible region is shaded at the hover's set-point, from the agent's configuration.
+  QVERIFY(w.envelope().has_value());
+  QTRY_VERIFY_WITH_TIMEOUT(w.trajectory()->topGrid() != nullptr, 5000);
+  QVERIFY(w.trajectory()->topGrid()->marginAt(1.6, 0.0) >= w.envelope()->config.margin_px);
 
   // Statistics over the hover so far.
   QTRY_VERIFY_WITH_TIMEOUT(
@@ -160,13 +170,23 @@ void GuiTest::flightWithTheAgent() {
   QTest::mouseClick(child<QPushButton>(w, "landButton"), Qt::LeftButton);
   QTRY_COMPARE_WITH_TIMEOUT(flightState(w), QString("LANDED"), 30000);
 
-  // The emergency stop shortcut works from anywhere in the window and is acked.
+  // The emergency stop shortcut works from anywhere in the window and is acked; the state
+  // latches until Reset.
   QTest::keyClick(&w, Qt::Key_F12);
   QTRY_VERIFY_WITH_TIMEOUT(
       w.session().commands().latest(protocol::CommandKind::kEmergencyStop) != nullptr &&
           w.session().commands().latest(protocol::CommandKind::kEmergencyStop)->phase ==
               CommandPhase::kAccepted,
       5000);
+  QTRY_VERIFY_WITH_TIMEOUT(flightState(w).contains("EMERGENCY STOPPED"), 5000);
+  QVERIFY(flightState(w).contains("latched: send Reset"));
+  QPushButton* reset = child<QPushButton>(w, "resetButton");
+  QTRY_VERIFY_WITH_TIMEOUT(reset->isEnabled(), 2000);
+  QTest::mouseClick(reset, Qt::LeftButton);
+  QTRY_VERIFY2_WITH_TIMEOUT(child<QLabel>(w, "status_reset")->text().startsWith("accepted") ||
+                                child<QLabel>(w, "status_reset")->text().startsWith("done"),
+                            qPrintable(child<QLabel>(w, "status_reset")->text()), 5000);
+  QTRY_COMPARE_WITH_TIMEOUT(flightState(w), QString("IDLE"), 5000);
 
   // Link loss shows in the status bar within 3 s.
   agent_.kill();

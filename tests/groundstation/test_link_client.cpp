@@ -3,7 +3,9 @@
 // conditions, never fixed sleeps.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <chrono>
+
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -156,6 +158,20 @@ TEST(LinkClient, RefusesAnUnusableKeyFile) {
   ASSERT_TRUE(e);
   EXPECT_NE(e->find(path.string()), std::string::npos) << *e;
   std::filesystem::remove(path);
+}
+
+TEST(LinkClient, NeverCreatesAKeyFile) {
+  // Only the agent creates the key; a mistyped path is an error naming it.
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("pingpose_gs_missing_" + std::to_string(::getpid()) + ".key");
+  std::filesystem::remove(path);
+  LinkClientConfig c;
+  c.key_path = path.string();
+  LinkClient client(c);
+  const auto e = client.start();
+  ASSERT_TRUE(e);
+  EXPECT_NE(e->find(path.string()), std::string::npos) << *e;
+  EXPECT_FALSE(std::filesystem::exists(path));
 }
 
 }  // namespace

@@ -8,7 +8,9 @@
 
 #include "commands_panel.hpp"
 #include "gains_panel.hpp"
+#include "pingpose/gs/link_health.hpp"
 #include "plots_view.hpp"
+#include "trajectory_view.hpp"
 
 using namespace pingpose;
 using namespace pingpose::gs;
@@ -30,6 +32,9 @@ class WidgetsTest : public QObject {
   void plotsFollowTheWindowAndPause();
   void gainsStepRevertAndPresets();
   void commandsAskBeforeArmingAndTakeOff();
+  void gainsKeepUnappliedEditsWhenTheAgentChanges();
+  void resetFollowsTheFlightState();
+  void trajectoryShadesTheVisibleRegion();
 };
 
 void WidgetsTest::plotsFollowTheWindowAndPause() {
@@ -139,6 +144,117 @@ void WidgetsTest::commandsAskBeforeArmingAndTakeOff() {
   QCOMPARE(asked.size(), 3);
   QCOMPARE(sent.size(), std::size_t{2});
   QVERIFY(std::holds_alternative<protocol::LandCmd>(sent[1]));
+}
+
+void WidgetsTest::gainsKeepUnappliedEditsWhenTheAgentChanges() {
+  ui::GainsPanel panel([](const protocol::CommandBody&) { return std::uint64_t{1}; });
+  GainSet g;
+  for (int a = 0; a < protocol::kAxisCount; ++a)
+    g.axes[static_cast<std::size_t>(a)] = {1.0 + a, 0.5, 0.25, -1, 1, 0.1};
+  panel.setAgentGains(g);
+  QCOMPARE(panel.markedCount(), 0);
+  panel.findChild<QDoubleSpinBox*>("gain_yaw_1")->setValue(0.7);  // yaw ki, not applied
+  QVERIFY(panel.isMarked(protocol::Axis::kYaw, 1));
+  QVERIFY(panel.findChild<QDoubleSpinBox*>("gain_yaw_1")->toolTip().contains("not applied"));
+  // The agent changed roll kp and yaw ki meanwhile (another ground station).
+  GainSet agent = g;
+  agent[protocol::Axis::kRoll].kp = 1.25;
+  agent[protocol::Axis::kYaw].ki = 0.6;
+  panel.setAgentGains(agent, "configuration version 1 -> 2");
+  QCOMPARE(panel.editorGains()[protocol::Axis::kRoll].kp, 1.25);
+  QCOMPARE(panel.editorGains()[protocol::Axis::kYaw].ki, 0.7);  // the edit stays
+  QVERIFY(panel.isMarked(protocol::Axis::kYaw, 1));
+  QCOMPARE(panel.markedCount(), 1);
+  QCOMPARE(panel.appliedGains(), agent);
+  QVERIFY(panel.findChild<QLabel*>("gainsMessage")->text().contains("1 edit"));
+  // Editing back to the agent's value clears the mark.
+  panel.findChild<QDoubleSpinBox*>("gain_yaw_1")->setValue(0.6);
+  QCOMPARE(panel.markedCount(), 0);
+
+  // Presets carry no output limits: loading keeps the editor's.
+  QTemporaryDir dir;
+  GainSet other = agent;
+  other[protocol::Axis::kThrust].kp = 7;
+  other[protocol::Axis::kThrust].output_max = 9;
+  QVERIFY(!saveGainPreset(dir.filePath("p.yaml").toStdString(), other));
+  QVERIFY(!panel.loadPreset(dir.filePath("p.yaml")));
+  QCOMPARE(panel.editorGains()[protocol::Axis::kThrust].kp, 7.0);
+  QCOMPARE(panel.editorGains()[protocol::Axis::kThrust].output_max, 1.0);
+  QVERIFY(panel.isMarked(protocol::Axis::kThrust, 0));
+}
+
+void WidgetsTest::resetFollowsTheFlightState() {
+  std::vector<protocol::CommandBody> sent;
+  ui::ConfirmFn confirm = [](const QString&, const QString&) { return true; };
+  ui::CommandsPanel panel(
+      [&](const protocol::CommandBody& b) {
+        sent.push_back(b);
+        return std::uint64_t{1};
+      },
+      &confirm);
+  auto* reset = panel.findChild<QPushButton*>("resetButton");
+  QVERIFY(reset);
+  GroundSession session;
+  panel.refresh(session);
+  QVERIFY(!reset->isEnabled());  // no state yet
+  using FS = protocol::FlightState;
+  for (FS fs : {FS::kEmergencyStopped, FS::kCrashed, FS::kIdle, FS::kLanded, FS::kArmed,
+                FS::kHovering, FS::kFailsafe}) {
+    protocol::StateMessage s = sample(static_cast<std::uint64_t>(fs) + 1);
+    s.flight_state = fs;
+    session.ingest(s);
+    panel.refresh(session);
+    QCOMPARE(reset->isEnabled(), resetAllowed(fs));
+  }
+  session.ingest([] {
+    protocol::StateMessage s = sample(20);
+    s.flight_state = FS::kCrashed;
+    return s;
+  }());
+  panel.refresh(session);
+  QTest::mouseClick(reset, Qt::LeftButton);
+  QCOMPARE(sent.size(), std::size_t{1});
+  QVERIFY(std::holds_alternative<protocol::ResetCmd>(sent[0]));
+}
+
+void WidgetsTest::trajectoryShadesTheVisibleRegion() {
+  ui::TrajectoryView view;
+  view.resize(640, 300);
+  view.show();
+  TelemetryStore store;
+  protocol::StateMessage s = sample(1);
+  s.setpoint_yaw_rad = 3.14159265358979323846;
+  store.add(s);
+  QVERIFY(view.refresh(store));
+  QVERIFY(view.topGrid() == nullptr);  // no envelope yet: nothing shaded
+  view.setEnvelope(EnvelopeModel{});
+  QVERIFY(view.refresh(store));
+  QVERIFY(view.topGrid() && view.sideGrid());
+  QCOMPARE(view.topGrid()->fixed, 0.8);
+  QCOMPARE(view.sideGrid()->fixed, 0.0);
+  QVERIFY(view.topGrid()->marginAt(1.6, 0.0) >= EnvelopeConfig{}.margin_px);
+  QVERIFY(view.topGrid()->marginAt(0.6, 2.5) < 0);
+  QVERIFY(view.title(true).contains("z 0.80 m, yaw 180"));
+  // The set-point climbs: the top view follows its height.
+  s = sample(2);
+  s.setpoint_position_m = {1.6, 0.2, 1.3};
+  s.setpoint_yaw_rad = 3.14159265358979323846;
+  store.add(s);
+  QVERIFY(view.refresh(store, true));
+  QCOMPARE(view.topGrid()->fixed, 1.3);
+  QCOMPARE(view.sideGrid()->fixed, 0.2);
+  QVERIFY(!view.targetShown());
+  view.setTarget(SetpointPose{Eigen::Vector3d(1.4, 1.5, 1.0), 3.1}, true);
+  QVERIFY(view.refresh(store));
+  QVERIFY(view.targetShown() && view.targetRefused());
+  view.setTarget(std::nullopt, false);
+  QVERIFY(view.refresh(store));
+  QVERIFY(!view.targetShown());
+  if (const char* shot = std::getenv("PINGPOSE_GS_TRAJECTORY_SCREENSHOT")) {
+    view.setTarget(SetpointPose{Eigen::Vector3d(1.4, 1.5, 1.0), 3.1}, true);
+    view.refresh(store, true);
+    QVERIFY(view.grab().save(shot));
+  }
 }
 
 QTEST_MAIN(WidgetsTest)

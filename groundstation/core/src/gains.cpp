@@ -12,8 +12,6 @@ namespace pingpose::gs {
 
 namespace {
 
-constexpr const char* kKeys[] = {"kp", "ki", "kd", "output_min", "output_max", "integral_limit"};
-
 double* field(AxisGains& g, int k) {
   switch (k) {
     case 0:
@@ -105,50 +103,105 @@ Result<GainSet> gainsFromAgentConfig(const std::string& yaml) {
 std::string gainsToPresetYaml(const GainSet& gains) {
   std::ostringstream os;
   os.precision(9);
-  os << "# pingpose-gs gain preset: the four PID loops (PROTOCOL.md 5.5 for units)\n";
+  os << "# pingpose-gs gain preset (PROTOCOL.md 5.5 for units); also a partial agent\n"
+        "# configuration: pingpose-agent --config THIS_FILE\n"
+        "control:\n";
   for (int a = 0; a < protocol::kAxisCount; ++a) {
-    AxisGains g = gains.axes[a];
-    os << protocol::toString(static_cast<protocol::Axis>(a)) << ":\n";
-    for (int k = 0; k < 6; ++k) os << "  " << kKeys[k] << ": " << *field(g, k) << "\n";
+    const AxisGains& g = gains.axes[static_cast<std::size_t>(a)];
+    os << "  " << protocol::toString(static_cast<protocol::Axis>(a)) << ":\n"
+       << "    kp: " << g.kp << "\n"
+       << "    ki: " << g.ki << "\n"
+       << "    kd: " << g.kd << "\n"
+       << "    integral_limit: " << g.integral_limit << "\n";
   }
   return os.str();
 }
 
-Result<GainSet> gainsFromPresetYaml(const std::string& yaml) {
-  GainSet out;
+namespace {
+
+using GainsResult = Result<GainSet>;
+
+// Every key of node must be in known; the message names the first one that is not.
+std::optional<std::string> unknownKey(const YAML::Node& node, const std::set<std::string>& known,
+                                      const std::string& prefix) {
+  for (const auto& kv : node) {
+    const std::string key = kv.first.as<std::string>();
+    if (!known.count(key)) return "gain preset: unknown key '" + prefix + key + "'";
+  }
+  return std::nullopt;
+}
+
+// The axes of either layout: each names its keys (aliases: an old name of the same field,
+// read on load only).
+struct KeySpec {
+  const char* name;
+  int field;  // index for field()
+  const char* alias = nullptr;
+};
+
+GainsResult readAxes(const YAML::Node& axes, const std::string& prefix,
+                     std::initializer_list<KeySpec> keys, GainSet out) {
+  std::set<std::string> axis_names;
+  for (int a = 0; a < protocol::kAxisCount; ++a)
+    axis_names.insert(protocol::toString(static_cast<protocol::Axis>(a)));
+  if (auto e = unknownKey(axes, axis_names, prefix)) return GainsResult::failure(*e);
+  std::set<std::string> known;
+  for (const KeySpec& k : keys) {
+    known.insert(k.name);
+    if (k.alias) known.insert(k.alias);
+  }
+  for (int a = 0; a < protocol::kAxisCount; ++a) {
+    const std::string name = prefix + protocol::toString(static_cast<protocol::Axis>(a));
+    const YAML::Node n = axes[protocol::toString(static_cast<protocol::Axis>(a))];
+    if (!n || !n.IsMap()) return GainsResult::failure("gain preset: missing " + name);
+    if (auto e = unknownKey(n, known, name + ".")) return GainsResult::failure(*e);
+    for (const KeySpec& k : keys) {
+      const char* key = k.name;
+      if (!n[k.name] && k.alias && n[k.alias]) key = k.alias;
+      if (n[k.name] && k.alias && n[k.alias])
+        return GainsResult::failure("gain preset: " + name + ": both " + k.name + " and " +
+                                    k.alias);
+      if (!n[key]) return GainsResult::failure("gain preset: missing " + name + "." + k.name);
+      try {
+        *field(out.axes[static_cast<std::size_t>(a)], k.field) = n[key].as<double>();
+      } catch (const YAML::Exception&) {
+        return GainsResult::failure("gain preset: " + name + "." + key + ": not a number");
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+Result<GainSet> gainsFromPresetYaml(const std::string& yaml, const GainSet& base) {
+  GainsResult out = GainsResult::failure("gain preset: empty");
   try {
     const YAML::Node root = YAML::Load(yaml);
-    if (!root.IsMap()) return Result<GainSet>::failure("gain preset: expected a mapping");
-    for (const auto& kv : root) {
-      const std::string key = kv.first.as<std::string>();
-      if (!protocol::axisFromString(key))
-        return Result<GainSet>::failure("gain preset: unknown key '" + key + "'");
-    }
-    for (int a = 0; a < protocol::kAxisCount; ++a) {
-      const std::string name = protocol::toString(static_cast<protocol::Axis>(a));
-      const YAML::Node n = root[name];
-      if (!n || !n.IsMap()) return Result<GainSet>::failure("gain preset: missing " + name);
-      std::set<std::string> known(std::begin(kKeys), std::end(kKeys));
-      for (const auto& kv : n) {
-        const std::string key = kv.first.as<std::string>();
-        if (!known.count(key))
-          return Result<GainSet>::failure("gain preset: unknown key '" + name + "." + key + "'");
-      }
-      for (int k = 0; k < 6; ++k) {
-        if (!n[kKeys[k]])
-          return Result<GainSet>::failure("gain preset: missing " + name + "." + kKeys[k]);
-        try {
-          *field(out.axes[a], k) = n[kKeys[k]].as<double>();
-        } catch (const YAML::Exception&) {
-          return Result<GainSet>::failure("gain preset: " + name + "." + kKeys[k] +
-                                          ": not a number");
-        }
-      }
+    if (!root.IsMap()) return GainsResult::failure("gain preset: expected a mapping");
+    if (root["control"]) {
+      // The agent's layout: control.<axis>.{kp, ki, kd, integral_limit}.
+      if (auto e = unknownKey(root, {"control"}, "")) return GainsResult::failure(*e);
+      if (!root["control"].IsMap())
+        return GainsResult::failure("gain preset: control: expected a mapping");
+      out = readAxes(root["control"], "control.",
+                     {{"kp", 0}, {"ki", 1}, {"kd", 2}, {"integral_limit", 5}}, base);
+    } else {
+      // The old layout: <axis>.{kp, ki, kd, output_min, output_max, integrator_limit}.
+      out = readAxes(root, "",
+                     {{"kp", 0},
+                      {"ki", 1},
+                      {"kd", 2},
+                      {"output_min", 3},
+                      {"output_max", 4},
+                      {"integrator_limit", 5, "integral_limit"}},
+                     base);
     }
   } catch (const YAML::Exception& e) {
-    return Result<GainSet>::failure(std::string("gain preset: ") + e.what());
+    return GainsResult::failure(std::string("gain preset: ") + e.what());
   }
-  if (auto e = out.validate()) return Result<GainSet>::failure("gain preset: " + *e);
+  if (!out) return out;
+  if (auto e = out.value().validate()) return GainsResult::failure("gain preset: " + *e);
   return out;
 }
 
@@ -162,12 +215,12 @@ std::optional<std::string> saveGainPreset(const std::string& path, const GainSet
   return std::nullopt;
 }
 
-Result<GainSet> loadGainPreset(const std::string& path) {
+Result<GainSet> loadGainPreset(const std::string& path, const GainSet& base) {
   std::ifstream f(path);
   if (!f) return Result<GainSet>::failure(path + ": cannot be read");
   std::ostringstream ss;
   ss << f.rdbuf();
-  auto r = gainsFromPresetYaml(ss.str());
+  auto r = gainsFromPresetYaml(ss.str(), base);
   if (!r) return Result<GainSet>::failure(path + ": " + r.error());
   return r;
 }

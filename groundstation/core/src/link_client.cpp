@@ -38,7 +38,7 @@ std::optional<std::string> LinkClient::start() {
   if (auto e = config_.validate()) return e;
   const std::string key_path =
       config_.key_path.empty() ? protocol::defaultKeyPath() : config_.key_path;
-  auto key = protocol::loadOrCreateKeyFile(key_path);
+  auto key = protocol::loadKeyFile(key_path);
   if (!key) return key.error();
 
   io_ = std::make_unique<boost::asio::io_context>();
@@ -77,6 +77,7 @@ std::optional<std::string> LinkClient::start() {
   last_status_ = {};
   LinkStatus connecting;
   connecting.state = LinkStatus::State::kConnecting;
+  connecting.diagnosis_text = link_->diagnose().text;
   queue_.push(connecting);
   running_ = true;
   scheduleTick();
@@ -112,6 +113,15 @@ void LinkClient::publishStatus() {
   status.since_heartbeat_s = s.since_agent_heartbeat_s;
   status.simulating = s.agent_heartbeat && s.agent_heartbeat->simulating;
   status.states_received = s.states_received;
+  const protocol::AgentDiagnosis d = link_->diagnose();
+  status.diagnosis = d.status;
+  status.diagnosis_text = d.text;
+  status.session_id = s.session_id;
+  if (s.agent_heartbeat) {
+    status.config_version = s.agent_heartbeat->config_version;
+    status.agent_flight_state = s.agent_heartbeat->flight_state;
+  }
+  status.agent_link_stats = s.agent_link_stats;
   queue_.push(status);
 }
 

@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
+#include <stdexcept>
 
 namespace pingpose::gs {
 
@@ -19,6 +20,50 @@ bool readVector3(const YAML::Node& node, Eigen::Vector3d* out) {
   return true;
 }
 
+double number(const YAML::Node& node, const char* key, const std::string& path) {
+  if (!node[key]) throw std::runtime_error(path + key + ": missing");
+  try {
+    return node[key].as<double>();
+  } catch (const YAML::Exception&) {
+    throw std::runtime_error(path + key + ": not a number");
+  }
+}
+
+CameraModel resolvedCamera(const YAML::Node& n) {
+  const std::string path = "resolved.camera.";
+  CameraModel m;
+  m.width_px = static_cast<int>(number(n, "width_px", path));
+  m.height_px = static_cast<int>(number(n, "height_px", path));
+  m.fx_px = number(n, "fx_px", path);
+  m.fy_px = number(n, "fy_px", path);
+  m.cx_px = number(n, "cx_px", path);
+  m.cy_px = number(n, "cy_px", path);
+  m.distortion = {};
+  m.num_distortion = 0;
+  if (const YAML::Node d = n["distortion"]) {
+    if (!d.IsSequence() || d.size() > m.distortion.size())
+      throw std::runtime_error(path + "distortion: expected a list of at most 8 numbers");
+    for (std::size_t i = 0; i < d.size(); ++i) m.distortion[i] = d[i].as<double>();
+    m.num_distortion = static_cast<int>(d.size());
+  }
+  if (auto e = m.validate()) throw std::runtime_error("resolved.camera: " + *e);
+  return m;
+}
+
+Pattern resolvedPattern(const YAML::Node& n) {
+  Pattern p;
+  p.ball_diameter_m = number(n, "ball_diameter_m", "resolved.pattern.");
+  const YAML::Node markers = n["markers"];
+  if (!markers || !markers.IsMap())
+    throw std::runtime_error("resolved.pattern.markers: expected {L, M, R, S}");
+  for (std::size_t i = 0; i < 4; ++i)
+    if (!readVector3(markers[kMarkerNames[i]], &p.markers_m[i]))
+      throw std::runtime_error(std::string("resolved.pattern.markers.") + kMarkerNames[i] +
+                               ": expected [x, y, z]");
+  if (auto e = p.validate()) throw std::runtime_error("resolved.pattern: " + *e);
+  return p;
+}
+
 }  // namespace
 
 std::array<Eigen::Vector3d, 4> RigModel::markersWorld() const {
@@ -32,6 +77,12 @@ Result<RigModel> rigFromAgentConfig(const std::string& yaml) {
   RigModel rig;
   try {
     const YAML::Node root = YAML::Load(yaml);
+    // What the agent loaded (get_config's resolved section), whatever files this host has.
+    const YAML::Node resolved = root["resolved"];
+    const bool resolved_camera = resolved && resolved["camera"];
+    const bool resolved_pattern = resolved && resolved["pattern"];
+    if (resolved_camera) rig.camera = resolvedCamera(resolved["camera"]);
+    if (resolved_pattern) rig.pattern = resolvedPattern(resolved["pattern"]);
     if (const YAML::Node mount = root["mount"]) {
       if (mount["position_body_m"] &&
           !readVector3(mount["position_body_m"], &rig.mount.position_body_m))
@@ -42,7 +93,7 @@ Result<RigModel> rigFromAgentConfig(const std::string& yaml) {
       if (pattern["origin_world_m"] &&
           !readVector3(pattern["origin_world_m"], &rig.placement.origin_world_m))
         return Result<RigModel>::failure("pattern.origin_world_m: expected [x, y, z]");
-      if (pattern["file"]) {
+      if (!resolved_pattern && pattern["file"]) {
         const std::string file = pattern["file"].as<std::string>();
         if (!file.empty() && std::filesystem::exists(file)) {
           auto p = loadPatternFile(file);
@@ -51,7 +102,7 @@ Result<RigModel> rigFromAgentConfig(const std::string& yaml) {
         }
       }
     }
-    if (const YAML::Node camera = root["camera"]) {
+    if (const YAML::Node camera = root["camera"]; camera && !resolved_camera) {
       if (camera["calibration_file"]) {
         const std::string file = camera["calibration_file"].as<std::string>();
         if (!file.empty() && std::filesystem::exists(file)) {
@@ -62,6 +113,8 @@ Result<RigModel> rigFromAgentConfig(const std::string& yaml) {
       }
     }
   } catch (const YAML::Exception& e) {
+    return Result<RigModel>::failure(std::string("agent configuration: ") + e.what());
+  } catch (const std::runtime_error& e) {
     return Result<RigModel>::failure(std::string("agent configuration: ") + e.what());
   }
   if (auto e = rig.mount.validate()) return Result<RigModel>::failure(*e);

@@ -116,6 +116,15 @@ void GroundSession::ingest(const TelemetryItem& item) {
             else if (v.state == LinkStatus::State::kDisconnected)
               logLocal(protocol::Severity::kInfo, "disconnected");
           }
+          // Why the link does not come up (a wrong key, stamps, nothing listening), once per
+          // change; a lost link is said above.
+          using D = protocol::AgentLinkStatus;
+          if (v.diagnosis != link_.diagnosis && v.diagnosis != D::kConnecting &&
+              v.diagnosis != D::kConnected && v.diagnosis != D::kLost &&
+              v.state != LinkStatus::State::kDisconnected)
+            logLocal(protocol::Severity::kError, v.diagnosis_text);
+          if (v.session_id && link_.session_id && *v.session_id != *link_.session_id)
+            logLocal(protocol::Severity::kWarning, "the agent restarted (new session)");
           link_ = v;
         }
       },
@@ -137,7 +146,7 @@ const protocol::StateMessage* GroundSession::stateNear(std::uint64_t time_us) co
 
 std::optional<protocol::FlightState> GroundSession::flightState() const {
   if (store_.latest()) return store_.latest()->flight_state;
-  return std::nullopt;
+  return link_.agent_flight_state;
 }
 
 }  // namespace pingpose::gs

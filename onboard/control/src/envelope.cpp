@@ -128,17 +128,9 @@ VisibilityEnvelope::Worst VisibilityEnvelope::worst(const Eigen::Vector3d& p, do
   Worst w;
   if (invalid_ || !p.allFinite() || !std::isfinite(yaw)) return w;
   w.margin_px = 1e300;
-  // Everything in the yaw-less body-aligned frame at p: rotate world offsets by -yaw.
-  const double c = std::cos(yaw), s = std::sin(yaw);
-  auto unyaw = [&](const Eigen::Vector3d& v) {
-    return Eigen::Vector3d(c * v.x() + s * v.y(), -s * v.x() + c * v.y(), v.z());
-  };
-  std::array<Eigen::Vector3d, 4> balls;
-  for (int i = 0; i < 4; ++i) balls[i] = unyaw(balls_world_m_[i] - p);
-  const Eigen::Vector3d board = unyaw(board_origin_world_m_ - p);
-  const Eigen::Vector3d normal = unyaw(board_normal_world_);
+  const Scene sc = scene(p, yaw);
   for (int k = 0, n = level_only ? 1 : attitudes_; k < n; ++k)
-    takeAttitude(R_level_camera_[k], camera_level_m_[k], balls, board, normal, k, &w);
+    takeAttitude(R_level_camera_[k], camera_level_m_[k], sc, k, &w);
   // Beyond the operating range: out of view, by 100 px per metre too far (monotone, for the
   // searches of a fix).
   const double range = (balls_centre_world_m_ - p).norm();
@@ -150,10 +142,24 @@ VisibilityEnvelope::Worst VisibilityEnvelope::worst(const Eigen::Vector3d& p, do
   return w;
 }
 
+VisibilityEnvelope::Scene VisibilityEnvelope::scene(const Eigen::Vector3d& p, double yaw) const {
+  // Rotate world offsets from p by -yaw.
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  auto unyaw = [&](const Eigen::Vector3d& v) {
+    return Eigen::Vector3d(c * v.x() + s * v.y(), -s * v.x() + c * v.y(), v.z());
+  };
+  Scene sc;
+  for (int i = 0; i < 4; ++i) sc.balls[i] = unyaw(balls_world_m_[i] - p);
+  sc.board = unyaw(board_origin_world_m_ - p);
+  sc.normal = unyaw(board_normal_world_);
+  return sc;
+}
+
 void VisibilityEnvelope::takeAttitude(const Eigen::Matrix3d& R, const Eigen::Vector3d& cam,
-                                      const std::array<Eigen::Vector3d, 4>& balls,
-                                      const Eigen::Vector3d& board, const Eigen::Vector3d& normal,
-                                      int k, Worst* w) const {
+                                      const Scene& sc, int k, Worst* w) const {
+  const auto& balls = sc.balls;
+  const Eigen::Vector3d& board = sc.board;
+  const Eigen::Vector3d& normal = sc.normal;
   const double r = ball_radius_m_;
   const double u_max = camera_.width_px - 0.5, v_max = camera_.height_px - 0.5;
   const bool distorted = camera_.hasDistortion();
@@ -198,24 +204,18 @@ VisibilityEnvelope::Worst VisibilityEnvelope::worstMoving(const Eigen::Vector3d&
   Worst w;
   if (invalid_ || !p.allFinite() || !std::isfinite(yaw) || !dir.allFinite()) return w;
   w.margin_px = 1e300;
-  const double c = std::cos(yaw), s = std::sin(yaw);
-  auto unyaw = [&](const Eigen::Vector3d& v) {
-    return Eigen::Vector3d(c * v.x() + s * v.y(), -s * v.x() + c * v.y(), v.z());
-  };
-  std::array<Eigen::Vector3d, 4> balls;
-  for (int i = 0; i < 4; ++i) balls[i] = unyaw(balls_world_m_[i] - p);
-  const Eigen::Vector3d board = unyaw(board_origin_world_m_ - p);
-  const Eigen::Vector3d normal = unyaw(board_normal_world_);
+  const Scene sc = scene(p, yaw);
   // Thrust tilted along the motion in the body frame (FLU): forward needs nose down (+pitch),
   // leftward needs the right side up (-roll); braking the opposite.
-  const Eigen::Vector3d d = unyaw(Eigen::Vector3d(dir.x(), dir.y(), 0.0));
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  const Eigen::Vector3d d(c * dir.x() + s * dir.y(), -s * dir.x() + c * dir.y(), 0.0);
   const double t = config_.move_tilt_rad;
   for (int j = 0; j < 2; ++j) {
     const double sign = j == 0 ? 1.0 : -1.0;
     const Eigen::Matrix3d R_tilt = fromRollPitchYaw(-sign * t * d.y(), sign * t * d.x(), 0.0);
     R_moving_camera_[static_cast<std::size_t>(j)] = R_tilt * T_body_camera_.linear();
     takeAttitude(R_moving_camera_[static_cast<std::size_t>(j)],
-                 R_tilt * T_body_camera_.translation(), balls, board, normal, 5 + j, &w);
+                 R_tilt * T_body_camera_.translation(), sc, 5 + j, &w);
   }
   if (!(w.margin_px >= kFloorMarginPx)) w.margin_px = kFloorMarginPx;
   return w;

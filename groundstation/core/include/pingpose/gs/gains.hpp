@@ -37,13 +37,17 @@ struct GainSet {
 // feed-forward mass_kg * gravity_m_s2 (thrust), which is how the controller clips them.
 Result<GainSet> gainsFromAgentConfig(const std::string& yaml);
 
-// Preset files: {roll: {kp, ki, kd, output_min, output_max, integral_limit}, pitch: ...,
-// yaw: ..., thrust: ...}. Every axis and key is required; unknown keys are refused.
+// Preset files, in the layout the agent reads as --config (a partial configuration):
+//   control: {roll: {kp, ki, kd, integral_limit}, pitch: ..., yaw: ..., thrust: ...}
+// Every axis and key is required and unknown keys are refused. The output limits are not in
+// a preset (the agent derives them from control.max_tilt_rad and the like): loading keeps
+// base's. The old layout {roll: {kp, ki, kd, output_min, output_max, integrator_limit}, ...}
+// (integrator_limit, or integral_limit, with the output limits) is still read.
 std::string gainsToPresetYaml(const GainSet& gains);
-Result<GainSet> gainsFromPresetYaml(const std::string& yaml);
+Result<GainSet> gainsFromPresetYaml(const std::string& yaml, const GainSet& base = {});
 // Empty on success, else the error naming the file.
 std::optional<std::string> saveGainPreset(const std::string& path, const GainSet& gains);
-Result<GainSet> loadGainPreset(const std::string& path);
+Result<GainSet> loadGainPreset(const std::string& path, const GainSet& base = {});
 
 // kp, ki and kd multiplied by (1 + percent / 100); limits unchanged; never below 0.
 AxisGains scaleGains(const AxisGains& gains, double percent);

@@ -25,8 +25,11 @@ struct RigModel {
 };
 
 // The rig from the agent's configuration YAML (get_config): mount.position_body_m,
-// mount.tilt_up_rad, pattern.origin_world_m; camera calibration and pattern files are read
-// when they exist on this host, else the defaults stay. Keys that are absent keep defaults.
+// mount.tilt_up_rad, pattern.origin_world_m, and the camera model and pattern the agent
+// loaded from its `resolved:` section (resolved.camera.{width_px, height_px, fx_px, fy_px,
+// cx_px, cy_px, distortion}, resolved.pattern.{ball_diameter_m, markers: {L, M, R, S}}).
+// Without that section (older agents) the calibration and pattern files are read when they
+// exist on this host, else the defaults stay. Keys that are absent keep defaults.
 Result<RigModel> rigFromAgentConfig(const std::string& yaml);
 
 struct ThumbnailOverlay {

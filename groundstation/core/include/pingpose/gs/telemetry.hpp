@@ -11,6 +11,7 @@
 #include <variant>
 #include <vector>
 
+#include "pingpose/protocol/link.hpp"
 #include "pingpose/protocol/messages.hpp"
 
 namespace pingpose::gs {
@@ -26,6 +27,16 @@ struct LinkStatus {
   double since_heartbeat_s = -1;  // -1: no agent heartbeat yet
   bool simulating = false;        // the agent flies the simulator (from its heartbeat)
   std::uint64_t states_received = 0;
+  // GroundLink::diagnose(): connected, or why not, as one line naming the address.
+  protocol::AgentLinkStatus diagnosis = protocol::AgentLinkStatus::kConnecting;
+  std::string diagnosis_text;
+  // From the agent's heartbeat: its run (new on every start), its configuration version (+1
+  // on every gains, colour or thumbnail change) and its flight state.
+  std::optional<std::uint64_t> session_id;
+  std::optional<std::uint32_t> config_version;
+  std::optional<protocol::FlightState> agent_flight_state;
+  // The agent's datagram counters (1 Hz): received, accepted, dropped by reason.
+  std::optional<protocol::LinkStats> agent_link_stats;
 };
 const char* toString(LinkStatus::State state);
 

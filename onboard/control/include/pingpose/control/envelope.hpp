@@ -156,11 +156,16 @@ class VisibilityEnvelope {
   // world x-y) at the heading yaw_rad; attitude 5 and 6.
   Worst worstMoving(const Eigen::Vector3d& position_world_m, double yaw_rad,
                     const Eigen::Vector2d& dir_world) const;
+  // The balls, the board origin and its normal in the yaw-less body-aligned frame at p.
+  struct Scene {
+    std::array<Eigen::Vector3d, 4> balls;
+    Eigen::Vector3d board, normal;
+  };
+  Scene scene(const Eigen::Vector3d& position_world_m, double yaw_rad) const;
   // The margins of the balls seen by a camera at rotation R and centre cam (yaw-less body
   // frame at the vehicle) into w, as attitude k.
-  void takeAttitude(const Eigen::Matrix3d& R, const Eigen::Vector3d& cam,
-                    const std::array<Eigen::Vector3d, 4>& balls, const Eigen::Vector3d& board,
-                    const Eigen::Vector3d& normal, int k, Worst* w) const;
+  void takeAttitude(const Eigen::Matrix3d& R, const Eigen::Vector3d& cam, const Scene& scene, int k,
+                    Worst* w) const;
   // The margin a path sample needs when the path starts at margin from_margin_px.
   double threshold(double from_margin_px) const;
   std::string describe(const Eigen::Vector3d& p, double yaw_rad, const Worst& w) const;
