@@ -1,6 +1,6 @@
 %YAML:1.0
 ---
-# Default rig camera (CONVENTIONS.md): 640 x 480, 48 deg horizontal opening angle,
+# Default rig camera (docs/frames.md): 640 x 480, 48 deg horizontal opening angle,
 # fx = fy = 320 / tan(24 deg). OpenCV FileStorage layout, as cv::calibrateCamera users have.
 image_width: 640
 image_height: 480

@@ -1,4 +1,4 @@
-# The project's default marker pattern (CONVENTIONS.md), pattern frame P, metres.
+# The project's default marker pattern (docs/frames.md), pattern frame P, metres.
 ball_diameter: 0.040
 markers:
   L: [0.0, -0.20, 0.0]

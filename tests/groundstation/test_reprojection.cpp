@@ -6,7 +6,7 @@ namespace pingpose::gs {
 namespace {
 
 // The paper's hover pose facing the pattern: the pattern projects into the image, L M R S
-// sorted by v (CONVENTIONS.md), and scaling to a quarter-size thumbnail divides by 4.
+// sorted by v (docs/frames.md), and scaling to a quarter-size thumbnail divides by 4.
 TEST(Reprojection, HoverPoseSeesThePatternSortedByRow) {
   RigModel rig;
   protocol::StateMessage s;

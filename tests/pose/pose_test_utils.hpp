@@ -1,5 +1,5 @@
 #pragma once
-// Shared sampling of the operating range (CONVENTIONS.md default rig) for the pose tests.
+// Shared sampling of the operating range (docs/frames.md, default rig) for the pose tests.
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <random>

@@ -162,7 +162,7 @@ TEST(P3P, ExactCorrespondencesOverTheOperatingRangeRobustSelection) {
   EXPECT_LT(test::quantile(rot_err, 0.9999), 1e-6);
 }
 
-// ESTIMATOR-NOTES.md item 4: the paper's largest root is right on M's side of the LR line
+// docs/estimator-math.md item 4: the paper's largest root is right on M's side of the LR line
 // (pattern-frame camera x > 0) and wrong on the far side.
 TEST(P3P, PaperLargestRootRuleHoldsOnlyOnMsSide) {
   const CameraModel cam = CameraModel::defaultVga();

@@ -43,7 +43,7 @@ bool makeSetup(const Eigen::Vector3d& f_L, const Eigen::Vector3d& f_M, const Eig
   s->cos_b = f_R.dot(f_M) / m_par;
   s->sin_b = f_R.cross(f_M).dot(s->ez_cam) / m_par;
   // Inscribed angle alpha over LR: C = (h / tan alpha, 0). B is R rotated about C by
-  // 2 beta, in the sense that takes r to m' (ESTIMATOR-NOTES.md item 3).
+  // 2 beta, in the sense that takes r to m' (docs/estimator-math.md item 3).
   s->x_C = h * cos_a / sin_a;
   s->B2 = s->x_C * s->x_C + h * h;
   const double cos_2b = s->cos_b * s->cos_b - s->sin_b * s->sin_b;
@@ -54,7 +54,7 @@ bool makeSetup(const Eigen::Vector3d& f_L, const Eigen::Vector3d& f_M, const Eig
   return std::isfinite(s->x_C) && std::isfinite(s->n);
 }
 
-// The corrected quartic (ESTIMATOR-NOTES.md item 1) is
+// The corrected quartic (docs/estimator-math.md item 1) is
 //   |BM'|^2 (x_M^2 - r_w^2) + tan^2(gamma) (B^2 - x^2)^2 = 0,  x = x_M - x_C,
 // since d(P, M') = |B^2 - x^2| / |BM'|. The paper writes it in x, whose roots sit near -x_C
 // (up to 2 m at 3.5 m range) where its coefficients cancel to a few digits; two solutions
@@ -133,7 +133,7 @@ int solveP3P(const Eigen::Vector3d& f_L, const Eigen::Vector3d& f_M, const Eigen
     const double mdir_y = sin_b * a_x + cos_b * a_y;
     const double pm_x = -k_pow * bm_x, pm_y = k_pow * y_B;  // P -> M'
     if (!(mdir_x * pm_x + mdir_y * pm_y > 0)) continue;
-    // z_M from d(P, M') itself with signed gamma (ESTIMATOR-NOTES.md item 2).
+    // z_M from d(P, M') itself with signed gamma (docs/estimator-math.md item 2).
     const double d_pm = std::abs(k_pow) * std::sqrt(bm2);
     const double z_M = d_pm * n;
     const double r_M = std::sqrt(x_M * x_M + z_M * z_M);

@@ -1,5 +1,5 @@
 #pragma once
-// Pinhole camera with OpenCV's distortion model, in the camera frame C of CONVENTIONS.md
+// Pinhole camera with OpenCV's distortion model, in the camera frame C of docs/frames.md
 // (x right, y down, z forward; pixel (0,0) is the centre of the top-left pixel).
 #include <Eigen/Core>
 #include <array>

@@ -8,7 +8,7 @@
 namespace pingpose {
 
 // Bayer orders are named by the 2 x 2 cell at the top-left of the image, row by row
-// (CONVENTIONS.md): kRggb means pixel (0,0) red, (0,1) and (1,0) green, (1,1) blue.
+// (docs/frames.md): kRggb means pixel (0,0) red, (0,1) and (1,0) green, (1,1) blue.
 enum class PixelFormat : std::uint8_t { kRggb, kBggr, kGrbg, kGbrg, kBgr };
 
 std::string_view pixelFormatName(PixelFormat f);

@@ -1,5 +1,5 @@
 #pragma once
-// The marker pattern: four balls L, M, R, S in the pattern frame P (CONVENTIONS.md), metres.
+// The marker pattern: four balls L, M, R, S in the pattern frame P (docs/frames.md), metres.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>

@@ -1,6 +1,6 @@
 #pragma once
 // Rigid transforms named T_A_B (maps coordinates in B to coordinates in A), and the fixed
-// transforms of the default rig (CONVENTIONS.md).
+// transforms of the default rig (docs/frames.md).
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <optional>

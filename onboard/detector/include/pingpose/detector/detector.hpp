@@ -4,7 +4,7 @@
 // test, the four largest circular regions, and a sub-pixel centre corrected for the
 // perspective offset of a sphere's image.
 //
-// Pixel coordinates follow CONVENTIONS.md: (0, 0) is the centre of the top-left pixel.
+// Pixel coordinates follow docs/frames.md: (0, 0) is the centre of the top-left pixel.
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>

@@ -1,6 +1,6 @@
 #pragma once
 // The paper's own P3P (Masselli & Zell, section 3.2) with the corrections of
-// ESTIMATOR-NOTES.md: an intermediate frame through L, R and the camera, the inscribed-angle
+// docs/estimator-math.md: an intermediate frame through L, R and the camera, the inscribed-angle
 // circle k, and a quartic in the foot of M on that frame's x axis.
 #include <Eigen/Core>
 #include <array>
@@ -36,7 +36,7 @@ int solveP3P(const Eigen::Vector3d& f_L, const Eigen::Vector3d& f_M, const Eigen
 
 // The quartic solveP3P builds, for tests and the documentation; c[i] multiplies the i-th
 // power. paper_x is the paper's form in x = x_M - x_C with the corrected coefficients
-// (ESTIMATOR-NOTES.md item 1); solved_x_M is the same polynomial in x_M, the better
+// (docs/estimator-math.md item 1); solved_x_M is the same polynomial in x_M, the better
 // conditioned form solveP3P actually solves on [-offset, offset].
 struct P3PQuartic {
   bool valid = false;  // false for degenerate bearings

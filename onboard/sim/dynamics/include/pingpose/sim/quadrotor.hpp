@@ -1,7 +1,7 @@
 #pragma once
 // 6-DOF quadrotor simulator close to an AscTec Hummingbird, driven by the same
 // VehicleCommand the real low-level board takes. World W: Z up; body B: FLU, origin at the
-// centre of gravity (CONVENTIONS.md). Pure class, explicit time steps, no clock, no threads:
+// centre of gravity (docs/frames.md). Pure class, explicit time steps, no clock, no threads:
 // step(cmd, dt) advances exactly dt and is deterministic given the seed and the calls.
 #include <Eigen/Core>
 #include <Eigen/Geometry>

@@ -2,7 +2,7 @@
 // Camera image renderer: what the vehicle's camera sees of the marker pattern (four balls on
 // a black board) in front of a textured room, with shading, optional motion blur, lens
 // distortion (through CameraModel), Bayer mosaic, shot + read noise and 8-bit quantisation,
-// plus the ground truth. Everything is defined in the pattern frame P (CONVENTIONS.md); the
+// plus the ground truth. Everything is defined in the pattern frame P (docs/frames.md); the
 // camera pose is given as T_camera_pattern (maps P coordinates to camera coordinates C).
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -160,7 +160,7 @@ class Renderer {
   bool baked_ = false;
 };
 
-// Mosaics a BGR 8-bit image into a Bayer raw image of the given order (CONVENTIONS.md names).
+// Mosaics a BGR 8-bit image into a Bayer raw image of the given order (docs/frames.md names).
 // format must be a Bayer order; *raw is (re)allocated as CV_8UC1 of the same size.
 void mosaic(const cv::Mat& bgr, PixelFormat format, cv::Mat* raw);
 

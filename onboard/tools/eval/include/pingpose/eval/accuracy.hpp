@@ -12,7 +12,7 @@
 
 namespace pingpose::eval {
 
-// Vehicle poses in the world (CONVENTIONS.md default rig), uniformly sampled.
+// Vehicle poses in the world (docs/frames.md, default rig), uniformly sampled.
 struct OperatingRange {
   double distance_min_m = 0.6, distance_max_m = 3.5;    // X_W, in front of the pattern
   double lateral_max_m = 1.0;                           // |Y_W|
