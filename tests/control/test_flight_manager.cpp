@@ -368,8 +368,15 @@ TEST(FlightManager, ACrashLatchesAndResetIsRefusedWhileFlying) {
   Flight f;
   f.takeOffToHover();
   EXPECT_FALSE(f.fm.reset().accepted);  // motors on
-  f.fm.vehicleCrashed("vehicle crashed: test");
+  {
+    const std::string reason = "vehicle crashed: test";  // gone before the log is read
+    f.fm.vehicleCrashed(reason);
+  }
   EXPECT_EQ(f.fm.state(), FlightState::kCrashed);
+  EXPECT_STREQ(f.fm.lastTransitionReason(), "vehicle crashed: test");
+  const auto* crash = f.fm.transitionAt(f.fm.transitionCount() - 1);
+  ASSERT_NE(crash, nullptr);
+  EXPECT_EQ(crash->command, nullptr);  // not made by a command
   EXPECT_FALSE(f.fm.lastOutput().command.motors_on);
   f.tick();
   EXPECT_FALSE(f.out.command.motors_on);
@@ -495,6 +502,23 @@ TEST(FlightManager, GuardRefusalsReachTheOperatorAndLeaveTheTargetAlone) {
   EXPECT_FALSE(l.accepted);
   EXPECT_EQ(l.reason, "land refused: too low");
   EXPECT_EQ(f.fm.state(), FlightState::kHovering);
+}
+
+TEST(FlightManager, TransitionsNameTheCommandThatMadeThem) {
+  Flight f;
+  f.takeOffToHover();
+  ASSERT_TRUE(f.fm.land().accepted);
+  ASSERT_TRUE(f.fm.hold().accepted);
+  const auto* hold = f.fm.transitionAt(f.fm.transitionCount() - 1);
+  const auto* land = f.fm.transitionAt(f.fm.transitionCount() - 2);
+  ASSERT_TRUE(hold && land);
+  EXPECT_STREQ(hold->command, "hold");
+  EXPECT_STREQ(land->command, "land");
+  // The take-off's end was the flight manager's own.
+  const auto* reached = f.fm.transitionAt(f.fm.transitionCount() - 3);
+  ASSERT_NE(reached, nullptr);
+  EXPECT_EQ(reached->to, FlightState::kHovering);
+  EXPECT_EQ(reached->command, nullptr);
 }
 
 TEST(FlightManager, HoldOnTheFloorDuringATakeOffIsRefused) {

@@ -183,11 +183,8 @@ bool Agent::tick(bool link_alive, std::optional<std::uint64_t> frame_time_us) {
     const FlightState fs = flight_.state();
     if (!pending_reset_ && fs != FlightState::kIdle && fs != FlightState::kCrashed) {
       const std::string why = vehicle_->crashReason();
-      if (!why.empty()) {
-        crash_reasons_.push_back("vehicle crashed: " + why + "; motors off until reset");
-        if (crash_reasons_.size() > FlightManager::kTransitionLog) crash_reasons_.pop_front();
-        flight_.vehicleCrashed(crash_reasons_.back().c_str());
-      }
+      if (!why.empty())
+        flight_.vehicleCrashed("vehicle crashed: " + why + "; motors off until reset");
     }
     r.flight = flight_.update(now_s, pose, link_alive);
     r.control = flight_.controller().status();

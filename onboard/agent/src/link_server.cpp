@@ -175,17 +175,13 @@ protocol::LinkStats LinkServer::linkStats(std::uint64_t time_us) const {
 }
 
 namespace {
-// The final ack of a take-off or land that transition t ended (t.from was its state).
+// The final ack of a take-off or land that transition t ended (t.from was its state): done,
+// superseded by the command that ended it, or interrupted by the flight manager.
 protocol::Ack finalAck(protocol::Ack done, FlightState until, const FlightManager::Transition& t) {
   if (t.to == until) return done;
   done.status = protocol::AckStatus::kRejected;
-  const std::string why = t.reason;
-  if (why == "hold by command")
-    done.reason = "superseded by hold";
-  else if (why == "landing by command")
-    done.reason = "superseded by land";
-  else
-    done.reason = "interrupted: " + toString(t);
+  done.reason =
+      t.command ? std::string("superseded by ") + t.command : "interrupted: " + toString(t);
   return done;
 }
 }  // namespace
@@ -242,7 +238,7 @@ void LinkServer::afterTick(const TickRecord& r, const TelemetryOutput& t) {
   // Transitions that left the log before they were seen: decide on the state itself.
   for (auto it = pending_done_.begin(); it != pending_done_.end();) {
     if (it->after < transitions_seen_ && r.flight.state != it->during) {
-      FlightManager::Transition tr{it->during, r.flight.state, "state changed"};
+      FlightManager::Transition tr{it->during, r.flight.state, "state changed", nullptr};
       finished.emplace_back(it->sender, finalAck(it->ack, it->until, tr));
       it = pending_done_.erase(it);
     } else {

@@ -129,9 +129,9 @@ bool FlightManager::flying() const {
          state_ == FlightState::kLanding || state_ == FlightState::kFailsafe;
 }
 
-const char* FlightManager::transition(FlightState next, const char* reason) {
+const char* FlightManager::transition(FlightState next, const char* reason, const char* command) {
   if (next != FlightState::kFailsafe) failsafe_ = FailsafeReason::kNone;
-  transitions_[transition_count_ % kTransitionLog] = Transition{state_, next, reason};
+  transitions_[transition_count_ % kTransitionLog] = Transition{state_, next, reason, command};
   ++transition_count_;
   state_ = next;
   touchdown_since_s_ = -1;
@@ -146,13 +146,13 @@ CommandResult FlightManager::arm() {
   if (latched()) return refuse(std::string("arm refused: ") + latchedRefusal(state_));
   if (state_ != FlightState::kIdle && state_ != FlightState::kLanded)
     return refuse("arm refused: only from idle or landed");
-  return accept(transition(FlightState::kArmed, "armed by command"));
+  return accept(transition(FlightState::kArmed, "armed by command", "arm"));
 }
 
 CommandResult FlightManager::disarm() {
   if (latched()) return refuse(std::string("disarm refused: ") + latchedRefusal(state_));
   if (flying()) return refuse("disarm refused while flying: land or emergency_stop");
-  return accept(transition(FlightState::kIdle, "disarmed by command"));
+  return accept(transition(FlightState::kIdle, "disarmed by command", "disarm"));
 }
 
 double FlightManager::headingFor(const Eigen::Vector3d& p, double yaw_rad) const {
@@ -173,12 +173,14 @@ CommandResult FlightManager::reset() {
   ever_good_pose_ = false;
   have_velocity_est_ = false;
   fresh_pose_needed_ = true;
-  return accept(transition(FlightState::kIdle, "reset by command"));
+  return accept(transition(FlightState::kIdle, "reset by command", "reset"));
 }
 
-void FlightManager::vehicleCrashed(const char* reason) {
+void FlightManager::vehicleCrashed(const std::string& reason) {
   if (state_ == FlightState::kCrashed) return;
-  transition(FlightState::kCrashed, reason);
+  std::string& kept = owned_reasons_[transition_count_ % kTransitionLog];  // this one's slot
+  kept = reason;
+  transition(FlightState::kCrashed, kept.c_str());
   output_.command = VehicleCommand{};
   output_.mode = ControlMode::kMotorsOff;
   output_.state = state_;
@@ -214,7 +216,7 @@ CommandResult FlightManager::takeOff(double height_m) {
   controller_.reset();
   trim_thrust_n_ = controller_.config().hoverThrust_n();
   have_control_time_ = false;
-  return accept(transition(FlightState::kTakingOff, "take-off by command"));
+  return accept(transition(FlightState::kTakingOff, "take-off by command", "take_off"));
 }
 
 CommandResult FlightManager::land() {
@@ -229,14 +231,14 @@ CommandResult FlightManager::land() {
                                         ground_z_m_))
       return refuse("land refused: " + *why);
   }
-  startLanding("landing by command");
+  startLanding("landing by command", "land");
   return accept("landing by command");
 }
 
-void FlightManager::startLanding(const char* reason) {
+void FlightManager::startLanding(const char* reason, const char* command) {
   target_ = setpoint_;
   target_.position_world_m.z() = ground_z_m_ - config_.landing_push_below_m;
-  transition(FlightState::kLanding, reason);
+  transition(FlightState::kLanding, reason, command);
 }
 
 CommandResult FlightManager::hold() {
@@ -247,7 +249,7 @@ CommandResult FlightManager::hold() {
   if (state_ == FlightState::kTakingOff && !airborne())
     return refuse("hold refused: still on the ground (land or emergency_stop)");
   target_ = setpoint_;
-  return accept(transition(FlightState::kHovering, "hold by command"));
+  return accept(transition(FlightState::kHovering, "hold by command", "hold"));
 }
 
 CommandResult FlightManager::setSetpoint(double x_m, double y_m, double z_m, double yaw_rad) {
@@ -271,10 +273,10 @@ CommandResult FlightManager::setSetpoint(double x_m, double y_m, double z_m, dou
 }
 
 CommandResult FlightManager::emergencyStop() {
-  const char* reason =
-      state_ == FlightState::kEmergencyStopped
-          ? "emergency stop: motors off (already stopped)"
-          : transition(FlightState::kEmergencyStopped, "emergency stop: motors off until reset");
+  const char* reason = state_ == FlightState::kEmergencyStopped
+                           ? "emergency stop: motors off (already stopped)"
+                           : transition(FlightState::kEmergencyStopped,
+                                        "emergency stop: motors off until reset", "emergency_stop");
   output_.command = VehicleCommand{};
   output_.mode = ControlMode::kMotorsOff;
   output_.state = state_;

@@ -4,7 +4,6 @@
 // or a failed stage is held and reported, and the flight manager's failsafes take over.
 #include <atomic>
 #include <functional>
-#include <list>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -146,9 +145,6 @@ class Agent {
   std::optional<ColourThresholds> pending_colour_;
   bool pending_reset_ = false;
   std::atomic<std::uint32_t> config_version_{1};
-  // Back the crash transitions' reasons (the flight manager's log keeps pointers to them): as
-  // many as that log holds, so every crash still in it has its text.
-  std::list<std::string> crash_reasons_;
   double inertial_vz_m_s_ = 0;
   bool have_inertial_vz_ = false;
 };

@@ -157,8 +157,9 @@ class FlightManager {
   CommandResult setSetpoint(double x_m, double y_m, double z_m, double yaw_rad);
   // Any state -> emergency_stopped with the motors off at once; latched until reset().
   CommandResult emergencyStop();
-  // The vehicle reports a crash: crashed with the motors off, latched until reset().
-  void vehicleCrashed(const char* reason);
+  // The vehicle reports a crash: crashed with the motors off, latched until reset(). The
+  // reason is kept as long as its transition is in the log.
+  void vehicleCrashed(const std::string& reason);
   // Emergency_stopped, crashed, idle or landed -> idle. Refused while armed or flying.
   CommandResult reset();
   // Consulted by takeOff, setSetpoint and land (not owned; nullptr: no check).
@@ -182,6 +183,9 @@ class FlightManager {
   struct Transition {
     FlightState from = FlightState::kIdle, to = FlightState::kIdle;
     const char* reason = "";
+    // The command that made the change (its protocol name, e.g. "hold"); nullptr for changes
+    // the flight manager made itself (failsafes, take-off done, touchdown).
+    const char* command = nullptr;
   };
   static constexpr std::uint64_t kTransitionLog = 16;
   std::uint64_t transitionCount() const { return transition_count_; }
@@ -203,8 +207,9 @@ class FlightManager {
   const Eigen::Vector3d& velocityEstimate_world_m_s() const { return velocity_est_world_m_s_; }
 
  private:
-  // Enters next and logs the change; returns reason (for the command's acknowledgement).
-  const char* transition(FlightState next, const char* reason);
+  // Enters next and logs the change, made by command (nullptr: by the flight manager itself);
+  // returns reason (for the command's acknowledgement).
+  const char* transition(FlightState next, const char* reason, const char* command = nullptr);
   void enterPoseFailsafe();
   void slewSetpoint(double dt_s);
   VehicleCommand positionControl(const PoseInput& pose);
@@ -217,7 +222,7 @@ class FlightManager {
   bool airborne() const {
     return last_T_world_body_.translation().z() > ground_z_m_ + config_.airborne_height_m;
   }
-  void startLanding(const char* reason);
+  void startLanding(const char* reason, const char* command = nullptr);
 
   FlightManagerConfig config_;
   const SetpointGuard* guard_ = nullptr;
@@ -226,6 +231,8 @@ class FlightManager {
   FlightState state_ = FlightState::kIdle;
   FailsafeReason failsafe_ = FailsafeReason::kNone;
   std::array<Transition, kTransitionLog> transitions_{};
+  // Reasons made at run time (crashes), one per log slot: alive as long as their transition.
+  std::array<std::string, kTransitionLog> owned_reasons_{};
   std::uint64_t transition_count_ = 0;
   FlightOutput output_;
   PositionSetpoint setpoint_;
