@@ -4,6 +4,7 @@ add_library(pingpose_common
   src/image.cpp
   src/json.cpp
   src/pattern.cpp
+  src/range_check.cpp
   src/transforms.cpp
   src/yaml_io.cpp
 )

@@ -105,12 +105,6 @@ double yawDegToRad(double deg) {
   return std::remainder(deg, 360.0) * M_PI / 180.0;
 }
 
-std::string hex16(std::uint64_t v) {
-  char buf[24];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
-  return buf;
-}
-
 std::string summary(const pp::StateMessage& s) {
   constexpr double kDeg = 180.0 / M_PI;
   char buf[512];
@@ -771,13 +765,15 @@ int main(int argc, char** argv) {
       std::string j = pp::stateToJson(*link.latestState());
       j.pop_back();  // the closing brace: status adds the session and the link counters
       j += ",\"session_id\":";
-      j += stats.session_id ? "\"" + hex16(*stats.session_id) + "\"" : std::string("null");
+      j += stats.session_id ? "\"" + pp::sessionIdText(*stats.session_id) + "\""
+                            : std::string("null");
       j += ",\"link\":";
       j += stats.agent_link_stats ? linkJson(*stats.agent_link_stats) : std::string("null");
       std::cout << j << "}\n";
     } else {
       std::cout << summary(*link.latestState());
-      std::cout << "session " << (stats.session_id ? hex16(*stats.session_id) : "unknown") << "\n";
+      std::cout << "session "
+                << (stats.session_id ? pp::sessionIdText(*stats.session_id) : "unknown") << "\n";
       std::cout << (stats.agent_link_stats ? linkText(*stats.agent_link_stats)
                                            : "link: no counters from the agent yet\n");
     }

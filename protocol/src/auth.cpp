@@ -7,6 +7,7 @@
 
 #include <cerrno>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -146,6 +147,12 @@ std::uint64_t randomSessionId() {
   std::uint64_t id = 0;
   while (id == 0) randombytes_buf(&id, sizeof id);
   return id;
+}
+
+std::string sessionIdText(std::uint64_t session_id) {
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(session_id));
+  return buf;
 }
 
 std::array<std::uint8_t, kTagBytes> computeTag(const Key& key,

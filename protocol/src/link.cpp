@@ -62,6 +62,12 @@ LinkStats LinkCounters::toMessage(std::uint64_t time_us, std::size_t ground_stat
   return m;
 }
 
+std::string toString(const Endpoint& endpoint) {
+  boost::system::error_code ec;
+  const std::string a = endpoint.address().to_string(ec);
+  return (endpoint.address().is_v6() ? "[" + a + "]" : a) + ":" + std::to_string(endpoint.port());
+}
+
 const char* toString(AgentLinkStatus status) {
   switch (status) {
     case AgentLinkStatus::kConnecting:
@@ -81,14 +87,6 @@ const char* toString(AgentLinkStatus status) {
   }
   return "?";
 }
-
-namespace {
-std::string endpointText(const Endpoint& ep) {
-  boost::system::error_code ec;
-  const std::string a = ep.address().to_string(ec);
-  return (ep.address().is_v6() ? "[" + a + "]" : a) + ":" + std::to_string(ep.port());
-}
-}  // namespace
 
 void LossyFilter::send(std::span<const std::uint8_t> datagram, const Endpoint& to,
                        const EmitFn& emit) {
@@ -243,14 +241,19 @@ void AgentLink::sendHeartbeat(const Heartbeat& heartbeat) {
   broadcastLocked(heartbeat_, clock_.steadyNow());
 }
 
-void AgentLink::sendLinkStats(std::uint64_t time_us) {
+LinkStats AgentLink::sendLinkStats(std::uint64_t time_us) {
   std::lock_guard lock(mutex_);
   const SteadyTime now = clock_.steadyNow();
-  const auto timeout = seconds(config_.ground_station_timeout_s);
-  const auto live = static_cast<std::size_t>(std::count_if(
+  LinkStats stats = counters_.toMessage(time_us, liveLocked(now, config_.ground_station_timeout_s));
+  broadcastLocked(stats, now);
+  return stats;
+}
+
+std::size_t AgentLink::liveLocked(SteadyTime now, double window_s) const {
+  const auto window = seconds(window_s);
+  return static_cast<std::size_t>(std::count_if(
       ground_stations_.begin(), ground_stations_.end(),
-      [&](const auto& g) { return g.second.bound && now - g.second.last_heard <= timeout; }));
-  broadcastLocked(counters_.toMessage(time_us, live), now);
+      [&](const auto& g) { return g.second.bound && now - g.second.last_heard <= window; }));
 }
 
 void AgentLink::sendOnceLocked(const Message& message, const Endpoint& to) {
@@ -469,18 +472,12 @@ void AgentLink::onDatagram(std::size_t bytes) {
 
 bool AgentLink::linkAlive(SteadyTime now) const {
   std::lock_guard lock(mutex_);
-  const auto timeout = seconds(config_.link_timeout_s);
-  for (const auto& [id, gs] : ground_stations_)
-    if (gs.bound && now - gs.last_heard <= timeout) return true;
-  return false;
+  return liveLocked(now, config_.link_timeout_s) > 0;
 }
 
 std::size_t AgentLink::groundStationCount(SteadyTime now) const {
   std::lock_guard lock(mutex_);
-  const auto timeout = seconds(config_.ground_station_timeout_s);
-  return static_cast<std::size_t>(std::count_if(
-      ground_stations_.begin(), ground_stations_.end(),
-      [&](const auto& g) { return g.second.bound && now - g.second.last_heard <= timeout; }));
+  return liveLocked(now, config_.ground_station_timeout_s);
 }
 
 LinkCounters AgentLink::counters() const {
@@ -790,16 +787,15 @@ AgentDiagnosis GroundLink::diagnose() const {
   const SteadyTime now = clock_.steadyNow();
   const auto window = seconds(config_.agent_timeout_s);
   auto recent = [&](const std::optional<SteadyTime>& t) { return t && now - *t <= window; };
-  const std::string addr = endpointText(agent_);
+  const std::string addr = toString(agent_);
   char buf[64];
   // State telemetry reaches only stations the agent takes: with it arriving, a stray stamp
   // notice (a duplicated datagram) is no refusal.
   const bool states_flowing =
       !state_times_.empty() && now - state_times_.back() <= std::chrono::seconds(1);
   if (agentAlive() && session_ && (states_flowing || !recent(stamp_refused_at_))) {
-    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(*session_));
     return {AgentLinkStatus::kConnected,
-            "connected to the agent at " + addr + " (session " + buf + ")"};
+            "connected to the agent at " + addr + " (session " + sessionIdText(*session_) + ")"};
   }
   if (recent(stamp_refused_at_))
     return {AgentLinkStatus::kStampRejected,

@@ -1,29 +1,11 @@
 #include "pingpose/protocol/validate.hpp"
 
+#include "pingpose/common/range_check.hpp"
+
 #include <cmath>
-#include <cstdio>
 
 namespace pingpose::protocol {
-namespace {
-
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-
-// Empty if v is finite and in [lo, hi].
-std::optional<std::string> inRange(const char* cmd, const char* name, double v, double lo,
-                                   double hi) {
-  if (std::isnan(v)) return std::string(cmd) + ": " + name + " is NaN";
-  if (!std::isfinite(v)) return std::string(cmd) + ": " + name + " is not finite";
-  if (v < lo || v > hi)
-    return std::string(cmd) + ": " + name + " = " + num(v) + " outside [" + num(lo) + ", " +
-           num(hi) + "]";
-  return std::nullopt;
-}
-
-}  // namespace
+namespace {}  // namespace
 
 std::optional<std::string> FlightVolume::validate() const {
   for (double v : {x_min_m, x_max_m, y_min_m, y_max_m, z_min_m, z_max_m})
@@ -53,39 +35,41 @@ std::optional<std::string> checkCommand(const Command& command, const CommandBou
         using T = std::decay_t<decltype(c)>;
         const FlightVolume& v = b.volume;
         if constexpr (std::is_same_v<T, TakeOffCmd>) {
-          return inRange("take_off", "height_m", c.height_m, b.take_off_min_m, v.z_max_m);
+          return rangeError("take_off", "height_m", c.height_m, b.take_off_min_m, v.z_max_m);
         } else if constexpr (std::is_same_v<T, SetSetpointCmd>) {
-          if (auto e = inRange("set_setpoint", "x_m", c.x_m, v.x_min_m, v.x_max_m)) return e;
-          if (auto e = inRange("set_setpoint", "y_m", c.y_m, v.y_min_m, v.y_max_m)) return e;
-          if (auto e = inRange("set_setpoint", "z_m", c.z_m, v.z_min_m, v.z_max_m)) return e;
-          return inRange("set_setpoint", "yaw_rad", c.yaw_rad, -2 * M_PI, 2 * M_PI);
+          if (auto e = rangeError("set_setpoint", "x_m", c.x_m, v.x_min_m, v.x_max_m)) return e;
+          if (auto e = rangeError("set_setpoint", "y_m", c.y_m, v.y_min_m, v.y_max_m)) return e;
+          if (auto e = rangeError("set_setpoint", "z_m", c.z_m, v.z_min_m, v.z_max_m)) return e;
+          return rangeError("set_setpoint", "yaw_rad", c.yaw_rad, -2 * M_PI, 2 * M_PI);
         } else if constexpr (std::is_same_v<T, SetGainsCmd>) {
-          if (auto e = inRange("set_gains", "kp", c.kp, 0, b.gain_max)) return e;
-          if (auto e = inRange("set_gains", "ki", c.ki, 0, b.gain_max)) return e;
-          if (auto e = inRange("set_gains", "kd", c.kd, 0, b.gain_max)) return e;
+          if (auto e = rangeError("set_gains", "kp", c.kp, 0, b.gain_max)) return e;
+          if (auto e = rangeError("set_gains", "ki", c.ki, 0, b.gain_max)) return e;
+          if (auto e = rangeError("set_gains", "kd", c.kd, 0, b.gain_max)) return e;
           if (!c.limits_given) return std::nullopt;
           const double L = b.output_limit_max;
-          if (auto e = inRange("set_gains", "output_min", c.output_min, -L, L)) return e;
-          if (auto e = inRange("set_gains", "output_max", c.output_max, -L, L)) return e;
-          if (auto e = inRange("set_gains", "integral_limit", c.integral_limit, 0, L)) return e;
+          if (auto e = rangeError("set_gains", "output_min", c.output_min, -L, L)) return e;
+          if (auto e = rangeError("set_gains", "output_max", c.output_max, -L, L)) return e;
+          if (auto e = rangeError("set_gains", "integral_limit", c.integral_limit, 0, L)) return e;
           if (!(c.output_min < c.output_max))
             return std::string("set_gains: output_min must be below output_max");
           return std::nullopt;
         } else if constexpr (std::is_same_v<T, SetThumbnailsCmd>) {
-          if (auto e = inRange("set_thumbnails", "rate_hz", c.rate_hz, 0, b.thumbnail_rate_max_hz))
-            return e;
           if (auto e =
-                  inRange("set_thumbnails", "width_px", c.width_px, 16, b.thumbnail_width_max_px))
+                  rangeError("set_thumbnails", "rate_hz", c.rate_hz, 0, b.thumbnail_rate_max_hz))
             return e;
-          return inRange("set_thumbnails", "height_px", c.height_px, 12, b.thumbnail_height_max_px);
+          if (auto e = rangeError("set_thumbnails", "width_px", c.width_px, 16,
+                                  b.thumbnail_width_max_px))
+            return e;
+          return rangeError("set_thumbnails", "height_px", c.height_px, 12,
+                            b.thumbnail_height_max_px);
         } else if constexpr (std::is_same_v<T, SetColourThresholdsCmd>) {
           const char* n = "set_colour_thresholds";
-          if (auto e = inRange(n, "hue_min_deg", c.hue_min_deg, -180, 360)) return e;
-          if (auto e = inRange(n, "hue_max_deg", c.hue_max_deg, -180, 360)) return e;
+          if (auto e = rangeError(n, "hue_min_deg", c.hue_min_deg, -180, 360)) return e;
+          if (auto e = rangeError(n, "hue_max_deg", c.hue_max_deg, -180, 360)) return e;
           if (!(c.hue_min_deg < c.hue_max_deg && c.hue_max_deg - c.hue_min_deg <= 360))
             return std::string(n) + ": need hue_min_deg < hue_max_deg within 360 degrees";
-          if (auto e = inRange(n, "min_saturation", c.min_saturation, 0, 1)) return e;
-          return inRange(n, "min_value", c.min_value, 0, 1);
+          if (auto e = rangeError(n, "min_saturation", c.min_saturation, 0, 1)) return e;
+          return rangeError(n, "min_value", c.min_value, 0, 1);
         } else {
           return std::nullopt;
         }

@@ -25,10 +25,10 @@ VisibilityEnvelope defaultEnvelope(const EnvelopeConfig& config = {}) {
                             config);
 }
 
-// Level attitude only and no range limit, so that the independent check below is comparable.
-EnvelopeConfig levelConfig() {
+// The default margins without the move tilt, the range limit and the position tolerance: the
+// geometry and the sampling of the path alone.
+EnvelopeConfig geometricMoves() {
   EnvelopeConfig c;
-  c.tilt_margin_rad = 0;
   c.move_tilt_rad = 0;
   c.max_distance_m = 1e3;
   c.position_tolerance_m = 0;
@@ -36,14 +36,10 @@ EnvelopeConfig levelConfig() {
   return c;
 }
 
-// The default margins without the move tilt and the range limit: the sampling of the path
-// alone.
-EnvelopeConfig geometricMoves() {
-  EnvelopeConfig c;
-  c.move_tilt_rad = 0;
-  c.max_distance_m = 1e3;
-  c.position_tolerance_m = 0;
-  c.vertical_tolerance_m = 0;
+// Also level attitude only, so that the independent check below is comparable.
+EnvelopeConfig levelConfig() {
+  EnvelopeConfig c = geometricMoves();
+  c.tilt_margin_rad = 0;
   return c;
 }
 

@@ -394,6 +394,13 @@ PoseInput restingPose(double z = 0.05) {
   return pose;
 }
 
+// One tick at time 0 with pose, then arm and take off to height_m.
+void armAndTakeOff(FlightManager& fm, const PoseInput& pose, double height_m) {
+  fm.update(0.0, pose, true);
+  ASSERT_TRUE(fm.arm().accepted);
+  ASSERT_TRUE(fm.takeOff(height_m).accepted);
+}
+
 TEST(FlightManager, TakeOffThatCannotLeaveTheFloorTimesOutWithMotorsOff) {
   // A vehicle held on the floor (its pose stays at the start): the take-off never reaches its
   // height; today's code held full thrust for ever.
@@ -401,10 +408,8 @@ TEST(FlightManager, TakeOffThatCannotLeaveTheFloorTimesOutWithMotorsOff) {
   c.takeoff_timeout_s = 4.0;
   FlightManager fm(c);
   PoseInput pose = restingPose();
+  armAndTakeOff(fm, pose, 0.8);
   double t = 0;
-  fm.update(t, pose, true);
-  ASSERT_TRUE(fm.arm().accepted);
-  ASSERT_TRUE(fm.takeOff(0.8).accepted);
   FlightOutput out;
   for (; t < 10.0 && fm.state() == FlightState::kTakingOff; t += kDt)
     out = fm.update(t, pose, true);
@@ -420,10 +425,8 @@ TEST(FlightManager, TakeOffTimeoutInTheAirLands) {
   c.takeoff_timeout_s = 1.5;
   FlightManager fm(c);
   PoseInput pose = restingPose();
+  armAndTakeOff(fm, pose, 1.5);
   double t = 0;
-  fm.update(t, pose, true);
-  ASSERT_TRUE(fm.arm().accepted);
-  ASSERT_TRUE(fm.takeOff(1.5).accepted);
   pose = restingPose(0.5);
   for (; t < 5.0 && fm.state() == FlightState::kTakingOff; t += kDt) fm.update(t, pose, true);
   EXPECT_EQ(fm.state(), FlightState::kLanding);
@@ -434,10 +437,8 @@ TEST(FlightManager, LinkLossOnTheFloorEndsLandedAndNeverHovering) {
   // Taking off from a floor the vehicle cannot leave, then the link goes: no hold on the floor.
   FlightManager fm;
   PoseInput pose = restingPose();
+  armAndTakeOff(fm, pose, 0.8);
   double t = 0;
-  fm.update(t, pose, true);
-  ASSERT_TRUE(fm.arm().accepted);
-  ASSERT_TRUE(fm.takeOff(0.8).accepted);
   std::set<FlightState> seen;
   for (; t < 8.0; t += kDt) seen.insert(fm.update(t, pose, t < 1.0).state);
   for (; t < 12.0; t += kDt) seen.insert(fm.update(t, pose, true).state);
@@ -526,9 +527,7 @@ TEST(FlightManager, HoldOnTheFloorDuringATakeOffIsRefused) {
   // timeout once hovering).
   FlightManager fm;
   PoseInput pose = restingPose();
-  fm.update(0.0, pose, true);
-  ASSERT_TRUE(fm.arm().accepted);
-  ASSERT_TRUE(fm.takeOff(0.8).accepted);
+  armAndTakeOff(fm, pose, 0.8);
   fm.update(kDt, pose, true);
   const CommandResult r = fm.hold();
   EXPECT_FALSE(r.accepted);

@@ -143,6 +143,16 @@ TEST_F(LinkClientTest, LinkLossIsReportedAndStopDisconnects) {
   ASSERT_TRUE(waitFor([&] { return session_.link().state == LinkStatus::State::kDisconnected; }));
 }
 
+// start() with this key file fails with a message naming the file.
+void expectStartFailsNaming(const std::filesystem::path& path) {
+  LinkClientConfig c;
+  c.key_path = path.string();
+  LinkClient client(c);
+  const auto e = client.start();
+  ASSERT_TRUE(e);
+  EXPECT_NE(e->find(path.string()), std::string::npos) << *e;
+}
+
 TEST(LinkClient, RefusesAnUnusableKeyFile) {
   const auto path = std::filesystem::temp_directory_path() / "pingpose_gs_bad.key";
   {
@@ -151,12 +161,7 @@ TEST(LinkClient, RefusesAnUnusableKeyFile) {
   }
   std::filesystem::permissions(
       path, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
-  LinkClientConfig c;
-  c.key_path = path.string();
-  LinkClient client(c);
-  const auto e = client.start();
-  ASSERT_TRUE(e);
-  EXPECT_NE(e->find(path.string()), std::string::npos) << *e;
+  expectStartFailsNaming(path);
   std::filesystem::remove(path);
 }
 
@@ -165,12 +170,7 @@ TEST(LinkClient, NeverCreatesAKeyFile) {
   const auto path = std::filesystem::temp_directory_path() /
                     ("pingpose_gs_missing_" + std::to_string(::getpid()) + ".key");
   std::filesystem::remove(path);
-  LinkClientConfig c;
-  c.key_path = path.string();
-  LinkClient client(c);
-  const auto e = client.start();
-  ASSERT_TRUE(e);
-  EXPECT_NE(e->find(path.string()), std::string::npos) << *e;
+  expectStartFailsNaming(path);
   EXPECT_FALSE(std::filesystem::exists(path));
 }
 

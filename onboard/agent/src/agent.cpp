@@ -107,12 +107,17 @@ bool Agent::tick(bool link_alive, std::optional<std::uint64_t> frame_time_us) {
   have_last_tick_ = true;
 
   {
+    // What the link asked for between ticks, applied before this tick's frame.
     std::lock_guard<std::mutex> lock(command_mutex_);
     if (pending_reset_) {
       vehicle_->reset();
       filter_.reset();
       have_inertial_vz_ = false;
       pending_reset_ = false;
+    }
+    if (pending_colour_) {
+      estimator_.setColourThresholds(*pending_colour_);
+      pending_colour_.reset();
     }
   }
   if (!camera_->grab(&frame_)) {
@@ -125,13 +130,6 @@ bool Agent::tick(bool link_alive, std::optional<std::uint64_t> frame_time_us) {
   r.exposure_time_us = frame_.exposure_time_us;
   r.frame_sequence = frame_.sequence;
 
-  {
-    std::lock_guard<std::mutex> lock(command_mutex_);
-    if (pending_colour_) {
-      estimator_.setColourThresholds(*pending_colour_);
-      pending_colour_.reset();
-    }
-  }
   const ImageView view{frame_.image.data, frame_.image.cols, frame_.image.rows,
                        static_cast<int>(frame_.image.step[0]), frame_.format};
   const Estimate& e = estimator_.process(view);

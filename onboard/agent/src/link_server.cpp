@@ -170,10 +170,6 @@ std::string LinkServer::configYaml() {
   return dumpAgentConfig(c);
 }
 
-protocol::LinkStats LinkServer::linkStats(std::uint64_t time_us) const {
-  return link_->counters().toMessage(time_us, link_->groundStationCount(clock_.steadyNow()));
-}
-
 namespace {
 // The final ack of a take-off or land that transition t ended (t.from was its state): done,
 // superseded by the command that ended it, or interrupted by the flight manager.
@@ -189,9 +185,10 @@ protocol::Ack finalAck(protocol::Ack done, FlightState until, const FlightManage
 void LinkServer::afterTick(const TickRecord& r, const TelemetryOutput& t) {
   using namespace protocol;
   link_->sendState(t.state);
+  sent_link_stats_.reset();
   if (t.heartbeat) {
     link_->sendHeartbeat(*t.heartbeat);
-    link_->sendLinkStats(r.time_us);
+    sent_link_stats_ = link_->sendLinkStats(r.time_us);
   }
   if (t.thumbnail) link_->sendThumbnail(*t.thumbnail);
   for (const auto& e : t.events) link_->sendEvent(e);
@@ -207,8 +204,7 @@ void LinkServer::afterTick(const TickRecord& r, const TelemetryOutput& t) {
       total += n;
       const auto& from = now.last_dropped_from[k];
       text += (text.empty() ? "" : ", ") + std::string(toString(static_cast<DropReason>(k))) + " " +
-              std::to_string(n) + " (last from " + from.address().to_string() + ":" +
-              std::to_string(from.port()) + ")";
+              std::to_string(n) + " (last from " + protocol::toString(from) + ")";
     }
     if (total) {
       const std::string line =

@@ -190,7 +190,7 @@ int main(int argc, char** argv) {
     if (link) link->afterTick(rt.agent().last(), out);
     if (log) {
       log->write(out);
-      if (link && out.heartbeat) log->writeLinkStats(link->linkStats(rt.agent().last().time_us));
+      if (link && link->sentLinkStats()) log->writeLinkStats(*link->sentLinkStats());
     }
   }
   link.reset();

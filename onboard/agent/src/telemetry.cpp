@@ -126,11 +126,14 @@ const TelemetryOutput& TelemetryBuilder::build(const TickRecord& r) {
     out_.events.push_back({r.time_us, s, std::move(text)});
   };
   // Every state change, also several between two ticks (arm and take-off sent at once).
+  // A crash the vehicle reports reaches the operator as the change to crashed.
   agent_->forEachTransitionSince(&transitions_seen_, [&](const FlightManager::Transition& t) {
-    const bool bad = t.to == pingpose::FlightState::kFailsafe ||
-                     t.to == pingpose::FlightState::kEmergencyStopped ||
-                     t.to == pingpose::FlightState::kCrashed;
-    event(bad ? Severity::kWarning : Severity::kInfo, "flight state " + toString(t));
+    const Severity s = t.to == pingpose::FlightState::kCrashed ? Severity::kCritical
+                       : t.to == pingpose::FlightState::kFailsafe ||
+                               t.to == pingpose::FlightState::kEmergencyStopped
+                           ? Severity::kWarning
+                           : Severity::kInfo;
+    event(s, "flight state " + toString(t));
   });
   if (r.pose_found != last_found_) {
     event(r.pose_found ? Severity::kInfo : Severity::kWarning,
@@ -138,11 +141,6 @@ const TelemetryOutput& TelemetryBuilder::build(const TickRecord& r) {
                        : std::string("pattern lost: ") + r.estimator_reason);
     last_found_ = r.pose_found;
   }
-  const bool crashed = sim_ && sim_->vehicle().state().crashed;
-  if (crashed && !was_crashed_)
-    event(Severity::kCritical,
-          std::string("simulator: crash: ") + sim_->vehicle().state().crash_reason);
-  was_crashed_ = crashed;
   return out_;
 }
 

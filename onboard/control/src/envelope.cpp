@@ -657,15 +657,12 @@ std::optional<std::string> VisibilityEnvelope::checkClimb(double x, double y, do
   const double span = std::abs(z_to - z_floor);
   if (span / config_.path_step_m >= static_cast<double>(kMaxPathSamples))
     return format("the climb is too long to check (%.1f m)", span);
-  const long n = std::max(1L, static_cast<long>(std::ceil(span / config_.path_step_m)));
-  for (long i = 0; i < n; ++i) {
-    const double z = z_floor + (z_to - z_floor) * static_cast<double>(i) / n;
-    const Eigen::Vector3d p(x, y, z);
-    const Worst w = worst(p, yaw, i == 0);  // resting level on the floor
-    if (w.margin_px < 0)
-      return std::string(lead(w.margin_px)) + format(" on the climb at z %.2f m, at ", z) +
-             describe(p, yaw, w);
-  }
+  // The same vertical segment as a landing's, every ball inside the image on the way.
+  Sample s;
+  if (landingFails(x, y, yaw, z_to, z_floor, 0.0, &s, nullptr))
+    return std::string(lead(s.worst.margin_px)) +
+           format(" on the climb at z %.2f m, at ", s.position_world_m.z()) +
+           describe(s.position_world_m, yaw, s.worst);
   // The top at the full margin, not with the position tolerance of a set-point: the vehicle
   // climbs from where it rests, and the next set-point is checked with it.
   const Eigen::Vector3d top(x, y, z_to);

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
-#include <cstdio>
 
+#include "pingpose/common/range_check.hpp"
 #include "pingpose/common/transforms.hpp"
 
 namespace pingpose {
@@ -25,17 +25,12 @@ CommandResult refuse(std::string reason) {
   return {false, std::move(reason)};
 }
 
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-
-// The documented refusal format (PROTOCOL.md): "CMD: NAME = VALUE outside [LO, HI] (KEYS)".
-std::string outside(const char* cmd, const char* name, double v, double lo, double hi,
-                    const char* keys) {
-  return std::string(cmd) + ": " + name + " = " + num(v) + " outside [" + num(lo) + ", " + num(hi) +
-         "] (" + keys + ")";
+// The link's refusal text (rangeError), with the configuration keys the limits come from.
+std::optional<std::string> outside(const char* cmd, const char* name, double v, double lo,
+                                   double hi, const char* keys) {
+  auto e = rangeError(cmd, name, v, lo, hi);
+  if (e) *e += std::string(" (") + keys + ")";
+  return e;
 }
 
 const char* latchedRefusal(FlightState s) {
@@ -189,11 +184,9 @@ void FlightManager::vehicleCrashed(const std::string& reason) {
 CommandResult FlightManager::takeOff(double height_m) {
   if (latched()) return refuse(std::string("take_off refused: ") + latchedRefusal(state_));
   if (state_ != FlightState::kArmed) return refuse("take_off refused: only when armed");
-  if (!(std::isfinite(height_m) && height_m >= config_.min_takeoff_height_m &&
-        height_m <= config_.max_height_m))
-    return refuse(outside("take_off", "height_m", height_m, config_.min_takeoff_height_m,
-                          config_.max_height_m,
-                          "flight.min_takeoff_height_m, flight.max_height_m"));
+  if (auto e = outside("take_off", "height_m", height_m, config_.min_takeoff_height_m,
+                       config_.max_height_m, "flight.min_takeoff_height_m, flight.max_height_m"))
+    return refuse(*e);
   if (!pose_good_) return refuse("take_off refused: no good pose");
   if (fresh_pose_needed_ && time_s_ - good_since_s_ < config_.pose_recover_s)
     return refuse(
@@ -257,10 +250,9 @@ CommandResult FlightManager::setSetpoint(double x_m, double y_m, double z_m, dou
     return refuse("set_setpoint refused: only while taking off or hovering");
   if (!(std::isfinite(x_m) && std::isfinite(y_m) && std::isfinite(z_m) && std::isfinite(yaw_rad)))
     return refuse("set_setpoint refused: not finite");
-  if (z_m < config_.min_takeoff_height_m || z_m > config_.max_height_m)
-    return refuse(outside("set_setpoint", "z_m", z_m, config_.min_takeoff_height_m,
-                          config_.max_height_m,
-                          "flight.min_takeoff_height_m, flight.max_height_m"));
+  if (auto e = outside("set_setpoint", "z_m", z_m, config_.min_takeoff_height_m,
+                       config_.max_height_m, "flight.min_takeoff_height_m, flight.max_height_m"))
+    return refuse(*e);
   const Eigen::Vector3d to(x_m, y_m, z_m);
   const double to_yaw = wrapAngle(headingFor(to, yaw_rad));
   if (guard_) {

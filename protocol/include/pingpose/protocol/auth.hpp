@@ -34,6 +34,8 @@ std::uint64_t wallClockStamp10us();
 std::uint16_t randomSenderId();
 // A random, non-zero session id (the agent's, one per run).
 std::uint64_t randomSessionId();
+// A session id as people read it: 16 lower-case hex digits.
+std::string sessionIdText(std::uint64_t session_id);
 
 // Seals outgoing datagrams of one sender: sequence numbers and strictly increasing stamps.
 class Signer {

@@ -27,6 +27,8 @@ namespace pingpose::protocol {
 
 using SteadyTime = std::chrono::steady_clock::time_point;
 using Endpoint = boost::asio::ip::udp::endpoint;
+// "1.2.3.4:5", "[::1]:5".
+std::string toString(const Endpoint& endpoint);
 
 class Clock {
  public:
@@ -173,7 +175,8 @@ class AgentLink {
   // Call at 1 Hz. The link fills in the role and the session id; the heartbeat is also kept
   // to answer hellos (unbound ground-station heartbeats) at once.
   void sendHeartbeat(const Heartbeat& heartbeat);
-  void sendLinkStats(std::uint64_t time_us);  // the counters, call at about 1 Hz
+  // The counters to every live ground station, call at about 1 Hz; returns what was sent.
+  LinkStats sendLinkStats(std::uint64_t time_us);
   void sendEvent(const Event& event);
   void sendThumbnail(const Thumbnail& thumbnail);
   // A later status of a command (in_progress -> done, or rejected): stored for repeats of
@@ -208,6 +211,8 @@ class AgentLink {
   void dropLocked(const Verified& v, std::size_t bytes);
   void sendOnceLocked(const Message& message, const Endpoint& to);
   GroundStation& registerLocked(std::uint16_t sender_id, SteadyTime now, bool bound);
+  // Bound ground stations heard from within window_s.
+  std::size_t liveLocked(SteadyTime now, double window_s) const;
 
   boost::asio::io_context& io_;
   AgentLinkConfig config_;

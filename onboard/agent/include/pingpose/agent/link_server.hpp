@@ -49,8 +49,9 @@ class LinkServer final : public protocol::CommandHandler {
   // finishes take-off and land acks, sends the link counters with each heartbeat and sums
   // up dropped datagrams in a rate-limited event (stderr too).
   void afterTick(const TickRecord& record, const TelemetryOutput& telemetry);
-  // The counters as the LinkStats message sent with each heartbeat (for the onboard log).
-  protocol::LinkStats linkStats(std::uint64_t time_us) const;
+  // The link counters afterTick() sent with this tick's heartbeat, if it sent any (for the
+  // onboard log). Agent loop's thread.
+  const std::optional<protocol::LinkStats>& sentLinkStats() const { return sent_link_stats_; }
   // A ground station was heard from recently.
   bool linkAlive() const { return link_->linkAlive(); }
   std::uint16_t port() const { return link_->localPort(); }
@@ -89,7 +90,8 @@ class LinkServer final : public protocol::CommandHandler {
     std::uint64_t after = 0;
   };
   std::vector<PendingDone> pending_done_;
-  std::uint64_t transitions_seen_ = 0;  // agent thread only
+  std::uint64_t transitions_seen_ = 0;                  // agent thread only
+  std::optional<protocol::LinkStats> sent_link_stats_;  // agent thread only
   // Drop summaries: counters at the last summary, and when it was (agent time).
   protocol::LinkCounters summarised_;
   std::uint64_t last_summary_us_ = 0;

@@ -51,7 +51,7 @@ class TelemetryBuilder {
   std::uint64_t last_heartbeat_us_ = 0, last_thumbnail_us_ = 0;
   bool have_heartbeat_ = false, have_thumbnail_ = false;
   std::uint64_t transitions_seen_ = 0;
-  bool last_found_ = false, was_crashed_ = false;
+  bool last_found_ = false;
   cv::Mat bgr_, small_;
   std::vector<std::uint8_t> jpeg_;
 };
