@@ -176,10 +176,6 @@ QWidget* CommandsPanel::verdictLabel() const {
   return verdict_;
 }
 
-QString CommandsPanel::envelopeVerdict() const {
-  return verdict_->isVisible() ? verdict_->text() : QString();
-}
-
 QLabel* CommandsPanel::statusLabel(protocol::CommandKind kind) {
   auto* l = new QLabel;
   l->setObjectName(QString("status_%1").arg(protocol::toString(kind)));

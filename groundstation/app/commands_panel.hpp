@@ -37,7 +37,6 @@ class CommandsPanel : public QWidget {
   // The envelope's verdict on moving the current set-point to typedTarget(): empty text
   // hides it; refused shows it as a warning.
   void setEnvelopeVerdict(const QString& text, bool refused);
-  QString envelopeVerdict() const;
   QWidget* verdictLabel() const;
 
  private:

@@ -1,5 +1,7 @@
 #include "main_window.hpp"
 
+#include <algorithm>
+
 #include <QAction>
 #include <QComboBox>
 #include <QDir>
@@ -27,6 +29,7 @@
 
 #include "camera_view.hpp"
 #include "gains_panel.hpp"
+#include "pingpose/common/transforms.hpp"
 #include "pingpose/gs/address.hpp"
 #include "pingpose/gs/gains.hpp"
 #include "pingpose/gs/link_health.hpp"
@@ -39,6 +42,11 @@
 namespace pingpose::gs::ui {
 
 namespace {
+
+// Restyles only on a change: setStyleSheet repolishes the widget even for the same sheet.
+void setStyleIfChanged(QWidget* w, const QString& sheet) {
+  if (w->styleSheet() != sheet) w->setStyleSheet(sheet);
+}
 
 QString flightStateText(std::optional<protocol::FlightState> s) {
   if (!s) return QObject::tr("NO STATE");
@@ -463,13 +471,17 @@ void MainWindow::checkTarget() {
         SetpointPose{Eigen::Vector3d(latest->setpoint_position_m[0], latest->setpoint_position_m[1],
                                      latest->setpoint_position_m[2]),
                      latest->setpoint_yaw_rad};
-  // Checked again when the target or the set-point moved (1 mm, 0.05 deg).
-  auto near = [](const std::optional<SetpointPose>& a, const std::optional<SetpointPose>& b) {
+  // Checked again when the typed target changes, or the set-point has moved 5 cm or turned
+  // 2 deg since (a slewing set-point would otherwise ask for a check every frame).
+  auto near = [](const std::optional<SetpointPose>& a, const std::optional<SetpointPose>& b,
+                 double metres, double radians) {
     if (a.has_value() != b.has_value()) return false;
-    return !a || ((a->position_m - b->position_m).norm() < 1e-3 &&
-                  std::abs(std::remainder(a->yaw_rad - b->yaw_rad, 2 * M_PI)) < 1e-3);
+    return !a || ((a->position_m - b->position_m).norm() <= metres &&
+                  std::abs(wrapAngle(a->yaw_rad - b->yaw_rad)) <= radians);
   };
-  if (checked_ && near(checked_->first, target) && near(checked_->second, from)) return;
+  if (checked_ && near(checked_->first, target, 1e-6, 1e-6) &&
+      near(checked_->second, from, 0.05, degToRad(2.0)))
+    return;
   checked_ = std::make_pair(target, from);
   if (!target) {
     commands_->setEnvelopeVerdict({}, false);
@@ -491,10 +503,13 @@ void MainWindow::checkTarget() {
   else
     text = tr("The pattern would leave the view (the agent's envelope check is off): %1")
                .arg(QString::fromStdString(*verdict));
+  const bool changed = text != shown_verdict_;
+  shown_verdict_ = text;
   commands_->setEnvelopeVerdict(text, verdict.has_value());
-  // On a small screen the panel scrolls: bring the verdict into view once it is laid out.
-  QTimer::singleShot(0, this,
-                     [this] { commands_scroll_->ensureWidgetVisible(commands_->verdictLabel()); });
+  // On a small screen the panel scrolls: bring a new verdict into view once it is laid out.
+  if (changed)
+    QTimer::singleShot(
+        0, this, [this] { commands_scroll_->ensureWidgetVisible(commands_->verdictLabel()); });
   trajectory_->setTarget(target, verdict.has_value());
 }
 
@@ -539,26 +554,11 @@ void MainWindow::updateStatusBar() {
   } else if (l.state == LinkStatus::State::kLost) {
     colour = "#c81e1e";
   } else if (l.state == LinkStatus::State::kConnecting) {
-    // Not up yet: the diagnosis in two words (the banner above the views says the rest).
-    colour = "#c81e1e";
-    switch (l.diagnosis) {
-      case protocol::AgentLinkStatus::kNoAgent:
-        text = tr("NO AGENT");
-        break;
-      case protocol::AgentLinkStatus::kNoAnswer:
-        text = tr("NO ANSWER");
-        break;
-      case protocol::AgentLinkStatus::kKeyRejected:
-        text = tr("KEY REJECTED");
-        break;
-      case protocol::AgentLinkStatus::kStampRejected:
-        text = tr("STAMPS REFUSED");
-        break;
-      default:
-        colour = "#d9822b";
-        text = tr("connecting...");
-        break;
-    }
+    // Not up yet: the diagnosis's name (the banner above the views says the rest).
+    const bool waiting = l.diagnosis == protocol::AgentLinkStatus::kConnecting;
+    colour = waiting ? "#d9822b" : "#c81e1e";
+    text = waiting ? tr("connecting...")
+                   : QString::fromUtf8(protocol::toString(l.diagnosis)).toUpper().replace('_', ' ');
   }
   link_label_->setText(text);
   QString tip = QString::fromStdString(l.diagnosis_text);
@@ -566,10 +566,10 @@ void MainWindow::updateStatusBar() {
     tip += tr("\nagent session %1").arg(QString::number(*l.session_id, 16).rightJustified(16, '0'));
   if (l.config_version) tip += tr(", configuration version %1").arg(*l.config_version);
   link_label_->setToolTip(tip.trimmed());
-  link_label_->setStyleSheet(
-      QString("QLabel { font-size: 11pt; font-weight: bold; color: white; background: %1; "
-              "padding: 2px 8px; border-radius: 3px; }")
-          .arg(colour));
+  setStyleIfChanged(link_label_,
+                    QString("QLabel { font-size: 11pt; font-weight: bold; color: white; "
+                            "background: %1; padding: 2px 8px; border-radius: 3px; }")
+                        .arg(colour));
   const bool live = link_ && l.state != LinkStatus::State::kDisconnected;
   // Why the link is not up (no agent there, another key, stamps, silence), persistently
   // above the views while it is not.
@@ -578,10 +578,10 @@ void MainWindow::updateStatusBar() {
     const bool connecting = l.diagnosis == protocol::AgentLinkStatus::kConnecting;
     diagnosis_label_->setText(l.diagnosis_text.empty() ? tr("connecting...")
                                                        : QString::fromStdString(l.diagnosis_text));
-    diagnosis_label_->setStyleSheet(
-        QString("QLabel { background: %1; color: white; font-size: 12pt; font-weight: bold; "
-                "padding: 5px 10px; border-radius: 3px; }")
-            .arg(connecting ? "#d9822b" : "#b3261e"));
+    setStyleIfChanged(diagnosis_label_,
+                      QString("QLabel { background: %1; color: white; font-size: 12pt; "
+                              "font-weight: bold; padding: 5px 10px; border-radius: 3px; }")
+                          .arg(connecting ? "#d9822b" : "#b3261e"));
   }
   diagnosis_label_->setVisible(diagnose);
   // The agent's counters: what it dropped, by reason.
@@ -589,8 +589,11 @@ void MainWindow::updateStatusBar() {
     const std::string drops = describeDrops(*l.agent_link_stats);
     drops_label_->setText(QString::fromStdString(drops));
     drops_label_->setToolTip(QString::fromStdString(describeAgentCounters(*l.agent_link_stats)));
-    drops_label_->setStyleSheet(QString("QLabel { font-size: 11pt; padding: 0 6px; color: %1; }")
-                                    .arg(drops == "dropped: none" ? "#495057" : "#b35c00"));
+    const auto& dropped = l.agent_link_stats->dropped;
+    const bool any = std::any_of(dropped.begin(), dropped.end(), [](auto n) { return n > 0; });
+    setStyleIfChanged(drops_label_,
+                      QString("QLabel { font-size: 11pt; padding: 0 6px; color: %1; }")
+                          .arg(any ? "#b35c00" : "#495057"));
   }
   drops_label_->setVisible(live && l.agent_link_stats.has_value());
   rate_label_->setText(live ? tr("%1 msg/s").arg(l.state_rate_hz, 0, 'f', 0) : tr("- msg/s"));
@@ -608,7 +611,7 @@ void MainWindow::updateStatusBar() {
   rec_label_->setVisible(recorder_ != nullptr);
   const auto fs = session_->flightState();
   flight_label_->setText(flightStateText(fs));
-  flight_label_->setStyleSheet(flightStateStyle(fs));
+  setStyleIfChanged(flight_label_, flightStateStyle(fs));
 }
 
 namespace {

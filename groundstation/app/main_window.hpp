@@ -136,6 +136,7 @@ class MainWindow : public QMainWindow {
   std::optional<VisibilityEnvelope> envelope_;
   // The last target check: (target, set-point) it was made for.
   std::optional<std::pair<std::optional<SetpointPose>, std::optional<SetpointPose>>> checked_;
+  QString shown_verdict_;  // the target verdict last shown, to scroll only when it changes
 
   std::shared_ptr<session::SessionWriter> recorder_;
   QString session_path_;

@@ -6,18 +6,16 @@
 #include <algorithm>
 #include <cmath>
 
+#include "pingpose/common/transforms.hpp"
+
 namespace pingpose::gs::ui {
 
 namespace {
 constexpr int kTrailSegments = 6;
 const QColor kTrail(31, 119, 180);
-constexpr double kPi = 3.14159265358979323846;
 const QColor kTarget(148, 52, 170);
 const QColor kRefused(200, 20, 20);
 
-double wrapAngle(double a) {
-  return std::remainder(a, 2 * kPi);
-}
 // Degrees in (-180, 180], as the editor shows a heading towards the pattern: 180, not -180.
 double yawDegrees(double yaw_rad) {
   const double d = wrapAngle(yaw_rad) * 180.0 / kPi;

@@ -46,9 +46,7 @@ class TestHandler final : public protocol::CommandHandler {
         state_ = FS::kEmergencyStopped;  // latched until reset, as the flight manager
         return protocol::Ack::accepted("motors off");
       case protocol::CommandKind::kReset:
-        if (state_ != FS::kEmergencyStopped && state_ != FS::kCrashed && state_ != FS::kIdle &&
-            state_ != FS::kLanded)
-          return protocol::Ack::rejected("reset: vehicle is flying");
+        if (!acceptsReset(state_)) return protocol::Ack::rejected("reset: vehicle is flying");
         state_ = FS::kIdle;
         return protocol::Ack::accepted();
       default:

@@ -104,11 +104,11 @@ TEST(AgentConfig, TheGroundStationsEnvelopeIsTheAgents) {
       {"mount.tilt_up_rad=0.3", "mount.position_body_m=[0.04,0.01,0.02]",
        "pattern.origin_world_m=[0,0.2,1.1]", "flight.envelope.margin_px=25",
        "flight.envelope.tilt_margin_rad=0.04", "flight.envelope.move_tilt_rad=0.08",
-       "flight.envelope.position_tolerance_m=0.05", "flight.envelope.max_distance_m=3.0",
-       "flight.envelope.path_step_m=0.03", "flight.setpoint_speed_xy_m_s=0.3",
-       "flight.takeoff_rate_m_s=0.25", "flight.landing_rate_m_s=0.2",
-       "flight.setpoint_yaw_rate_rad_s=0.5", "flight.max_height_m=2.0",
-       "link.flight_volume.x_max_m=4", "flight.envelope.enabled=false"});
+       "flight.envelope.position_tolerance_m=0.05", "flight.envelope.vertical_tolerance_m=0.07",
+       "flight.envelope.max_distance_m=3.0", "flight.envelope.path_step_m=0.03",
+       "flight.setpoint_speed_xy_m_s=0.3", "flight.takeoff_rate_m_s=0.25",
+       "flight.landing_rate_m_s=0.2", "flight.setpoint_yaw_rate_rad_s=0.5",
+       "flight.max_height_m=2.0", "link.flight_volume.x_max_m=4", "flight.envelope.enabled=false"});
   expectTheAgentsEnvelope({"flight.yaw_towards_pattern=true"});
 }
 

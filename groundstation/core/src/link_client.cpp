@@ -102,18 +102,19 @@ void LinkClient::scheduleTick() {
 void LinkClient::publishStatus() {
   const protocol::GroundLinkStats s = link_->stats();
   LinkStatus status;
-  const bool alive = link_->agentAlive();
-  if (alive) ever_connected_ = true;
+  // One source: connected is what the link's diagnosis says (alive, bound, stamps taken).
+  const protocol::AgentDiagnosis d = link_->diagnose();
+  const bool connected = d.status == protocol::AgentLinkStatus::kConnected;
+  if (connected) ever_connected_ = true;
   status.state =
-      alive ? LinkStatus::State::kConnected
-            : (ever_connected_ ? LinkStatus::State::kLost : LinkStatus::State::kConnecting);
+      connected ? LinkStatus::State::kConnected
+                : (ever_connected_ ? LinkStatus::State::kLost : LinkStatus::State::kConnecting);
   status.state_rate_hz = s.state_rate_hz;
   status.loss_percent = s.loss_percent;
   status.rtt_ms = s.last_rtt_ms;
   status.since_heartbeat_s = s.since_agent_heartbeat_s;
   status.simulating = s.agent_heartbeat && s.agent_heartbeat->simulating;
   status.states_received = s.states_received;
-  const protocol::AgentDiagnosis d = link_->diagnose();
   status.diagnosis = d.status;
   status.diagnosis_text = d.text;
   status.session_id = s.session_id;

@@ -34,15 +34,8 @@ std::string describeAgentCounters(const protocol::LinkStats& stats) {
   return os.str();
 }
 
-bool isLatched(protocol::FlightState state) {
-  return state == protocol::FlightState::kEmergencyStopped ||
-         state == protocol::FlightState::kCrashed;
-}
-
 bool resetAllowed(std::optional<protocol::FlightState> state) {
-  if (!state) return false;
-  return isLatched(*state) || *state == protocol::FlightState::kIdle ||
-         *state == protocol::FlightState::kLanded;
+  return state && acceptsReset(*state);
 }
 
 }  // namespace pingpose::gs

@@ -116,6 +116,7 @@ Result<EnvelopeModel> envelopeFromAgentConfig(const std::string& yaml) {
         number(e, "tilt_margin_rad", p, &m.config.tilt_margin_rad);
         number(e, "move_tilt_rad", p, &m.config.move_tilt_rad);
         number(e, "position_tolerance_m", p, &m.config.position_tolerance_m);
+        number(e, "vertical_tolerance_m", p, &m.config.vertical_tolerance_m);
         number(e, "max_distance_m", p, &m.config.max_distance_m);
         number(e, "path_step_m", p, &m.config.path_step_m);
       }

@@ -156,8 +156,7 @@ double FlightManager::headingFor(const Eigen::Vector3d& p, double yaw_rad) const
 }
 
 CommandResult FlightManager::reset() {
-  if (state_ != FlightState::kEmergencyStopped && state_ != FlightState::kCrashed &&
-      state_ != FlightState::kIdle && state_ != FlightState::kLanded)
+  if (!acceptsReset(state_))
     return refuse(std::string("reset refused: only with the motors off (the state is ") +
                   toString(state_) + ")");
   controller_.reset();

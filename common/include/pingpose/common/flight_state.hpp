@@ -22,6 +22,14 @@ enum class FlightState : std::uint8_t {
 };
 inline constexpr int kFlightStateCount = 9;
 const char* toString(FlightState state);
+// emergency_stopped or crashed: motors off until a reset.
+constexpr bool isLatched(FlightState s) {
+  return s == FlightState::kEmergencyStopped || s == FlightState::kCrashed;
+}
+// The states a reset is taken in: the motors are off (latched, idle or landed).
+constexpr bool acceptsReset(FlightState s) {
+  return isLatched(s) || s == FlightState::kIdle || s == FlightState::kLanded;
+}
 // The state of a toString() name; nullopt for any other text.
 std::optional<FlightState> flightStateFromString(const std::string& name);
 

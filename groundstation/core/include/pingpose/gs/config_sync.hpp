@@ -24,7 +24,6 @@ class ConfigSync {
   void sent(std::uint64_t ticket);
   // A new link (Connect): the next connection fetches.
   void reset() { *this = ConfigSync{}; }
-  std::uint64_t pendingTicket() const { return ticket_; }
 
  private:
   void want(std::string reason);

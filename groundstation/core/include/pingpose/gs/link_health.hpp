@@ -16,9 +16,9 @@ std::string describeDrops(const protocol::LinkStats& stats);
 // commands 0, 2 ground stations".
 std::string describeAgentCounters(const protocol::LinkStats& stats);
 
-// emergency_stopped and crashed: latched until a reset command.
-bool isLatched(protocol::FlightState state);
-// The states the agent accepts reset in: the latched ones, idle and landed.
+// The agent's rules (common/flight_state.hpp): isLatched, acceptsReset.
+using pingpose::isLatched;
+// A known state the agent accepts reset in.
 bool resetAllowed(std::optional<protocol::FlightState> state);
 
 }  // namespace pingpose::gs

@@ -216,9 +216,7 @@ class FlightManager {
   // Level-flight thrust that drives the inertial vertical speed vz to target_vz (m/s).
   double verticalSpeedThrust_n(double target_vz, double vz) const;
   bool flying() const;
-  bool latched() const {
-    return state_ == FlightState::kEmergencyStopped || state_ == FlightState::kCrashed;
-  }
+  bool latched() const { return isLatched(state_); }
   bool airborne() const {
     return last_T_world_body_.translation().z() > ground_z_m_ + config_.airborne_height_m;
   }
