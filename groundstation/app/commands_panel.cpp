@@ -143,10 +143,7 @@ CommandsPanel::CommandsPanel(SendFn send_fn, ConfirmFn* confirm, QWidget* parent
   });
   connect(sp_current, &QPushButton::clicked, this, [this] {
     if (!last_session_ || !last_session_->store().latest()) return;
-    const auto& s = *last_session_->store().latest();
-    setEditor({Eigen::Vector3d(s.setpoint_position_m[0], s.setpoint_position_m[1],
-                               s.setpoint_position_m[2]),
-               s.setpoint_yaw_rad});
+    setEditor(setpointOf(*last_session_->store().latest()));
     target_typed_ = false;
   });
 }

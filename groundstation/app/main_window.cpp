@@ -466,11 +466,7 @@ void MainWindow::checkTarget() {
   const std::optional<SetpointPose> target = commands_->typedTarget();
   const auto& latest = session_->store().latest();
   std::optional<SetpointPose> from;
-  if (latest)
-    from =
-        SetpointPose{Eigen::Vector3d(latest->setpoint_position_m[0], latest->setpoint_position_m[1],
-                                     latest->setpoint_position_m[2]),
-                     latest->setpoint_yaw_rad};
+  if (latest) from = setpointOf(*latest);
   // Checked again when the typed target changes, or the set-point has moved 5 cm or turned
   // 2 deg since (a slewing set-point would otherwise ask for a check every frame).
   auto near = [](const std::optional<SetpointPose>& a, const std::optional<SetpointPose>& b,

@@ -109,10 +109,7 @@ void TrajectoryView::drawGrid(View& v) {
 
 void TrajectoryView::updateShading(const protocol::StateMessage* latest, bool force) {
   if (!envelope_ || !latest) return;
-  const SetpointPose sp{
-      Eigen::Vector3d(latest->setpoint_position_m[0], latest->setpoint_position_m[1],
-                      latest->setpoint_position_m[2]),
-      latest->setpoint_yaw_rad};
+  const SetpointPose sp = setpointOf(*latest);
   if (!sp.position_m.allFinite() || !std::isfinite(sp.yaw_rad)) return;
   constexpr double kMoved_m = 0.005, kTurned_rad = 0.2 * kPi / 180.0;
   auto stale = [&](const View& v, double fixed) {

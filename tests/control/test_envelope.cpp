@@ -498,6 +498,30 @@ TEST(Envelope, NonFiniteInputsAreRefusedNotCrashed) {
   EXPECT_TRUE(broken.checkLanding(1.6, 0, kPi, 0.8, kFloorZ));
 }
 
+TEST(Envelope, ViewGridsCanFaceAPointAtEveryCell) {
+  const VisibilityEnvelope env = defaultEnvelope();
+  const GridAxis xs{0.8, 2.4, 5}, ys{-1.0, 1.0, 4}, zs{0.2, 1.4, 3};
+  const Eigen::Vector2d face(0.0, 0.05);
+  std::vector<float> top, side;
+  ASSERT_TRUE(env.topView(xs, ys, 0.8, kPi, &top, face));
+  ASSERT_TRUE(env.sideView(xs, zs, 0.3, kPi, &side, face));
+  auto facing = [&](const Eigen::Vector3d& p) {
+    return std::atan2(face.y() - p.y(), face.x() - p.x());
+  };
+  for (int j = 0; j < ys.count; ++j)
+    for (int i = 0; i < xs.count; ++i) {
+      const Eigen::Vector3d p(xs.at(i), ys.at(j), 0.8);
+      EXPECT_FLOAT_EQ(top[static_cast<std::size_t>(j * xs.count + i)],
+                      static_cast<float>(env.marginPx(p, facing(p))));
+    }
+  for (int j = 0; j < zs.count; ++j)
+    for (int i = 0; i < xs.count; ++i) {
+      const Eigen::Vector3d p(xs.at(i), 0.3, zs.at(j));
+      EXPECT_FLOAT_EQ(side[static_cast<std::size_t>(j * xs.count + i)],
+                      static_cast<float>(env.marginPx(p, facing(p))));
+    }
+}
+
 TEST(Envelope, ViewGridsHoldMarginPxRowMajor) {
   const VisibilityEnvelope env = defaultEnvelope();
   std::vector<float> top, side;

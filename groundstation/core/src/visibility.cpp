@@ -60,6 +60,12 @@ EnvelopeModel::EnvelopeModel() {
   rates.yaw_rate_rad_s = f.setpoint_yaw_rate_rad_s;
 }
 
+SetpointPose setpointOf(const protocol::StateMessage& s) {
+  return {
+      Eigen::Vector3d(s.setpoint_position_m[0], s.setpoint_position_m[1], s.setpoint_position_m[2]),
+      s.setpoint_yaw_rad};
+}
+
 double EnvelopeModel::headingAt(const Eigen::Vector3d& p, double yaw_rad) const {
   if (!rates.face_point_world_m) return wrapAngle(yaw_rad);  // as the flight manager
   const Eigen::Vector2d& f = *rates.face_point_world_m;
@@ -166,19 +172,6 @@ GridAxis xAxis(const EnvelopeModel& model, double cell_m) {
   return axis(x_min - 0.5, model.flight_volume.max().x() + 0.5, cell_m);
 }
 
-// Facing the pattern: every grid point at its own heading (axis_b 1: b is y; 2: b is z).
-void facingGrid(const EnvelopeModel& model, const VisibilityEnvelope& envelope, int axis_b,
-                VisibilityGrid* g) {
-  g->facing = true;
-  g->margin_px.resize(static_cast<std::size_t>(g->a.count) * g->b.count);
-  for (int j = 0; j < g->b.count; ++j)
-    for (int i = 0; i < g->a.count; ++i) {
-      const Eigen::Vector3d p = axis_b == 1 ? Eigen::Vector3d(g->a.at(i), g->b.at(j), g->fixed)
-                                            : Eigen::Vector3d(g->a.at(i), g->fixed, g->b.at(j));
-      g->margin_px[static_cast<std::size_t>(j) * g->a.count + i] =
-          static_cast<float>(envelope.marginPx(p, model.headingAt(p, 0.0)));
-    }
-}
 }  // namespace
 
 VisibilityGrid topViewGrid(const EnvelopeModel& model, const VisibilityEnvelope& envelope,
@@ -188,10 +181,8 @@ VisibilityGrid topViewGrid(const EnvelopeModel& model, const VisibilityEnvelope&
   g.b = axis(model.flight_volume.min().y() - 0.5, model.flight_volume.max().y() + 0.5, cell_m);
   g.fixed = setpoint.position_m.z();
   g.yaw_rad = setpoint.yaw_rad;
-  if (model.facesPattern())
-    facingGrid(model, envelope, 1, &g);
-  else if (!envelope.topView(g.a, g.b, g.fixed, g.yaw_rad, &g.margin_px))
-    g.margin_px.clear();
+  g.facing = model.facesPattern();
+  envelope.topView(g.a, g.b, g.fixed, g.yaw_rad, &g.margin_px, model.rates.face_point_world_m);
   return g;
 }
 
@@ -203,10 +194,8 @@ VisibilityGrid sideViewGrid(const EnvelopeModel& model, const VisibilityEnvelope
              model.flight_volume.max().z() + 0.5, cell_m);
   g.fixed = setpoint.position_m.y();
   g.yaw_rad = setpoint.yaw_rad;
-  if (model.facesPattern())
-    facingGrid(model, envelope, 2, &g);
-  else if (!envelope.sideView(g.a, g.b, g.fixed, g.yaw_rad, &g.margin_px))
-    g.margin_px.clear();
+  g.facing = model.facesPattern();
+  envelope.sideView(g.a, g.b, g.fixed, g.yaw_rad, &g.margin_px, model.rates.face_point_world_m);
   return g;
 }
 

@@ -674,7 +674,8 @@ std::optional<std::string> VisibilityEnvelope::checkClimb(double x, double y, do
 }
 
 bool VisibilityEnvelope::viewGrid(const GridAxis& a, const GridAxis& b, int axis_b, double fixed,
-                                  double yaw, std::vector<float>* out) const {
+                                  double yaw, std::vector<float>* out,
+                                  const std::optional<Eigen::Vector2d>& face) const {
   out->clear();
   if (a.count < 1 || b.count < 1 ||
       static_cast<long>(a.count) * static_cast<long>(b.count) > 1000000L)
@@ -684,20 +685,23 @@ bool VisibilityEnvelope::viewGrid(const GridAxis& a, const GridAxis& b, int axis
     for (int i = 0; i < a.count; ++i) {
       Eigen::Vector3d p(a.at(i), fixed, fixed);
       p[axis_b] = b.at(j);
+      const double heading = face ? std::atan2(face->y() - p.y(), face->x() - p.x()) : yaw;
       (*out)[static_cast<std::size_t>(j) * static_cast<std::size_t>(a.count) +
-             static_cast<std::size_t>(i)] = static_cast<float>(marginPx(p, yaw));
+             static_cast<std::size_t>(i)] = static_cast<float>(marginPx(p, heading));
     }
   return true;
 }
 
 bool VisibilityEnvelope::topView(const GridAxis& x, const GridAxis& y, double z, double yaw_rad,
-                                 std::vector<float>* out) const {
-  return viewGrid(x, y, 1, z, yaw_rad, out);
+                                 std::vector<float>* out,
+                                 const std::optional<Eigen::Vector2d>& face_point_world_m) const {
+  return viewGrid(x, y, 1, z, yaw_rad, out, face_point_world_m);
 }
 
 bool VisibilityEnvelope::sideView(const GridAxis& x, const GridAxis& z, double y, double yaw_rad,
-                                  std::vector<float>* out) const {
-  return viewGrid(x, z, 2, y, yaw_rad, out);
+                                  std::vector<float>* out,
+                                  const std::optional<Eigen::Vector2d>& face_point_world_m) const {
+  return viewGrid(x, z, 2, y, yaw_rad, out, face_point_world_m);
 }
 
 }  // namespace pingpose

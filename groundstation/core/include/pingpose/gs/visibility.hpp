@@ -11,6 +11,7 @@
 #include "pingpose/common/result.hpp"
 #include "pingpose/control/envelope.hpp"
 #include "pingpose/gs/reprojection.hpp"
+#include "pingpose/protocol/messages.hpp"
 
 namespace pingpose::gs {
 
@@ -49,6 +50,8 @@ struct SetpointPose {
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
   double yaw_rad = 0;
 };
+// The agent's current set-point, from its state message.
+SetpointPose setpointOf(const protocol::StateMessage& state);
 
 // What the trajectory views shade: margins (px) over a regular grid, row-major
 // (margin_px[j * a.count + i] at (a.at(i), b.at(j))). Top view: a = x, b = y at the set-point's

@@ -124,10 +124,14 @@ class VisibilityEnvelope {
   // grid point (a.at(i), b.at(j)). Top view: x = a, y = b at height z. Side view: x = a, z = b
   // at lateral y. out is resized (allocates only when it grows). False, with out empty, when
   // an axis has count < 1 or the grid more than 1e6 points.
+  // face_point_world_m: every grid point at the heading facing it (yaw-towards-the-pattern
+  // mode; yaw_rad unused) instead of at yaw_rad.
   bool topView(const GridAxis& x, const GridAxis& y, double z, double yaw_rad,
-               std::vector<float>* out) const;
+               std::vector<float>* out,
+               const std::optional<Eigen::Vector2d>& face_point_world_m = std::nullopt) const;
   bool sideView(const GridAxis& x, const GridAxis& z, double y, double yaw_rad,
-                std::vector<float>* out) const;
+                std::vector<float>* out,
+                const std::optional<Eigen::Vector2d>& face_point_world_m = std::nullopt) const;
 
   const EnvelopeConfig& config() const { return config_; }
 
@@ -198,7 +202,7 @@ class VisibilityEnvelope {
                     double threshold_px, Sample* fail, double* last_good_z) const;
   // Margins over a x b, b along world axis axis_b (1: y, 2: z), the third coordinate fixed.
   bool viewGrid(const GridAxis& a, const GridAxis& b, int axis_b, double fixed, double yaw_rad,
-                std::vector<float>* out) const;
+                std::vector<float>* out, const std::optional<Eigen::Vector2d>& face) const;
 
   CameraModel camera_;
   EnvelopeConfig config_;
