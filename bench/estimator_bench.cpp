@@ -16,6 +16,7 @@
 #include <random>
 #include <vector>
 
+#include "pingpose/common/image_cv.hpp"
 #include "pingpose/eval/accuracy.hpp"
 #include "pingpose/pose/p3p.hpp"
 
@@ -89,7 +90,7 @@ struct OpenCvPipeline {
     for (const auto& m : Pattern{}.markers_m) object.emplace_back(m.x(), m.y(), m.z());
   }
   bool run(const cv::Mat& raw) {
-    cv::cvtColor(raw, bgr, sim::bayerToBgrCode(PixelFormat::kRggb));
+    cv::cvtColor(raw, bgr, bayerToBgrCode(PixelFormat::kRggb));
     cv::cvtColor(bgr, hsv, cv::COLOR_BGR2HSV);
     cv::inRange(hsv, cv::Scalar(3, 110, 50), cv::Scalar(22, 255, 255), mask);
     cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);

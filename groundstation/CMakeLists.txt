@@ -13,3 +13,6 @@ if(Qt6_FOUND AND QCustomPlotQt6_FOUND AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/ap
 else()
   message(STATUS "pingpose-gs GUI not built (Qt 6 Widgets, PrintSupport or QCustomPlotQt6 missing)")
 endif()
+
+# pingpose-ctl, the command-line ground station (Qt-free).
+add_subdirectory(ctl)

@@ -23,7 +23,7 @@ while [[ $# -gt 0 ]]; do
   esac
 done
 agent="$build/onboard/agent/pingpose-agent"
-ctl="$build/onboard/ctl/pingpose-ctl"
+ctl="$build/groundstation/ctl/pingpose-ctl"
 gs="$build/groundstation/app/pingpose-gs"
 for b in "$agent" "$ctl" "$gs"; do
   [[ -x "$b" ]] || { echo "missing $b: cmake --build $build --target pingpose-agent pingpose-ctl pingpose-gs" >&2; exit 2; }

@@ -5,21 +5,15 @@
 #include <cmath>
 
 namespace pingpose::protocol {
-namespace {}  // namespace
-
-std::optional<std::string> FlightVolume::validate() const {
-  for (double v : {x_min_m, x_max_m, y_min_m, y_max_m, z_min_m, z_max_m})
-    if (!std::isfinite(v)) return "flight_volume: every bound must be finite";
-  if (!(x_min_m < x_max_m)) return "flight_volume.x_min_m must be below x_max_m";
-  if (!(y_min_m < y_max_m)) return "flight_volume.y_min_m must be below y_max_m";
-  if (!(z_min_m < z_max_m)) return "flight_volume.z_min_m must be below z_max_m";
-  return std::nullopt;
-}
 
 std::optional<std::string> CommandBounds::validate() const {
   if (auto e = volume.validate()) return e;
   if (!(take_off_min_m >= 0 && take_off_min_m < volume.z_max_m))
     return "bounds.take_off_min_m must be in [0, flight_volume.z_max_m)";
+  return CommandLimits::validate();
+}
+
+std::optional<std::string> CommandLimits::validate() const {
   if (!(gain_max > 0 && std::isfinite(gain_max))) return "bounds.gain_max must be positive";
   if (!(output_limit_max > 0)) return "bounds.output_limit_max must be positive";
   if (!(thumbnail_rate_max_hz > 0 && std::isfinite(thumbnail_rate_max_hz)))

@@ -115,7 +115,7 @@ flight:                           # flight manager: states, setpoint motion, fai
   touchdown_height_margin_m: 0.04
   touchdown_speed_m_s: 0.1
   touchdown_time_s: 0.3
-  velocity_filter_hz: 5
+  velocity_filter_hz: 5           # filter off: low-pass of the state estimate's differenced position
   failsafe_touchdown_speed_m_s: 0.7
   failsafe_descent_speed_m_s: 0.35 # with the vehicle's accelerometer: held descent rate
   failsafe_descent_gain_1_s: 3    # thrust = trim + mass * gain * (rate error); also in pose gaps

@@ -1,7 +1,7 @@
 if(TARGET pingpose_agent)
   pingpose_add_test(test_agent
     SOURCES test_config.cpp test_stats.cpp test_closed_loop.cpp test_link_e2e.cpp test_link_safety.cpp test_replay_restart.cpp test_envelope_flight.cpp test_sources.cpp test_onboard_log.cpp
-    LIBS pingpose_agent)
+    LIBS pingpose_scenarios)
   target_compile_definitions(test_agent PRIVATE PINGPOSE_AGENT_BIN="$<TARGET_FILE:pingpose-agent>")
   add_dependencies(test_agent pingpose-agent)
   # The README's scripted flight: pingpose-ctl fly against the agent, both as processes.

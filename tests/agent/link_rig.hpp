@@ -47,7 +47,7 @@ struct Rig {
     EXPECT_TRUE(made.ok());
     rt = std::move(made.value());
     telemetry = std::make_unique<TelemetryBuilder>(&rt->agent(), rt->sim(), 10.0, 160, 120, 70);
-    auto started = LinkServer::start(cfg.link, &rt->agent(), &rt->clock(), telemetry.get());
+    auto started = LinkServer::start(cfg, &rt->agent(), &rt->clock(), telemetry.get());
     EXPECT_TRUE(started.ok()) << started.error();
     server = std::move(started.value());
     auto k = protocol::loadKeyFile(key.string());

@@ -105,7 +105,7 @@ class LateClock final : public Clock {
 TEST(ClosedLoop, SimulatedFlightIsIndependentOfLateWakeUps) {
   AgentConfig c = defaults();
   auto fly = [&](Clock* clock) {
-    SimWorld world(c);
+    SimWorld world(c, c.sim);
     SimCamera camera(&world);
     SimVehicle vehicle(&world);
     Agent agent(c, &camera, &vehicle, clock);

@@ -15,8 +15,8 @@ namespace {
 constexpr double kDt = 1.0 / 60;  // the camera's frame rate
 const Eigen::Vector3d kHover(1.6, 0.0, 0.8);
 
-// Closed loop in lockstep: the TRUE simulator state is the pose input (the camera and the
-// estimator are tested elsewhere).
+// Closed loop in lockstep: the TRUE simulator state is the state estimate (the camera, the
+// estimator and the state-estimation stage are tested elsewhere).
 struct Flight {
   explicit Flight(uint64_t seed = 7, const Eigen::Vector3d& start = Eigen::Vector3d(1.6, 0, 0),
                   double yaw = kPi)
@@ -26,10 +26,11 @@ struct Flight {
 
   // One tick: pose (unless pose_ok is false), flight manager, simulator.
   void tick() {
-    PoseInput pose;
+    StateEstimate pose;
     pose.valid = pose_ok;
     pose.confidence = confidence;
     pose.T_world_body = sim.state().T_world_body();
+    pose.velocity_world_m_s = sim.state().velocity_world_m_s;
     if (inertial) pose.inertial_vertical_velocity_m_s = sim.state().velocity_world_m_s.z() + 0.02;
     out = fm.update(t, pose, link_ok);
     visited.insert(out.state);
@@ -386,16 +387,17 @@ TEST(FlightManager, ACrashLatchesAndResetIsRefusedWhileFlying) {
 }
 
 // A good pose of the vehicle resting on the floor at the default start.
-PoseInput restingPose(double z = 0.05) {
-  PoseInput pose;
+StateEstimate restingPose(double z = 0.05) {
+  StateEstimate pose;
   pose.valid = true;
   pose.confidence = 1;
   pose.T_world_body = makeT_world_body(Eigen::Vector3d(1.6, 0, z), 0, 0, kPi);
+  pose.velocity_world_m_s = Eigen::Vector3d::Zero();
   return pose;
 }
 
 // One tick at time 0 with pose, then arm and take off to height_m.
-void armAndTakeOff(FlightManager& fm, const PoseInput& pose, double height_m) {
+void armAndTakeOff(FlightManager& fm, const StateEstimate& pose, double height_m) {
   fm.update(0.0, pose, true);
   ASSERT_TRUE(fm.arm().accepted);
   ASSERT_TRUE(fm.takeOff(height_m).accepted);
@@ -407,7 +409,7 @@ TEST(FlightManager, TakeOffThatCannotLeaveTheFloorTimesOutWithMotorsOff) {
   FlightManagerConfig c;
   c.takeoff_timeout_s = 4.0;
   FlightManager fm(c);
-  PoseInput pose = restingPose();
+  StateEstimate pose = restingPose();
   armAndTakeOff(fm, pose, 0.8);
   double t = 0;
   FlightOutput out;
@@ -424,7 +426,7 @@ TEST(FlightManager, TakeOffTimeoutInTheAirLands) {
   FlightManagerConfig c;
   c.takeoff_timeout_s = 1.5;
   FlightManager fm(c);
-  PoseInput pose = restingPose();
+  StateEstimate pose = restingPose();
   armAndTakeOff(fm, pose, 1.5);
   double t = 0;
   pose = restingPose(0.5);
@@ -436,7 +438,7 @@ TEST(FlightManager, TakeOffTimeoutInTheAirLands) {
 TEST(FlightManager, LinkLossOnTheFloorEndsLandedAndNeverHovering) {
   // Taking off from a floor the vehicle cannot leave, then the link goes: no hold on the floor.
   FlightManager fm;
-  PoseInput pose = restingPose();
+  StateEstimate pose = restingPose();
   armAndTakeOff(fm, pose, 0.8);
   double t = 0;
   std::set<FlightState> seen;
@@ -526,7 +528,7 @@ TEST(FlightManager, HoldOnTheFloorDuringATakeOffIsRefused) {
   // A hold before the vehicle leaves the floor would hover there for ever (no take-off
   // timeout once hovering).
   FlightManager fm;
-  PoseInput pose = restingPose();
+  StateEstimate pose = restingPose();
   armAndTakeOff(fm, pose, 0.8);
   fm.update(kDt, pose, true);
   const CommandResult r = fm.hold();
@@ -539,7 +541,7 @@ TEST(FlightManager, TakeOffAfterAResetWaitsForAFreshSteadyPose) {
   // Poses from before a reset (the simulator's vehicle is put back elsewhere, and frames in
   // flight still show the old place) must not start a take-off.
   FlightManager fm;
-  PoseInput pose = restingPose();
+  StateEstimate pose = restingPose();
   double t = 0;
   for (; t < 1.0; t += kDt) fm.update(t, pose, true);
   ASSERT_TRUE(fm.emergencyStop().accepted);

@@ -36,10 +36,16 @@ TEST(PositionController, ErrorAheadLeftOrAboveAcceleratesTheSimulatorTowardsIt) 
       q.reset(start, yaw);
       PositionController pc;
       const PositionSetpoint sp{start + 0.3 * dir, yaw};
-      for (int k = 0; k < 30; ++k) q.step(pc.update(q.state().T_world_body(), sp, kDt), kDt);
+      // The state estimate is the truth here (velocity included).
+      for (int k = 0; k < 30; ++k)
+        q.step(pc.update(q.state().T_world_body(), sp, kDt, q.state().velocity_world_m_s), kDt);
       const Eigen::Vector3d v = q.state().velocity_world_m_s;
       EXPECT_GT(v.dot(dir), 0.1) << "yaw " << yaw << " dir " << dir.transpose();
-      EXPECT_LT((v - v.dot(dir) * dir).norm(), 0.05) << "yaw " << yaw;
+      // Across the error, horizontally: nothing; vertically a few cm/s while the tilt
+      // compensation's extra thrust leads the tilt (motor lag).
+      const Eigen::Vector3d across = v - v.dot(dir) * dir;
+      EXPECT_LT(across.head<2>().norm(), 0.01) << "yaw " << yaw << " v " << v.transpose();
+      EXPECT_LT(std::abs(across.z()), 0.08) << "yaw " << yaw << " v " << v.transpose();
     }
   }
 }
@@ -89,15 +95,19 @@ TEST(PositionController, YawErrorIsWrappedTheShortWay) {
 }
 
 TEST(PositionController, TurningInPlaceCreatesNoFakeVelocity) {
-  PositionController pc;
-  const Eigen::Vector3d p(1.6, 0.3, 0.8);
-  double max_tilt_cmd = 0;
-  for (int k = 0; k < 120; ++k) {
-    const double yaw = wrapAngle(0.05 * k);
-    const VehicleCommand c = pc.update(makeT_world_body(p, 0, 0, yaw), {p, yaw}, kDt);
-    max_tilt_cmd = std::max({max_tilt_cmd, std::abs(c.roll_rad), std::abs(c.pitch_rad)});
+  // With the state estimate's (zero) velocity, and with none.
+  for (const auto& velocity : {std::optional<Eigen::Vector3d>(Eigen::Vector3d::Zero()),
+                               std::optional<Eigen::Vector3d>()}) {
+    PositionController pc;
+    const Eigen::Vector3d p(1.6, 0.3, 0.8);
+    double max_tilt_cmd = 0;
+    for (int k = 0; k < 120; ++k) {
+      const double yaw = wrapAngle(0.05 * k);
+      const VehicleCommand c = pc.update(makeT_world_body(p, 0, 0, yaw), {p, yaw}, kDt, velocity);
+      max_tilt_cmd = std::max({max_tilt_cmd, std::abs(c.roll_rad), std::abs(c.pitch_rad)});
+    }
+    EXPECT_LT(max_tilt_cmd, 1e-9) << (velocity ? "with" : "without") << " a velocity";
   }
-  EXPECT_LT(max_tilt_cmd, 1e-9);
 }
 
 TEST(PositionController, LiveGainChangeIsBumpless) {

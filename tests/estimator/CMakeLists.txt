@@ -8,4 +8,4 @@ if(TARGET pingpose_render)
     SOURCES test_estimator_alloc.cpp
     LIBS pingpose_estimator pingpose_render)
 endif()
-pingpose_add_test(test_pose_filter SOURCES test_pose_filter.cpp LIBS pingpose_estimator)
+pingpose_add_test(test_pose_filter SOURCES test_pose_filter.cpp test_state_estimator.cpp LIBS pingpose_estimator)

@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
+#include "pingpose/common/image_cv.hpp"
 #include "pingpose/sim/renderer.hpp"
 
 namespace pingpose::sim {

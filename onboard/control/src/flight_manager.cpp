@@ -323,7 +323,7 @@ void FlightManager::slewSetpoint(double dt) {
                 std::clamp(wrapAngle(target_.yaw_rad - setpoint_.yaw_rad), -max_yaw, max_yaw));
 }
 
-VehicleCommand FlightManager::positionControl(const PoseInput& pose) {
+VehicleCommand FlightManager::positionControl(const StateEstimate& pose) {
   if (!pose_good_) {
     // Keep the last command through a dropout of a frame or two; beyond that, level out so
     // a stale tilt does not carry the vehicle away before the failsafe decides. With an
@@ -364,7 +364,7 @@ VehicleCommand FlightManager::positionControl(const PoseInput& pose) {
   return cmd;
 }
 
-FlightOutput FlightManager::update(double time_s, const PoseInput& pose, bool link_alive) {
+FlightOutput FlightManager::update(double time_s, const StateEstimate& pose, bool link_alive) {
   if (!std::isfinite(time_s)) return output_;
   double dt = config_.nominal_dt_s;
   if (have_time_) {
@@ -378,29 +378,15 @@ FlightOutput FlightManager::update(double time_s, const PoseInput& pose, bool li
   have_time_ = true;
   failsafe_inertial_ = pose.inertial_vertical_velocity_m_s.has_value();
 
-  // Pose quality and a filtered velocity for touchdown detection.
+  // Pose quality, and the velocity for touchdown detection.
   const bool good = pose.valid && pose.confidence >= config_.min_confidence &&
                     pose.T_world_body.matrix().allFinite() &&
                     (!pose.velocity_world_m_s || pose.velocity_world_m_s->allFinite());
   if (good) {
     if (!pose_good_) good_since_s_ = time_s;
-    if (pose.velocity_world_m_s) {
-      velocity_est_world_m_s_ = *pose.velocity_world_m_s;
-      have_velocity_est_ = true;
-    } else if (ever_good_pose_ && time_s - last_good_pose_time_s_ <= config_.max_dt_s) {
-      const double gap = time_s - last_good_pose_time_s_;
-      const Eigen::Vector3d raw =
-          (pose.T_world_body.translation() - last_T_world_body_.translation()) / gap;
-      if (!have_velocity_est_) {
-        velocity_est_world_m_s_ = raw;
-      } else {
-        const double alpha = 1.0 - std::exp(-2.0 * kPi * config_.velocity_filter_hz * gap);
-        velocity_est_world_m_s_ += alpha * (raw - velocity_est_world_m_s_);
-      }
-      have_velocity_est_ = true;
-    } else {
-      have_velocity_est_ = false;
-    }
+    // The stage's velocity, held through pose gaps for the touchdown check and failsafes.
+    if (pose.velocity_world_m_s) velocity_est_world_m_s_ = *pose.velocity_world_m_s;
+    have_velocity_est_ = pose.velocity_world_m_s.has_value();
     last_T_world_body_ = pose.T_world_body;
     last_good_pose_time_s_ = time_s;
     ever_good_pose_ = true;

@@ -90,14 +90,12 @@ void PositionController::applyLimits() {
 
 void PositionController::reset() {
   for (Pid& p : pids_) p.reset();
-  have_last_position_ = false;
   status_ = PositionControlStatus{};
   last_command_ = VehicleCommand{};
 }
 
 void PositionController::resetDerivatives() {
   for (Pid& p : pids_) p.resetDerivative();
-  have_last_position_ = false;
 }
 
 double PositionController::hoverThrustEstimate_n() const {
@@ -124,17 +122,9 @@ VehicleCommand PositionController::update(
 
   const Eigen::Vector3d rpy = rollPitchYaw(T_world_body.linear());
   const double yaw = rpy.z();
-  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
-  bool have_velocity = true;
-  if (velocity_world_m_s) {
-    velocity = *velocity_world_m_s;
-  } else if (have_last_position_) {
-    velocity = (p - last_position_world_m_) / dt_s;
-  } else {
-    have_velocity = false;
-  }
-  last_position_world_m_ = p;
-  have_last_position_ = true;
+  const bool have_velocity = velocity_world_m_s.has_value();
+  const Eigen::Vector3d velocity =
+      have_velocity ? *velocity_world_m_s : Eigen::Vector3d(Eigen::Vector3d::Zero());
 
   // Differencing the rotated position would turn yaw motion into fake velocity; so rotate
   // the world position, setpoint and velocity into the yaw frame and give the rate to the PID.
@@ -143,7 +133,9 @@ VehicleCommand PositionController::update(
   const Eigen::Vector3d p_y = R_yaw_world * p;
   const Eigen::Vector3d sp_y = R_yaw_world * setpoint.position_world_m;
   const Eigen::Vector3d v_y = R_yaw_world * velocity;
-  auto rate = [&](int k) { return have_velocity ? std::optional<double>(v_y[k]) : std::nullopt; };
+  // No velocity: no velocity term (a PID differencing its yaw-frame input would read yaw
+  // motion as velocity).
+  auto rate = [&](int k) { return have_velocity ? v_y[k] : 0.0; };
 
   // Positive pitch (nose down in FLU) accelerates towards +x; positive roll towards -y.
   const double pitch_cmd = pidRef(Axis::kPitch).update(sp_y.x(), p_y.x(), dt_s, rate(0));

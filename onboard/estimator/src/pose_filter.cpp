@@ -112,6 +112,18 @@ FilteredPose PoseFilter::predict(double t_s) const {
     v[k] = axes_[k].v;
   }
   const double yaw = wrapAngle(axes_[3].x + axes_[3].v * dt);
+  const double q = config_.accel_noise_m_s2 * config_.accel_noise_m_s2;
+  const double q_yaw = config_.yaw_accel_noise_rad_s2 * config_.yaw_accel_noise_rad_s2;
+  for (int k = 0; k < 4; ++k) {
+    Axis a = axes_[static_cast<std::size_t>(k)];
+    predictAxis(&a, dt, k < 3 ? q : q_yaw);
+    if (k < 3) {
+      out.position_var_m2[k] = a.p00;
+      out.velocity_var_m2_s2[k] = a.p11;
+    } else {
+      out.yaw_var_rad2 = a.p00;
+    }
+  }
   out.valid = true;
   out.T_world_body = makeT_world_body(p, roll_, pitch_, yaw);
   out.velocity_world_m_s = v;

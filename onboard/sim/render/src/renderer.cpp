@@ -751,23 +751,6 @@ void mosaic(const cv::Mat& bgr, PixelFormat format, cv::Mat* raw) {
   }
 }
 
-int bayerToBgrCode(PixelFormat format) {
-  // OpenCV names a Bayer pattern by the second row's second and third pixels.
-  switch (format) {
-    case PixelFormat::kRggb:
-      return cv::COLOR_BayerBG2BGR;
-    case PixelFormat::kBggr:
-      return cv::COLOR_BayerRG2BGR;
-    case PixelFormat::kGrbg:
-      return cv::COLOR_BayerGB2BGR;
-    case PixelFormat::kGbrg:
-      return cv::COLOR_BayerGR2BGR;
-    case PixelFormat::kBgr:
-      break;
-  }
-  return -1;
-}
-
 Eigen::Isometry3d cameraFromVehicle(const Eigen::Isometry3d& T_world_body, const CameraMount& mount,
                                     const PatternPlacement& placement) {
   const Eigen::Isometry3d T_world_camera = T_world_body * mount.T_body_camera();

@@ -4,25 +4,28 @@
 #include <optional>
 #include <string>
 
+#include "pingpose/common/flight_volume.hpp"
 #include "pingpose/protocol/messages.hpp"
 
 namespace pingpose::protocol {
 
-// Axis-aligned box in the world frame W where setpoints may lie (metres).
-struct FlightVolume {
-  double x_min_m = 0.3, x_max_m = 5.0;
-  double y_min_m = -3.0, y_max_m = 3.0;
-  double z_min_m = 0.0, z_max_m = 3.0;
-  std::optional<std::string> validate() const;
-};
+using pingpose::FlightVolume;
 
-struct CommandBounds {
-  FlightVolume volume;
+// The bounds on command arguments other than where set-points may lie.
+struct CommandLimits {
   double take_off_min_m = 0.2;    // take_off height range; also capped by volume.z_max_m
   double gain_max = 1000.0;       // kp, ki, kd in [0, gain_max]
   double output_limit_max = 1e6;  // |output_min|, |output_max|, integral_limit <= this
   double thumbnail_rate_max_hz = 30.0;
   int thumbnail_width_max_px = 640, thumbnail_height_max_px = 480;
+  std::optional<std::string> validate() const;
+};
+
+struct CommandBounds : CommandLimits {
+  FlightVolume volume;
+  CommandBounds() = default;
+  CommandBounds(const CommandLimits& limits, const FlightVolume& v)
+      : CommandLimits(limits), volume(v) {}
   std::optional<std::string> validate() const;
 };
 

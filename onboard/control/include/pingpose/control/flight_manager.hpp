@@ -12,6 +12,7 @@
 #include <string>
 
 #include "pingpose/common/flight_state.hpp"
+#include "pingpose/common/state_estimate.hpp"
 #include "pingpose/common/vehicle.hpp"
 #include "pingpose/control/position_controller.hpp"
 
@@ -28,19 +29,6 @@ enum class ControlMode {
 const char* toString(ControlMode mode);
 
 enum class FailsafeReason { kNone, kPoseLoss, kLinkLoss };
-
-// The pose estimate for this tick.
-struct PoseInput {
-  bool valid = false;  // false: no pose this tick (pattern not found)
-  Eigen::Isometry3d T_world_body = Eigen::Isometry3d::Identity();
-  double confidence = 0;  // [0, 1]; below FlightManagerConfig::min_confidence counts as none
-  // Body velocity in W if the estimator has one; else the position is differenced.
-  std::optional<Eigen::Vector3d> velocity_world_m_s;
-  // Vertical speed from the vehicle's inertial sensors, dead-reckoned from the last pose
-  // (W, m/s). When present, the pose-loss failsafe holds its descent rate on it instead of
-  // flying a planned open-loop thrust.
-  std::optional<double> inertial_vertical_velocity_m_s;
-};
 
 // Outcome of a command: why it was refused, or what happened.
 struct CommandResult {
@@ -100,7 +88,8 @@ struct FlightManagerConfig {
   double touchdown_height_margin_m = 0.04;
   double touchdown_speed_m_s = 0.1;
   double touchdown_time_s = 0.3;
-  double velocity_filter_hz = 5.0;  // low-pass of the differenced position (touchdown check)
+  // Filter off: low-pass of the state estimate's differenced position (state_estimator.hpp).
+  double velocity_filter_hz = 5.0;
   // Pose-loss failsafe: without a pose only time is known, so the descent is planned once:
   // level attitude and a constant thrust below the learned hover trim (the vertical part of
   // the thrust commanded under position control, low-passed with trim_filter_tau_s) by
@@ -172,7 +161,7 @@ class FlightManager {
 
   // One tick at time_s (seconds, any origin, increasing). link_alive: a message from the
   // ground station arrived since the last tick (or the link is otherwise known alive).
-  FlightOutput update(double time_s, const PoseInput& pose, bool link_alive);
+  FlightOutput update(double time_s, const StateEstimate& pose, bool link_alive);
 
   FlightState state() const { return state_; }
   FailsafeReason failsafeReason() const { return failsafe_; }
@@ -203,7 +192,7 @@ class FlightManager {
   // For live gain changes.
   PositionController& controller() { return controller_; }
   const FlightManagerConfig& config() const { return config_; }
-  // The velocity estimate from differenced, low-passed poses (W, m/s); zero before any pose.
+  // The state estimate's velocity at the last good pose (W, m/s); zero before any.
   const Eigen::Vector3d& velocityEstimate_world_m_s() const { return velocity_est_world_m_s_; }
 
  private:
@@ -212,7 +201,7 @@ class FlightManager {
   const char* transition(FlightState next, const char* reason, const char* command = nullptr);
   void enterPoseFailsafe();
   void slewSetpoint(double dt_s);
-  VehicleCommand positionControl(const PoseInput& pose);
+  VehicleCommand positionControl(const StateEstimate& pose);
   // Level-flight thrust that drives the inertial vertical speed vz to target_vz (m/s).
   double verticalSpeedThrust_n(double target_vz, double vz) const;
   bool flying() const;

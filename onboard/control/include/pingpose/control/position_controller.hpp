@@ -63,9 +63,9 @@ class PositionController {
   explicit PositionController(const PositionControllerConfig& config = {});
 
   // One control step. T_world_body: the estimated body pose (position and attitude; roll
-  // and pitch are used only for the tilt compensation). velocity_world_m_s: an estimate of
-  // the body's velocity in W if there is one; otherwise the position is differenced and the
-  // PIDs' low-pass filters it. Returns motors_on = true and every field within the limits.
+  // and pitch are used only for the tilt compensation). velocity_world_m_s: the state
+  // estimate's velocity in W (state_estimate.hpp); without one the position loops have no
+  // velocity (D) term. Returns motors_on = true and every field within the limits.
   // Non-finite input or dt_s <= 0: returns the last command unchanged (the PIDs count the
   // rejection). No heap allocation.
   VehicleCommand update(const Eigen::Isometry3d& T_world_body, const PositionSetpoint& setpoint,
@@ -97,8 +97,6 @@ class PositionController {
   PositionControllerConfig config_;
   Pid pids_[4];
   PositionControlStatus status_;
-  Eigen::Vector3d last_position_world_m_ = Eigen::Vector3d::Zero();
-  bool have_last_position_ = false;
   VehicleCommand last_command_;
 };
 

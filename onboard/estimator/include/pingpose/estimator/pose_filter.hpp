@@ -29,6 +29,10 @@ struct FilteredPose {
   Eigen::Isometry3d T_world_body = Eigen::Isometry3d::Identity();  // at the requested time
   Eigen::Vector3d velocity_world_m_s = Eigen::Vector3d::Zero();
   double yaw_rate_rad_s = 0;
+  // The covariance diagonal propagated to the requested time.
+  Eigen::Vector3d position_var_m2 = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity_var_m2_s2 = Eigen::Vector3d::Zero();
+  double yaw_var_rad2 = 0;
 };
 
 class PoseFilter {

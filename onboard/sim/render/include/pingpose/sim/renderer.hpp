@@ -164,10 +164,6 @@ class Renderer {
 // format must be a Bayer order; *raw is (re)allocated as CV_8UC1 of the same size.
 void mosaic(const cv::Mat& bgr, PixelFormat format, cv::Mat* raw);
 
-// The cv::cvtColor code (cv::COLOR_Bayer??2BGR) that demosaics a raw image of the given Bayer
-// order (tested against rendered truth); -1 for kBgr.
-int bayerToBgrCode(PixelFormat format);
-
 // Convenience for tests: T_camera_pattern for the default rig given the vehicle body pose in
 // the world (default CameraMount and PatternPlacement from transforms.hpp).
 Eigen::Isometry3d cameraFromVehicle(const Eigen::Isometry3d& T_world_body,

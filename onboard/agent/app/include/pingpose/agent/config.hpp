@@ -1,0 +1,59 @@
+#pragma once
+// The agent's whole configuration: one YAML file (resources/config/default.yaml, documented
+// key by key in docs/config.md) plus KEY=VALUE overrides from the command line. Keys are the
+// struct field names below, SI units (the suffix says which).
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pingpose/agent/core_config.hpp"
+#include "pingpose/agent/sim_config.hpp"
+#include "pingpose/common/result.hpp"
+#include "pingpose/protocol/validate.hpp"
+
+namespace pingpose::agent {
+
+enum class ClockMode { kLockstep, kRealtime };
+
+struct LinkOptions {
+  std::string listen = "0.0.0.0:14650";  // HOST:PORT; port 0 picks a free one
+  std::string key_file;                  // empty: protocol::defaultKeyPath()
+  double thumbnail_rate_hz = 10.0;       // 0: none
+  int thumbnail_width_px = 160, thumbnail_height_px = 120;
+  int jpeg_quality = 70;
+  // link.bounds.*; link.bounds.volume is the core's setpoint_volume.
+  protocol::CommandLimits bounds;
+  std::optional<std::string> validate() const;
+};
+
+// Parses "HOST:PORT" (also "[v6]:PORT"). Empty on error.
+std::optional<std::pair<std::string, std::uint16_t>> parseHostPort(const std::string& s);
+
+// The core's fields plus the application's: which vehicle and clock, the simulator, the link.
+struct AgentConfig : AgentCoreConfig {
+  std::string vehicle = "sim";  // sim | none
+  ClockMode clock = ClockMode::kLockstep;
+  SimSection sim;
+  LinkOptions link;
+
+  // What the link checks command arguments against.
+  protocol::CommandBounds commandBounds() const { return {link.bounds, setpoint_volume}; }
+  std::optional<std::string> validate() const;
+};
+// Reads the YAML file (empty path: built-in defaults only), applies the overrides
+// ("control.roll.kp=0.8"), loads the camera and pattern files, validates. Errors name the
+// file and the key.
+Result<AgentConfig> loadAgentConfig(const std::string& path,
+                                    const std::vector<std::string>& overrides = {});
+
+// The configuration as YAML in the layout loadAgentConfig() reads (every key), followed by a
+// `resolved:` section with the camera model and pattern the agent loaded (ground stations
+// draw the visible region from them; loadAgentConfig() ignores the section). For get_config
+// and diagnostics.
+std::string dumpAgentConfig(const AgentConfig& config);
+
+// resources/config/default.yaml in the source tree.
+std::string defaultConfigPath();
+
+}  // namespace pingpose::agent

@@ -1,0 +1,54 @@
+#include "pingpose/agent/runtime.hpp"
+
+#include "pingpose/agent/camera_sources.hpp"
+#include "pingpose/agent/null_vehicle.hpp"
+
+namespace pingpose::agent {
+
+Result<std::unique_ptr<AgentRuntime>> AgentRuntime::create(const AgentConfig& config) {
+  using R = Result<std::unique_ptr<AgentRuntime>>;
+  std::unique_ptr<AgentRuntime> rt(new AgentRuntime(config));
+  if (config.clock == ClockMode::kRealtime)
+    rt->clock_ = std::make_unique<RealtimeClock>(config.camera.spin_wait_us);
+  else
+    rt->clock_ = std::make_unique<LockstepClock>();
+  std::string error;
+  if (config.camera.source == "sim") {
+    rt->sim_ = std::make_unique<SimWorld>(config, config.sim);
+    rt->camera_ = std::make_unique<SimCamera>(rt->sim_.get());
+  } else if (config.camera.source.rfind("images:", 0) == 0) {
+    rt->camera_ = makeImageSequenceSource(config.camera.source.substr(7), config.camera.format,
+                                          config.camera.rate_hz, &error);
+  } else {
+    rt->camera_ = makeVideoCaptureSource(config.camera.source, rt->clock_.get(),
+                                         config.camera.rate_hz, &error);
+  }
+  if (!rt->camera_) return R::failure(error);
+  if (config.vehicle == "sim" && rt->sim_)
+    rt->vehicle_ = std::make_unique<SimVehicle>(rt->sim_.get());
+  else
+    rt->vehicle_ = std::make_unique<NullVehicle>();
+  rt->agent_ =
+      std::make_unique<Agent>(config, rt->camera_.get(), rt->vehicle_.get(), rt->clock_.get());
+  return R(std::move(rt));
+}
+
+bool AgentRuntime::step(bool link_alive) {
+  // Live cameras pace themselves (grab blocks); the simulator and recorded images are paced
+  // by the clock and run on their own time base.
+  if (camera_->pacedByClock()) {
+    next_tick_us_ = frameTimeUs(ticks_, config_.camera.rate_hz);
+    clock_->waitUntilUs(next_tick_us_);
+    ++ticks_;
+    return agent_->tick(link_alive, next_tick_us_);
+  }
+  ++ticks_;
+  return agent_->tick(link_alive);
+}
+
+std::string AgentRuntime::describe() const {
+  return "camera: " + camera_->describe() + "; vehicle: " + vehicle_->describe() +
+         "; clock: " + (clock_->realtime() ? "real time" : "lockstep");
+}
+
+}  // namespace pingpose::agent

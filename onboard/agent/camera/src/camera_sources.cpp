@@ -1,0 +1,142 @@
+#include "pingpose/agent/camera_sources.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+namespace pingpose::agent {
+
+namespace {
+
+class VideoCaptureSource final : public CameraSource {
+ public:
+  VideoCaptureSource(std::string spec, const Clock* clock, double rate_hz)
+      : spec_(std::move(spec)),
+        clock_(clock),
+        rate_hz_(rate_hz),
+        file_(spec_.rfind("video:", 0) == 0) {}
+  // A video file is recorded footage like an image sequence: no clock of its own.
+  bool pacedByClock() const override { return file_; }
+  bool open(std::string* error) {
+    bool ok = false;
+    if (spec_.rfind("v4l2:", 0) == 0) {
+      const std::string dev = spec_.substr(5);
+      ok = capture_.open(dev, cv::CAP_V4L2);
+    } else if (spec_.rfind("gstreamer:", 0) == 0) {
+      ok = capture_.open(spec_.substr(10), cv::CAP_GSTREAMER);
+    } else if (spec_.rfind("video:", 0) == 0) {
+      ok = capture_.open(spec_.substr(6));
+    }
+    if (!ok) *error = "camera.source: cannot open '" + spec_ + "'";
+    return ok;
+  }
+  bool grab(CameraFrame* frame) override {
+    if (!capture_.read(image_) || image_.empty()) {
+      error_ = "end of stream or read error on '" + spec_ + "'";
+      return false;
+    }
+    if (image_.channels() == 4) cv::cvtColor(image_, image_, cv::COLOR_BGRA2BGR);
+    if (image_.channels() == 1) {
+      frame->format = PixelFormat::kRggb;
+    } else {
+      frame->format = PixelFormat::kBgr;
+    }
+    frame->image = image_;
+    // VideoCapture gives no reliable exposure stamp across back ends: a live camera's frame
+    // is stamped at arrival, a file's k-th frame at k / rate.
+    frame->exposure_time_us = file_ ? frameTimeUs(sequence_, rate_hz_) : clock_->nowUs();
+    frame->sequence = sequence_++;
+    return true;
+  }
+  std::string lastError() const override { return error_; }
+  std::string describe() const override { return "OpenCV VideoCapture " + spec_; }
+
+ private:
+  std::string spec_;
+  const Clock* clock_;
+  double rate_hz_;
+  bool file_;
+  cv::VideoCapture capture_;
+  cv::Mat image_;
+  std::string error_;
+  std::uint64_t sequence_ = 0;
+};
+
+class ImageSequenceSource final : public CameraSource {
+ public:
+  ImageSequenceSource(std::vector<std::string> files, PixelFormat bayer, std::string dir,
+                      double rate_hz)
+      : files_(std::move(files)), bayer_(bayer), dir_(std::move(dir)), rate_hz_(rate_hz) {}
+  bool pacedByClock() const override { return true; }
+  bool grab(CameraFrame* frame) override {
+    while (next_ < files_.size()) {
+      const std::string& f = files_[next_++];
+      image_ = cv::imread(f, cv::IMREAD_UNCHANGED);
+      if (image_.empty() || image_.depth() != CV_8U) {
+        error_ = f + ": unreadable or not an 8-bit image (skipped)";
+        continue;
+      }
+      if (image_.channels() == 4) cv::cvtColor(image_, image_, cv::COLOR_BGRA2BGR);
+      frame->format = image_.channels() == 1 ? bayer_ : PixelFormat::kBgr;
+      frame->image = image_;
+      frame->exposure_time_us = frameTimeUs(sequence_, rate_hz_);
+      frame->sequence = sequence_++;
+      return true;
+    }
+    if (error_.empty()) error_ = "end of image sequence";
+    return false;
+  }
+  std::string lastError() const override { return error_; }
+  std::string describe() const override {
+    return "image sequence " + dir_ + " (" + std::to_string(files_.size()) + " files)";
+  }
+
+ private:
+  std::vector<std::string> files_;
+  PixelFormat bayer_;
+  std::string dir_;
+  double rate_hz_;
+  std::size_t next_ = 0;
+  cv::Mat image_;
+  std::string error_;
+  std::uint64_t sequence_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<CameraSource> makeVideoCaptureSource(const std::string& spec, const Clock* clock,
+                                                     double rate_hz, std::string* error) {
+  auto s = std::make_unique<VideoCaptureSource>(spec, clock, rate_hz);
+  if (!s->open(error)) return nullptr;
+  return s;
+}
+
+std::unique_ptr<CameraSource> makeImageSequenceSource(const std::string& dir, PixelFormat bayer,
+                                                      double rate_hz, std::string* error) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) {
+    *error = "camera.source: images:" + dir + " is not a directory";
+    return nullptr;
+  }
+  std::vector<std::string> files;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    std::string ext = entry.path().extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+    if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp" || ext == ".pgm" ||
+        ext == ".ppm" || ext == ".tif" || ext == ".tiff")
+      files.push_back(entry.path().string());
+  }
+  std::sort(files.begin(), files.end());
+  if (files.empty()) {
+    *error = "camera.source: no image files in " + dir;
+    return nullptr;
+  }
+  return std::make_unique<ImageSequenceSource>(std::move(files), bayer, dir, rate_hz);
+}
+
+}  // namespace pingpose::agent

@@ -1,0 +1,88 @@
+#pragma once
+// The swappable parts of the agent, so the same pipeline runs on the simulator and on
+// hardware: where frames come from, where commands go, what time it is, and (in simulation
+// only) what the truth was.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+
+#include "pingpose/common/image.hpp"
+#include "pingpose/common/vehicle.hpp"
+
+namespace pingpose::agent {
+
+// Time of frame k of a source without a clock of its own, at rate_hz (microseconds).
+inline std::uint64_t frameTimeUs(std::uint64_t k, double rate_hz) {
+  return static_cast<std::uint64_t>(std::llround(static_cast<double>(k) * 1e6 / rate_hz));
+}
+
+struct CameraFrame {
+  cv::Mat image;  // CV_8UC1 raw Bayer (format) or CV_8UC3 BGR; owned by the source, reused
+  PixelFormat format = PixelFormat::kRggb;
+  // Middle of the exposure: agent clock for live sources; the source's own time base (the
+  // simulator's, the sequence's) for sources that pacedByClock().
+  std::uint64_t exposure_time_us = 0;
+  std::uint64_t sequence = 0;
+};
+
+class CameraSource {
+ public:
+  virtual ~CameraSource() = default;
+  // Waits for the next frame (a simulated source produces it at once). false: end of
+  // stream or a device error (see lastError()); the agent then stops.
+  virtual bool grab(CameraFrame* frame) = 0;
+  virtual std::string lastError() const { return {}; }
+  virtual std::string describe() const = 0;
+  // true: the source has no clock of its own (the simulator, recorded images); the runtime
+  // paces it to the frame rate and frame k happens at time k / rate, whatever the wall clock
+  // does. false: a live camera, whose grab() blocks until the frame and whose time is the
+  // agent's clock.
+  virtual bool pacedByClock() const { return false; }
+};
+
+class VehicleLink {
+ public:
+  virtual ~VehicleLink() = default;
+  // Sends the command for the next control period. Never blocks for long, never throws.
+  virtual void send(const VehicleCommand& command, std::uint64_t time_us) = 0;
+  virtual std::string describe() const = 0;
+  // The vehicle's inertial acceleration in the world frame (gravity removed), from its IMU
+  // and attitude estimate, if the vehicle reports one (the AscTec low-level board does).
+  virtual std::optional<Eigen::Vector3d> accelerationWorld_m_s2() const { return std::nullopt; }
+  // Why the vehicle reports itself crashed (the simulator's crash detector); empty while it
+  // does not. The agent then latches the flight manager in `crashed`.
+  virtual std::string crashReason() const { return {}; }
+  // Puts the vehicle back in its start state where that is possible (the simulator: on the
+  // floor at its start pose, crash cleared). false: there is nothing this link can reset.
+  virtual bool reset() { return false; }
+};
+
+// Microseconds since the agent's start.
+class Clock {
+ public:
+  virtual ~Clock() = default;
+  virtual std::uint64_t nowUs() const = 0;
+  // Real time: sleeps until t. Lockstep: jumps to t at once.
+  virtual void waitUntilUs(std::uint64_t t_us) = 0;
+  virtual bool realtime() const = 0;
+};
+
+// Ground truth of the vehicle, where something knows it (the simulator). Telemetry carries
+// it beside the estimate; the pipeline never reads it.
+struct VehicleTruth {
+  Eigen::Vector3d position_world_m = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_world_body = Eigen::Quaterniond::Identity();
+};
+
+class TruthSource {
+ public:
+  virtual ~TruthSource() = default;
+  // The vehicle's state now (the simulator's current step), on the caller's thread.
+  virtual VehicleTruth vehicleTruth() const = 0;
+};
+
+}  // namespace pingpose::agent
