@@ -1,19 +1,23 @@
 // The estimator's benchmarks with their baselines, measured in the same run on the same
 // inputs (docs/benchmarks.md; run with scripts/bench.sh):
 //   detection on rendered VGA / 720p / 1080p raw frames, and a plain OpenCV pipeline;
-//   the paper's P3P, the full P4P, and cv::solvePnP (P3P, AP3P, IPPE, SQPNP) on the same points;
+//   the paper's P3P, the full P4P, and cv::solvePnP (P3P, AP3P, IPPE, SQPNP) on the same
+//   10 000 distinct point sets, exact and noisy, with the fraction each solves validly;
 //   detection + pose against AprilTag 3 (tag36h11) detection + estimate_tag_pose.
-// Error counters (pos_err_mm) are means over the same inputs.
+// Validity counters (valid, pos_err_mm) are over all of the same inputs, computed untimed.
 #include <apriltag/apriltag.h>
 #include <apriltag/apriltag_pose.h>
 #include <apriltag/tag36h11.h>
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "pingpose/eval/accuracy.hpp"
@@ -125,120 +129,182 @@ void BM_OpenCvPipeline(benchmark::State& state) {
 }
 BENCHMARK(BM_OpenCvPipeline)->Arg(640)->Arg(1280)->Arg(1920)->Unit(benchmark::kMicrosecond);
 
-// 256 exact-correspondence problems over the operating range, with 0.3 px pixel noise.
-struct PointSet {
-  std::array<Eigen::Vector2d, 4> px;  // L, M, R, S
-  Eigen::Isometry3d T_pattern_camera;
+// The pose benchmarks' problems: kNumProblems distinct poses drawn over the operating range
+// (seeded), the four markers projected exactly (noise_mpx 0) or with Gaussian pixel noise of
+// noise_mpx / 1000 px per axis. Made once, outside the timed loops, and cycled in order: a few
+// hundred repeated problems let the branch predictor learn the sequence and flatter every
+// solver with data-dependent branches (ours most), so there are more than it can learn.
+constexpr int kNumProblems = 10000;
+constexpr int kNoiseMpx = 300;  // 0.3 px, about twice the detector's centre error far out
+
+struct PoseProblems {
+  std::vector<std::array<Eigen::Vector2d, 4>> px;  // L, M, R, S
+  std::vector<Eigen::Vector3d> position_m;         // truth: the camera centre in P
 };
-const std::vector<PointSet>& pointSets() {
-  static std::vector<PointSet> sets = [] {
-    std::vector<PointSet> out;
-    const CameraModel cam = CameraModel::defaultVga();
-    const Pattern pattern;
-    std::mt19937_64 rng(11);
-    std::normal_distribution<double> noise(0.0, 0.3);
-    for (int i = 0; i < 256; ++i) {
-      Eigen::Isometry3d Twb, Tcp;
-      if (!eval::samplePose(eval::OperatingRange{}, cam, pattern, CameraMount{}, PatternPlacement{},
-                            &rng, &Twb, &Tcp))
-        continue;
-      PointSet s;
-      for (int m = 0; m < 4; ++m) {
-        cam.project(Tcp * pattern.markers_m[m], &s.px[m]);
-        s.px[m] += Eigen::Vector2d(noise(rng), noise(rng));
-      }
-      s.T_pattern_camera = Tcp.inverse();
-      out.push_back(s);
+
+const PoseProblems& poseProblems(int noise_mpx) {
+  static std::vector<std::pair<int, PoseProblems>> cache;
+  for (const auto& [n, p] : cache)
+    if (n == noise_mpx) return p;
+  const CameraModel cam = CameraModel::defaultVga();
+  const Pattern pattern;
+  // The same poses for every noise level: the pose stream and the noise stream are apart.
+  std::mt19937_64 pose_rng(11), noise_rng(12);
+  std::normal_distribution<double> noise(0.0, 1e-3 * noise_mpx);
+  PoseProblems out;
+  while (static_cast<int>(out.px.size()) < kNumProblems) {
+    Eigen::Isometry3d Twb, Tcp;
+    if (!eval::samplePose(eval::OperatingRange{}, cam, pattern, CameraMount{}, PatternPlacement{},
+                          &pose_rng, &Twb, &Tcp))
+      continue;
+    std::array<Eigen::Vector2d, 4> px;
+    for (int m = 0; m < 4; ++m) {
+      cam.project(Tcp * pattern.markers_m[m], &px[m]);
+      if (noise_mpx > 0) px[m] += Eigen::Vector2d(noise(noise_rng), noise(noise_rng));
     }
-    return out;
-  }();
-  return sets;
+    out.px.push_back(px);
+    out.position_m.push_back(Tcp.inverse(Eigen::Isometry).translation());
+  }
+  cache.emplace_back(noise_mpx, std::move(out));
+  return cache.back().second;
 }
 
+// A solution is valid when its camera centre is within this of the truth: on exact data a
+// correct solver is off by ~1e-9 m, so 1 mm separates round-off from a wrong pose; under
+// 0.3 px noise, 10 cm is the accuracy sweep's "wrong" threshold (beyond the noise's spread,
+// a different least-squares optimum or a solver failure).
+double validTolerance(int noise_mpx) {
+  return noise_mpx == 0 ? 1e-3 : 0.1;
+}
+
+// Validity over all problems, computed once per solver and noise level (the solvers are
+// deterministic) before the timed loop: the fraction of problems with a valid solution and
+// the mean position error, each capped at 1 m (no solution counts 1 m), and the fraction of
+// gross errors (over 10 cm or no solution).
+struct Validity {
+  double valid = 0, pos_err_mm = 0, gross = 0;
+};
+template <class ErrorOf>  // ErrorOf(k): position error (m) of problem k, infinite if none
+Validity validity(const std::string& key, int noise_mpx, ErrorOf error_of) {
+  static std::vector<std::pair<std::string, Validity>> cache;
+  for (const auto& [k, v] : cache)
+    if (k == key) return v;
+  const double tol = validTolerance(noise_mpx);
+  int valid = 0, gross = 0;
+  double err = 0;
+  for (int k = 0; k < kNumProblems; ++k) {
+    const double e = error_of(k);
+    valid += e <= tol;
+    gross += !(e <= 0.1);
+    err += std::min(1.0, e);
+  }
+  const Validity v{static_cast<double>(valid) / kNumProblems, 1000.0 * err / kNumProblems,
+                   static_cast<double>(gross) / kNumProblems};
+  cache.emplace_back(key, v);
+  return v;
+}
+
+void setValidity(benchmark::State& state, const Validity& v) {
+  state.counters["valid"] = v.valid;
+  state.counters["pos_err_mm"] = v.pos_err_mm;
+  state.counters["gross"] = v.gross;
+}
+
+// The paper's P3P on L, M, R alone: valid when any of its solutions is (S, which picks one,
+// is the P4P's part).
 void BM_P3P(benchmark::State& state) {
+  const int noise_mpx = static_cast<int>(state.range(0));
   const CameraModel cam = CameraModel::defaultVga();
-  const auto& sets = pointSets();
+  const Pattern pattern;
+  const Eigen::Isometry3d T_canonical_pattern = pattern.T_pattern_canonical().inverse();
+  const double half_base = 0.5 * (pattern.marker(MarkerId::R) - pattern.marker(MarkerId::L)).norm();
+  const double offset = (T_canonical_pattern * pattern.marker(MarkerId::M)).x();
+  const PoseProblems& problems = poseProblems(noise_mpx);
   std::vector<std::array<Eigen::Vector3d, 3>> bearings;
-  for (const auto& s : sets)
-    bearings.push_back({cam.bearing(s.px[0]), cam.bearing(s.px[1]), cam.bearing(s.px[2])});
+  for (const auto& px : problems.px)
+    bearings.push_back({cam.bearing(px[0]), cam.bearing(px[1]), cam.bearing(px[2])});
   std::array<P3PSolution, 4> sol;
+  setValidity(state, validity("P3P/" + std::to_string(noise_mpx), noise_mpx, [&](int k) {
+                const auto& b = bearings[k];
+                const int n = solveP3P(b[0], b[1], b[2], half_base, offset, &sol);
+                const Eigen::Vector3d truth = T_canonical_pattern * problems.position_m[k];
+                double best = std::numeric_limits<double>::infinity();
+                for (int j = 0; j < n; ++j)
+                  best = std::min(best, (sol[j].position_canonical_m - truth).norm());
+                return best;
+              }));
   std::size_t i = 0;
   for (auto _ : state) {
-    const auto& b = bearings[i++ % bearings.size()];
-    benchmark::DoNotOptimize(solveP3P(b[0], b[1], b[2], 0.20, 0.15, &sol));
+    const auto& b = bearings[i];
+    benchmark::DoNotOptimize(solveP3P(b[0], b[1], b[2], half_base, offset, &sol));
+    if (++i == bearings.size()) i = 0;
   }
 }
-BENCHMARK(BM_P3P);
+BENCHMARK(BM_P3P)->ArgName("noise_mpx")->Arg(0)->Arg(kNoiseMpx);
 
 void BM_P4P(benchmark::State& state) {
-  const CameraModel cam = CameraModel::defaultVga();
-  PoseSolver solver(cam, Pattern{}, PoseConfig{});
-  const auto& sets = pointSets();
+  const int noise_mpx = static_cast<int>(state.range(0));
+  PoseSolver solver(CameraModel::defaultVga(), Pattern{}, PoseConfig{});
+  const PoseProblems& problems = poseProblems(noise_mpx);
+  setValidity(state, validity("P4P/" + std::to_string(noise_mpx), noise_mpx, [&](int k) {
+                const PoseEstimate e = solver.solve(problems.px[k]);
+                return e.valid ? (e.T_pattern_camera.translation() - problems.position_m[k]).norm()
+                               : std::numeric_limits<double>::infinity();
+              }));
   std::size_t i = 0;
-  double err = 0;
-  int n = 0;
   for (auto _ : state) {
-    const auto& s = sets[i++ % sets.size()];
-    const PoseEstimate e = solver.solve(s.px);
+    const PoseEstimate e = solver.solve(problems.px[i]);
     benchmark::DoNotOptimize(e.confidence);
-    if (n < static_cast<int>(sets.size())) {
-      err += (e.T_pattern_camera.translation() - s.T_pattern_camera.translation()).norm();
-      ++n;
-    }
+    if (++i == problems.px.size()) i = 0;
   }
-  state.counters["pos_err_mm"] = n ? 1000.0 * err / n : 0.0;
 }
-BENCHMARK(BM_P4P);
+BENCHMARK(BM_P4P)->ArgName("noise_mpx")->Arg(0)->Arg(kNoiseMpx);
 
+// cv::solvePnP on the same four points. OpenCV 4.6's SOLVEPNP_P3P gives gross errors on a
+// few per cent of exact problems here (its validity counter says how many), so it is no
+// strong baseline on its own; SQPnP and IPPE are.
 void BM_SolvePnP(benchmark::State& state) {
   const int method = static_cast<int>(state.range(0));
+  const int noise_mpx = static_cast<int>(state.range(1));
   const CameraModel cam = CameraModel::defaultVga();
   const cv::Mat K =
       (cv::Mat_<double>(3, 3) << cam.fx_px, 0, cam.cx_px, 0, cam.fy_px, cam.cy_px, 0, 0, 1);
   std::vector<cv::Point3d> object;
   for (const auto& m : Pattern{}.markers_m) object.emplace_back(m.x(), m.y(), m.z());
-  const auto& sets = pointSets();
+  const PoseProblems& problems = poseProblems(noise_mpx);
   std::vector<std::vector<cv::Point2d>> images;
-  for (const auto& s : sets) {
+  for (const auto& px : problems.px) {
     std::vector<cv::Point2d> im;
-    for (const auto& p : s.px) im.emplace_back(p.x(), p.y());
+    for (const auto& p : px) im.emplace_back(p.x(), p.y());
     images.push_back(im);
   }
   cv::Mat rvec, tvec, R;
+  const std::string key = "SolvePnP/" + std::to_string(method) + "/" + std::to_string(noise_mpx);
+  setValidity(state, validity(key, noise_mpx, [&](int k) {
+                if (!cv::solvePnP(object, images[k], K, cv::noArray(), rvec, tvec, false, method))
+                  return std::numeric_limits<double>::infinity();
+                cv::Rodrigues(rvec, R);
+                Eigen::Matrix3d Re;
+                Eigen::Vector3d te;
+                for (int r = 0; r < 3; ++r) {
+                  te[r] = tvec.at<double>(r);
+                  for (int c = 0; c < 3; ++c) Re(r, c) = R.at<double>(r, c);
+                }
+                const Eigen::Vector3d position = -Re.transpose() * te;  // camera centre in P
+                const double e = (position - problems.position_m[k]).norm();
+                return std::isfinite(e) ? e : std::numeric_limits<double>::infinity();
+              }));
   std::size_t i = 0;
-  double err = 0;
-  int n = 0;
   for (auto _ : state) {
-    const std::size_t k = i++ % sets.size();
-    const bool ok = cv::solvePnP(object, images[k], K, cv::noArray(), rvec, tvec, false, method);
+    const bool ok = cv::solvePnP(object, images[i], K, cv::noArray(), rvec, tvec, false, method);
     benchmark::DoNotOptimize(ok);
-    if (n < static_cast<int>(sets.size())) {
-      state.PauseTiming();
-      if (ok) {
-        cv::Rodrigues(rvec, R);
-        Eigen::Matrix3d Re;
-        Eigen::Vector3d te;
-        for (int r = 0; r < 3; ++r) {
-          te[r] = tvec.at<double>(r);
-          for (int c = 0; c < 3; ++c) Re(r, c) = R.at<double>(r, c);
-        }
-        const Eigen::Vector3d position = -Re.transpose() * te;  // camera centre in P
-        err += std::min(1.0, (position - sets[k].T_pattern_camera.translation()).norm());
-      } else {
-        err += 1.0;
-      }
-      ++n;
-      state.ResumeTiming();
-    }
+    if (++i == images.size()) i = 0;
   }
-  state.counters["pos_err_mm"] = n ? 1000.0 * err / n : 0.0;
 }
 BENCHMARK(BM_SolvePnP)
-    ->ArgName("method")
-    ->Arg(cv::SOLVEPNP_P3P)
-    ->Arg(cv::SOLVEPNP_AP3P)
-    ->Arg(cv::SOLVEPNP_IPPE)
-    ->Arg(cv::SOLVEPNP_SQPNP);
+    ->ArgNames({"method", "noise_mpx"})
+    ->ArgsProduct({{cv::SOLVEPNP_P3P, cv::SOLVEPNP_AP3P, cv::SOLVEPNP_IPPE, cv::SOLVEPNP_SQPNP},
+                   {0, kNoiseMpx}});
 
 void BM_DetectAndPose(benchmark::State& state) {
   const int w = static_cast<int>(state.range(0));
