@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "pingpose/common/sym3.hpp"
+#include "pingpose/pose/detail/lanes.hpp"
 #include "pingpose/pose/p3p.hpp"
 
 namespace pingpose {
@@ -19,48 +20,13 @@ constexpr double kCollinearPx = 0.5;
 constexpr double kUndistortTolerancePx = 1e-3;
 // A candidate is given up once, after its first step, its Gauss-Newton model predicts no
 // squared error below kHopelessFactor * best + kHopelessPx2, best being the smallest of the
-// candidates refined before it. (Measured: the same choices over the benchmark's 256 noisy
-// poses and the accuracy sweep, and the P4P 11 % faster.)
+// candidates refined before it: it cannot win (docs/benchmarks.md has what it saves).
 constexpr double kHopelessFactor = 1.5;
 constexpr double kHopelessPx2 = 0.3;
-// A candidate whose four reprojections come within this (sum of squares) of those of an
-// optimum an earlier candidate converged to is in that basin and can end no better (GN's
-// model: SSE(x) ~ SSE(x*) + |proj(x) - proj(x*)|^2 about a minimum x*); it is not
-// refined further. (Measured: on the benchmark's 256 noisy poses the P4P 5-7 % faster, bench
-// error 153.355 -> 153.34 mm; the same wrong frames in the accuracy sweep.)
-constexpr double kSameBasinPx2 = 0.01;
 
-// The four markers side by side, one per lane: each line of the Gauss-Newton pass below is
-// one vector operation over the markers (two SSE2 or one AVX operation).
-using Lanes = double __attribute__((vector_size(32)));
-
-double laneSum(const Lanes& x) {
-  return (x[0] + x[1]) + (x[2] + x[3]);
-}
-
-// Distorted pixels of normalised coordinates (x, y) and their 2x2 Jacobians, OpenCV's model
-// as in CameraModel::distortNormalized().
-void distortWithJacobian(const CameraModel& c, const Lanes& x, const Lanes& y, Lanes* u, Lanes* v,
-                         Lanes* j00, Lanes* j01, Lanes* j10, Lanes* j11) {
-  const auto& k = c.distortion;
-  const Lanes r2 = x * x + y * y;
-  const Lanes num = 1.0 + r2 * (k[0] + r2 * (k[1] + r2 * k[4]));
-  const Lanes den = 1.0 + r2 * (k[5] + r2 * (k[6] + r2 * k[7]));
-  const Lanes dnum = k[0] + r2 * (2.0 * k[1] + 3.0 * r2 * k[4]);
-  const Lanes dden = k[5] + r2 * (2.0 * k[6] + 3.0 * r2 * k[7]);
-  const Lanes radial = num / den;
-  const Lanes dradial = (dnum * den - num * dden) / (den * den);  // d radial / d r2
-  const double p1 = k[2], p2 = k[3];
-  const Lanes xd = x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x);
-  const Lanes yd = y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y;
-  const Lanes cross = 2.0 * x * y * dradial + 2.0 * p1 * x + 2.0 * p2 * y;
-  *u = c.fx_px * xd + c.cx_px;
-  *v = c.fy_px * yd + c.cy_px;
-  *j00 = c.fx_px * (radial + 2.0 * x * x * dradial + 2.0 * p1 * y + 6.0 * p2 * x);
-  *j01 = c.fx_px * cross;
-  *j10 = c.fy_px * cross;
-  *j11 = c.fy_px * (radial + 2.0 * y * y * dradial + 6.0 * p1 * y + 2.0 * p2 * x);
-}
+using detail::distortWithJacobian;
+using detail::Lanes;
+using detail::laneSum;
 
 // Inverse through the adjugate. False unless positive definite (Sylvester's criterion,
 // judged relative to the largest diagonal entry).
@@ -265,6 +231,8 @@ bool PoseSolver::evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_
   double best_sse = kInf;
   std::array<const std::array<Eigen::Vector2d, 4>*, 4> optima{};
   int num_optima = 0;
+  RefineOptions options;
+  options.max_iterations = config_.refine_iterations;
   for (int o = 0; o < num; ++o) {
     const int k = order[o];
     Candidate& c = cands[k];
@@ -272,10 +240,13 @@ bool PoseSolver::evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_
     if (!refining && s2_px[k] > best_s2_px) continue;
     double sse = 0;
     if (refining) {
-      bool converged = false;
-      c.refined = refine(image_px, kHopelessFactor * best_sse + kHopelessPx2, optima.data(),
-                         num_optima, &c.T_camera_pattern, &c.eps, &c.reprojected, &sse, &converged);
-      if (converged) optima[num_optima++] = &c.reprojected;
+      options.give_up_above_sse_px2 = kHopelessFactor * best_sse + kHopelessPx2;
+      options.known_optima = {optima.data(), static_cast<std::size_t>(num_optima)};
+      const RefineStats stats = refine(image_px, options, &c.T_camera_pattern, &c.reprojected);
+      c.refined = stats.improved;
+      c.eps = stats.eps_px;
+      sse = stats.sse_px2;
+      if (stats.converged) optima[num_optima++] = &c.reprojected;
     } else {
       bool in_front = false;
       if (!std::isfinite(c.eps))
@@ -293,16 +264,21 @@ bool PoseSolver::evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_
 
 namespace {
 
-// Gauss-Newton on the squared pixel error of all four markers from T_camera_pattern, the
-// maximum-likelihood criterion for Gaussian pixel noise (eps, a sum of distances, is only
-// reported). Perturbations of the camera-frame points about their centroid (below). Keeps the
-// best pose it visits; false when none beats the start.
+// refinePose() for a camera with (kDistorted) or without distortion: perturbations of the
+// camera-frame points about their centroid (below); eps, a sum of distances, is only
+// reported. Returns stats->improved.
 template <bool kDistorted>
 __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
-    const CameraModel& cam, const std::array<Eigen::Vector3d, 4>& markers, int iterations,
-    double hopeless_sse, const std::array<Eigen::Vector2d, 4>* const* optima, int num_optima,
-    const std::array<Eigen::Vector2d, 4>& image_px, Eigen::Isometry3d* T_camera_pattern,
-    double* eps, std::array<Eigen::Vector2d, 4>* reprojected, double* sse_out, bool* converged) {
+    const CameraModel& cam, const std::array<Eigen::Vector3d, 4>& markers,
+    const std::array<Eigen::Vector2d, 4>& image_px, const RefineOptions& options,
+    Eigen::Isometry3d* T_camera_pattern, std::array<Eigen::Vector2d, 4>* reprojected,
+    RefineStats* stats) {
+  // The options in locals: the outputs written through pointers could alias them.
+  const int iterations = options.max_iterations;
+  const double min_gain = options.min_relative_gain;
+  const double min_step2 = options.min_step_squared;
+  const double hopeless_sse = options.give_up_above_sse_px2;
+  const double same_basin_px2 = options.same_basin_px2;
   const Lanes mx = {markers[0].x(), markers[1].x(), markers[2].x(), markers[3].x()};
   const Lanes my = {markers[0].y(), markers[1].y(), markers[2].y(), markers[3].y()};
   const Lanes mz = {markers[0].z(), markers[1].z(), markers[2].z(), markers[3].z()};
@@ -323,13 +299,14 @@ __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
   Lanes best_X{}, best_Y{}, best_Z{};
   Lanes best_u{}, best_v{}, best_r2{};
   Lanes opt_u[3], opt_v[3];
-  num_optima = std::min(num_optima, 3);
+  const int num_optima = static_cast<int>(std::min<std::size_t>(options.known_optima.size(), 3));
   for (int j = 0; j < num_optima; ++j) {
-    const auto& o = *optima[j];
+    const auto& o = *options.known_optima[j];
     opt_u[j] = Lanes{o[0].x(), o[1].x(), o[2].x(), o[3].x()};
     opt_v[j] = Lanes{o[0].y(), o[1].y(), o[2].y(), o[3].y()};
   }
-  *converged = false;
+  bool converged = false;
+  int steps = 0;
   // Each pass scores the pose first and builds the normal equations only when it goes on.
   for (int it = 0; it <= iterations; ++it) {
     if (!(Z[0] > 1e-9 && Z[1] > 1e-9 && Z[2] > 1e-9 && Z[3] > 1e-9)) break;
@@ -353,27 +330,25 @@ __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
       best_X = X, best_Y = Y, best_Z = Z;
       best_u = u, best_v = v, best_r2 = r2;
     }
-    // Stop once the last step gained less than 1e-3 of the squared error: the flat tilt
-    // direction of a small planar pattern makes the remaining convergence linear and the
-    // rest is far below the noise.
+    // Stop once the last step gained less than min_gain of the squared error.
     // (A step that raised the error overshot: the best point, the one before, is then no
     // minimum, and a later candidate passing it must not be stopped as in a known basin.)
-    if (sse >= prev_sse * (1.0 - 1e-3)) {
-      *converged = sse <= prev_sse;
+    if (sse >= prev_sse * (1.0 - min_gain)) {
+      converged = sse <= prev_sse;
       break;
     }
     if (it == iterations) break;
     bool visited = false;
     for (int j = 0; j < num_optima; ++j) {
       const Lanes du = u - opt_u[j], dv = v - opt_v[j];
-      visited = visited || laneSum(du * du + dv * dv) < kSameBasinPx2;
+      visited = visited || laneSum(du * du + dv * dv) < same_basin_px2;
     }
     if (visited) break;
     // Gains shrink geometrically (linear convergence): two steps with gains G0, G1 predict
     // a next gain of G1^2 / G0; below the threshold it would not be taken, so neither is
     // the pass that builds it.
-    if (prev_gain > 0 && last_gain * last_gain < 1e-3 * sse * prev_gain) {
-      *converged = true;
+    if (prev_gain > 0 && last_gain * last_gain < min_gain * sse * prev_gain) {
+      converged = true;
       break;
     }
     prev_sse = sse;
@@ -434,8 +409,8 @@ __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
     // threshold the step is not worth a pass to score it.
     double gain = 0;
     for (int a = 0; a < 6; ++a) gain -= g[a] * delta[a];
-    if (gain < 1e-3 * sse) {
-      *converged = true;
+    if (gain < min_gain * sse) {
+      converged = true;
       break;
     }
     prev_gain = last_gain;
@@ -457,15 +432,20 @@ __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
     const double ny = qy + qw * hy + (hz * qx - hx * qz);
     const double nz = qz + qw * hz + (hx * qy - hy * qx);
     qw = nw, qx = nx, qy = ny, qz = nz;
-    // Converged (1e-9 rad / 1e-9 m); the last update is not worth another pass.
+    ++steps;
+    // Converged; the last update is not worth another pass.
     double step2 = 0;
     for (double d : delta) step2 += d * d;
-    if (step2 < 1e-18) {
-      *converged = true;
+    if (step2 < min_step2) {
+      converged = true;
       break;
     }
   }
-  *sse_out = best_sse;
+  stats->iterations = steps;
+  stats->initial_sse_px2 = start_sse;
+  stats->sse_px2 = best_sse;
+  stats->converged = converged;
+  stats->improved = best_sse < start_sse;
   if (!(best_sse < kInf)) return false;
   // R = dR_total R0; t from the markers' centroid, c_camera = R c_pattern + t.
   const Eigen::Matrix3d R = rotationOfQuaternion(best_q[0], best_q[1], best_q[2], best_q[3]) * R0;
@@ -474,27 +454,42 @@ __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
   const Eigen::Vector3d c_pattern(0.25 * laneSum(mx), 0.25 * laneSum(my), 0.25 * laneSum(mz));
   T_camera_pattern->translation() = c_camera - R * c_pattern;
   T_camera_pattern->linear() = R;
-  *eps = 0;
+  double eps = 0;
   for (int i = 0; i < 4; ++i) {
     (*reprojected)[i] = Eigen::Vector2d(best_u[i], best_v[i]);
-    *eps += std::sqrt(best_r2[i]);
+    eps += std::sqrt(best_r2[i]);
   }
-  return best_sse < start_sse;
+  stats->eps_px = eps;
+  return stats->improved;
 }
 
 }  // namespace
 
-bool PoseSolver::refine(const std::array<Eigen::Vector2d, 4>& image_px, double hopeless_sse,
-                        const std::array<Eigen::Vector2d, 4>* const* optima, int num_optima,
-                        Eigen::Isometry3d* T_camera_pattern, double* eps,
-                        std::array<Eigen::Vector2d, 4>* reprojected, double* sse,
-                        bool* converged) const {
-  const int n = config_.refine_iterations;
-  return distorted_
-             ? gaussNewton<true>(camera_, pattern_.markers_m, n, hopeless_sse, optima, num_optima,
-                                 image_px, T_camera_pattern, eps, reprojected, sse, converged)
-             : gaussNewton<false>(camera_, pattern_.markers_m, n, hopeless_sse, optima, num_optima,
-                                  image_px, T_camera_pattern, eps, reprojected, sse, converged);
+RefineStats refinePose(const CameraModel& camera, const std::array<Eigen::Vector3d, 4>& markers_m,
+                       const std::array<Eigen::Vector2d, 4>& image_px, const RefineOptions& options,
+                       Eigen::Isometry3d* T_camera_pattern,
+                       std::array<Eigen::Vector2d, 4>* reprojected_px) {
+  RefineStats stats;
+  if (camera.hasDistortion())
+    gaussNewton<true>(camera, markers_m, image_px, options, T_camera_pattern, reprojected_px,
+                      &stats);
+  else
+    gaussNewton<false>(camera, markers_m, image_px, options, T_camera_pattern, reprojected_px,
+                       &stats);
+  return stats;
+}
+
+RefineStats PoseSolver::refine(const std::array<Eigen::Vector2d, 4>& image_px,
+                               const RefineOptions& options, Eigen::Isometry3d* T_camera_pattern,
+                               std::array<Eigen::Vector2d, 4>* reprojected) const {
+  RefineStats stats;
+  if (distorted_)
+    gaussNewton<true>(camera_, pattern_.markers_m, image_px, options, T_camera_pattern, reprojected,
+                      &stats);
+  else
+    gaussNewton<false>(camera_, pattern_.markers_m, image_px, options, T_camera_pattern,
+                       reprojected, &stats);
+  return stats;
 }
 
 PoseEstimate PoseSolver::solve(const std::array<Eigen::Vector2d, 4>& points_px) const {

@@ -5,7 +5,9 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <limits>
 #include <optional>
+#include <span>
 #include <string>
 
 #include "pingpose/common/camera.hpp"
@@ -47,6 +49,51 @@ struct PoseEstimate {
   bool refined = false;       // the Gauss-Newton result was kept (it lowered eps)
 };
 
+// Options of the Gauss-Newton refinement on the four markers (refinePose), as plain values
+// with the solver's defaults. It stops at the first of: max_iterations steps; a step that
+// gained, or whose linear model predicts a gain, below min_relative_gain of the squared
+// error; a step shorter than min_step_squared; after the first step, a model that predicts no
+// squared error below give_up_above_sse_px2; reprojections within same_basin_px2 of a known
+// optimum.
+struct RefineOptions {
+  int max_iterations = 6;  // PoseConfig::refine_iterations; 0: only score the start
+  // The flat tilt direction of a small planar pattern makes the last steps' convergence
+  // linear, and what they would gain is far below the pixel noise.
+  double min_relative_gain = 1e-3;
+  double min_step_squared = 1e-18;  // |rotation step|^2 (rad^2) + |translation step|^2 (m^2)
+  // The squared error (px^2) a candidate must be able to get below to be worth refining
+  // (PoseSolver: a bound from the best candidate refined before it).
+  double give_up_above_sse_px2 = std::numeric_limits<double>::infinity();
+  // Reprojections of optima other candidates converged to (the first three are used): once
+  // this one's four reprojections come within same_basin_px2 (sum of squares, px^2) of one,
+  // it is in that basin and can end no better (Gauss-Newton's model about a minimum x*:
+  // SSE(x) ~ SSE(x*) + |proj(x) - proj(x*)|^2).
+  std::span<const std::array<Eigen::Vector2d, 4>* const> known_optima{};
+  double same_basin_px2 = 0.01;
+};
+
+// What one refinePose() did.
+struct RefineStats {
+  int iterations = 0;  // Gauss-Newton steps taken
+  // Squared reprojection error (sum over the four markers, px^2) at the start and of the best
+  // pose visited, the one returned; infinite when the start has no valid reprojection.
+  double initial_sse_px2 = std::numeric_limits<double>::infinity();
+  double sse_px2 = std::numeric_limits<double>::infinity();
+  double eps_px = std::numeric_limits<double>::infinity();  // its sum of distances (eps)
+  bool converged = false;  // stopped at a minimum (not given up, not at max_iterations)
+  bool improved = false;   // sse_px2 < initial_sse_px2
+};
+
+// Gauss-Newton on the squared pixel error of the four markers (pattern frame, metres) from
+// *T_camera_pattern, the maximum-likelihood criterion for Gaussian pixel noise. Unless
+// stats.sse_px2 is infinite (both outputs then untouched), *T_camera_pattern and
+// *reprojected_px (distorted pixels) receive the best pose it visited, the start rebuilt from
+// its own parametrisation when no step improved. No heap allocation.
+RefineStats refinePose(const CameraModel& camera, const std::array<Eigen::Vector3d, 4>& markers_m,
+                       const std::array<Eigen::Vector2d, 4>& image_px, const RefineOptions& options,
+                       Eigen::Isometry3d* T_camera_pattern,
+                       std::array<Eigen::Vector2d, 4>* reprojected_px);
+
 class PoseSolver {
  public:
   // camera, pattern and config must be valid (asserted); both are copied.
@@ -78,18 +125,10 @@ class PoseSolver {
   double reprojectionError(const Eigen::Isometry3d& T_camera_pattern,
                            const std::array<Eigen::Vector2d, 4>& image_px,
                            std::array<Eigen::Vector2d, 4>* reprojected, bool* in_front) const;
-  // Gauss-Newton on all four markers from *T_camera_pattern; keeps the best pose it visited
-  // with its reprojection, eps and squared error (*sse; infinite when even the start has no
-  // valid reprojection); true when that is better than the start. Gives up early once its
-  // linear model predicts no squared error below hopeless_sse.
-  // It also stops once its reprojections come within a hair of those of an optimum
-  // another candidate converged to (optima[0..num_optima-1]): it is in the same basin and
-  // cannot end better. *converged: it stopped at a minimum (not given up, not at the
-  // iteration limit).
-  bool refine(const std::array<Eigen::Vector2d, 4>& image_px, double hopeless_sse,
-              const std::array<Eigen::Vector2d, 4>* const* optima, int num_optima,
-              Eigen::Isometry3d* T_camera_pattern, double* eps,
-              std::array<Eigen::Vector2d, 4>* reprojected, double* sse, bool* converged) const;
+  // refinePose() with this solver's camera and markers (whether it distorts is known).
+  RefineStats refine(const std::array<Eigen::Vector2d, 4>& image_px, const RefineOptions& options,
+                     Eigen::Isometry3d* T_camera_pattern,
+                     std::array<Eigen::Vector2d, 4>* reprojected) const;
 
   CameraModel camera_;
   Pattern pattern_;
