@@ -285,6 +285,78 @@ TEST(PoseSolver, EarlyStopsOfTheRefinementDoNotLoseTheOptimum) {
   EXPECT_LE(lost_basin, n / 500);
 }
 
+// refinePose alone: from a perturbed start on exact projections (pinhole and distorted) it
+// reaches the truth, and its stats describe the run and its options' stops.
+TEST(RefinePose, ConvergesFromAPerturbedStartAndItsStatsDescribeTheRun) {
+  CameraModel distorted = CameraModel::defaultVga();
+  distorted.distortion = {-0.25, 0.08, 0.001, -0.002, 0.0, 0.0, 0.0, 0.0};
+  distorted.num_distortion = 5;
+  const Pattern pattern;
+  std::mt19937_64 rng(17);
+  std::normal_distribution<double> small(0.0, 1.0);
+  for (const CameraModel& cam : {CameraModel::defaultVga(), distorted}) {
+    int n = 0;
+    for (const auto& T_cp : samplePoses(200, 19, cam)) {
+      const auto px = test::projectMarkers(cam, pattern, T_cp);
+      Eigen::Isometry3d start = T_cp;  // 0.3 deg and 5 mm off
+      start.linear() =
+          Eigen::AngleAxisd(degToRad(0.3),
+                            Eigen::Vector3d(small(rng), small(rng), small(rng)).normalized()) *
+          T_cp.linear();
+      start.translation() += 0.005 * Eigen::Vector3d(small(rng), small(rng), small(rng));
+
+      Eigen::Isometry3d T = start;
+      std::array<Eigen::Vector2d, 4> reprojected;
+      const RefineStats stats =
+          refinePose(cam, pattern.markers_m, px, RefineOptions{}, &T, &reprojected);
+      EXPECT_TRUE(stats.improved);
+      EXPECT_GE(stats.iterations, 1);
+      EXPECT_LE(stats.iterations, RefineOptions{}.max_iterations);
+      EXPECT_LT(stats.sse_px2, 1e-3 * stats.initial_sse_px2);
+      EXPECT_LT((T.translation() - T_cp.translation()).norm(), 1e-4);
+      double eps = 0;
+      for (int m = 0; m < 4; ++m) {
+        Eigen::Vector2d uv;
+        ASSERT_TRUE(cam.project(T * pattern.markers_m[m], &uv));
+        EXPECT_LT((uv - reprojected[m]).norm(), 1e-9);
+        eps += (reprojected[m] - px[m]).norm();
+      }
+      EXPECT_NEAR(stats.eps_px, eps, 1e-12);
+
+      // No steps: the start scored, nothing improved.
+      RefineOptions none;
+      none.max_iterations = 0;
+      T = start;
+      const RefineStats still = refinePose(cam, pattern.markers_m, px, none, &T, &reprojected);
+      EXPECT_EQ(still.iterations, 0);
+      EXPECT_FALSE(still.improved);
+      EXPECT_FALSE(still.converged);
+      EXPECT_EQ(still.sse_px2, still.initial_sse_px2);
+      EXPECT_EQ(still.initial_sse_px2, stats.initial_sse_px2);
+
+      // A bound no pose can get below: given up after the first step.
+      RefineOptions hopeless;
+      hopeless.give_up_above_sse_px2 = -1.0;
+      T = start;
+      const RefineStats given_up =
+          refinePose(cam, pattern.markers_m, px, hopeless, &T, &reprojected);
+      EXPECT_EQ(given_up.iterations, 1);
+      EXPECT_FALSE(given_up.converged);
+
+      // Already at a known optimum: stopped at once, before any step.
+      RefineOptions known;
+      const std::array<const std::array<Eigen::Vector2d, 4>*, 1> optima{&px};
+      known.known_optima = optima;
+      T = T_cp;
+      const RefineStats visited = refinePose(cam, pattern.markers_m, px, known, &T, &reprojected);
+      EXPECT_EQ(visited.iterations, 0);
+      EXPECT_FALSE(visited.converged);
+      ++n;
+    }
+    EXPECT_EQ(n, 200);
+  }
+}
+
 TEST(PoseSolver, AWrongMarkerGivesLowConfidence) {
   const CameraModel cam = CameraModel::defaultVga();
   const Pattern pattern;
