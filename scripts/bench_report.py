@@ -4,7 +4,11 @@ issues ask for, each against a baseline measured in the same run.
 
 The pose ratios are against OpenCV's strong solvers, SQPnP and IPPE. OpenCV 4.6's
 SOLVEPNP_P3P gives gross errors on a fraction of exact problems (its validity row says how
-many), so the ratio against it is kept for issue 2's target but says little alone."""
+many), so the ratio against it is kept for issue 2's target but says little alone.
+
+Usage: bench_report.py FILE.json [--cpu]   (--cpu: the benchmark thread's CPU time instead of
+wall time, for a machine shared with other work; the estimator is single-threaded, but
+OpenCV's colour conversions in BM_OpenCvPipeline are not, so its CPU time understates it)"""
 import json
 import statistics
 import sys
@@ -23,7 +27,7 @@ def p4p(noise):
     return "BM_P4P/noise_mpx:%d" % noise
 
 
-def load(path):
+def load(path, key):
     with open(path) as f:
         data = json.load(f)
     unit = {"ns": 1e-3, "us": 1.0, "ms": 1e3, "s": 1e6}
@@ -32,7 +36,7 @@ def load(path):
     medians = {}
     for b in data["benchmarks"]:
         name = b.get("run_name", b["name"])
-        t = b["real_time"] * unit[b.get("time_unit", "ns")]
+        t = b[key] * unit[b.get("time_unit", "ns")]
         if b.get("run_type", "iteration") == "iteration":
             runs.setdefault(name, []).append(t)
             counters[name] = {k: b[k] for k in COUNTERS if k in b}
@@ -43,10 +47,11 @@ def load(path):
     return data["context"], runs, med, counters
 
 
-def main(path):
-    ctx, runs, med, counters = load(path)
+def main(path, key="real_time"):
+    ctx, runs, med, counters = load(path, key)
     reps = max((len(ts) for ts in runs.values()), default=0)
-    print("## Benchmarks (medians of %d repetitions)" % reps)
+    print("## Benchmarks (medians of %d repetitions, %s)" % (
+        reps, "CPU time" if key == "cpu_time" else "wall time"))
     print()
     print("Machine: %d CPUs at %s MHz, %s; library build type %s; date %s" % (
         ctx.get("num_cpus", 0), ctx.get("mhz_per_cpu", "?"), ctx.get("host_name", "?"),
@@ -94,7 +99,7 @@ def main(path):
                  else "%g px noise, within 10 cm" % (NOISE / 1000.0))
         rows.append(("valid poses, %s: P4P / SQPnP / IPPE / SOLVEPNP_P3P" % label,
                      " / ".join([pct(p4p(noise))] + [pct(pnp(m, noise)) for m in (8, 6, 2)]),
-                     "P4P >= each"))
+                     "P4P 100 %" if noise == 0 else "(no target)"))
     rows.append(("gross errors (> 10 cm or none) on exact data: P4P / SQPnP / IPPE / "
                  "SOLVEPNP_P3P",
                  " / ".join([pct(p4p(0), "gross")] + [pct(pnp(m, 0), "gross") for m in (8, 6, 2)]),
@@ -115,4 +120,5 @@ def main(path):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1])
+    args = [a for a in sys.argv[1:] if a != "--cpu"]
+    main(args[0], "cpu_time" if "--cpu" in sys.argv[1:] else "real_time")
