@@ -6,9 +6,11 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "pingpose/common/camera.hpp"
