@@ -15,8 +15,12 @@
 
 #include "pingpose/common/camera.hpp"
 #include "pingpose/common/image.hpp"
+#include "pingpose/detector/detail/colour_table.hpp"
 
 namespace pingpose {
+namespace detector_detail {
+struct ColourSampler;
+}
 
 // HSV thresholds of the marker colour. Hue in degrees; the range may start below 0 to wrap
 // around red (e.g. -10..30). Saturation and value in [0, 1] (value = max(R,G,B) / 255).
@@ -33,9 +37,9 @@ enum class CentreMethod { kBoundingBox, kSubpixel };
 
 struct DetectorConfig {
   int grid_step_px = 4;  // the paper's 4x4 grid: balls are assumed >= 3 px in radius
-  // Raw Bayer, step 4, on an x86-64 CPU with AVX2: pre-test 16 grid points at once against
-  // conservative bounds of the colour table before the exact per-point test. Same result
-  // either way.
+  // Raw Bayer, step 4, on a CPU with a SIMD target (SSSE3 or better, NEON, SVE): pre-test
+  // a whole grid row against conservative bounds of the colour table before the exact
+  // per-point test. Same result either way.
   bool vector_scan = true;
   ColourThresholds colour;
   int min_region_pixels = 20;  // a disc of r 2.5 px: below, any blob passes the circle test
@@ -116,7 +120,7 @@ class MarkerDetector {
 
   // The lookup table: true when the (quantised) colour counts as marker colour.
   bool isMarkerColour(std::uint8_t b, std::uint8_t g, std::uint8_t r) const {
-    return lutBit(lutIndex(b, g, r));
+    return colour_.accepts(b, g, r);
   }
 
   // Every colour region flood-filled in the last detect() call, in scan order.
@@ -128,49 +132,38 @@ class MarkerDetector {
     int label = 0;
     double cx = 0, cy = 0, r = 0;
   };
-  static int lutIndex(std::uint8_t b, std::uint8_t g, std::uint8_t r) {
-    return ((b >> 3) << 10) | ((g >> 3) << 5) | (r >> 3);
-  }
+  // Where the grid lies and how its points are tested (the steps of detect()).
+  struct Grid {
+    int step = 4, ox = 0, oy = 0;
+    bool bayer = false;
+    bool pretest = false;  // R first: BGR, or every point on a red Bayer site
+    bool vector = false;   // whole rows pre-tested by pretestRowSimd first
+  };
   void prepare(int width, int height);
-  void colourAt(int x, int y, int* b, int* g, int* r) const;
-  bool isMarkerPixel(int x, int y) const;
-  double scoreAt(int x, int y) const;
-  void floodFill(int seed_x, int seed_y, std::uint32_t label, RegionInfo* info);
-  bool circleTest(int contour_begin, int contour_end, const RegionInfo& info, double* cx,
-                  double* cy, double* r, double* support);
-  void subpixelCentre(const Candidate& c, const RegionInfo& info, MarkerBlob* blob);
-  double radialSemiAxis(const double* xs, const double* ys, int n, double cx, double cy,
-                        double r) const;
-  Eigen::Vector2d sphereCorrected(const Eigen::Vector2d& centre_px, double radius_px) const;
+  Grid placeGrid(const detector_detail::ColourSampler& sampler) const;
+  // Scans the grid, filling a region from every new marker-colour point; returns the
+  // number of circular regions, *region_limit when the scan stopped at max_regions.
+  int scanGrid(const detector_detail::ColourSampler& sampler, const Grid& grid,
+               DetectionResult* out, bool* region_limit);
+  // Fills the region at (x, y) and gives its verdict; false when max_regions are filled.
+  bool examineRegion(const detector_detail::ColourSampler& sampler, int x, int y,
+                     DetectionResult* out, int* num_candidates);
+  void reportCandidates(const detector_detail::ColourSampler& sampler, int num_candidates,
+                        bool region_limit, DetectionResult* out);
+  void subpixelCentre(const detector_detail::ColourSampler& sampler, const Candidate& c,
+                      const RegionInfo& info, MarkerBlob* blob);
 
   DetectorConfig config_;
   CameraModel camera_;
-  // The 32x32x32 colour table as bits (4 KB: stays in L1 during the flood fill).
-  std::array<std::uint64_t, 32 * 32 * 32 / 64> lut_bits_{};
-  bool lutBit(int i) const {
-    return (lut_bits_[static_cast<std::size_t>(i) >> 6] >> (i & 63)) & 1u;
-  }
-  int r_pretest_min_ = 0;  // no marker-colour bin has R below this
-  // (R >> 3, G >> 3) -> some B makes the colour marker colour: lets the grid scan reject
-  // most background before it averages the four blue samples.
-  std::array<std::uint8_t, 32 * 32> rg_any_{};
-  // Linear bounds every marker colour satisfies: G <= (R * g_slope_ >> 8) + g_offset_, the
-  // same for B, and B <= G + bg_offset_; the vector scan's pre-test.
-  int g_slope_ = 256, g_offset_ = 255, b_slope_ = 256, b_offset_ = 255, bg_offset_ = 255;
+  detector_detail::ColourTable colour_;
 
   // Per-frame state; sized at the first detect() for an image size.
-  ImageView image_;
   int width_ = 0, height_ = 0;
-  std::array<int, 4> bayer_channel_{};  // channel of the 2x2 cell position (y&1)*2+(x&1)
-  // Per cell position: its own channel and, for green, where the red neighbours are; picks
-  // colourAt()'s 3x3 estimates.
-  enum class SiteKind : std::uint8_t { kRed, kBlue, kGreenRedBeside, kGreenRedAbove };
-  std::array<SiteKind, 4> site_kind_{};
   std::vector<std::uint32_t> labels_;
   std::uint32_t frame_base_ = 0;
   std::vector<std::int32_t> stack_;
   std::vector<std::int32_t> contour_;
-  std::vector<std::uint32_t> row_masks_;  // the vector scan's pass masks of one row
+  std::vector<std::uint8_t> row_flags_;  // the vector pre-test's flags of one row
   std::vector<std::int32_t> contour_begin_;
   std::vector<RegionInfo> regions_;
   std::size_t num_regions_ = 0;
