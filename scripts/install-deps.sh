@@ -9,7 +9,7 @@ PACKAGES=(
   libopencv-dev opencv-doc libeigen3-dev libboost-dev libyaml-cpp-dev
   qt6-base-dev libqcustomplot-dev libgl-dev
   libgtest-dev libgmock-dev libbenchmark-dev libapriltag-dev libsodium-dev libzstd-dev
-  libclang-rt-14-dev
+  libclang-rt-14-dev libhwy-dev
   xvfb xauth
 )
 

@@ -6,27 +6,12 @@
 #include <limits>
 
 namespace pingpose::detector_detail {
-
-bool solveSym3(const Sym3& A, const Eigen::Vector3d& b, Eigen::Vector3d* x) {
-  double det;
-  const Sym3 c = adjugate(A, &det);
-  const double scale = std::max({std::abs(A.xx), std::abs(A.xy), std::abs(A.xz), std::abs(A.yy),
-                                 std::abs(A.yz), std::abs(A.zz)});
-  if (!(std::abs(det) > 1e-13 * scale * scale * scale)) return false;
-  const double id = 1.0 / det;
-  *x = Eigen::Vector3d(c.xx * b[0] + c.xy * b[1] + c.xz * b[2],
-                       c.xy * b[0] + c.yy * b[1] + c.yz * b[2],
-                       c.xz * b[0] + c.yz * b[1] + c.zz * b[2]) *
-       id;
-  return x->allFinite();
-}
+namespace {
 
 // Sums of a 3-parameter linear least-squares problem whose rows are (u, v, 1) with right-hand
 // side w: the normal matrix [uu uv u; uv vv v; u v n] and the vector (uw, vw, w). The
 // circle fit's algebraic start (u, v = x, y; w = x^2 + y^2) and its Gauss-Newton steps
 // (u, v = the unit vector from the centre; w = the residual) are both of this form.
-namespace {
-
 struct NormalSums {
   double uu = 0, uv = 0, vv = 0, u = 0, v = 0, uw = 0, vw = 0, w = 0, n = 0;
   void add(double pu, double pv, double pw) {

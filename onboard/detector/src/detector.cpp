@@ -150,9 +150,8 @@ bool MarkerDetector::examineRegion(const ColourSampler& sampler, int x, int y, D
   const detector_detail::FillBuffers buffers{labels_.data(), width_, height_, stack_.data(),
                                              contour_.data()};
   const int begin = contour_begin_[num_regions_];
-  const int end = detector_detail::floodFill(
-      buffers, frame_base_, x, y, label, begin,
-      [&](int px, int py) { return sampler.isMarkerPixel(colour_, px, py); }, &info);
+  const int end =
+      detector_detail::floodFill(buffers, sampler, colour_, frame_base_, x, y, label, begin, &info);
   contour_begin_[num_regions_ + 1] = end;
   const int bw = info.x_max - info.x_min + 1, bh = info.y_max - info.y_min + 1;
   const double aspect = static_cast<double>(std::max(bw, bh)) / std::min(bw, bh);

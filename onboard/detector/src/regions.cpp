@@ -1,4 +1,4 @@
-// Stage 3: the circle test of a region's boundary pixels.
+// Stage 3: the flood fill of a region and the circle test of its boundary pixels.
 #include "regions.hpp"
 
 #include <Eigen/Core>
@@ -6,6 +6,14 @@
 #include <numbers>
 
 #include "circle_fit.hpp"
+
+// The fill's per-pixel steps are inlined into its loops (GCC otherwise outlines the run
+// extension, a call per run).
+#if defined(__GNUC__)
+#define PINGPOSE_ALWAYS_INLINE __attribute__((always_inline))
+#else
+#define PINGPOSE_ALWAYS_INLINE
+#endif
 
 namespace pingpose::detector_detail {
 namespace {
@@ -145,6 +153,71 @@ bool fillsLikeADisc(const RegionInfo& info, double r, const DetectorConfig& conf
 }
 
 }  // namespace
+
+int floodFill(const FillBuffers& buf, const ColourSampler& sampler, const ColourTable& table,
+              std::uint32_t not_marker, int seed_x, int seed_y, std::uint32_t label,
+              int contour_begin, RegionInfo* info) {
+  const int w = buf.width, h = buf.height;
+  std::int32_t* runs = buf.runs;  // pairs: packXy(x_left, y), x_right
+  std::uint32_t* labels = buf.labels;
+  const auto claim = [&](int x, std::uint32_t* lrow, int y) PINGPOSE_ALWAYS_INLINE {
+    std::uint32_t& l = lrow[x];
+    // Any other label of this frame is "not marker colour" or this region: a 4-connected
+    // region is complete when its fill ends, so no other region can touch it.
+    if (l >= not_marker) return false;
+    if (sampler.isMarkerPixel(table, x, y)) {
+      l = label;
+      return true;
+    }
+    l = not_marker;
+    return false;
+  };
+  int count = 0, x_min = seed_x, x_max = seed_x, y_min = seed_y, y_max = seed_y;
+  int num_runs = 0;
+  // Extends the run through (x, y), which is claimed already, and records it.
+  const auto addRun = [&](int x, int y) PINGPOSE_ALWAYS_INLINE {
+    std::uint32_t* lrow = labels + static_cast<std::size_t>(y) * w;
+    int a = x, b = x;
+    while (a > 0 && claim(a - 1, lrow, y)) --a;
+    while (b < w - 1 && claim(b + 1, lrow, y)) ++b;
+    runs[2 * num_runs] = static_cast<std::int32_t>(packXy(a, y));
+    runs[2 * num_runs + 1] = b;
+    ++num_runs;
+    count += b - a + 1;
+    x_min = std::min(x_min, a), x_max = std::max(x_max, b);
+    y_min = std::min(y_min, y), y_max = std::max(y_max, y);
+    return b;
+  };
+  labels[static_cast<std::size_t>(seed_y) * w + seed_x] = label;
+  addRun(seed_x, seed_y);
+  for (int k = 0; k < num_runs; ++k) {
+    const std::uint32_t p = static_cast<std::uint32_t>(runs[2 * k]);
+    const int xl = unpackX(p), y = unpackY(p), xr = runs[2 * k + 1];
+    for (int ny = y - 1; ny <= y + 1; ny += 2) {
+      if (ny < 0 || ny >= h) continue;
+      std::uint32_t* lrow = labels + static_cast<std::size_t>(ny) * w;
+      for (int x = xl; x <= xr; ++x)
+        if (claim(x, lrow, ny)) x = addRun(x, ny) + 1;
+    }
+  }
+  int contour_end = contour_begin;
+  std::int32_t* contour = buf.contour;
+  for (int k = 0; k < num_runs; ++k) {
+    const std::uint32_t p = static_cast<std::uint32_t>(runs[2 * k]);
+    const int xl = unpackX(p), y = unpackY(p), xr = runs[2 * k + 1];
+    const std::uint32_t* up = y > 0 ? labels + static_cast<std::size_t>(y - 1) * w : nullptr;
+    const std::uint32_t* dn = y < h - 1 ? labels + static_cast<std::size_t>(y + 1) * w : nullptr;
+    for (int x = xl; x <= xr; ++x) {
+      const bool boundary =
+          x == xl || x == xr || up == nullptr || dn == nullptr || up[x] != label || dn[x] != label;
+      if (boundary) contour[contour_end++] = static_cast<std::int32_t>(packXy(x, y));
+    }
+  }
+  info->pixel_count = count;
+  info->x_min = x_min, info->x_max = x_max, info->y_min = y_min, info->y_max = y_max;
+  info->contour_pixels = contour_end - contour_begin;
+  return contour_end;
+}
 
 bool circleTest(std::span<const std::int32_t> contour, const RegionInfo& info,
                 const DetectorConfig& config, std::uint64_t seed, double* rht_acc, Circle* circle,

@@ -20,47 +20,66 @@ namespace pingpose::detector_detail {
 namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
-// One site per 32-bit lane: the lane loaded from 4 bytes starting one pixel left of a site
-// holds its left neighbour in byte 0, the site in byte 1, its right neighbour in byte 2.
-// Every operation is exact integer arithmetic on values below 2^17, so each lane computes
-// pretestPasses() of its site.
+// One site per 16-bit lane. Two vectors of bytes, starting one pixel left of the first
+// site, hold the sites' 4-byte groups (left neighbour, site, right neighbour, unused); as
+// 16-bit lanes, the even ones are (left, site) and the odd ones (right, unused), which
+// ConcatEven and ConcatOdd gather in site order. Every operation is exact integer
+// arithmetic on values that fit 16 bits (R * slope <= 255 * 256; the bounds lie within
+// -1024 .. 1024 and are compared as signed), so each lane computes pretestPasses() of its
+// site.
 void PretestRowImpl(const RowTriple& t, int x0, int n, const PretestBounds& k,
                     std::uint8_t* flags) {
 #if HWY_TARGET == HWY_SCALAR
-  // One lane cannot hold four bytes: the scalar reference (pretestSimdAvailable() is false).
+  // One lane cannot hold a site's bytes: the scalar reference (pretestSimdAvailable() is
+  // false).
   pretestRow(t, x0, n, k, flags);
 #else
-  const hn::ScalableTag<std::int32_t> d;
-  const hn::Repartition<std::uint8_t, decltype(d)> d_bytes;
-  const hn::Rebind<std::uint8_t, decltype(d)> d_flags;  // one byte per lane
-  using V = hn::Vec<decltype(d)>;
-  const int lanes = static_cast<int>(hn::Lanes(d));
+  const hn::ScalableTag<std::uint16_t> du;
+  const hn::RebindToSigned<decltype(du)> di;
+  const hn::Repartition<std::uint8_t, decltype(du)> d_bytes;
+  const hn::Rebind<std::uint8_t, decltype(di)> d_flags;  // one byte per lane
+  using VU = hn::Vec<decltype(du)>;
+  using VI = hn::Vec<decltype(di)>;
+  const int lanes = static_cast<int>(hn::Lanes(du));
   if (n < lanes) {
     pretestRow(t, x0, n, k, flags);
     return;
   }
-  const V byte = hn::Set(d, 0xFF), two = hn::Set(d, 2), one = hn::Set(d, 1);
-  const V r_min = hn::Set(d, k.r_min), g_slope = hn::Set(d, k.g_slope);
-  const V g_offset = hn::Set(d, k.g_offset), b_slope = hn::Set(d, k.b_slope);
-  const V b_offset = hn::Set(d, k.b_offset), bg_offset = hn::Set(d, k.bg_offset);
-  const auto load = [&](const std::uint8_t* row, int i) {
-    return hn::BitCast(d, hn::LoadU(d_bytes, row + x0 - 1 + 4 * i));
+  const VU byte = hn::Set(du, 0xFF), two = hn::Set(du, 2);
+  const VU g_slope = hn::Set(du, static_cast<std::uint16_t>(k.g_slope));
+  const VU b_slope = hn::Set(du, static_cast<std::uint16_t>(k.b_slope));
+  const VI one = hn::Set(di, 1), r_min = hn::Set(di, static_cast<std::int16_t>(k.r_min));
+  const VI g_offset = hn::Set(di, static_cast<std::int16_t>(k.g_offset));
+  const VI b_offset = hn::Set(di, static_cast<std::int16_t>(k.b_offset));
+  const VI bg_offset = hn::Set(di, static_cast<std::int16_t>(k.bg_offset));
+  const std::size_t half = hn::Lanes(d_bytes);  // bytes of one vector: lanes / 2 sites
+  // (left, site) and (right, unused) of the sites i .. i + lanes - 1 of a row.
+  const auto load = [&](const std::uint8_t* row, int i, VU* even, VU* odd) {
+    const std::uint8_t* p = row + x0 - 1 + 4 * i;
+    const VU lo = hn::BitCast(du, hn::LoadU(d_bytes, p));
+    const VU hi = hn::BitCast(du, hn::LoadU(d_bytes, p + half));
+    *even = hn::ConcatEven(du, hi, lo);
+    *odd = hn::ConcatOdd(du, hi, lo);
   };
-  const auto left = [&](V v) { return hn::And(v, byte); };
-  const auto centre = [&](V v) { return hn::And(hn::ShiftRight<8>(v), byte); };
-  const auto right = [&](V v) { return hn::And(hn::ShiftRight<16>(v), byte); };
+  const auto left = [&](VU even) { return hn::And(even, byte); };
+  const auto centre = [&](VU even) { return hn::ShiftRight<8>(even); };
+  const auto right = [&](VU odd) { return hn::And(odd, byte); };
   // Flags of the sites i .. i + lanes - 1.
   const auto block = [&](int i) {
-    const V c = load(t.row, i), u = load(t.up, i), w = load(t.dn, i);
-    const V r = centre(c);
-    const V g = hn::ShiftRight<2>(
-        hn::Add(hn::Add(left(c), right(c)), hn::Add(hn::Add(centre(u), centre(w)), two)));
-    const V b = hn::ShiftRight<2>(
-        hn::Add(hn::Add(left(u), right(u)), hn::Add(hn::Add(left(w), right(w)), two)));
-    const V g_max = hn::Add(hn::ShiftRight<8>(hn::Mul(r, g_slope)), g_offset);
-    const V b_max = hn::Add(hn::ShiftRight<8>(hn::Mul(r, b_slope)), b_offset);
-    const auto fail = hn::Or(hn::Or(hn::Lt(r, r_min), hn::Gt(g, g_max)),
-                             hn::Or(hn::Gt(b, b_max), hn::Gt(b, hn::Add(g, bg_offset))));
+    VU ce, co, ue, uo, de, dd;
+    load(t.row, i, &ce, &co);
+    load(t.up, i, &ue, &uo);
+    load(t.dn, i, &de, &dd);
+    const VU r = centre(ce);
+    const VU g = hn::ShiftRight<2>(
+        hn::Add(hn::Add(left(ce), right(co)), hn::Add(hn::Add(centre(ue), centre(de)), two)));
+    const VU b = hn::ShiftRight<2>(
+        hn::Add(hn::Add(left(ue), right(uo)), hn::Add(hn::Add(left(de), right(dd)), two)));
+    const VI ri = hn::BitCast(di, r), gi = hn::BitCast(di, g), bi = hn::BitCast(di, b);
+    const VI g_max = hn::Add(hn::BitCast(di, hn::ShiftRight<8>(hn::Mul(r, g_slope))), g_offset);
+    const VI b_max = hn::Add(hn::BitCast(di, hn::ShiftRight<8>(hn::Mul(r, b_slope))), b_offset);
+    const auto fail = hn::Or(hn::Or(hn::Lt(ri, r_min), hn::Gt(gi, g_max)),
+                             hn::Or(hn::Gt(bi, b_max), hn::Gt(bi, hn::Add(gi, bg_offset))));
     hn::StoreU(hn::DemoteTo(d_flags, hn::IfThenZeroElse(fail, one)), d_flags, flags + i);
   };
   int i = 0;

@@ -5,15 +5,6 @@
 
 namespace pingpose::detector_detail {
 
-double edgeFromCoverages(const double* cov) {
-  constexpr double kSnapPx = 0.8;
-  const double e0 = cov[0] + cov[1] + cov[2] + cov[3] - 1.5;
-  double sum = 0;
-  for (int t = -1; t <= 2; ++t)
-    sum += t < e0 - kSnapPx ? 1.0 : (t > e0 + kSnapPx ? 0.0 : cov[t + 1]);
-  return sum - 1.5;
-}
-
 namespace {
 
 // An edge lies within -1.5 .. 2.5 px outwards of the line's first region pixel (the 4-pixel

@@ -33,7 +33,14 @@ inline double clamp01(double a) {
 // which then rests on the one or two samples the edge crosses. On lines past 31 degrees
 // this also cuts a little real coverage, up to about 0.05 px per point and zero on average
 // over the edge's phase.
-double edgeFromCoverages(const double* cov);
+inline double edgeFromCoverages(const double* cov) {
+  constexpr double kSnapPx = 0.8;
+  const double e0 = cov[0] + cov[1] + cov[2] + cov[3] - 1.5;
+  double sum = 0;
+  for (int t = -1; t <= 2; ++t)
+    sum += t < e0 - kSnapPx ? 1.0 : (t > e0 + kSnapPx ? 0.0 : cov[t + 1]);
+  return sum - 1.5;
+}
 
 // The edge on a line of scores (score(i) at coordinate i, linear in the coverage; BGR's
 // orange score): inside level at the nearest fully covered sample (the next one when that
