@@ -7,6 +7,7 @@
 #include <random>
 
 #include "render_helpers.hpp"
+#include "scan.hpp"
 #include "synth.hpp"
 
 namespace pingpose {
@@ -305,6 +306,9 @@ void expectSameDetections(const DetectorConfig& base, const CameraModel& cam, co
 }
 
 TEST(Rendered, VectorScanFindsExactlyWhatThePerPointScanFinds) {
+  if (!detector_detail::pretestSimdAvailable())
+    GTEST_SKIP() << "only a scalar Highway target here (" << detector_detail::pretestSimdTarget()
+                 << "): both scans are the per-point scan";
   const CameraModel cam = CameraModel::defaultVga();
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-1, 1);
