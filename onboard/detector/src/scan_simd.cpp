@@ -24,9 +24,9 @@ namespace hn = hwy::HWY_NAMESPACE;
 // site, hold the sites' 4-byte groups (left neighbour, site, right neighbour, unused); as
 // 16-bit lanes, the even ones are (left, site) and the odd ones (right, unused), which
 // ConcatEven and ConcatOdd gather in site order. Every operation is exact integer
-// arithmetic on values that fit 16 bits (R * slope <= 255 * 256; the bounds lie within
-// -1024 .. 1024 and are compared as signed), so each lane computes pretestPasses() of its
-// site.
+// arithmetic that fits 16 bits (R * slope <= 255 * 256; sums <= 1022; with the bounds'
+// offsets in -256 .. 255 every compared value lies in -512 .. 767, compared as signed),
+// so each lane computes pretestPasses() of its site.
 void PretestRowImpl(const RowTriple& t, int x0, int n, const PretestBounds& k,
                     std::uint8_t* flags) {
 #if HWY_TARGET == HWY_SCALAR

@@ -16,7 +16,8 @@ bool classifyHsv(double b, double g, double r, const ColourThresholds& t);
 
 // Linear bounds every marker colour of the table satisfies (the vector scan's pre-test):
 // R >= r_min, G <= (R * g_slope >> 8) + g_offset, B <= (R * b_slope >> 8) + b_offset and
-// B <= G + bg_offset. Slopes lie in 0..256, so R * slope fits in 16 bits.
+// B <= G + bg_offset. Slopes lie in 0 .. 256 (R * slope fits in 16 bits), offsets in
+// -256 .. 255 and r_min in 0 .. 256 (256: no colour passes).
 struct PretestBounds {
   int r_min = 256, g_slope = 256, g_offset = 255, b_slope = 256, b_offset = 255, bg_offset = 255;
 };
