@@ -9,7 +9,7 @@ add_library(pingpose_session STATIC
   src/writer.cpp
   src/reader.cpp
   src/synthetic.cpp
-  src/json_out.cpp
+  src/text_out.cpp
   src/mcap_writer.cpp
   src/export_csv.cpp
   src/export_mcap.cpp

@@ -1,5 +1,7 @@
 #include "pingpose/protocol/codec.hpp"
 
+#include "pingpose/protocol/bytes.hpp"
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -11,85 +13,16 @@
 namespace pingpose::protocol {
 namespace {
 
-// Little-endian writer into a fixed span; sets ok_ = false instead of overrunning.
-class Writer {
+// The codec's little-endian I/O with the half-float fields of PROTOCOL.md.
+class Writer : public ByteWriter {
  public:
-  explicit Writer(std::span<std::uint8_t> out) : out_(out) {}
-  void u8(std::uint8_t v) { put(&v, 1); }
-  void u16(std::uint16_t v) {
-    std::uint8_t b[2] = {static_cast<std::uint8_t>(v), static_cast<std::uint8_t>(v >> 8)};
-    put(b, 2);
-  }
-  void u32(std::uint32_t v) {
-    std::uint8_t b[4];
-    for (int i = 0; i < 4; ++i) b[i] = static_cast<std::uint8_t>(v >> (8 * i));
-    put(b, 4);
-  }
-  void u48(std::uint64_t v) {
-    std::uint8_t b[6];
-    for (int i = 0; i < 6; ++i) b[i] = static_cast<std::uint8_t>(v >> (8 * i));
-    put(b, 6);
-  }
-  void u64(std::uint64_t v) {
-    std::uint8_t b[8];
-    for (int i = 0; i < 8; ++i) b[i] = static_cast<std::uint8_t>(v >> (8 * i));
-    put(b, 8);
-  }
-  void i16(std::int16_t v) { u16(static_cast<std::uint16_t>(v)); }
-  void f32(double v) { u32(std::bit_cast<std::uint32_t>(static_cast<float>(v))); }
+  using ByteWriter::ByteWriter;
   void f16(double v) { u16(floatToHalf(static_cast<float>(v))); }
-  void bytes(std::span<const std::uint8_t> b) { put(b.data(), b.size()); }
-  std::size_t size() const { return pos_; }
-  bool ok() const { return ok_; }
-  std::size_t remaining() const { return out_.size() - pos_; }
-
- private:
-  void put(const std::uint8_t* p, std::size_t n) {
-    if (!ok_ || n > out_.size() - pos_) {
-      ok_ = false;
-      return;
-    }
-    if (n) std::memcpy(out_.data() + pos_, p, n);
-    pos_ += n;
-  }
-  std::span<std::uint8_t> out_;
-  std::size_t pos_ = 0;
-  bool ok_ = true;
 };
-
-class Reader {
+class Reader : public ByteReader {
  public:
-  explicit Reader(std::span<const std::uint8_t> in) : in_(in) {}
-  std::uint8_t u8() { return static_cast<std::uint8_t>(get(1)); }
-  std::uint16_t u16() { return static_cast<std::uint16_t>(get(2)); }
-  std::uint32_t u32() { return static_cast<std::uint32_t>(get(4)); }
-  std::uint64_t u48() { return get(6); }
-  std::uint64_t u64() { return get(8); }
-  std::int16_t i16() { return static_cast<std::int16_t>(u16()); }
-  double f32() { return static_cast<double>(std::bit_cast<float>(u32())); }
+  using ByteReader::ByteReader;
   double f16() { return static_cast<double>(halfToFloat(u16())); }
-  std::span<const std::uint8_t> rest() {
-    auto r = in_.subspan(pos_);
-    pos_ = in_.size();
-    return r;
-  }
-  std::size_t remaining() const { return in_.size() - pos_; }
-  bool ok() const { return ok_; }
-
- private:
-  std::uint64_t get(std::size_t n) {
-    if (!ok_ || n > in_.size() - pos_) {
-      ok_ = false;
-      return 0;
-    }
-    std::uint64_t v = 0;
-    for (std::size_t i = 0; i < n; ++i) v |= static_cast<std::uint64_t>(in_[pos_ + i]) << (8 * i);
-    pos_ += n;
-    return v;
-  }
-  std::span<const std::uint8_t> in_;
-  std::size_t pos_ = 0;
-  bool ok_ = true;
 };
 
 constexpr std::int16_t kInvalidI16 = std::numeric_limits<std::int16_t>::min();
@@ -109,114 +42,170 @@ std::uint16_t quantiseU16(double v, double scale) {
   return static_cast<std::uint16_t>(std::min(std::round(v * scale), 65535.0));
 }
 
-constexpr double kMm = 1000.0;      // metres -> millimetres
-constexpr double kAngle = 10000.0;  // radians -> 1e-4 rad
-constexpr double kPixel = 16.0;     // pixels -> 1/16 px
-
-void writeVec3(Writer& w, const std::array<double, 3>& v, double scale) {
-  for (double x : v) w.i16(quantise(x, scale));
-}
-std::array<double, 3> readVec3(Reader& r, double scale) {
-  std::array<double, 3> v{};
-  for (double& x : v) x = dequantise(r.i16(), scale);
-  return v;
-}
-
 constexpr std::uint8_t kHeartbeatSimulating = 0x01;
 constexpr std::size_t kHeartbeatBytes = 20;
 constexpr std::size_t kLegacyHeartbeatBytes = 8;
 
-constexpr std::uint8_t kStatePoseValid = 0x10;
-constexpr std::uint8_t kStateMarkersValid = 0x20;
-constexpr std::uint8_t kStateTruth = 0x40;
-constexpr std::uint8_t kStateMotorsOn = 0x80;
+// Encodes a message in the order of its field list (messages.hpp, "Field lists").
+class FieldEncoder {
+ public:
+  explicit FieldEncoder(Writer& w) : w_(w) {}
+  void time(const Field&, std::uint64_t t) { w_.u48(t); }
+  template <class E>
+  void enumeration(const Field& f, E e, int) {
+    setBits(f, static_cast<unsigned>(e));
+  }
+  void flag(const Field& f, bool b) { setBits(f, b ? 1u : 0u); }
+  void number(const Field& f, double v) {
+    switch (f.wire.kind) {
+      case Wire::kUnitU8: {
+        const double c = std::isfinite(v) ? std::clamp(v, 0.0, 1.0) : 0.0;
+        w_.u8(static_cast<std::uint8_t>(std::round(c * 255.0)));
+        break;
+      }
+      case Wire::kFixedI16:
+        w_.i16(quantise(v, f.wire.scale));
+        break;
+      case Wire::kFixedU16:
+        w_.u16(quantiseU16(v, f.wire.scale));
+        break;
+      case Wire::kHalf:
+        w_.f16(v);
+        break;
+      default:
+        w_.u8(0);  // unreachable for the lists in messages.hpp (test_fields checks)
+    }
+  }
+  template <std::size_t N>
+  void vector(const Field& f, const std::array<double, N>& a, const Names<N>&) {
+    for (double x : a) number(f, x);
+  }
+  template <std::size_t R, std::size_t C>
+  void matrix(const Field& f, const std::array<std::array<double, C>, R>& m, const Names<R>&,
+              const Names<C>&) {
+    for (const auto& row : m)
+      for (double x : row) number(f, x);
+  }
+  template <class Fn>
+  void group(const Field&, Fn&& fn) {
+    fn(*this);
+  }
+  template <class T>
+  void object(const Field&, const T& member) {
+    visitFields(*this, member);
+  }
+  template <class T, std::size_t N, class Fn>
+  void indexed(const Field&, const std::array<T, N>& a, const Names<N>&, const Names<N>&, Fn&& fn) {
+    for (const auto& e : a) fn(*this, e);
+  }
+  template <class T, class Fn>
+  void optional(const Field& f, const std::optional<T>& o, Fn&& fn) {
+    setBits(f, o ? 1u : 0u);
+    if (o) fn(*this, *o);
+  }
+
+ private:
+  // The flags byte is written where the first flag field is visited and completed by the
+  // later ones.
+  void setBits(const Field& f, unsigned value) {
+    if (!flags_at_) {
+      flags_at_ = w_.size();
+      w_.u8(0);
+    }
+    const unsigned mask = (1u << f.wire.bits) - 1u;
+    flags_ = static_cast<std::uint8_t>(flags_ | ((value & mask) << f.wire.bit));
+    w_.patchU8(*flags_at_, flags_);
+  }
+  Writer& w_;
+  std::optional<std::size_t> flags_at_;
+  std::uint8_t flags_ = 0;
+};
+
+// Decodes what FieldEncoder wrote; ok() is false for an enum value out of range (the reader
+// records a short read itself).
+class FieldDecoder {
+ public:
+  explicit FieldDecoder(Reader& r) : r_(r) {}
+  bool ok() const { return ok_ && r_.ok(); }
+  void time(const Field&, std::uint64_t& t) { t = r_.u48(); }
+  template <class E>
+  void enumeration(const Field& f, E& e, int count) {
+    const unsigned v = bits(f);
+    if (v >= static_cast<unsigned>(count)) ok_ = false;
+    e = static_cast<E>(v);
+  }
+  void flag(const Field& f, bool& b) { b = bits(f) != 0; }
+  void number(const Field& f, double& v) {
+    switch (f.wire.kind) {
+      case Wire::kUnitU8:
+        v = r_.u8() / 255.0;
+        break;
+      case Wire::kFixedI16:
+        v = dequantise(r_.i16(), f.wire.scale);
+        break;
+      case Wire::kFixedU16:
+        v = r_.u16() / f.wire.scale;
+        break;
+      case Wire::kHalf:
+        v = r_.f16();
+        break;
+      default:
+        ok_ = false;
+    }
+  }
+  template <std::size_t N>
+  void vector(const Field& f, std::array<double, N>& a, const Names<N>&) {
+    for (double& x : a) number(f, x);
+  }
+  template <std::size_t R, std::size_t C>
+  void matrix(const Field& f, std::array<std::array<double, C>, R>& m, const Names<R>&,
+              const Names<C>&) {
+    for (auto& row : m)
+      for (double& x : row) number(f, x);
+  }
+  template <class Fn>
+  void group(const Field&, Fn&& fn) {
+    fn(*this);
+  }
+  template <class T>
+  void object(const Field&, T& member) {
+    visitFields(*this, member);
+  }
+  template <class T, std::size_t N, class Fn>
+  void indexed(const Field&, std::array<T, N>& a, const Names<N>&, const Names<N>&, Fn&& fn) {
+    for (auto& e : a) fn(*this, e);
+  }
+  template <class T, class Fn>
+  void optional(const Field& f, std::optional<T>& o, Fn&& fn) {
+    if (bits(f)) {
+      T t{};
+      fn(*this, t);
+      o = t;
+    } else {
+      o.reset();
+    }
+  }
+
+ private:
+  unsigned bits(const Field& f) {
+    if (!flags_) flags_ = r_.u8();
+    return (*flags_ >> f.wire.bit) & ((1u << f.wire.bits) - 1u);
+  }
+  Reader& r_;
+  std::optional<std::uint8_t> flags_;
+  bool ok_ = true;
+};
 
 void encodeState(Writer& w, const StateMessage& s) {
-  w.u48(s.time_us & 0xFFFFFFFFFFFFull);
-  std::uint8_t flags = static_cast<std::uint8_t>(s.flight_state) & 0x0F;
-  if (s.pose_valid) flags |= kStatePoseValid;
-  if (s.markers_valid) flags |= kStateMarkersValid;
-  if (s.truth) flags |= kStateTruth;
-  if (s.command.motors_on) flags |= kStateMotorsOn;
-  w.u8(flags);
-  const double c = std::isfinite(s.confidence) ? std::clamp(s.confidence, 0.0, 1.0) : 0.0;
-  w.u8(static_cast<std::uint8_t>(std::round(c * 255.0)));
-  writeVec3(w, s.position_m, kMm);
-  writeVec3(w, s.rpy_rad, kAngle);
-  writeVec3(w, s.velocity_m_s, kMm);
-  for (const auto& m : s.markers_px) {
-    w.u16(quantiseU16(m[0], kPixel));
-    w.u16(quantiseU16(m[1], kPixel));
-  }
-  writeVec3(w, s.setpoint_position_m, kMm);
-  w.i16(quantise(s.setpoint_yaw_rad, kAngle));
-  for (const auto& p : s.pid) {
-    w.f16(p.p);
-    w.f16(p.i);
-    w.f16(p.d);
-    w.f16(p.output);
-  }
-  w.f16(s.command.roll_rad);
-  w.f16(s.command.pitch_rad);
-  w.f16(s.command.yaw_rate_rad_s);
-  w.f16(s.command.thrust_n);
-  w.u16(quantiseU16(s.timing.detect_us, 1.0));
-  w.u16(quantiseU16(s.timing.pose_us, 1.0));
-  w.u16(quantiseU16(s.timing.control_us, 1.0));
-  w.u16(quantiseU16(s.timing.total_us, 1.0));
-  if (s.truth) {
-    writeVec3(w, s.truth->position_m, kMm);
-    writeVec3(w, s.truth->rpy_rad, kAngle);
-  }
+  FieldEncoder e(w);
+  visitFields(e, s);
 }
 
-constexpr std::size_t kStateBytes = 98;
-constexpr std::size_t kTruthBytes = 12;
-
+// The payload's length follows from its flags (the truth bit); any other length is malformed.
 bool decodeState(Reader& r, StateMessage& s) {
-  if (r.remaining() != kStateBytes && r.remaining() != kStateBytes + kTruthBytes) return false;
-  s.time_us = r.u48();
-  const std::uint8_t flags = r.u8();
-  if ((flags & 0x0F) >= kFlightStateCount) return false;
-  s.flight_state = static_cast<FlightState>(flags & 0x0F);
-  s.pose_valid = flags & kStatePoseValid;
-  s.markers_valid = flags & kStateMarkersValid;
-  s.command.motors_on = flags & kStateMotorsOn;
-  const bool truth = flags & kStateTruth;
-  if (truth != (r.remaining() == kStateBytes - 7 + kTruthBytes)) return false;
-  s.confidence = r.u8() / 255.0;
-  s.position_m = readVec3(r, kMm);
-  s.rpy_rad = readVec3(r, kAngle);
-  s.velocity_m_s = readVec3(r, kMm);
-  for (auto& m : s.markers_px) {
-    m[0] = r.u16() / kPixel;
-    m[1] = r.u16() / kPixel;
-  }
-  s.setpoint_position_m = readVec3(r, kMm);
-  s.setpoint_yaw_rad = dequantise(r.i16(), kAngle);
-  for (auto& p : s.pid) {
-    p.p = r.f16();
-    p.i = r.f16();
-    p.d = r.f16();
-    p.output = r.f16();
-  }
-  s.command.roll_rad = r.f16();
-  s.command.pitch_rad = r.f16();
-  s.command.yaw_rate_rad_s = r.f16();
-  s.command.thrust_n = r.f16();
-  s.timing.detect_us = r.u16();
-  s.timing.pose_us = r.u16();
-  s.timing.control_us = r.u16();
-  s.timing.total_us = r.u16();
-  if (truth) {
-    StateMessage::Truth t;
-    t.position_m = readVec3(r, kMm);
-    t.rpy_rad = readVec3(r, kAngle);
-    s.truth = t;
-  } else {
-    s.truth.reset();
-  }
-  return r.ok() && r.remaining() == 0;
+  FieldDecoder d(r);
+  visitFields(d, s);
+  return d.ok() && r.remaining() == 0;
 }
 
 void writeText(Writer& w, const std::string& text, std::size_t max_bytes) {

@@ -4,55 +4,78 @@
 
 namespace pingpose::protocol {
 
+namespace {
+
+// pingpose-ctl's JSON of a field list: keys as Field::key, vectors and matrices as arrays,
+// indexed fields as objects keyed by the index names, absent optionals as null.
+class CtlJson {
+ public:
+  explicit CtlJson(JsonWriter& w) : w_(w) {}
+  void time(const Field& f, std::uint64_t t) {
+    w_.key(f.key).value(static_cast<unsigned long long>(t));
+  }
+  template <class E>
+  void enumeration(const Field& f, E e, int) {
+    w_.key(f.key).value(toString(e));
+  }
+  void flag(const Field& f, bool b) { w_.key(f.key).value(b); }
+  void number(const Field& f, double v) { w_.key(f.key).value(v); }
+  template <std::size_t N>
+  void vector(const Field& f, const std::array<double, N>& a, const Names<N>&) {
+    w_.key(f.key).numberArray(a.begin(), a.end());
+  }
+  template <std::size_t R, std::size_t C>
+  void matrix(const Field& f, const std::array<std::array<double, C>, R>& m, const Names<R>&,
+              const Names<C>&) {
+    w_.key(f.key).beginArray();
+    for (const auto& row : m) w_.numberArray(row.begin(), row.end());
+    w_.endArray();
+  }
+  template <class Fn>
+  void group(const Field& f, Fn&& fn) {
+    w_.key(f.key).beginObject();
+    fn(*this);
+    w_.endObject();
+  }
+  template <class T>
+  void object(const Field& f, const T& member) {
+    group(f, [&](CtlJson& v) { visitFields(v, member); });
+  }
+  template <class T, std::size_t N, class Fn>
+  void indexed(const Field& f, const std::array<T, N>& a, const Names<N>& names, const Names<N>&,
+               Fn&& fn) {
+    w_.key(f.key).beginObject();
+    for (std::size_t i = 0; i < N; ++i) {
+      w_.key(names[i]).beginObject();
+      fn(*this, a[i]);
+      w_.endObject();
+    }
+    w_.endObject();
+  }
+  template <class T, class Fn>
+  void optional(const Field& f, const std::optional<T>& o, Fn&& fn) {
+    w_.key(f.key);
+    if (!o) {
+      w_.null();
+      return;
+    }
+    w_.beginObject();
+    fn(*this, *o);
+    w_.endObject();
+  }
+
+ private:
+  JsonWriter& w_;
+};
+
+}  // namespace
+
 std::string stateToJson(const StateMessage& s) {
   JsonWriter w;
   w.beginObject();
   w.key("type").value("state");
-  w.key("time_us").value(static_cast<unsigned long long>(s.time_us));
-  w.key("state").value(toString(s.flight_state));
-  w.key("pose_valid").value(s.pose_valid);
-  w.key("confidence").value(s.confidence);
-  w.key("position").numberArray(s.position_m.begin(), s.position_m.end());
-  w.key("rpy").numberArray(s.rpy_rad.begin(), s.rpy_rad.end());
-  w.key("velocity").numberArray(s.velocity_m_s.begin(), s.velocity_m_s.end());
-  w.key("markers_valid").value(s.markers_valid);
-  w.key("markers_px").beginArray();
-  for (const auto& m : s.markers_px) w.numberArray(m.begin(), m.end());
-  w.endArray();
-  w.key("setpoint").beginObject();
-  w.key("position").numberArray(s.setpoint_position_m.begin(), s.setpoint_position_m.end());
-  w.key("yaw").value(s.setpoint_yaw_rad);
-  w.endObject();
-  w.key("pid").beginObject();
-  for (int a = 0; a < kAxisCount; ++a) {
-    const auto& p = s.pid[static_cast<std::size_t>(a)];
-    w.key(toString(static_cast<Axis>(a))).beginObject();
-    w.key("p").value(p.p).key("i").value(p.i).key("d").value(p.d).key("output").value(p.output);
-    w.endObject();
-  }
-  w.endObject();
-  w.key("command").beginObject();
-  w.key("roll").value(s.command.roll_rad);
-  w.key("pitch").value(s.command.pitch_rad);
-  w.key("yaw_rate").value(s.command.yaw_rate_rad_s);
-  w.key("thrust").value(s.command.thrust_n);
-  w.key("motors_on").value(s.command.motors_on);
-  w.endObject();
-  w.key("timing_us").beginObject();
-  w.key("detect").value(s.timing.detect_us);
-  w.key("pose").value(s.timing.pose_us);
-  w.key("control").value(s.timing.control_us);
-  w.key("total").value(s.timing.total_us);
-  w.endObject();
-  w.key("truth");
-  if (s.truth) {
-    w.beginObject();
-    w.key("position").numberArray(s.truth->position_m.begin(), s.truth->position_m.end());
-    w.key("rpy").numberArray(s.truth->rpy_rad.begin(), s.truth->rpy_rad.end());
-    w.endObject();
-  } else {
-    w.null();
-  }
+  CtlJson v(w);
+  visitFields(v, s);
   w.endObject();
   return w.str();
 }

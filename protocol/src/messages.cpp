@@ -3,17 +3,8 @@
 namespace pingpose::protocol {
 
 const char* toString(Axis axis) {
-  switch (axis) {
-    case Axis::kRoll:
-      return "roll";
-    case Axis::kPitch:
-      return "pitch";
-    case Axis::kYaw:
-      return "yaw";
-    case Axis::kThrust:
-      return "thrust";
-  }
-  return "unknown";
+  const auto i = static_cast<std::size_t>(axis);
+  return i < kAxisNames.size() ? kAxisNames[i] : "unknown";
 }
 
 std::optional<Axis> axisFromString(const std::string& name) {

@@ -5,12 +5,14 @@
 #include <fstream>
 #include <map>
 
-#include "json_out.hpp"
 #include "pingpose/session/export.hpp"
+#include "pingpose/session/export_fields.hpp"
+#include "text_out.hpp"
 
 namespace pingpose::session {
 
 namespace pp = pingpose::protocol;
+using pp::Field;
 namespace fs = std::filesystem;
 
 namespace {
@@ -57,7 +59,7 @@ class CsvFile {
 
 void num(std::string& s, double v) {
   s += ',';
-  if (std::isfinite(v)) appendNumber(s, v);
+  if (std::isfinite(v)) appendShortest(s, v);
 }
 void unum(std::string& s, std::uint64_t v) {
   s += ',';
@@ -68,68 +70,139 @@ void text(std::string& s, std::string_view v) {
   appendCsvText(s, v);
 }
 void time(std::string& s, std::uint64_t t_us) {
-  appendNumber(s, static_cast<double>(t_us) * 1e-6);
+  appendShortest(s, static_cast<double>(t_us) * 1e-6);
 }
 
-std::string stateHeader() {
-  std::string h =
-      "t_s,agent_t_s,flight_state,pose_valid,markers_valid,confidence,x_m,y_m,z_m,roll_rad,"
-      "pitch_rad,yaw_rad,vx_m_s,vy_m_s,vz_m_s";
-  for (const char* m : {"L", "M", "R", "S"})
-    h += std::string(",marker_") + m + "_u_px,marker_" + m + "_v_px";
-  h += ",setpoint_x_m,setpoint_y_m,setpoint_z_m,setpoint_yaw_rad";
-  const char* units[] = {"rad", "rad", "rad_s", "n"};
-  for (int a = 0; a < pp::kAxisCount; ++a) {
-    const std::string p = std::string(",pid_") + pp::toString(static_cast<pp::Axis>(a)) + "_";
-    for (const char* term : {"p", "i", "d", "out"}) h += p + term + "_" + units[a];
+// The CSV columns of a field list: names from the enclosing prefixes, Field::csv (or key)
+// and the unit; with a row, the values in the same order. A blank visitor writes empty cells
+// (an absent optional).
+class CsvFields {
+ public:
+  CsvFields(std::string* header, std::string* row) : header_(header), row_(row) {}
+  void time(const Field& f, std::uint64_t t) {
+    column(f, leafName(f));
+    if (cell()) appendShortest(*row_, static_cast<double>(t) * 1e-6);
   }
-  h += ",cmd_roll_rad,cmd_pitch_rad,cmd_yaw_rate_rad_s,cmd_thrust_n,motors_on,detect_us,pose_us,"
-       "control_us,total_us,truth_valid,truth_x_m,truth_y_m,truth_z_m,truth_roll_rad,"
-       "truth_pitch_rad,truth_yaw_rad";
+  template <class E>
+  void enumeration(const Field& f, E e, int) {
+    column(f, leafName(f));
+    if (cell()) appendCsvText(*row_, pp::toString(e));
+  }
+  void flag(const Field& f, bool b) {
+    column(f, leafName(f));
+    if (cell()) appendUint(*row_, b ? 1 : 0);
+  }
+  void number(const Field& f, double v) {
+    column(f, leafName(f));
+    if (cell() && std::isfinite(v)) appendShortest(*row_, v);
+  }
+  template <std::size_t N>
+  void vector(const Field& f, const std::array<double, N>& a, const pp::Names<N>& names) {
+    for (std::size_t i = 0; i < N; ++i) {
+      column(f, stem(f) + names[i] + unitSuffix(f));
+      if (cell() && std::isfinite(a[i])) appendShortest(*row_, a[i]);
+    }
+  }
+  template <std::size_t R, std::size_t C>
+  void matrix(const Field& f, const std::array<std::array<double, C>, R>& m,
+              const pp::Names<R>& rows, const pp::Names<C>& cols) {
+    for (std::size_t r = 0; r < R; ++r)
+      for (std::size_t c = 0; c < C; ++c) {
+        column(f, stem(f) + rows[r] + "_" + cols[c] + unitSuffix(f));
+        if (cell() && std::isfinite(m[r][c])) appendShortest(*row_, m[r][c]);
+      }
+  }
+  template <class Fn>
+  void group(const Field& f, Fn&& fn) {
+    Scope s(*this, prefixOf(f), *f.unit ? f.unit : unit_);
+    fn(*this);
+  }
+  template <class T>
+  void object(const Field& f, const T& member) {
+    group(f, [&](CsvFields& v) { pp::visitFields(v, member); });
+  }
+  template <class T, std::size_t N, class Fn>
+  void indexed(const Field& f, const std::array<T, N>& a, const pp::Names<N>& names,
+               const pp::Names<N>& units, Fn&& fn) {
+    for (std::size_t i = 0; i < N; ++i) {
+      Scope s(*this, prefixOf(f) + names[i] + "_", units[i]);
+      fn(*this, a[i]);
+    }
+  }
+  template <class T, class Fn>
+  void optional(const Field& f, const std::optional<T>& o, Fn&& fn) {
+    Scope s(*this, prefixOf(f), *f.unit ? f.unit : unit_);
+    column(f, prefix_ + "valid", /*root=*/true);
+    if (cell()) appendUint(*row_, o ? 1 : 0);
+    const bool blank = blank_;
+    blank_ = blank_ || !o;
+    const T absent{};
+    fn(*this, o ? *o : absent);
+    blank_ = blank;
+  }
+
+ private:
+  struct Scope {
+    Scope(CsvFields& v, std::string prefix, const char* unit)
+        : v_(v), prefix_(v.prefix_), unit_(v.unit_) {
+      v.prefix_ = std::move(prefix);
+      v.unit_ = unit;
+    }
+    ~Scope() {
+      v_.prefix_ = prefix_;
+      v_.unit_ = unit_;
+    }
+    CsvFields& v_;
+    std::string prefix_;
+    const char* unit_;
+  };
+  const char* unitOf(const Field& f) const { return *f.unit ? f.unit : unit_; }
+  std::string unitSuffix(const Field& f) const {
+    const char* u = unitOf(f);
+    return *u ? std::string("_") + u : std::string();
+  }
+  std::string leafName(const Field& f) const {
+    return (f.csv ? std::string(f.csv) : std::string(f.key)) + unitSuffix(f);
+  }
+  std::string stem(const Field& f) const { return f.csv ? f.csv : f.key; }
+  std::string prefixOf(const Field& f) const {
+    return prefix_ + (f.csv ? std::string(f.csv) : std::string(f.key) + "_");
+  }
+  // name is after the prefix unless root (or the field is csv_root).
+  void column(const Field& f, const std::string& name, bool root = false) {
+    if (!header_) return;
+    *header_ += ',';
+    if (!root && !f.csv_root) *header_ += prefix_;
+    *header_ += name;
+  }
+  // Starts a cell; true if a value goes in it.
+  bool cell() {
+    if (!row_) return false;
+    *row_ += ',';
+    return !blank_;
+  }
+  std::string* header_;
+  std::string* row_;
+  std::string prefix_;
+  const char* unit_ = "";
+  bool blank_ = false;
+};
+
+}  // namespace
+
+std::string stateCsvHeader() {
+  std::string h = "t_s";
+  CsvFields v(&h, nullptr);
+  const pp::StateMessage names_only;
+  pp::visitFields(v, names_only);
   return h;
 }
 
-void stateRow(std::string& r, std::uint64_t t_us, const pp::StateMessage& s) {
+void appendStateCsvRow(std::string& r, std::uint64_t t_us, const pp::StateMessage& s) {
   time(r, t_us);
-  num(r, static_cast<double>(s.time_us) * 1e-6);
-  text(r, pp::toString(s.flight_state));
-  unum(r, s.pose_valid);
-  unum(r, s.markers_valid);
-  num(r, s.confidence);
-  for (double v : s.position_m) num(r, v);
-  for (double v : s.rpy_rad) num(r, v);
-  for (double v : s.velocity_m_s) num(r, v);
-  for (const auto& m : s.markers_px) {
-    num(r, m[0]);
-    num(r, m[1]);
-  }
-  for (double v : s.setpoint_position_m) num(r, v);
-  num(r, s.setpoint_yaw_rad);
-  for (const auto& p : s.pid) {
-    num(r, p.p);
-    num(r, p.i);
-    num(r, p.d);
-    num(r, p.output);
-  }
-  num(r, s.command.roll_rad);
-  num(r, s.command.pitch_rad);
-  num(r, s.command.yaw_rate_rad_s);
-  num(r, s.command.thrust_n);
-  unum(r, s.command.motors_on);
-  num(r, s.timing.detect_us);
-  num(r, s.timing.pose_us);
-  num(r, s.timing.control_us);
-  num(r, s.timing.total_us);
-  unum(r, s.truth.has_value());
-  if (s.truth) {
-    for (double v : s.truth->position_m) num(r, v);
-    for (double v : s.truth->rpy_rad) num(r, v);
-  } else {
-    r += ",,,,,,";
-  }
+  CsvFields v(nullptr, &r);
+  pp::visitFields(v, s);
 }
-
-}  // namespace
 
 Result<ExportStats> exportCsv(const SessionReader& session, const std::string& dir,
                               const ExportControl& control) {
@@ -140,7 +213,7 @@ Result<ExportStats> exportCsv(const SessionReader& session, const std::string& d
   if (ec)
     return R::failure("cannot create " + (root / "thumbnails").string() + ": " + ec.message());
 
-  CsvFile state(root / "state.csv", stateHeader());
+  CsvFile state(root / "state.csv", stateCsvHeader());
   CsvFile events(root / "events.csv", "t_s,agent_t_s,severity,text");
   CsvFile heartbeats(root / "heartbeats.csv", "t_s,flight_state,simulating,uptime_s");
   CsvFile commands(root / "commands.csv",
@@ -185,7 +258,7 @@ Result<ExportStats> exportCsv(const SessionReader& session, const std::string& d
     const std::uint64_t t = item->time_us;
     switch (item->kind) {
       case ItemKind::kState:
-        stateRow(state.row(), t, std::get<pp::StateMessage>(item->value));
+        appendStateCsvRow(state.row(), t, std::get<pp::StateMessage>(item->value));
         state.end();
         break;
       case ItemKind::kEvent: {
@@ -216,7 +289,7 @@ Result<ExportStats> exportCsv(const SessionReader& session, const std::string& d
         unum(r, c.id);
         text(r, pp::toString(c.kind()));
         std::string cells[19];  // height .. min_value, empty unless the kind has it
-        auto put = [](std::string& cell, double v) { appendNumber(cell, v); };
+        auto put = [](std::string& cell, double v) { appendShortest(cell, v); };
         std::visit(
             [&](const auto& b) {
               using T = std::decay_t<decltype(b)>;
@@ -278,7 +351,7 @@ Result<ExportStats> exportCsv(const SessionReader& session, const std::string& d
         auto sent = command_time_us.find(id);
         r += ',';
         if (sent != command_time_us.end() && t >= sent->second)
-          appendNumber(r, static_cast<double>(t - sent->second) * 1e-6);
+          appendShortest(r, static_cast<double>(t - sent->second) * 1e-6);
         acks.end();
         break;
       }

@@ -3,13 +3,16 @@
 #include <cmath>
 #include <filesystem>
 
-#include "json_out.hpp"
 #include "mcap_writer.hpp"
+#include "pingpose/common/json.hpp"
 #include "pingpose/session/export.hpp"
+#include "pingpose/session/export_fields.hpp"
+#include "text_out.hpp"
 
 namespace pingpose::session {
 
 namespace pp = pingpose::protocol;
+using pp::Field;
 
 namespace {
 
@@ -37,45 +40,16 @@ std::string logSchema() {
          R"(,"level":{"type":"integer","description":"1 debug, 2 info, 3 warning, 4 error, 5 fatal"},"message":{"type":"string"},"name":{"type":"string"},"file":{"type":"string"},"line":{"type":"integer","minimum":0}}})";
 }
 
-std::string vec3(const char* a, const char* b, const char* c, const char* unit) {
-  return std::string(R"({"type":"object","description":")") + unit + R"(","properties":{")" + a +
-         R"(":{"type":"number"},")" + b + R"(":{"type":"number"},")" + c +
-         R"(":{"type":"number"}}})";
-}
-
-std::string stateSchema() {
-  const std::string xyz_m = vec3("x", "y", "z", "world frame W, m");
-  const std::string rpy = vec3("roll", "pitch", "yaw", "ZYX, body FLU, rad");
-  const std::string pid =
-      R"({"type":"object","description":"output units of the loop","properties":{"p":{"type":"number"},"i":{"type":"number"},"d":{"type":"number"},"output":{"type":"number"}}})";
-  std::string markers =
-      R"({"type":"object","description":"image pixels, u right and v down","properties":{)";
-  for (const char* m : {"L", "M", "R", "S"}) {
-    if (m[0] != 'L') markers += ',';
-    markers += std::string("\"") + m +
-               R"(":{"type":"object","properties":{"u":{"type":"number"},"v":{"type":"number"}}})";
-  }
-  markers += "}}";
-  return std::string(
-             R"({"title":"pingpose.State","description":"The agent state message, see protocol/PROTOCOL.md","type":"object","properties":{"timestamp":)") +
-         kTimeSchema +
-         R"(,"agent_time_s":{"type":"number"},"flight_state":{"type":"string","enum":["idle","armed","taking_off","hovering","landing","landed","failsafe"]},"pose_valid":{"type":"boolean"},"markers_valid":{"type":"boolean"},"confidence":{"type":"number"},"position_m":)" +
-         xyz_m + R"(,"rpy_rad":)" + rpy + R"(,"velocity_m_s":)" +
-         vec3("x", "y", "z", "world frame W, m/s") + R"(,"markers_px":)" + markers +
-         R"(,"setpoint":{"type":"object","properties":{"position_m":)" + xyz_m +
-         R"(,"yaw_rad":{"type":"number"}}},"pid":{"type":"object","properties":{"roll":)" + pid +
-         R"(,"pitch":)" + pid + R"(,"yaw":)" + pid + R"(,"thrust":)" + pid +
-         R"(}},"command":{"type":"object","properties":{"roll_rad":{"type":"number"},"pitch_rad":{"type":"number"},"yaw_rate_rad_s":{"type":"number"},"thrust_n":{"type":"number"},"motors_on":{"type":"boolean"}}},"timing_us":{"type":"object","properties":{"detect":{"type":"number"},"pose":{"type":"number"},"control":{"type":"number"},"total":{"type":"number"}}},"truth":{"type":["object","null"],"properties":{"position_m":)" +
-         xyz_m + R"(,"rpy_rad":)" + rpy + "}}}}";
-}
-
 std::string simpleSchema(const char* title, const char* properties) {
   return std::string(R"({"title":")") + title + R"(","type":"object","properties":{"timestamp":)" +
          kTimeSchema + "," + properties + "}}";
 }
 
-void stamp(JsonObject& o, std::uint64_t ns) {
-  o.begin("timestamp").uint("sec", ns / 1000000000ull).uint("nsec", ns % 1000000000ull).end();
+void stamp(JsonWriter& w, std::uint64_t ns) {
+  w.key("timestamp").beginObject();
+  w.key("sec").value(static_cast<unsigned long long>(ns / 1000000000ull));
+  w.key("nsec").value(static_cast<unsigned long long>(ns % 1000000000ull));
+  w.endObject();
 }
 
 // ZYX roll/pitch/yaw to a unit quaternion (x, y, z, w).
@@ -89,110 +63,239 @@ std::array<double, 4> quaternion(const std::array<double, 3>& rpy) {
 
 void pose(std::string& out, std::uint64_t ns, const std::array<double, 3>& p,
           const std::array<double, 3>& rpy) {
-  JsonObject o(out);
-  stamp(o, ns);
-  o.str("frame_id", "world");
+  JsonWriter w(out, JsonNumbers::kShortest);
+  w.beginObject();
+  stamp(w, ns);
+  w.key("frame_id").value("world");
   const auto q = quaternion(rpy);
-  o.begin("pose");
-  o.begin("position").num("x", p[0]).num("y", p[1]).num("z", p[2]).end();
-  o.begin("orientation").num("x", q[0]).num("y", q[1]).num("z", q[2]).num("w", q[3]).end();
-  o.end();
-  o.close();
+  w.key("pose").beginObject();
+  w.key("position").beginObject();
+  w.key("x").value(p[0]).key("y").value(p[1]).key("z").value(p[2]).endObject();
+  w.key("orientation").beginObject();
+  w.key("x").value(q[0]).key("y").value(q[1]).key("z").value(q[2]).key("w").value(q[3]);
+  w.endObject();
+  w.endObject();
+  w.endObject();
 }
 
-void xyz(JsonObject& o, const char* k, const std::array<double, 3>& v) {
-  o.begin(k).num("x", v[0]).num("y", v[1]).num("z", v[2]).end();
+// The MCAP JSON key of a number, flag, enumeration, time or vector field.
+std::string leafKey(const Field& f) {
+  if (f.export_key) return f.export_key;
+  return *f.unit ? std::string(f.key) + "_" + f.unit : std::string(f.key);
 }
-void rpyObj(JsonObject& o, const char* k, const std::array<double, 3>& v) {
-  o.begin(k).num("roll", v[0]).num("pitch", v[1]).num("yaw", v[2]).end();
+// ... and of a matrix, group, object, indexed or optional field.
+const char* nodeKey(const Field& f) {
+  return f.export_key ? f.export_key : f.key;
 }
 
-void stateJson(std::string& out, std::uint64_t ns, const pp::StateMessage& s) {
-  JsonObject o(out);
-  stamp(o, ns);
-  o.num("agent_time_s", static_cast<double>(s.time_us) * 1e-6);
-  o.str("flight_state", pp::toString(s.flight_state));
-  o.boolean("pose_valid", s.pose_valid).boolean("markers_valid", s.markers_valid);
-  o.num("confidence", s.confidence);
-  xyz(o, "position_m", s.position_m);
-  rpyObj(o, "rpy_rad", s.rpy_rad);
-  xyz(o, "velocity_m_s", s.velocity_m_s);
-  o.begin("markers_px");
-  const char* names[] = {"L", "M", "R", "S"};
-  for (int m = 0; m < 4; ++m)
-    o.begin(names[m]).num("u", s.markers_px[m][0]).num("v", s.markers_px[m][1]).end();
-  o.end();
-  o.begin("setpoint");
-  xyz(o, "position_m", s.setpoint_position_m);
-  o.num("yaw_rad", s.setpoint_yaw_rad).end();
-  o.begin("pid");
-  for (int a = 0; a < pp::kAxisCount; ++a) {
-    const auto& p = s.pid[a];
-    o.begin(pp::toString(static_cast<pp::Axis>(a)))
-        .num("p", p.p)
-        .num("i", p.i)
-        .num("d", p.d)
-        .num("output", p.output)
-        .end();
+// The MCAP message of a field list: keys as leafKey / nodeKey, vectors and matrices as
+// objects keyed by their component names, absent optionals as null, numbers shortest.
+class McapJson {
+ public:
+  explicit McapJson(JsonWriter& w) : w_(w) {}
+  void time(const Field& f, std::uint64_t t) {
+    w_.key(leafKey(f)).value(static_cast<double>(t) * 1e-6);
   }
-  o.end();
-  o.begin("command")
-      .num("roll_rad", s.command.roll_rad)
-      .num("pitch_rad", s.command.pitch_rad)
-      .num("yaw_rate_rad_s", s.command.yaw_rate_rad_s)
-      .num("thrust_n", s.command.thrust_n)
-      .boolean("motors_on", s.command.motors_on)
-      .end();
-  o.begin("timing_us")
-      .num("detect", s.timing.detect_us)
-      .num("pose", s.timing.pose_us)
-      .num("control", s.timing.control_us)
-      .num("total", s.timing.total_us)
-      .end();
-  if (s.truth) {
-    o.begin("truth");
-    xyz(o, "position_m", s.truth->position_m);
-    rpyObj(o, "rpy_rad", s.truth->rpy_rad);
-    o.end();
-  } else {
-    o.key("truth");
-    out += "null";
+  template <class E>
+  void enumeration(const Field& f, E e, int) {
+    w_.key(leafKey(f)).value(pp::toString(e));
   }
-  o.close();
-}
+  void flag(const Field& f, bool b) { w_.key(leafKey(f)).value(b); }
+  void number(const Field& f, double v) { w_.key(leafKey(f)).value(v); }
+  template <std::size_t N>
+  void vector(const Field& f, const std::array<double, N>& a, const pp::Names<N>& names) {
+    w_.key(leafKey(f)).beginObject();
+    for (std::size_t i = 0; i < N; ++i) w_.key(names[i]).value(a[i]);
+    w_.endObject();
+  }
+  template <std::size_t R, std::size_t C>
+  void matrix(const Field& f, const std::array<std::array<double, C>, R>& m,
+              const pp::Names<R>& rows, const pp::Names<C>& cols) {
+    w_.key(nodeKey(f)).beginObject();
+    for (std::size_t r = 0; r < R; ++r) {
+      w_.key(rows[r]).beginObject();
+      for (std::size_t c = 0; c < C; ++c) w_.key(cols[c]).value(m[r][c]);
+      w_.endObject();
+    }
+    w_.endObject();
+  }
+  template <class Fn>
+  void group(const Field& f, Fn&& fn) {
+    w_.key(nodeKey(f)).beginObject();
+    fn(*this);
+    w_.endObject();
+  }
+  template <class T>
+  void object(const Field& f, const T& member) {
+    group(f, [&](McapJson& v) { pp::visitFields(v, member); });
+  }
+  template <class T, std::size_t N, class Fn>
+  void indexed(const Field& f, const std::array<T, N>& a, const pp::Names<N>& names,
+               const pp::Names<N>&, Fn&& fn) {
+    w_.key(nodeKey(f)).beginObject();
+    for (std::size_t i = 0; i < N; ++i) {
+      w_.key(names[i]).beginObject();
+      fn(*this, a[i]);
+      w_.endObject();
+    }
+    w_.endObject();
+  }
+  template <class T, class Fn>
+  void optional(const Field& f, const std::optional<T>& o, Fn&& fn) {
+    w_.key(nodeKey(f));
+    if (!o) {
+      w_.null();
+      return;
+    }
+    w_.beginObject();
+    fn(*this, *o);
+    w_.endObject();
+  }
+
+ private:
+  JsonWriter& w_;
+};
+
+// The JSON Schema of what McapJson writes.
+class McapSchema {
+ public:
+  explicit McapSchema(JsonWriter& w) : w_(w) {}
+  void time(const Field& f, std::uint64_t) { leaf(leafKey(f), "number"); }
+  template <class E>
+  void enumeration(const Field& f, E, int count) {
+    w_.key(leafKey(f)).beginObject().key("type").value("string").key("enum").beginArray();
+    for (int i = 0; i < count; ++i) w_.value(pp::toString(static_cast<E>(i)));
+    w_.endArray().endObject();
+  }
+  void flag(const Field& f, bool) { leaf(leafKey(f), "boolean"); }
+  void number(const Field& f, double) { leaf(leafKey(f), "number"); }
+  template <std::size_t N>
+  void vector(const Field& f, const std::array<double, N>&, const pp::Names<N>& names) {
+    open(leafKey(f), f.doc);
+    for (const char* n : names) leaf(n, "number");
+    close();
+  }
+  template <std::size_t R, std::size_t C>
+  void matrix(const Field& f, const std::array<std::array<double, C>, R>&, const pp::Names<R>& rows,
+              const pp::Names<C>& cols) {
+    open(nodeKey(f), f.doc);
+    for (const char* r : rows) {
+      open(r, nullptr);
+      for (const char* c : cols) leaf(c, "number");
+      close();
+    }
+    close();
+  }
+  template <class Fn>
+  void group(const Field& f, Fn&& fn) {
+    open(nodeKey(f), f.doc);
+    fn(*this);
+    close();
+  }
+  template <class T>
+  void object(const Field& f, const T& member) {
+    group(f, [&](McapSchema& v) { pp::visitFields(v, member); });
+  }
+  template <class T, std::size_t N, class Fn>
+  void indexed(const Field& f, const std::array<T, N>& a, const pp::Names<N>& names,
+               const pp::Names<N>&, Fn&& fn) {
+    open(nodeKey(f), nullptr);
+    for (std::size_t i = 0; i < N; ++i) {
+      open(names[i], f.doc);
+      fn(*this, a[i]);
+      close();
+    }
+    close();
+  }
+  template <class T, class Fn>
+  void optional(const Field& f, const std::optional<T>&, Fn&& fn) {
+    w_.key(nodeKey(f)).beginObject();
+    w_.key("type").beginArray().value("object").value("null").endArray();
+    w_.key("properties").beginObject();
+    const T names_only{};
+    fn(*this, names_only);
+    close();
+  }
+
+ private:
+  void leaf(std::string_view key, const char* type) {
+    w_.key(key).beginObject().key("type").value(type).endObject();
+  }
+  void open(std::string_view key, const char* doc) {
+    w_.key(key).beginObject().key("type").value("object");
+    if (doc) w_.key("description").value(doc);
+    w_.key("properties").beginObject();
+  }
+  void close() { w_.endObject().endObject(); }
+  JsonWriter& w_;
+};
 
 void commandJson(std::string& out, std::uint64_t ns, const pp::Command& c) {
-  JsonObject o(out);
+  JsonWriter o(out, JsonNumbers::kShortest);
+  o.beginObject();
   stamp(o, ns);
-  o.uint("command_id", c.id).str("kind", pp::toString(c.kind()));
-  o.begin("args");
+  o.key("command_id").value(static_cast<unsigned long long>(c.id));
+  o.key("kind").value(pp::toString(c.kind()));
+  o.key("args").beginObject();
   std::visit(
       [&](const auto& b) {
         using T = std::decay_t<decltype(b)>;
         if constexpr (std::is_same_v<T, pp::TakeOffCmd>) {
-          o.num("height_m", b.height_m);
+          o.key("height_m").value(b.height_m);
         } else if constexpr (std::is_same_v<T, pp::SetSetpointCmd>) {
-          o.num("x_m", b.x_m).num("y_m", b.y_m).num("z_m", b.z_m).num("yaw_rad", b.yaw_rad);
+          o.key("x_m").value(b.x_m).key("y_m").value(b.y_m).key("z_m").value(b.z_m);
+          o.key("yaw_rad").value(b.yaw_rad);
         } else if constexpr (std::is_same_v<T, pp::SetGainsCmd>) {
-          o.str("axis", pp::toString(b.axis)).num("kp", b.kp).num("ki", b.ki).num("kd", b.kd);
-          o.boolean("limits_given", b.limits_given);
+          o.key("axis").value(pp::toString(b.axis)).key("kp").value(b.kp);
+          o.key("ki").value(b.ki).key("kd").value(b.kd);
+          o.key("limits_given").value(b.limits_given);
           if (b.limits_given)
-            o.num("output_min", b.output_min)
-                .num("output_max", b.output_max)
-                .num("integral_limit", b.integral_limit);
+            o.key("output_min")
+                .value(b.output_min)
+                .key("output_max")
+                .value(b.output_max)
+                .key("integral_limit")
+                .value(b.integral_limit);
         } else if constexpr (std::is_same_v<T, pp::SetThumbnailsCmd>) {
-          o.num("rate_hz", b.rate_hz).uint("width_px", b.width_px).uint("height_px", b.height_px);
+          o.key("rate_hz").value(b.rate_hz);
+          o.key("width_px").value(static_cast<unsigned long long>(b.width_px));
+          o.key("height_px").value(static_cast<unsigned long long>(b.height_px));
         } else if constexpr (std::is_same_v<T, pp::SetColourThresholdsCmd>) {
-          o.num("hue_min_deg", b.hue_min_deg).num("hue_max_deg", b.hue_max_deg);
-          o.num("min_saturation", b.min_saturation).num("min_value", b.min_value);
+          o.key("hue_min_deg").value(b.hue_min_deg).key("hue_max_deg").value(b.hue_max_deg);
+          o.key("min_saturation").value(b.min_saturation).key("min_value").value(b.min_value);
         }
       },
       c.body);
-  o.end();
-  o.close();
+  o.endObject();
+  o.endObject();
 }
 
 }  // namespace
+
+std::string stateJsonSchema() {
+  JsonWriter w(JsonNumbers::kShortest);
+  w.beginObject();
+  w.key("title").value("pingpose.State");
+  w.key("description").value("The agent state message, see protocol/PROTOCOL.md");
+  w.key("type").value("object");
+  w.key("properties").beginObject();
+  w.key("timestamp").raw(kTimeSchema);
+  McapSchema v(w);
+  const pp::StateMessage names_only;
+  pp::visitFields(v, names_only);
+  w.endObject();
+  w.endObject();
+  return w.str();
+}
+
+void appendStateJson(std::string& out, std::uint64_t ns, const pp::StateMessage& s) {
+  JsonWriter w(out, JsonNumbers::kShortest);
+  w.beginObject();
+  stamp(w, ns);
+  McapJson v(w);
+  pp::visitFields(v, s);
+  w.endObject();
+}
 
 Result<ExportStats> exportMcap(const SessionReader& session, const std::string& path,
                                const McapOptions& options, const ExportControl& control) {
@@ -206,7 +309,7 @@ Result<ExportStats> exportMcap(const SessionReader& session, const std::string& 
     return R::failure(message);
   };
 
-  const auto s_state = w.addSchema("pingpose.State", "jsonschema", stateSchema());
+  const auto s_state = w.addSchema("pingpose.State", "jsonschema", stateJsonSchema());
   const auto s_pose = w.addSchema("foxglove.PoseInFrame", "jsonschema", poseInFrameSchema());
   const auto s_image =
       w.addSchema("foxglove.CompressedImage", "jsonschema", compressedImageSchema());
@@ -283,7 +386,7 @@ Result<ExportStats> exportMcap(const SessionReader& session, const std::string& 
     switch (item->kind) {
       case ItemKind::kState: {
         const auto& s = std::get<pp::StateMessage>(item->value);
-        stateJson(json, ns, s);
+        appendStateJson(json, ns, s);
         emit(t_state, ns);
         if (s.pose_valid) {
           json.clear();
@@ -299,35 +402,39 @@ Result<ExportStats> exportMcap(const SessionReader& session, const std::string& 
       }
       case ItemKind::kThumbnail: {
         const auto& t = std::get<pp::Thumbnail>(item->value);
-        JsonObject o(json);
+        JsonWriter o(json, JsonNumbers::kShortest);
+        o.beginObject();
         stamp(o, ns);
-        o.str("frame_id", "camera");
-        o.key("data");
-        json += '"';
+        o.key("frame_id").value("camera");
+        o.key("data").raw("\"");  // the base64 text goes straight into json (no copy)
         appendBase64(json, t.jpeg);
         json += '"';
-        o.str("format", "jpeg");
-        o.close();
+        o.key("format").value("jpeg");
+        o.endObject();
         emit(t_camera, ns);
         break;
       }
       case ItemKind::kEvent: {
         const auto& e = std::get<pp::Event>(item->value);
-        JsonObject o(json);
+        JsonWriter o(json, JsonNumbers::kShortest);
+        o.beginObject();
         stamp(o, ns);
-        o.uint("level", static_cast<std::uint64_t>(e.severity) + 1);
-        o.str("message", e.text).str("name", "agent").str("file", "").uint("line", 0);
-        o.close();
+        o.key("level").value(static_cast<unsigned long long>(e.severity) + 1);
+        o.key("message").value(e.text).key("name").value("agent").key("file").value("");
+        o.key("line").value(0ull);
+        o.endObject();
         emit(t_events, ns);
         break;
       }
       case ItemKind::kHeartbeat: {
         const auto& h = std::get<pp::Heartbeat>(item->value);
-        JsonObject o(json);
+        JsonWriter o(json, JsonNumbers::kShortest);
+        o.beginObject();
         stamp(o, ns);
-        o.str("flight_state", pp::toString(h.flight_state)).boolean("simulating", h.simulating);
-        o.num("uptime_s", h.uptime_ms * 1e-3);
-        o.close();
+        o.key("flight_state").value(pp::toString(h.flight_state));
+        o.key("simulating").value(h.simulating);
+        o.key("uptime_s").value(h.uptime_ms * 1e-3);
+        o.endObject();
         emit(t_heartbeats, ns);
         break;
       }
@@ -337,55 +444,69 @@ Result<ExportStats> exportMcap(const SessionReader& session, const std::string& 
         break;
       case ItemKind::kAck: {
         const auto& a = std::get<pp::Ack>(item->value);
-        JsonObject o(json);
+        JsonWriter o(json, JsonNumbers::kShortest);
+        o.beginObject();
         stamp(o, ns);
-        o.uint("command_id", a.command_id).str("kind", pp::toString(a.kind));
-        o.str("status", pp::toString(a.status)).str("reason", a.reason);
-        o.close();
+        o.key("command_id").value(static_cast<unsigned long long>(a.command_id));
+        o.key("kind").value(pp::toString(a.kind));
+        o.key("status").value(pp::toString(a.status)).key("reason").value(a.reason);
+        o.endObject();
         emit(t_acks, ns);
         break;
       }
       case ItemKind::kCommandTimeout: {
-        JsonObject o(json);
+        JsonWriter o(json, JsonNumbers::kShortest);
+        o.beginObject();
         stamp(o, ns);
-        o.uint("command_id", std::get<CommandTimeout>(item->value).command_id).str("kind", "");
-        o.str("status", "timeout").str("reason", "no acknowledgement");
-        o.close();
+        o.key("command_id")
+            .value(
+                static_cast<unsigned long long>(std::get<CommandTimeout>(item->value).command_id));
+        o.key("kind").value("");
+        o.key("status").value("timeout").key("reason").value("no acknowledgement");
+        o.endObject();
         emit(t_acks, ns);
         break;
       }
       case ItemKind::kGainChange: {
         const auto& g = std::get<GainChange>(item->value);
-        JsonObject o(json);
+        JsonWriter o(json, JsonNumbers::kShortest);
+        o.beginObject();
         stamp(o, ns);
-        o.uint("command_id", g.command_id).str("axis", pp::toString(g.gains.axis));
-        o.num("kp", g.gains.kp).num("ki", g.gains.ki).num("kd", g.gains.kd);
-        o.boolean("limits_given", g.gains.limits_given);
-        o.num("output_min", g.gains.output_min).num("output_max", g.gains.output_max);
-        o.num("integral_limit", g.gains.integral_limit);
-        o.close();
+        o.key("command_id").value(static_cast<unsigned long long>(g.command_id));
+        o.key("axis").value(pp::toString(g.gains.axis));
+        o.key("kp").value(g.gains.kp).key("ki").value(g.gains.ki).key("kd").value(g.gains.kd);
+        o.key("limits_given").value(g.gains.limits_given);
+        o.key("output_min").value(g.gains.output_min);
+        o.key("output_max").value(g.gains.output_max);
+        o.key("integral_limit").value(g.gains.integral_limit);
+        o.endObject();
         emit(t_gains, ns);
         break;
       }
       case ItemKind::kNote: {
-        JsonObject o(json);
+        JsonWriter o(json, JsonNumbers::kShortest);
+        o.beginObject();
         stamp(o, ns);
-        o.str("text", std::get<Note>(item->value).text);
-        o.close();
+        o.key("text").value(std::get<Note>(item->value).text);
+        o.endObject();
         emit(t_notes, ns);
         break;
       }
       case ItemKind::kLinkStats: {
         const auto& l = std::get<pp::LinkStats>(item->value);
-        JsonObject o(json);
+        JsonWriter o(json, JsonNumbers::kShortest);
+        o.beginObject();
         stamp(o, ns);
-        o.num("agent_t_s", static_cast<double>(l.time_us) * 1e-6);
-        o.uint("ground_stations", l.ground_stations).uint("received", l.received);
-        o.uint("accepted", l.accepted).uint("duplicate_commands", l.duplicate_commands);
+        o.key("agent_t_s").value(static_cast<double>(l.time_us) * 1e-6);
+        o.key("ground_stations").value(static_cast<unsigned long long>(l.ground_stations));
+        o.key("received").value(static_cast<unsigned long long>(l.received));
+        o.key("accepted").value(static_cast<unsigned long long>(l.accepted));
+        o.key("duplicate_commands").value(static_cast<unsigned long long>(l.duplicate_commands));
         for (int k = 1; k < pp::kDropReasonCount; ++k)
-          o.uint((std::string("dropped_") + pp::toString(static_cast<pp::DropReason>(k))).c_str(),
-                 static_cast<std::size_t>(k - 1) < l.dropped.size() ? l.dropped[k - 1] : 0);
-        o.close();
+          o.key(std::string("dropped_") + pp::toString(static_cast<pp::DropReason>(k)))
+              .value(static_cast<unsigned long long>(
+                  static_cast<std::size_t>(k - 1) < l.dropped.size() ? l.dropped[k - 1] : 0));
+        o.endObject();
         emit(t_link, ns);
         break;
       }

@@ -11,9 +11,11 @@
 #include <string>
 #include <vector>
 
-#include "bytes.hpp"
+#include "pingpose/protocol/bytes.hpp"
 
 namespace pingpose::session {
+
+using protocol::ByteBuffer;
 
 class McapWriter {
  public:

@@ -11,11 +11,14 @@
 #include <cstring>
 #include <map>
 
-#include "bytes.hpp"
+#include "pingpose/protocol/bytes.hpp"
 #include "pingpose/protocol/codec.hpp"
 #include "pingpose/protocol/fragment.hpp"
 
 namespace pingpose::session {
+
+using protocol::ByteReader;
+using protocol::getLe;
 
 namespace pp = pingpose::protocol;
 
@@ -181,7 +184,7 @@ Result<std::shared_ptr<const SessionReader>> SessionReader::build(
   ByteReader s(header_span.subspan(kHeaderFixedBytes, header_bytes - kHeaderFixedBytes - 4));
   auto name = s.bytes(s.u8());
   auto version = s.bytes(s.u8());
-  if (s.failed()) return R::failure("session header is malformed");
+  if (!s.ok()) return R::failure("session header is malformed");
   r->header_.writer_name.assign(name.begin(), name.end());
   r->header_.writer_version.assign(version.begin(), version.end());
   r->first_record_offset_ = header_bytes;

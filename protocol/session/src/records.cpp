@@ -5,9 +5,12 @@
 #include <cstdio>
 #include <cstring>
 
-#include "bytes.hpp"
+#include "pingpose/protocol/bytes.hpp"
 
 namespace pingpose::session {
+
+using protocol::ByteReader;
+using protocol::ByteWriter;
 
 std::string SourceAddress::toString() const {
   char buf[64];

@@ -7,10 +7,14 @@
 #include <chrono>
 #include <cstring>
 
-#include "bytes.hpp"
+#include "pingpose/protocol/bytes.hpp"
 #include "pingpose/protocol/fragment.hpp"
 
 namespace pingpose::session {
+
+using protocol::ByteBuffer;
+using protocol::ByteWriter;
+using protocol::putLe;
 
 namespace {
 

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <variant>
 #include <vector>
 
@@ -248,5 +249,150 @@ struct Ack {
 using Message =
     std::variant<Heartbeat, StateMessage, Event, Fragment, Command, Ack, Notice, LinkStats>;
 MessageType messageType(const Message& message);
+
+// --- Field lists -------------------------------------------------------------------------
+// One list per message type names every field once, with its wire encoding, unit and names;
+// the codec, the telemetry JSON (pingpose-ctl), the CSV and MCAP exports and their JSON
+// schemas all walk it, so a field added here appears in all of them (tests/protocol/
+// test_fields.cpp checks that each output enumerates exactly the listed fields).
+//
+// visitFields(v, msg) calls, in wire order, one of these on v for each member (M is the
+// message, const for writers; fn visits the inner fields with the same visitor):
+//   v.time(field, std::uint64_t&)                 agent time, microseconds
+//   v.enumeration(field, E&, int count)           an enum with toString(E), values 0..count-1
+//   v.flag(field, bool&)
+//   v.number(field, double&)
+//   v.vector(field, std::array<double, N>&, Names<N> components)
+//   v.matrix(field, std::array<std::array<double, C>, R>&, Names<R> rows, Names<C> columns)
+//   v.group(field, fn(v))                         members shown as one nested object
+//   v.object(field, T& member)                    a struct member with its own visitFields
+//   v.indexed(field, std::array<T, N>&, Names<N> names, Names<N> units, fn(v, T&))
+//   v.optional(field, std::optional<T>&, fn(v, T&))  present when field.wire's flag bit is set
+
+// How a field is carried in a datagram (PROTOCOL.md, "State").
+struct Wire {
+  enum Kind : std::uint8_t {
+    kNone,      // not on the wire by itself (groups, objects)
+    kU48,       // unsigned, low 48 bits
+    kFlagBits,  // `bits` bits at `bit` of the message's flags byte, which sits where the
+                // first flag field is visited
+    kUnitU8,    // [0, 1] as round(v * 255), clamped; non-finite -> 0
+    kFixedI16,  // round(v * scale) saturated to +-32767; NaN -> -32768
+    kFixedU16,  // round(v * scale) saturated to [0, 65535]; NaN and negatives -> 0
+    kHalf,      // IEEE 754 binary16
+  };
+  Kind kind = kNone;
+  double scale = 1;
+  std::uint8_t bit = 0, bits = 1;
+};
+inline constexpr Wire kWireMillimetres{Wire::kFixedI16, 1000.0};  // m (or m/s) -> 1 mm
+inline constexpr Wire kWireAngle{Wire::kFixedI16, 10000.0};       // rad -> 1e-4 rad
+inline constexpr Wire kWirePixels{Wire::kFixedU16, 16.0};         // px -> 1/16 px
+inline constexpr Wire kWireMicroseconds{Wire::kFixedU16, 1.0};    // us, saturating
+inline constexpr Wire kWireHalf{Wire::kHalf};
+constexpr Wire wireFlag(std::uint8_t bit, std::uint8_t bits = 1) {
+  return {Wire::kFlagBits, 1.0, bit, bits};
+}
+
+// A field's names in each output and its unit.
+struct Field {
+  const char* key;        // pingpose-ctl's JSON key (PROTOCOL.md 8.3)
+  const char* unit = "";  // SI unit as written in names: m, rad, m_s, rad_s, n, px, us. Of a
+                          // group or indexed field: the unit of its members' CSV columns.
+  Wire wire{};
+  const char* doc = nullptr;  // description in the MCAP JSON schema (of each element, indexed)
+  // The MCAP JSON key. Default: of a time, enumeration, flag, number or vector, key_unit (key
+  // if there is no unit); of the others, key (their members carry the units).
+  const char* export_key = nullptr;
+  // The CSV column after the enclosing groups' prefixes: default key, then _unit if any unit.
+  // Of a vector or matrix: the stem before each component; of a group, indexed or optional
+  // field: the prefix of its members' columns (default key_).
+  const char* csv = nullptr;
+  bool csv_root = false;  // the CSV column ignores the enclosing prefixes
+};
+
+template <std::size_t N>
+using Names = std::array<const char*, N>;
+inline constexpr Names<3> kXyzNames{"x", "y", "z"};
+inline constexpr Names<3> kRpyNames{"roll", "pitch", "yaw"};
+inline constexpr Names<4> kMarkerNames{"L", "M", "R", "S"};  // markers_px rows
+inline constexpr Names<2> kPixelNames{"u", "v"};
+inline constexpr Names<kAxisCount> kAxisNames{"roll", "pitch", "yaw", "thrust"};  // toString(Axis)
+// The output units of the four loops: roll and pitch angles, yaw rate, thrust.
+inline constexpr Names<kAxisCount> kAxisOutputUnits{"rad", "rad", "rad_s", "n"};
+
+template <class V, class M>
+void visitFields(V& v, M& t) requires std::is_same_v<std::remove_const_t<M>, PidTerms> {
+  v.number({.key = "p", .wire = kWireHalf}, t.p);
+  v.number({.key = "i", .wire = kWireHalf}, t.i);
+  v.number({.key = "d", .wire = kWireHalf}, t.d);
+  v.number({.key = "output", .wire = kWireHalf, .csv = "out"}, t.output);
+}
+
+template <class V, class M>
+void visitFields(V& v, M& c) requires std::is_same_v<std::remove_const_t<M>, VehicleCommandTerms> {
+  v.number({.key = "roll", .unit = "rad", .wire = kWireHalf}, c.roll_rad);
+  v.number({.key = "pitch", .unit = "rad", .wire = kWireHalf}, c.pitch_rad);
+  v.number({.key = "yaw_rate", .unit = "rad_s", .wire = kWireHalf}, c.yaw_rate_rad_s);
+  v.number({.key = "thrust", .unit = "n", .wire = kWireHalf}, c.thrust_n);
+  v.flag({.key = "motors_on", .wire = wireFlag(7), .csv_root = true}, c.motors_on);
+}
+
+template <class V, class M>
+void visitFields(V& v, M& t) requires std::is_same_v<std::remove_const_t<M>, StageTiming> {
+  v.number({.key = "detect", .wire = kWireMicroseconds}, t.detect_us);
+  v.number({.key = "pose", .wire = kWireMicroseconds}, t.pose_us);
+  v.number({.key = "control", .wire = kWireMicroseconds}, t.control_us);
+  v.number({.key = "total", .wire = kWireMicroseconds}, t.total_us);
+}
+
+inline constexpr Field kPositionField{
+    .key = "position", .unit = "m", .wire = kWireMillimetres, .doc = "world frame W, m", .csv = ""};
+inline constexpr Field kRpyField{
+    .key = "rpy", .unit = "rad", .wire = kWireAngle, .doc = "ZYX, body FLU, rad", .csv = ""};
+
+template <class V, class M>
+void visitFields(V& v, M& t) requires std::is_same_v<std::remove_const_t<M>, StateMessage::Truth> {
+  v.vector(kPositionField, t.position_m, kXyzNames);
+  v.vector(kRpyField, t.rpy_rad, kRpyNames);
+}
+
+// The flags byte (PROTOCOL.md, "State"): bits 0-3 flight state, 4 pose valid, 5 markers
+// valid, 6 truth present, 7 motors on.
+template <class V, class M>
+void visitFields(V& v, M& s) requires std::is_same_v<std::remove_const_t<M>, StateMessage> {
+  v.time({.key = "time_us", .wire = {Wire::kU48}, .export_key = "agent_time_s", .csv = "agent_t_s"},
+         s.time_us);
+  v.enumeration(
+      {.key = "state", .wire = wireFlag(0, 4), .export_key = "flight_state", .csv = "flight_state"},
+      s.flight_state, kFlightStateCount);
+  v.flag({.key = "pose_valid", .wire = wireFlag(4)}, s.pose_valid);
+  v.flag({.key = "markers_valid", .wire = wireFlag(5)}, s.markers_valid);
+  v.number({.key = "confidence", .wire = {Wire::kUnitU8}}, s.confidence);
+  v.vector(kPositionField, s.position_m, kXyzNames);
+  v.vector(kRpyField, s.rpy_rad, kRpyNames);
+  v.vector({.key = "velocity",
+            .unit = "m_s",
+            .wire = kWireMillimetres,
+            .doc = "world frame W, m/s",
+            .csv = "v"},
+           s.velocity_m_s, kXyzNames);
+  v.matrix({.key = "markers_px",
+            .unit = "px",
+            .wire = kWirePixels,
+            .doc = "image pixels, u right and v down",
+            .csv = "marker_"},
+           s.markers_px, kMarkerNames, kPixelNames);
+  v.group({.key = "setpoint"}, [&](auto& g) {
+    g.vector(kPositionField, s.setpoint_position_m, kXyzNames);
+    g.number({.key = "yaw", .unit = "rad", .wire = kWireAngle}, s.setpoint_yaw_rad);
+  });
+  v.indexed({.key = "pid", .doc = "output units of the loop"}, s.pid, kAxisNames, kAxisOutputUnits,
+            [](auto& g, auto& terms) { visitFields(g, terms); });
+  v.object({.key = "command", .csv = "cmd_"}, s.command);
+  v.object({.key = "timing_us", .unit = "us", .csv = ""}, s.timing);
+  v.optional({.key = "truth", .wire = wireFlag(6)}, s.truth,
+             [](auto& g, auto& truth) { visitFields(g, truth); });
+}
 
 }  // namespace pingpose::protocol
