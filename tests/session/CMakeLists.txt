@@ -10,7 +10,7 @@ if(TARGET pingpose_session)
   target_link_libraries(session_crash_writer PRIVATE pingpose_session)
 
   pingpose_add_test(test_session
-    SOURCES test_format.cpp test_reader.cpp test_export.cpp test_kill.cpp
+    SOURCES test_format.cpp test_reader.cpp test_export.cpp test_kill.cpp test_fields.cpp
     LIBS pingpose_session)
   add_dependencies(test_session session_crash_writer pingpose-export)
   target_compile_definitions(test_session PRIVATE
