@@ -40,6 +40,18 @@ std::size_t utf8Length(std::string_view s, std::size_t i) {
 void appendJsonEscaped(std::string& out, std::string_view s) {
   static const char* kHex = "0123456789abcdef";
   for (std::size_t i = 0; i < s.size();) {
+    // Printable ASCII other than '"' and '\\' is copied as a run (keys, most text).
+    std::size_t run = i;
+    while (run < s.size()) {
+      const auto r = static_cast<unsigned char>(s[run]);
+      if (r < 0x20 || r >= 0x80 || r == '"' || r == '\\') break;
+      ++run;
+    }
+    if (run > i) {
+      out.append(s.data() + i, run - i);
+      i = run;
+      continue;
+    }
     const auto c = static_cast<unsigned char>(s[i]);
     if (c == '"' || c == '\\') {
       out += '\\';

@@ -196,13 +196,15 @@ class FieldDecoder {
   bool ok_ = true;
 };
 
-void encodeState(Writer& w, const StateMessage& s) {
+// flatten: the field list inlines into straight-line code (each Field's wire encoding is a
+// constant then), as fast as the hand-written codec it replaced.
+[[gnu::flatten]] void encodeState(Writer& w, const StateMessage& s) {
   FieldEncoder e(w);
   visitFields(e, s);
 }
 
 // The payload's length follows from its flags (the truth bit); any other length is malformed.
-bool decodeState(Reader& r, StateMessage& s) {
+[[gnu::flatten]] bool decodeState(Reader& r, StateMessage& s) {
   FieldDecoder d(r);
   visitFields(d, s);
   return d.ok() && r.remaining() == 0;

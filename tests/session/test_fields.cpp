@@ -325,9 +325,16 @@ std::vector<std::string> texts(const std::vector<Scalar>& scalars) {
   return t;
 }
 
+// Unique, and plain identifiers (the exporters write list names with JsonWriter::plainKey).
 void expectUniquePaths(const std::vector<Scalar>& scalars, const char* output) {
   std::set<std::string> paths;
-  for (const auto& s : scalars) EXPECT_TRUE(paths.insert(s.path).second) << output << " " << s.path;
+  for (const auto& s : scalars) {
+    EXPECT_TRUE(paths.insert(s.path).second) << output << " " << s.path;
+    EXPECT_EQ(s.path.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                       "0123456789_.[]"),
+              std::string::npos)
+        << output << " " << s.path;
+  }
 }
 
 TEST(Fields, LeavesAreDistinct) {

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 
 #include "pingpose/session/export.hpp"
 #include "pingpose/session/export_fields.hpp"
@@ -80,26 +81,26 @@ class CsvFields {
  public:
   CsvFields(std::string* header, std::string* row) : header_(header), row_(row) {}
   void time(const Field& f, std::uint64_t t) {
-    column(f, leafName(f));
+    if (header_) column(f, leafName(f));
     if (cell()) appendShortest(*row_, static_cast<double>(t) * 1e-6);
   }
   template <class E>
   void enumeration(const Field& f, E e, int) {
-    column(f, leafName(f));
+    if (header_) column(f, leafName(f));
     if (cell()) appendCsvText(*row_, pp::toString(e));
   }
   void flag(const Field& f, bool b) {
-    column(f, leafName(f));
+    if (header_) column(f, leafName(f));
     if (cell()) appendUint(*row_, b ? 1 : 0);
   }
   void number(const Field& f, double v) {
-    column(f, leafName(f));
+    if (header_) column(f, leafName(f));
     if (cell() && std::isfinite(v)) appendShortest(*row_, v);
   }
   template <std::size_t N>
   void vector(const Field& f, const std::array<double, N>& a, const pp::Names<N>& names) {
     for (std::size_t i = 0; i < N; ++i) {
-      column(f, stem(f) + names[i] + unitSuffix(f));
+      if (header_) column(f, stem(f) + names[i] + unitSuffix(f));
       if (cell() && std::isfinite(a[i])) appendShortest(*row_, a[i]);
     }
   }
@@ -108,12 +109,13 @@ class CsvFields {
               const pp::Names<R>& rows, const pp::Names<C>& cols) {
     for (std::size_t r = 0; r < R; ++r)
       for (std::size_t c = 0; c < C; ++c) {
-        column(f, stem(f) + rows[r] + "_" + cols[c] + unitSuffix(f));
+        if (header_) column(f, stem(f) + rows[r] + "_" + cols[c] + unitSuffix(f));
         if (cell() && std::isfinite(m[r][c])) appendShortest(*row_, m[r][c]);
       }
   }
   template <class Fn>
   void group(const Field& f, Fn&& fn) {
+    if (!header_) return fn(*this);  // prefixes and units only name columns
     Scope s(*this, prefixOf(f), *f.unit ? f.unit : unit_);
     fn(*this);
   }
@@ -125,14 +127,21 @@ class CsvFields {
   void indexed(const Field& f, const std::array<T, N>& a, const pp::Names<N>& names,
                const pp::Names<N>& units, Fn&& fn) {
     for (std::size_t i = 0; i < N; ++i) {
+      if (!header_) {
+        fn(*this, a[i]);
+        continue;
+      }
       Scope s(*this, prefixOf(f) + names[i] + "_", units[i]);
       fn(*this, a[i]);
     }
   }
   template <class T, class Fn>
   void optional(const Field& f, const std::optional<T>& o, Fn&& fn) {
-    Scope s(*this, prefixOf(f), *f.unit ? f.unit : unit_);
-    column(f, prefix_ + "valid", /*root=*/true);
+    std::optional<Scope> s;
+    if (header_) {
+      s.emplace(*this, prefixOf(f), *f.unit ? f.unit : unit_);
+      column(f, prefix_ + "valid", /*root=*/true);
+    }
     if (cell()) appendUint(*row_, o ? 1 : 0);
     const bool blank = blank_;
     blank_ = blank_ || !o;
@@ -168,9 +177,8 @@ class CsvFields {
   std::string prefixOf(const Field& f) const {
     return prefix_ + (f.csv ? std::string(f.csv) : std::string(f.key) + "_");
   }
-  // name is after the prefix unless root (or the field is csv_root).
+  // name is after the prefix unless root (or the field is csv_root). Header only.
   void column(const Field& f, const std::string& name, bool root = false) {
-    if (!header_) return;
     *header_ += ',';
     if (!root && !f.csv_root) *header_ += prefix_;
     *header_ += name;

@@ -1,6 +1,7 @@
 // MCAP export: JSON messages with a JSON Schema per channel; pose and camera in the shapes of
 // foxglove.PoseInFrame and foxglove.CompressedImage, events as foxglove.Log.
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 
 #include "mcap_writer.hpp"
@@ -46,9 +47,9 @@ std::string simpleSchema(const char* title, const char* properties) {
 }
 
 void stamp(JsonWriter& w, std::uint64_t ns) {
-  w.key("timestamp").beginObject();
-  w.key("sec").value(static_cast<unsigned long long>(ns / 1000000000ull));
-  w.key("nsec").value(static_cast<unsigned long long>(ns % 1000000000ull));
+  w.plainKey("timestamp").beginObject();
+  w.plainKey("sec").value(static_cast<unsigned long long>(ns / 1000000000ull));
+  w.plainKey("nsec").value(static_cast<unsigned long long>(ns % 1000000000ull));
   w.endObject();
 }
 
@@ -78,10 +79,36 @@ void pose(std::string& out, std::uint64_t ns, const std::array<double, 3>& p,
   w.endObject();
 }
 
-// The MCAP JSON key of a number, flag, enumeration, time or vector field.
-std::string leafKey(const Field& f) {
-  if (f.export_key) return f.export_key;
-  return *f.unit ? std::string(f.key) + "_" + f.unit : std::string(f.key);
+// The MCAP JSON key of a number, flag, enumeration, time or vector field (key_unit built in
+// place: the exporter writes one per value).
+class LeafKey {
+ public:
+  explicit LeafKey(const Field& f) {
+    if (f.export_key) {
+      view_ = f.export_key;
+    } else if (!*f.unit) {
+      view_ = f.key;
+    } else {
+      const std::size_t k = std::strlen(f.key), u = std::strlen(f.unit);
+      if (k + 1 + u > sizeof buf_) {
+        view_ = f.key;  // no list has names this long; the schema test would catch it
+        return;
+      }
+      std::memcpy(buf_, f.key, k);
+      buf_[k] = '_';
+      std::memcpy(buf_ + k + 1, f.unit, u);
+      view_ = std::string_view(buf_, k + 1 + u);
+    }
+  }
+  LeafKey(const LeafKey&) = delete;  // view_ may point into buf_
+  operator std::string_view() const { return view_; }
+
+ private:
+  char buf_[64];
+  std::string_view view_;
+};
+LeafKey leafKey(const Field& f) {
+  return LeafKey(f);
 }
 // ... and of a matrix, group, object, indexed or optional field.
 const char* nodeKey(const Field& f) {
@@ -94,34 +121,34 @@ class McapJson {
  public:
   explicit McapJson(JsonWriter& w) : w_(w) {}
   void time(const Field& f, std::uint64_t t) {
-    w_.key(leafKey(f)).value(static_cast<double>(t) * 1e-6);
+    w_.plainKey(leafKey(f)).value(static_cast<double>(t) * 1e-6);
   }
   template <class E>
   void enumeration(const Field& f, E e, int) {
-    w_.key(leafKey(f)).value(pp::toString(e));
+    w_.plainKey(leafKey(f)).value(pp::toString(e));
   }
-  void flag(const Field& f, bool b) { w_.key(leafKey(f)).value(b); }
-  void number(const Field& f, double v) { w_.key(leafKey(f)).value(v); }
+  void flag(const Field& f, bool b) { w_.plainKey(leafKey(f)).value(b); }
+  void number(const Field& f, double v) { w_.plainKey(leafKey(f)).value(v); }
   template <std::size_t N>
   void vector(const Field& f, const std::array<double, N>& a, const pp::Names<N>& names) {
-    w_.key(leafKey(f)).beginObject();
-    for (std::size_t i = 0; i < N; ++i) w_.key(names[i]).value(a[i]);
+    w_.plainKey(leafKey(f)).beginObject();
+    for (std::size_t i = 0; i < N; ++i) w_.plainKey(names[i]).value(a[i]);
     w_.endObject();
   }
   template <std::size_t R, std::size_t C>
   void matrix(const Field& f, const std::array<std::array<double, C>, R>& m,
               const pp::Names<R>& rows, const pp::Names<C>& cols) {
-    w_.key(nodeKey(f)).beginObject();
+    w_.plainKey(nodeKey(f)).beginObject();
     for (std::size_t r = 0; r < R; ++r) {
-      w_.key(rows[r]).beginObject();
-      for (std::size_t c = 0; c < C; ++c) w_.key(cols[c]).value(m[r][c]);
+      w_.plainKey(rows[r]).beginObject();
+      for (std::size_t c = 0; c < C; ++c) w_.plainKey(cols[c]).value(m[r][c]);
       w_.endObject();
     }
     w_.endObject();
   }
   template <class Fn>
   void group(const Field& f, Fn&& fn) {
-    w_.key(nodeKey(f)).beginObject();
+    w_.plainKey(nodeKey(f)).beginObject();
     fn(*this);
     w_.endObject();
   }
@@ -132,9 +159,9 @@ class McapJson {
   template <class T, std::size_t N, class Fn>
   void indexed(const Field& f, const std::array<T, N>& a, const pp::Names<N>& names,
                const pp::Names<N>&, Fn&& fn) {
-    w_.key(nodeKey(f)).beginObject();
+    w_.plainKey(nodeKey(f)).beginObject();
     for (std::size_t i = 0; i < N; ++i) {
-      w_.key(names[i]).beginObject();
+      w_.plainKey(names[i]).beginObject();
       fn(*this, a[i]);
       w_.endObject();
     }
@@ -142,7 +169,7 @@ class McapJson {
   }
   template <class T, class Fn>
   void optional(const Field& f, const std::optional<T>& o, Fn&& fn) {
-    w_.key(nodeKey(f));
+    w_.plainKey(nodeKey(f));
     if (!o) {
       w_.null();
       return;
@@ -163,7 +190,7 @@ class McapSchema {
   void time(const Field& f, std::uint64_t) { leaf(leafKey(f), "number"); }
   template <class E>
   void enumeration(const Field& f, E, int count) {
-    w_.key(leafKey(f)).beginObject().key("type").value("string").key("enum").beginArray();
+    w_.plainKey(leafKey(f)).beginObject().key("type").value("string").key("enum").beginArray();
     for (int i = 0; i < count; ++i) w_.value(pp::toString(static_cast<E>(i)));
     w_.endArray().endObject();
   }
@@ -209,9 +236,9 @@ class McapSchema {
   }
   template <class T, class Fn>
   void optional(const Field& f, const std::optional<T>&, Fn&& fn) {
-    w_.key(nodeKey(f)).beginObject();
-    w_.key("type").beginArray().value("object").value("null").endArray();
-    w_.key("properties").beginObject();
+    w_.plainKey(nodeKey(f)).beginObject();
+    w_.plainKey("type").beginArray().value("object").value("null").endArray();
+    w_.plainKey("properties").beginObject();
     const T names_only{};
     fn(*this, names_only);
     close();
@@ -219,12 +246,12 @@ class McapSchema {
 
  private:
   void leaf(std::string_view key, const char* type) {
-    w_.key(key).beginObject().key("type").value(type).endObject();
+    w_.plainKey(key).beginObject().key("type").value(type).endObject();
   }
   void open(std::string_view key, const char* doc) {
-    w_.key(key).beginObject().key("type").value("object");
-    if (doc) w_.key("description").value(doc);
-    w_.key("properties").beginObject();
+    w_.plainKey(key).beginObject().key("type").value("object");
+    if (doc) w_.plainKey("description").value(doc);
+    w_.plainKey("properties").beginObject();
   }
   void close() { w_.endObject().endObject(); }
   JsonWriter& w_;

@@ -40,6 +40,16 @@ class JsonWriter {
   JsonWriter& beginArray();
   JsonWriter& endArray();
   JsonWriter& key(std::string_view k);
+  // A key that needs no escaping by the rule above (printable ASCII without '"' and '\\',
+  // e.g. the field names of the message lists), written without the scan; hot exporter path.
+  JsonWriter& plainKey(std::string_view k) {
+    separator();
+    *out_ += '"';
+    *out_ += k;
+    *out_ += "\":";
+    need_comma_ = false;
+    return *this;
+  }
   JsonWriter& value(double v);
   JsonWriter& value(long long v);
   JsonWriter& value(int v) { return value(static_cast<long long>(v)); }
