@@ -4,6 +4,7 @@
 #include <limits>
 #include <random>
 
+#include "pingpose/protocol/bytes.hpp"
 #include "pingpose/protocol/codec.hpp"
 #include "pingpose/protocol/json.hpp"
 #include "pingpose/protocol/validate.hpp"
@@ -34,6 +35,42 @@ Message roundTrip(const Message& m) {
   EXPECT_EQ(d->header.stamp_10us, 0x0000ABCDEF012345ull);
   EXPECT_EQ(d->header.type, messageType(m));
   return d->message;
+}
+
+TEST(Bytes, WriterStopsAtTheEndOfItsSpanAndSaysSo) {
+  std::array<std::uint8_t, 8> buf{};
+  buf.fill(0xEE);
+  ByteWriter w(std::span(buf.data(), 5));
+  w.u32(0x04030201);
+  EXPECT_TRUE(w.ok());
+  w.u16(0xFFFF);  // does not fit: nothing written, ok() false for good
+  EXPECT_FALSE(w.ok());
+  w.u8(0x55);  // would fit, but the writer already failed
+  EXPECT_EQ(w.size(), 4u);
+  EXPECT_EQ(buf[4], 0xEE);  // the span's last byte: untouched by the refused u16
+  EXPECT_EQ((std::array<std::uint8_t, 4>{buf[0], buf[1], buf[2], buf[3]}),
+            (std::array<std::uint8_t, 4>{1, 2, 3, 4}));
+  EXPECT_FALSE(w.patchU8(4, 0));  // not written yet
+  EXPECT_TRUE(w.patchU8(0, 9));
+  EXPECT_EQ(buf[0], 9);
+}
+
+TEST(Bytes, ReaderNeverReadsPastItsSpan) {
+  const std::array<std::uint8_t, 7> bytes{1, 0, 0, 0, 0, 0, 0x7F};
+  ByteReader r(std::span(bytes.data(), 6));
+  EXPECT_EQ(r.u48(), 1u);
+  EXPECT_TRUE(r.ok());
+  EXPECT_EQ(r.u8(), 0u);  // past the end: 0, not bytes[6]
+  EXPECT_FALSE(r.ok());
+  EXPECT_TRUE(r.bytes(1).empty());
+  ByteReader f(bytes);
+  f.u8();
+  EXPECT_EQ(f.f64(), 0.0);  // 8 bytes wanted, 6 left
+  EXPECT_FALSE(f.ok());
+  ByteReader d(bytes);
+  EXPECT_EQ(d.bytes(3).size(), 3u);
+  EXPECT_EQ(d.rest().size(), 4u);
+  EXPECT_EQ(d.remaining(), 0u);
 }
 
 TEST(Half, RepresentableValuesAreExact) {
