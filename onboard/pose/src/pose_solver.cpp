@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "pingpose/common/simd.hpp"
 #include "pingpose/common/sym3.hpp"
 #include "pingpose/pose/p3p.hpp"
 
@@ -298,11 +299,13 @@ namespace {
 // reported). Perturbations of the camera-frame points about their centroid (below). Keeps the
 // best pose it visits; false when none beats the start.
 template <bool kDistorted>
-__attribute__((target_clones("avx2", "default"))) bool gaussNewton(
-    const CameraModel& cam, const std::array<Eigen::Vector3d, 4>& markers, int iterations,
-    double hopeless_sse, const std::array<Eigen::Vector2d, 4>* const* optima, int num_optima,
-    const std::array<Eigen::Vector2d, 4>& image_px, Eigen::Isometry3d* T_camera_pattern,
-    double* eps, std::array<Eigen::Vector2d, 4>* reprojected, double* sse_out, bool* converged) {
+PINGPOSE_TARGET_CLONES("avx2", "default")
+bool gaussNewton(const CameraModel& cam, const std::array<Eigen::Vector3d, 4>& markers,
+                 int iterations, double hopeless_sse,
+                 const std::array<Eigen::Vector2d, 4>* const* optima, int num_optima,
+                 const std::array<Eigen::Vector2d, 4>& image_px,
+                 Eigen::Isometry3d* T_camera_pattern, double* eps,
+                 std::array<Eigen::Vector2d, 4>* reprojected, double* sse_out, bool* converged) {
   const Lanes mx = {markers[0].x(), markers[1].x(), markers[2].x(), markers[3].x()};
   const Lanes my = {markers[0].y(), markers[1].y(), markers[2].y(), markers[3].y()};
   const Lanes mz = {markers[0].z(), markers[1].z(), markers[2].z(), markers[3].z()};
