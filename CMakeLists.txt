@@ -51,6 +51,28 @@ function(pingpose_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
+# pingpose_runnable(VAR target): in VAR, a path a test can exec to run the target: its binary,
+# or when cross-compiling with an emulator a script that execs it under the emulator (a test
+# running in qemu-user cannot exec a foreign binary without binfmt_misc). The script execs, so
+# signals sent to the child reach the emulated program.
+function(pingpose_runnable var target)
+  if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
+    set(script "${CMAKE_BINARY_DIR}/emulated/${target}")
+    get_property(done GLOBAL PROPERTY PINGPOSE_RUNNABLE_${target})
+    if(NOT done)
+      set_property(GLOBAL PROPERTY PINGPOSE_RUNNABLE_${target} TRUE)
+      list(JOIN CMAKE_CROSSCOMPILING_EMULATOR "' '" emulator)
+      file(GENERATE OUTPUT "${script}"
+        CONTENT "#!/bin/sh\nexec '${emulator}' '$<TARGET_FILE:${target}>' \"$@\"\n"
+        FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE
+                         WORLD_READ WORLD_EXECUTE)
+    endif()
+    set(${var} "${script}" PARENT_SCOPE)
+  else()
+    set(${var} "$<TARGET_FILE:${target}>" PARENT_SCOPE)
+  endif()
+endfunction()
+
 add_subdirectory(common)
 if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/protocol/CMakeLists.txt")
   add_subdirectory(protocol)

@@ -5,7 +5,8 @@ target_compile_definitions(test_protocol PRIVATE
   PINGPOSE_PROTOCOL_DOC="${CMAKE_CURRENT_SOURCE_DIR}/../../protocol/PROTOCOL.md")
 if(TARGET pingpose-ctl)
   target_sources(test_protocol PRIVATE test_ctl.cpp)
-  target_compile_definitions(test_protocol PRIVATE PINGPOSE_CTL_PATH="$<TARGET_FILE:pingpose-ctl>")
+  pingpose_runnable(ctl_bin pingpose-ctl)
+  target_compile_definitions(test_protocol PRIVATE PINGPOSE_CTL_PATH="${ctl_bin}")
   add_dependencies(test_protocol pingpose-ctl)
 endif()
 

@@ -13,9 +13,11 @@ if(TARGET pingpose_session)
     SOURCES test_format.cpp test_reader.cpp test_export.cpp test_kill.cpp
     LIBS pingpose_session)
   add_dependencies(test_session session_crash_writer pingpose-export)
+  pingpose_runnable(crash_writer_bin session_crash_writer)
+  pingpose_runnable(export_bin pingpose-export)
   target_compile_definitions(test_session PRIVATE
-    PINGPOSE_CRASH_WRITER="$<TARGET_FILE:session_crash_writer>"
-    PINGPOSE_EXPORT_TOOL="$<TARGET_FILE:pingpose-export>"
+    PINGPOSE_CRASH_WRITER="${crash_writer_bin}"
+    PINGPOSE_EXPORT_TOOL="${export_bin}"
     PINGPOSE_MCAP_CHECK_DIR="${PROJECT_SOURCE_DIR}/scripts/mcap-check")
   if(TARGET pingpose-gs)
     add_dependencies(test_session pingpose-gs)
@@ -23,6 +25,7 @@ if(TARGET pingpose_session)
   endif()
   if(TARGET pingpose-ctl)
     add_dependencies(test_session pingpose-ctl)
-    target_compile_definitions(test_session PRIVATE PINGPOSE_CTL="$<TARGET_FILE:pingpose-ctl>")
+    pingpose_runnable(ctl_bin pingpose-ctl)
+    target_compile_definitions(test_session PRIVATE PINGPOSE_CTL="${ctl_bin}")
   endif()
 endif()
