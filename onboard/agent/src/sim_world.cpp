@@ -14,7 +14,10 @@ SimWorld::SimWorld(const AgentConfig& config)
   quad_.reset(config.sim.start_position_world_m, config.sim.start_yaw_rad);
   imu_rng_.seed(config.sim.seed ^ 0xA5A5A5A5ULL);
   std::uniform_real_distribution<double> bias(-0.03, 0.03);
-  imu_bias_m_s2_ = Eigen::Vector3d(bias(imu_rng_), bias(imu_rng_), bias(imu_rng_));
+  // One draw per statement: the order of function arguments is unspecified (GCC draws them
+  // last to first on x86-64, first to last on aarch64). z, y, x, as the x86-64 build has.
+  const double bz = bias(imu_rng_), by = bias(imu_rng_), bx = bias(imu_rng_);
+  imu_bias_m_s2_ = Eigen::Vector3d(bx, by, bz);
 }
 
 void SimWorld::resetVehicle() {
@@ -24,8 +27,9 @@ void SimWorld::resetVehicle() {
 
 Eigen::Vector3d SimWorld::imuAcceleration_world_m_s2() {
   std::normal_distribution<double> noise(0.0, 0.05);
-  return quad_.state().acceleration_world_m_s2 + imu_bias_m_s2_ +
-         Eigen::Vector3d(noise(imu_rng_), noise(imu_rng_), noise(imu_rng_));
+  // z, y, x: see the bias in the constructor.
+  const double nz = noise(imu_rng_), ny = noise(imu_rng_), nx = noise(imu_rng_);
+  return quad_.state().acceleration_world_m_s2 + imu_bias_m_s2_ + Eigen::Vector3d(nx, ny, nz);
 }
 
 void SimWorld::coverPattern(cv::Mat* image, const sim::RenderTruth& truth) const {

@@ -123,8 +123,14 @@ TextureSet makeRoomTextures(std::uint32_t seed, const std::vector<ClutterRect>& 
   {
     Canvas wall(&set.wall);
     baseGradient(&wall, rng, 0.15, 0.5);
-    for (int i = 0; i < 260; ++i)
-      drawRect(&wall, rng, pos(rng), pos(rng), randomSize(rng, 6, 260), randomSize(rng, 6, 260));
+    // One draw per statement, last argument first: the order of function arguments is
+    // unspecified (GCC: last to first on x86-64, first to last on aarch64), and the
+    // textures must not depend on the architecture. The x86-64 build's order.
+    for (int i = 0; i < 260; ++i) {
+      const int wb = randomSize(rng, 6, 260), wa = randomSize(rng, 6, 260);
+      const int b0 = pos(rng), a0 = pos(rng);
+      drawRect(&wall, rng, a0, b0, wa, wb);
+    }
     for (const ClutterRect& p : patches) {
       const int a0 =
           static_cast<int>(std::floor((p.centre_m.x() - 0.5 * p.size_m.x()) * texels_per_m));
@@ -151,8 +157,11 @@ TextureSet makeRoomTextures(std::uint32_t seed, const std::vector<ClutterRect>& 
             floor.set(ta * tile + a, tb * tile + b, joint ? Eigen::Vector3d(0.04, 0.04, 0.04) : c);
           }
       }
-    for (int i = 0; i < 40; ++i)
-      drawRect(&floor, rng, pos(rng), pos(rng), randomSize(rng, 20, 300), randomSize(rng, 20, 300));
+    for (int i = 0; i < 40; ++i) {  // draws in the wall's order (above)
+      const int wb = randomSize(rng, 20, 300), wa = randomSize(rng, 20, 300);
+      const int b0 = pos(rng), a0 = pos(rng);
+      drawRect(&floor, rng, a0, b0, wa, wb);
+    }
   }
   return set;
 }
