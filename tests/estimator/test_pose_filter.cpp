@@ -22,7 +22,10 @@ TEST(PoseFilter, TracksConstantVelocityAndSmoothsNoise) {
   for (int i = 0; i < 600; ++i) {
     const double t = i / 60.0;
     const Eigen::Vector3d truth = Eigen::Vector3d(1.6, 0, 0.8) + v * t;
-    const Eigen::Vector3d meas = truth + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    // z, y, x: the order of function arguments is unspecified (GCC: last to first on x86-64, first
+    // to last on aarch64), and this is the x86-64 order.
+    const double nz = noise(rng), ny = noise(rng), nx = noise(rng);
+    const Eigen::Vector3d meas = truth + Eigen::Vector3d(nx, ny, nz);
     f.update(t, at(meas, 3.0));
     if (i > 120) {
       raw_err += (meas - truth).norm();

@@ -31,12 +31,17 @@ bool samplePose(const OperatingRange& range, const CameraModel& cam, const Patte
                 const Eigen::Isometry3d& T_world_pattern = PatternPlacement{}.T_world_pattern()) {
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   auto uni = [&](double a, double b) { return a + (b - a) * u01(*rng); };
-  const Eigen::Vector3d p(uni(range.distance_min_m, range.distance_max_m),
-                          uni(-range.lateral_m, range.lateral_m),
-                          uni(range.height_min_m, range.height_max_m));
-  const Eigen::Isometry3d T_world_body = makeT_world_body(
-      p, uni(-range.roll_pitch_rad, range.roll_pitch_rad),
-      uni(-range.roll_pitch_rad, range.roll_pitch_rad), kPi + uni(-range.yaw_rad, range.yaw_rad));
+  // One draw per statement, last argument first as the x86-64 build has always drawn them:
+  // the order of function arguments is unspecified (GCC: last to first on x86-64, first to last on
+  // aarch64).
+  const double z = uni(range.height_min_m, range.height_max_m);
+  const double y = uni(-range.lateral_m, range.lateral_m);
+  const double x = uni(range.distance_min_m, range.distance_max_m);
+  const double yaw = kPi + uni(-range.yaw_rad, range.yaw_rad);
+  const double pitch = uni(-range.roll_pitch_rad, range.roll_pitch_rad);
+  const double roll = uni(-range.roll_pitch_rad, range.roll_pitch_rad);
+  const Eigen::Isometry3d T_world_body =
+      makeT_world_body(Eigen::Vector3d(x, y, z), roll, pitch, yaw);
   const Eigen::Isometry3d T_world_camera = T_world_body * CameraMount{}.T_body_camera();
   *T_camera_pattern = T_world_camera.inverse(Eigen::Isometry) * T_world_pattern;
   for (const auto& m : pattern.markers_m) {

@@ -47,6 +47,16 @@ namespace {
 
 using test::OperatingRange;
 
+// Pixel noise, y drawn before x: the order the x86-64 build has always had for
+// Vector2d(noise(rng), noise(rng)), whose argument order is unspecified (GCC: last to first on
+// x86-64, first to last on aarch64).
+template <class Dist, class Rng>
+Eigen::Vector2d noise2(Dist& noise, Rng& rng) {
+  const double y = noise(rng);
+  const double x = noise(rng);
+  return Eigen::Vector2d(x, y);
+}
+
 double positionError(const PoseEstimate& e, const Eigen::Isometry3d& T_camera_pattern) {
   return (e.T_pattern_camera.translation() -
           T_camera_pattern.inverse(Eigen::Isometry).translation())
@@ -122,7 +132,7 @@ TEST(PoseSolver, PatternFrameOtherThanTheCanonicalOneGivesThePoseInIt) {
   for (const auto& T_cp : samplePoses(500, 6)) {
     auto px = test::projectMarkers(cam, pattern, T_cp);
     if (++n % 2 == 0)
-      for (auto& p : px) p += Eigen::Vector2d(noise(rng), noise(rng));
+      for (auto& p : px) p += noise2(noise, rng);
     const PoseEstimate a = solver.solve(px);
     const PoseEstimate b = other_solver.solve(px);
     ASSERT_TRUE(a.valid && b.valid) << a.reason << b.reason;
@@ -155,7 +165,7 @@ TEST(PoseSolver, NoisyPixelsGiveSmallErrorsAndRefinementLowersEps) {
   int refined_count = 0;
   for (const auto& T_cp : samplePoses(3000, 2)) {
     auto px = test::projectMarkers(cam, pattern, T_cp);
-    for (auto& p : px) p += Eigen::Vector2d(noise(rng), noise(rng));
+    for (auto& p : px) p += noise2(noise, rng);
     const PoseEstimate a = refined.solve(px);
     const PoseEstimate b = raw.solve(px);
     ASSERT_TRUE(a.valid && b.valid) << a.reason << b.reason;
@@ -258,7 +268,7 @@ TEST(PoseSolver, EarlyStopsOfTheRefinementDoNotLoseTheOptimum) {
   int lost_basin = 0, not_converged = 0, n = 0;
   for (const auto& T_cp : samplePoses(2000, 43)) {
     auto px = test::projectMarkers(cam, pattern, T_cp);
-    for (auto& p : px) p += Eigen::Vector2d(noise(rng), noise(rng));
+    for (auto& p : px) p += noise2(noise, rng);
     const PoseEstimate e = solver.solve(px);
     ASSERT_TRUE(e.valid) << e.reason;
     ++n;
@@ -320,7 +330,7 @@ TEST(PoseSolver, ShuffledInputGivesTheSamePose) {
   std::normal_distribution<double> noise(0.0, 0.3);
   for (const auto& T_cp : samplePoses(50, 4)) {
     auto px = test::projectMarkers(cam, pattern, T_cp);
-    for (auto& p : px) p += Eigen::Vector2d(noise(rng), noise(rng));
+    for (auto& p : px) p += noise2(noise, rng);
     const PoseEstimate ref = solver.solve(px);
     ASSERT_TRUE(ref.valid);
     std::array<int, 4> perm{0, 1, 2, 3};
@@ -416,7 +426,10 @@ TEST(PoseSolver, NoPhysicalSolutionIsInvalid) {
   int invalid = 0;
   for (int t = 0; t < 2000; ++t) {
     std::array<Eigen::Vector2d, 4> px;
-    for (auto& p : px) p = Eigen::Vector2d(640 * u(rng), 480 * u(rng));
+    for (auto& p : px) {
+      const double v = 480 * u(rng), u_px = 640 * u(rng);  // the x86-64 order, as noise2
+      p = Eigen::Vector2d(u_px, v);
+    }
     const PoseEstimate e = solver.solve(px);
     EXPECT_TRUE(e.T_pattern_camera.matrix().allFinite());
     if (!e.valid) {
@@ -460,7 +473,7 @@ TEST(PoseSolver, RefinementThroughDistortionLowersEpsUnderNoise) {
   double sum_ref = 0, sum_raw = 0;
   for (const auto& T_cp : samplePoses(500, 9, cam)) {
     auto px = test::projectMarkers(cam, pattern, T_cp);
-    for (auto& p : px) p += Eigen::Vector2d(noise(rng), noise(rng));
+    for (auto& p : px) p += noise2(noise, rng);
     const PoseEstimate a = refined.solve(px), b = raw.solve(px);
     ASSERT_TRUE(a.valid && b.valid);
     EXPECT_LE(squaredError(a), squaredError(b) + 1e-12);
@@ -553,7 +566,7 @@ TEST(PoseSolver, SolveDoesNotAllocate) {
     for (const auto& T_cp : samplePoses(200, 15, cam)) {
       auto px = test::projectMarkers(cam, pattern, T_cp);
       inputs.push_back(px);
-      for (auto& p : px) p += Eigen::Vector2d(noise(rng), noise(rng));
+      for (auto& p : px) p += noise2(noise, rng);
       inputs.push_back(px);
       px[2] += Eigen::Vector2d(25, -10);  // forces the reassignment search
       inputs.push_back(px);
@@ -587,7 +600,7 @@ TEST(PoseSolver, ComparesWithOpenCvSolvePnP) {
   std::vector<double> ours, sqpnp, ippe;
   for (const auto& T_cp : samplePoses(1000, 17)) {
     auto px = test::projectMarkers(cam, pattern, T_cp);
-    for (auto& p : px) p += Eigen::Vector2d(noise(rng), noise(rng));
+    for (auto& p : px) p += noise2(noise, rng);
     const PoseEstimate e = solver.solve(px);
     ASSERT_TRUE(e.valid);
     ours.push_back(positionError(e, T_cp));

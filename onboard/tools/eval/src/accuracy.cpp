@@ -33,9 +33,12 @@ bool samplePose(const OperatingRange& r, const CameraModel& camera, const Patter
   auto uniform = [&](double a, double b) { return a + (b - a) * u01(*rng); };
   const double radius_m = 0.5 * pattern.ball_diameter_m;
   for (int attempt = 0; attempt < 1000; ++attempt) {
-    const Eigen::Vector3d p(uniform(r.distance_min_m, r.distance_max_m),
-                            uniform(-r.lateral_max_m, r.lateral_max_m),
-                            uniform(r.height_min_m, r.height_max_m));
+    // One draw per statement, z, y, x as the x86-64 build has always drawn them: the order of
+    // function arguments is unspecified (GCC: last to first on x86-64, first to last on aarch64).
+    const double pz = uniform(r.height_min_m, r.height_max_m);
+    const double py = uniform(-r.lateral_max_m, r.lateral_max_m);
+    const double px = uniform(r.distance_min_m, r.distance_max_m);
+    const Eigen::Vector3d p(px, py, pz);
     const double yaw = kPi + uniform(-r.yaw_max_rad, r.yaw_max_rad);
     const double roll = uniform(-r.tilt_max_rad, r.tilt_max_rad);
     const double pitch = uniform(-r.tilt_max_rad, r.tilt_max_rad);
