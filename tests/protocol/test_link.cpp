@@ -34,7 +34,9 @@ class LinkTest : public ::testing::Test {
     return gs;
   }
 
-  // Sends and waits (bounded) for the first ack; advances the manual clock for retries.
+  // Sends and waits for the first ack; advances the manual clock for retries. Each attempt
+  // runs what is ready (loopback delivery is synchronous on send) instead of waiting a wall
+  // time, so a slow machine or an emulator does not see a retry that a fast one does not.
   std::optional<Ack> command(GroundLink& gs, const CommandBody& body) {
     std::optional<Ack> ack;
     bool done = false;
@@ -43,8 +45,7 @@ class LinkTest : public ::testing::Test {
       done = true;
     });
     for (int i = 0; i < 50 && !done; ++i) {
-      pumpUntil(
-          io_, [&] { return done; }, 30ms);
+      drain(io_);
       if (!done) {
         clock_.advance(250ms);
         gs.tick();
