@@ -89,7 +89,12 @@ cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
   -DPINGPOSE_BUILD_BENCHMARKS=OFF -DPINGPOSE_SKIP_MODULES="groundstation" > /dev/null
 cmake --build "$build" -j"$(nproc)"
 
-# Not run here: the decoder fuzzer, which builds and runs a host (x86-64) binary of its own
-# and so tests nothing of the arm64 build.
-exclude="${PINGPOSE_ARM64_EXCLUDE:-^protocol_decode_fuzzer$}"
-ctest --test-dir "$build" --output-on-failure -j"$(nproc)" --timeout 900 -E "$exclude" "$@"
+# Not run here by default (PINGPOSE_ARM64_EXCLUDE= runs everything):
+# - the decoder fuzzer: it builds and runs a host (x86-64) binary, nothing of the arm64 build;
+# - Envelope.CheckMoveIsCheapEnough...: it bounds native speed, which emulation is not;
+# - the closed-loop flights (simulated agent with the renderer: ClosedLoop, EnvelopeFlight,
+#   LinkEndToEnd, LinkSafety, ScriptedFlight, ReplayAcrossRestart, OnboardLog): the renderer
+#   runs about 100 times slower under qemu-user, so each exceeds its 600 s timeout (8-70 s
+#   natively), and the real-time ones cannot keep their pace.
+exclude="${PINGPOSE_ARM64_EXCLUDE-^(protocol_decode_fuzzer|Envelope\.CheckMoveIsCheapEnoughForACommandHandler|(ClosedLoop|EnvelopeFlight|LinkEndToEnd|LinkSafety|ScriptedFlight|ReplayAcrossRestart|OnboardLog)\..*)$}"
+ctest --test-dir "$build" --output-on-failure -j"$(nproc)" --timeout 900 ${exclude:+-E "$exclude"} "$@"
