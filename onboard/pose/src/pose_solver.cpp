@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "pingpose/common/simd.hpp"
 #include "pingpose/common/sym3.hpp"
 #include "pingpose/pose/detail/lanes.hpp"
 #include "pingpose/pose/p3p.hpp"
@@ -268,11 +269,11 @@ namespace {
 // camera-frame points about their centroid (below); eps, a sum of distances, is only
 // reported. Returns stats->improved.
 template <bool kDistorted>
-__attribute__((target_clones("avx2", "default"))) bool gaussNewton(
-    const CameraModel& cam, const std::array<Eigen::Vector3d, 4>& markers,
-    const std::array<Eigen::Vector2d, 4>& image_px, const RefineOptions& options,
-    Eigen::Isometry3d* T_camera_pattern, std::array<Eigen::Vector2d, 4>* reprojected,
-    RefineStats* stats) {
+PINGPOSE_TARGET_CLONES("avx2", "default")
+bool gaussNewton(const CameraModel& cam, const std::array<Eigen::Vector3d, 4>& markers,
+                 const std::array<Eigen::Vector2d, 4>& image_px, const RefineOptions& options,
+                 Eigen::Isometry3d* T_camera_pattern, std::array<Eigen::Vector2d, 4>* reprojected,
+                 RefineStats* stats) {
   // The options in locals: the outputs written through pointers could alias them.
   const int iterations = options.max_iterations;
   const double min_gain = options.min_relative_gain;
