@@ -12,9 +12,14 @@ endif()
 option(PINGPOSE_WERROR "Treat warnings as errors" OFF)
 option(PINGPOSE_BUILD_TESTS "Build the tests" ON)
 option(PINGPOSE_BUILD_BENCHMARKS "Build the benchmarks" ON)
-# Modules to leave out of this build tree (e.g. "groundstation;session" on a machine without
-# Qt, or while one is being written).
-set(PINGPOSE_SKIP_MODULES "" CACHE STRING "Modules not to build")
+# Modules to leave out of this build tree. Only "groundstation" can be left out (a machine
+# without Qt, the sanitizer tree): every other module is a dependency of the agent.
+set(PINGPOSE_SKIP_MODULES "" CACHE STRING "Modules not to build (only: groundstation)")
+foreach(module IN LISTS PINGPOSE_SKIP_MODULES)
+  if(NOT module STREQUAL "groundstation")
+    message(FATAL_ERROR "PINGPOSE_SKIP_MODULES: '${module}' cannot be left out (only groundstation can)")
+  endif()
+endforeach()
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -52,14 +57,10 @@ function(pingpose_add_test name)
 endfunction()
 
 add_subdirectory(common)
-if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/protocol/CMakeLists.txt")
-  add_subdirectory(protocol)
-endif()
-if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/protocol/session/CMakeLists.txt" AND NOT "session" IN_LIST PINGPOSE_SKIP_MODULES)
-  add_subdirectory(protocol/session)
-endif()
+add_subdirectory(protocol)
+add_subdirectory(protocol/session)
 add_subdirectory(onboard)
-if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/groundstation/CMakeLists.txt" AND NOT "groundstation" IN_LIST PINGPOSE_SKIP_MODULES)
+if(NOT "groundstation" IN_LIST PINGPOSE_SKIP_MODULES)
   add_subdirectory(groundstation)
 endif()
 

@@ -1,4 +1,4 @@
-if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/gs/CMakeLists.txt" AND NOT "groundstation" IN_LIST PINGPOSE_SKIP_MODULES)
+if(NOT "groundstation" IN_LIST PINGPOSE_SKIP_MODULES)
   add_subdirectory(gs)
 endif()
 find_package(benchmark QUIET)

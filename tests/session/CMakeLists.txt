@@ -1,28 +1,23 @@
 # Session files: format, crash safety (real processes killed with SIGKILL), exports, and the
 # MCAP conformance check with the official TypeScript reader.
-if(NOT TARGET pingpose_session AND EXISTS "${PROJECT_SOURCE_DIR}/protocol/session/CMakeLists.txt")
-  # protocol/CMakeLists.txt adds protocol/session; this covers a tree where it does not yet.
-  add_subdirectory("${PROJECT_SOURCE_DIR}/protocol/session" "${CMAKE_BINARY_DIR}/protocol/session")
-endif()
-if(TARGET pingpose_session)
-  # The recorder process of the kill test: writes like the agent's onboard log.
-  add_executable(session_crash_writer crash_writer.cpp)
-  target_link_libraries(session_crash_writer PRIVATE pingpose_session)
 
-  pingpose_add_test(test_session
-    SOURCES test_format.cpp test_reader.cpp test_export.cpp test_kill.cpp
-    LIBS pingpose_session)
-  add_dependencies(test_session session_crash_writer pingpose-export)
-  target_compile_definitions(test_session PRIVATE
-    PINGPOSE_CRASH_WRITER="$<TARGET_FILE:session_crash_writer>"
-    PINGPOSE_EXPORT_TOOL="$<TARGET_FILE:pingpose-export>"
-    PINGPOSE_MCAP_CHECK_DIR="${PROJECT_SOURCE_DIR}/scripts/mcap-check")
-  if(TARGET pingpose-gs)
-    add_dependencies(test_session pingpose-gs)
-    target_compile_definitions(test_session PRIVATE PINGPOSE_GS="$<TARGET_FILE:pingpose-gs>")
-  endif()
-  if(TARGET pingpose-ctl)
-    add_dependencies(test_session pingpose-ctl)
-    target_compile_definitions(test_session PRIVATE PINGPOSE_CTL="$<TARGET_FILE:pingpose-ctl>")
-  endif()
+# The recorder process of the kill test: writes like the agent's onboard log.
+add_executable(session_crash_writer crash_writer.cpp)
+target_link_libraries(session_crash_writer PRIVATE pingpose_session)
+
+pingpose_add_test(test_session
+  SOURCES test_format.cpp test_reader.cpp test_export.cpp test_kill.cpp
+  LIBS pingpose_session)
+add_dependencies(test_session session_crash_writer pingpose-export)
+target_compile_definitions(test_session PRIVATE
+  PINGPOSE_CRASH_WRITER="$<TARGET_FILE:session_crash_writer>"
+  PINGPOSE_EXPORT_TOOL="$<TARGET_FILE:pingpose-export>"
+  PINGPOSE_MCAP_CHECK_DIR="${PROJECT_SOURCE_DIR}/scripts/mcap-check")
+if(TARGET pingpose-gs)
+  add_dependencies(test_session pingpose-gs)
+  target_compile_definitions(test_session PRIVATE PINGPOSE_GS="$<TARGET_FILE:pingpose-gs>")
+endif()
+if(TARGET pingpose-ctl)
+  add_dependencies(test_session pingpose-ctl)
+  target_compile_definitions(test_session PRIVATE PINGPOSE_CTL="$<TARGET_FILE:pingpose-ctl>")
 endif()
