@@ -13,8 +13,6 @@ add_library(pingpose_gs_gui STATIC
 target_include_directories(pingpose_gs_gui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pingpose_gs_gui PUBLIC pingpose_gs_core Qt6::Widgets
   QCustomPlotQt6::QCustomPlotQt6)
-# QCustomPlot's headers are not warning-clean under -Wextra -Werror.
-target_compile_options(pingpose_gs_gui PUBLIC -Wno-deprecated-declarations)
 
 add_executable(pingpose-gs main.cpp)
 target_link_libraries(pingpose-gs PRIVATE pingpose_gs_gui)
