@@ -1,22 +1,31 @@
-# The agent <-> ground station link (PROTOCOL.md). The codec, auth and fragment sources do
-# not include Asio, so a Qt ground station can reuse them; link.cpp is the Asio layer.
+# The agent <-> ground station link (PROTOCOL.md), in two libraries:
+# - pingpose_protocol_codec: messages, codec, auth, fragments, JSON, validation; no Asio, so a
+#   session reader or a Qt ground station links it alone;
+# - pingpose_protocol: the Asio UDP link (link.cpp) on top of the codec.
 find_package(Boost REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 
-add_library(pingpose_protocol STATIC
+add_library(pingpose_protocol_codec STATIC
   src/auth.cpp
   src/codec.cpp
   src/fragment.cpp
   src/json.cpp
-  src/link.cpp
   src/messages.cpp
   src/validate.cpp
 )
-target_include_directories(pingpose_protocol PUBLIC include)
-target_link_libraries(pingpose_protocol
-  PUBLIC pingpose_common Boost::boost Threads::Threads
+target_include_directories(pingpose_protocol_codec PUBLIC include)
+# no_asio/ makes any Asio include in the codec's sources a compile error (see its header).
+target_include_directories(pingpose_protocol_codec BEFORE PRIVATE no_asio)
+target_link_libraries(pingpose_protocol_codec
+  PUBLIC pingpose_common
   PRIVATE PkgConfig::SODIUM)
+
+add_library(pingpose_protocol STATIC
+  src/link.cpp
+)
+target_link_libraries(pingpose_protocol
+  PUBLIC pingpose_protocol_codec Boost::boost Threads::Threads)
 
 # Size/rate/round-trip measurements (a quick program, not a test).
 add_executable(pingpose-link-measure tools/measure_link.cpp)

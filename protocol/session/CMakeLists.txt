@@ -17,7 +17,7 @@ add_library(pingpose_session STATIC
 )
 target_include_directories(pingpose_session PUBLIC include)
 target_link_libraries(pingpose_session
-  PUBLIC pingpose_protocol pingpose_common
+  PUBLIC pingpose_protocol_codec pingpose_common
   PRIVATE yaml-cpp PkgConfig::ZSTD)
 
 add_executable(pingpose-export tools/export_main.cpp)

@@ -7,7 +7,7 @@ target_link_libraries(session_crash_writer PRIVATE pingpose_session)
 
 pingpose_add_test(test_session
   SOURCES test_format.cpp test_reader.cpp test_export.cpp test_kill.cpp
-  LIBS pingpose_session)
+  LIBS pingpose_session pingpose_protocol)
 add_dependencies(test_session session_crash_writer pingpose-export)
 target_compile_definitions(test_session PRIVATE
   PINGPOSE_CRASH_WRITER="$<TARGET_FILE:session_crash_writer>"
