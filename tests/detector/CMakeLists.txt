@@ -1,6 +1,6 @@
 pingpose_add_test(test_detector
   SOURCES test_detector.cpp
-  LIBS pingpose_detector opencv_core opencv_imgproc opencv_imgcodecs)
+  LIBS pingpose_detector pingpose_test_alloc opencv_core opencv_imgproc opencv_imgcodecs)
 
 # Tests on rendered frames, once the renderer module is part of the build.
 if(TARGET pingpose_render)

@@ -1,42 +1,11 @@
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
+#include "alloc_counter.hpp"
 #include "pingpose/detector/detector.hpp"
 #include "synth.hpp"
-
-// Counts heap allocations while g_count_allocations is set (no-allocation test).
-namespace {
-std::atomic<bool> g_count_allocations{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-  if (g_count_allocations.load(std::memory_order_relaxed)) ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  return ::operator new(n);
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
-#pragma GCC diagnostic pop
 
 namespace pingpose {
 namespace {
@@ -562,16 +531,14 @@ TEST(Allocation, NoHeapAllocationAfterWarmUp) {
   const cv::Mat many_raw = mosaic(many, PixelFormat::kRggb);
   DetectionResult r;
   d.detect(viewOf(img, PixelFormat::kBgr), &r);  // warm-up at this size
-  g_allocations = 0;
-  g_count_allocations = true;
+  test::startCountingAllocations();
   for (int k = 0; k < 3; ++k) {
     d.detect(viewOf(img, PixelFormat::kBgr), &r);
     d.detect(viewOf(raw, PixelFormat::kGrbg), &r);
     d.detect(viewOf(all, PixelFormat::kBgr), &r);
     d.detect(viewOf(many_raw, PixelFormat::kRggb), &r);
   }
-  g_count_allocations = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(test::stopCountingAllocations(), 0);
   EXPECT_EQ(r.num_candidates, DetectionResult::kMaxCandidates);
   EXPECT_EQ(r.circular_regions, DetectionResult::kMaxCandidates + 4);
   d.detect(viewOf(img, PixelFormat::kBgr), &r);
@@ -580,12 +547,11 @@ TEST(Allocation, NoHeapAllocationAfterWarmUp) {
 
 TEST(Allocation, CounterSeesAllocations) {
   // Guards the test above against a counter that never counts.
-  g_allocations = 0;
-  g_count_allocations = true;
+  test::startCountingAllocations();
   auto* p = new std::vector<int>(100);
-  g_count_allocations = false;
+  const long allocations = test::stopCountingAllocations();
   delete p;
-  EXPECT_GE(g_allocations.load(), 1);
+  EXPECT_GE(allocations, 1);
 }
 
 }  // namespace

@@ -6,6 +6,6 @@ endif()
 if(TARGET pingpose_render)
   pingpose_add_test(test_estimator_alloc
     SOURCES test_estimator_alloc.cpp
-    LIBS pingpose_estimator pingpose_render)
+    LIBS pingpose_estimator pingpose_render pingpose_test_alloc)
 endif()
 pingpose_add_test(test_pose_filter SOURCES test_pose_filter.cpp LIBS pingpose_estimator)

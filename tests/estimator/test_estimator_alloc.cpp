@@ -1,29 +1,9 @@
 // The estimator allocates nothing per frame after the first frame of a given size.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
+#include "alloc_counter.hpp"
 #include "pingpose/estimator/estimator.hpp"
 #include "pingpose/sim/renderer.hpp"
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
 
 namespace pingpose {
 namespace {
@@ -46,11 +26,10 @@ TEST(EstimatorAllocation, NoHeapAllocationPerFrameAfterWarmUp) {
   };
   est.process(view(frames[0]));  // warm-up
   int found = 0;
-  g_counting = true;
+  test::startCountingAllocations();
   for (int round = 0; round < 3; ++round)
     for (const auto& f : frames) found += est.process(view(f)).found;
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(test::stopCountingAllocations(), 0);
   EXPECT_GE(found, 15);
 }
 

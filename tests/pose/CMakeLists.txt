@@ -1,3 +1,3 @@
 pingpose_add_test(test_pose
   SOURCES test_polynomial.cpp test_p3p.cpp test_pose_solver.cpp
-  LIBS pingpose_pose pingpose_common ${OpenCV_LIBS})
+  LIBS pingpose_pose pingpose_common pingpose_test_alloc ${OpenCV_LIBS})

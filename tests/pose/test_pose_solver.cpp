@@ -1,46 +1,12 @@
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cstdio>
-#include <cstdlib>
-#include <new>
 #include <opencv2/calib3d.hpp>
 #include <random>
 
+#include "alloc_counter.hpp"
 #include "pingpose/pose/pose_solver.hpp"
 #include "pose_test_utils.hpp"
-
-// Counting allocator for the no-heap test: counts only while g_count_allocations is set.
-// (GCC, inlining these into the test bodies, takes the free() for a mismatch with the
-// operator new it replaces; they are a matched pair.)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-namespace {
-std::atomic<bool> g_count_allocations{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_count_allocations.load(std::memory_order_relaxed)) ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  return operator new(n);
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
-#pragma GCC diagnostic pop
 
 namespace pingpose {
 namespace {
@@ -563,11 +529,9 @@ TEST(PoseSolver, SolveDoesNotAllocate) {
     inputs.push_back({Eigen::Vector2d(10, 10), Eigen::Vector2d(20, 20), Eigen::Vector2d(30, 30),
                       Eigen::Vector2d(40, 40)});
     int valid = 0;
-    g_allocations = 0;
-    g_count_allocations = true;
+    test::startCountingAllocations();
     for (const auto& px : inputs) valid += solver.solve(px).valid;
-    g_count_allocations = false;
-    EXPECT_EQ(g_allocations.load(), 0);
+    EXPECT_EQ(test::stopCountingAllocations(), 0);
     EXPECT_GT(valid, 400);
   }
 }

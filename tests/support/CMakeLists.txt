@@ -1,0 +1,7 @@
+# Helpers shared by several test binaries.
+
+# The allocation counter of the no-allocation tests (alloc_counter.hpp). It replaces the global
+# operator new of any binary that links it; the counter functions live in the same object, so
+# a test that calls them always pulls the replacement in.
+add_library(pingpose_test_alloc STATIC alloc_counter.cpp)
+target_include_directories(pingpose_test_alloc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
