@@ -161,9 +161,13 @@ Result<std::shared_ptr<const SessionReader>> SessionReader::build(
     std::unique_ptr<SessionReader> r) {
   using R = Result<std::shared_ptr<const SessionReader>>;
   const std::span<const std::uint8_t> all(r->data_, r->size_);
-  if (all.size() < kHeaderFixedBytes + 2 + 4 ||
+  if (all.size() < kFileMagic.size() ||
       !std::equal(kFileMagic.begin(), kFileMagic.end(), all.begin()))
     return R::failure("not a pingpose session file (bad magic)");
+  // Through the header size field, so that a short header can say how short it is.
+  if (all.size() < kFileMagic.size() + 4)
+    return R::failure("session header is truncated (" + std::to_string(all.size()) + " bytes)");
+  // Reads past a short file give 0 (ByteReader); header_bytes <= size is checked below.
   ByteReader h(all.subspan(kFileMagic.size()));
   r->header_.version = h.u16();
   const std::uint16_t header_bytes = h.u16();
@@ -173,15 +177,22 @@ Result<std::shared_ptr<const SessionReader>> SessionReader::build(
     return R::failure("session format version " + std::to_string(r->header_.version) +
                       " is not supported (this reader knows " + std::to_string(kFormatVersion) +
                       ")");
-  if (header_bytes < kHeaderFixedBytes + 2 + 4 || header_bytes > all.size())
-    return R::failure("session header is truncated");
+  constexpr std::size_t kMinHeaderBytes = kHeaderFixedBytes + 2 + 4;
+  if (header_bytes < kMinHeaderBytes)
+    return R::failure("session header size " + std::to_string(header_bytes) +
+                      " is below the minimum of " + std::to_string(kMinHeaderBytes) + " bytes");
+  if (header_bytes > all.size())
+    return R::failure("session header is truncated (" + std::to_string(all.size()) + " of " +
+                      std::to_string(header_bytes) + " bytes)");
   const auto header_span = all.first(header_bytes);
   if (crc32(header_span.first(header_bytes - 4)) != getLe(header_span.data() + header_bytes - 4, 4))
     return R::failure("session header CRC mismatch");
   ByteReader s(header_span.subspan(kHeaderFixedBytes, header_bytes - kHeaderFixedBytes - 4));
   auto name = s.bytes(s.u8());
   auto version = s.bytes(s.u8());
-  if (s.failed()) return R::failure("session header is malformed");
+  if (s.failed())
+    return R::failure("session header is malformed (writer name and version overrun its " +
+                      std::to_string(header_bytes) + " bytes)");
   r->header_.writer_name.assign(name.begin(), name.end());
   r->header_.writer_version.assign(version.begin(), version.end());
   r->first_record_offset_ = header_bytes;
