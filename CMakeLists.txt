@@ -12,6 +12,7 @@ endif()
 option(PINGPOSE_WERROR "Treat warnings as errors" OFF)
 option(PINGPOSE_BUILD_TESTS "Build the tests" ON)
 option(PINGPOSE_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(PINGPOSE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 # Modules to leave out of this build tree. Only "groundstation" can be left out (a machine
 # without Qt, the sanitizer tree): every other module is a dependency of the agent.
 set(PINGPOSE_SKIP_MODULES "" CACHE STRING "Modules not to build (only: groundstation)")
@@ -29,6 +30,12 @@ endif()
 add_compile_options(-Wall -Wextra)
 if(PINGPOSE_WERROR)
   add_compile_options(-Werror)
+endif()
+if(PINGPOSE_SANITIZE)
+  # Undefined behaviour aborts (no recovery) so that a test with UB fails.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

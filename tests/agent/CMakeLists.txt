@@ -7,6 +7,11 @@ if(TARGET pingpose_agent)
   # The README's scripted flight: pingpose-ctl fly against the agent, both as processes.
   if(TARGET pingpose-ctl)
     target_sources(test_agent PRIVATE test_scripted_flight.cpp)
+    if(PINGPOSE_SANITIZE)
+      # As tests/control/test_envelope.cpp: <regex> trips GCC 12's maybe-uninitialized under ASan.
+      set_source_files_properties(test_scripted_flight.cpp PROPERTIES COMPILE_OPTIONS
+        -Wno-maybe-uninitialized)
+    endif()
     target_compile_definitions(test_agent PRIVATE PINGPOSE_CTL_PATH="$<TARGET_FILE:pingpose-ctl>")
     add_dependencies(test_agent pingpose-ctl)
   endif()

@@ -91,7 +91,9 @@ TEST(OnboardLog, SurvivesKillNineLosingAtMostTheLastSecond) {
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
-  ASSERT_EQ(posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ), 0);
+  const int spawned = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  ASSERT_EQ(spawned, 0);
   const auto start = std::chrono::steady_clock::now();
   // Wait (bounded) until the log holds two seconds of states, then kill the agent.
   std::size_t states = 0;
