@@ -38,7 +38,7 @@ target_link_libraries(pingpose_agent_sim
 add_library(pingpose_agent_config STATIC app/src/config.cpp)
 target_include_directories(pingpose_agent_config PUBLIC app/include)
 target_link_libraries(pingpose_agent_config
-  PUBLIC pingpose_agent_core pingpose_agent_sim pingpose_protocol)
+  PUBLIC pingpose_agent_core pingpose_agent_sim pingpose_protocol_codec)
 
 add_library(pingpose_link_server STATIC
   link/src/link_server.cpp

@@ -1,6 +1,6 @@
 pingpose_add_test(test_detector
   SOURCES test_detector.cpp
-  LIBS pingpose_detector opencv_core opencv_imgproc opencv_imgcodecs)
+  LIBS pingpose_detector pingpose_test_alloc opencv_core opencv_imgproc opencv_imgcodecs)
 
 find_package(hwy 1.0 CONFIG REQUIRED)
 # Each stage of the detector alone, through its private header (onboard/detector/src).
