@@ -365,88 +365,121 @@ VehicleCommand FlightManager::positionControl(const StateEstimate& pose) {
 }
 
 FlightOutput FlightManager::update(double time_s, const StateEstimate& pose, bool link_alive) {
-  if (!std::isfinite(time_s)) return output_;
+  const std::optional<double> dt = advanceTime(time_s);
+  if (!dt) return output_;
+  failsafe_inertial_ = pose.inertial_vertical_velocity_m_s.has_value();
+  notePose(pose);
+  if (link_alive) last_link_time_s_ = time_s_;
+  checkFailsafes();
+  FlightOutput out = stateOutput(*dt, pose);
+  out.state = state_;
+  out.failsafe = failsafe_;
+  out.setpoint = setpoint_;
+  output_ = out;
+  return out;
+}
+
+std::optional<double> FlightManager::advanceTime(double time_s) {
+  if (!std::isfinite(time_s)) return std::nullopt;
   double dt = config_.nominal_dt_s;
   if (have_time_) {
     dt = time_s - time_s_;
-    if (!(dt > 0)) return output_;  // time must advance
+    if (!(dt > 0)) return std::nullopt;  // time must advance
     dt = std::min(dt, config_.max_dt_s);
   } else {
-    last_link_time_s_ = time_s;
+    last_link_time_s_ = time_s;  // the link's silence counts from the first tick
   }
   time_s_ = time_s;
   have_time_ = true;
-  failsafe_inertial_ = pose.inertial_vertical_velocity_m_s.has_value();
+  return dt;
+}
 
-  // Pose quality, and the velocity for touchdown detection.
+void FlightManager::notePose(const StateEstimate& pose) {
   const bool good = pose.valid && pose.confidence >= config_.min_confidence &&
                     pose.T_world_body.matrix().allFinite() &&
                     (!pose.velocity_world_m_s || pose.velocity_world_m_s->allFinite());
   if (good) {
-    if (!pose_good_) good_since_s_ = time_s;
+    if (!pose_good_) good_since_s_ = time_s_;
     // The stage's velocity, held through pose gaps for the touchdown check and failsafes.
     if (pose.velocity_world_m_s) velocity_est_world_m_s_ = *pose.velocity_world_m_s;
     have_velocity_est_ = pose.velocity_world_m_s.has_value();
     last_T_world_body_ = pose.T_world_body;
-    last_good_pose_time_s_ = time_s;
+    last_good_pose_time_s_ = time_s_;
     ever_good_pose_ = true;
   }
   pose_good_ = good;
-  if (good && time_s - good_since_s_ >= config_.pose_recover_s) fresh_pose_needed_ = false;
-  if (link_alive) last_link_time_s_ = time_s;
-  const bool pose_lost =
-      !ever_good_pose_ || time_s - last_good_pose_time_s_ > config_.pose_timeout_s;
-  const bool link_lost = time_s - last_link_time_s_ > config_.link_timeout_s;
+  if (good && time_s_ - good_since_s_ >= config_.pose_recover_s) fresh_pose_needed_ = false;
+}
 
-  // Failsafe transitions.
+void FlightManager::checkFailsafes() {
+  const bool pose_lost =
+      !ever_good_pose_ || time_s_ - last_good_pose_time_s_ > config_.pose_timeout_s;
+  const bool link_lost = time_s_ - last_link_time_s_ > config_.link_timeout_s;
   if (state_ == FlightState::kTakingOff || state_ == FlightState::kHovering ||
       state_ == FlightState::kLanding ||
       (state_ == FlightState::kFailsafe && failsafe_ == FailsafeReason::kLinkLoss)) {
-    if (pose_lost) {
-      enterPoseFailsafe();
-    } else if (link_lost &&
-               (state_ == FlightState::kTakingOff || state_ == FlightState::kHovering)) {
-      if (!airborne()) {
-        // Nothing to hold on the floor: the failsafe ends where it starts, motors off.
-        transition(FlightState::kLanded, "failsafe: link silent on the ground, motors off");
-      } else {
-        target_ = setpoint_;
-        failsafe_ = FailsafeReason::kLinkLoss;
-        failsafe_start_s_ = time_s;
-        transition(FlightState::kFailsafe, "failsafe: link silent, holding position");
-      }
-    } else if (state_ == FlightState::kFailsafe) {
-      if (!link_lost) {
-        if (airborne())
-          transition(FlightState::kHovering, "link restored: hovering");
-        else
-          startLanding("link restored on the ground: landing");
-      } else if (time_s - failsafe_start_s_ > config_.link_hold_s) {
-        startLanding("failsafe: link silent after the hold time, landing");
-      }
-    } else if (state_ == FlightState::kTakingOff &&
-               time_s - takeoff_start_s_ > config_.takeoff_timeout_s) {
-      if (airborne())
-        startLanding("take-off timeout: height not reached in flight.takeoff_timeout_s, landing");
-      else
-        transition(FlightState::kLanded,
-                   "take-off timeout: still on the ground after flight.takeoff_timeout_s, "
-                   "motors off");
-    }
+    checkFlightFailsafes(pose_lost, link_lost);
   } else if (state_ == FlightState::kFailsafe && failsafe_ == FailsafeReason::kPoseLoss) {
-    if (pose_good_ && time_s - good_since_s_ >= config_.pose_recover_s) {
-      // Land under position control from where the vehicle is, above the held x, y.
-      setpoint_.position_world_m.z() = last_T_world_body_.translation().z();
-      target_ = setpoint_;
-      target_.position_world_m.z() = ground_z_m_ - config_.landing_push_below_m;
-      controller_.resetDerivatives();
-      have_control_time_ = false;
-      transition(FlightState::kLanding, "pose back in failsafe: position-controlled landing");
-    } else if (time_s >= failsafe_cut_s_) {
-      transition(FlightState::kLanded, "failsafe descent time over: motors cut");
-    }
+    checkPoseFailsafeEnd();
   }
+}
 
+void FlightManager::checkFlightFailsafes(bool pose_lost, bool link_lost) {
+  if (pose_lost) {
+    enterPoseFailsafe();
+  } else if (link_lost && (state_ == FlightState::kTakingOff || state_ == FlightState::kHovering)) {
+    enterLinkFailsafe();
+  } else if (state_ == FlightState::kFailsafe) {
+    checkLinkHoldEnd(link_lost);
+  } else if (state_ == FlightState::kTakingOff &&
+             time_s_ - takeoff_start_s_ > config_.takeoff_timeout_s) {
+    if (airborne())
+      startLanding("take-off timeout: height not reached in flight.takeoff_timeout_s, landing");
+    else
+      transition(FlightState::kLanded,
+                 "take-off timeout: still on the ground after flight.takeoff_timeout_s, "
+                 "motors off");
+  }
+}
+
+void FlightManager::enterLinkFailsafe() {
+  if (!airborne()) {
+    // Nothing to hold on the floor: the failsafe ends where it starts, motors off.
+    transition(FlightState::kLanded, "failsafe: link silent on the ground, motors off");
+    return;
+  }
+  target_ = setpoint_;
+  failsafe_ = FailsafeReason::kLinkLoss;
+  failsafe_start_s_ = time_s_;
+  transition(FlightState::kFailsafe, "failsafe: link silent, holding position");
+}
+
+void FlightManager::checkLinkHoldEnd(bool link_lost) {
+  if (!link_lost) {
+    if (airborne())
+      transition(FlightState::kHovering, "link restored: hovering");
+    else
+      startLanding("link restored on the ground: landing");
+  } else if (time_s_ - failsafe_start_s_ > config_.link_hold_s) {
+    startLanding("failsafe: link silent after the hold time, landing");
+  }
+}
+
+void FlightManager::checkPoseFailsafeEnd() {
+  if (pose_good_ && time_s_ - good_since_s_ >= config_.pose_recover_s) {
+    // Land under position control from where the vehicle is, above the held x, y.
+    setpoint_.position_world_m.z() = last_T_world_body_.translation().z();
+    target_ = setpoint_;
+    target_.position_world_m.z() = ground_z_m_ - config_.landing_push_below_m;
+    controller_.resetDerivatives();
+    have_control_time_ = false;
+    transition(FlightState::kLanding, "pose back in failsafe: position-controlled landing");
+  } else if (time_s_ >= failsafe_cut_s_) {
+    transition(FlightState::kLanded, "failsafe descent time over: motors cut");
+  }
+}
+
+FlightOutput FlightManager::stateOutput(double dt, const StateEstimate& pose) {
   FlightOutput out;
   switch (state_) {
     case FlightState::kIdle:
@@ -461,53 +494,58 @@ FlightOutput FlightManager::update(double time_s, const StateEstimate& pose, boo
       break;
     case FlightState::kFailsafe:
       if (failsafe_ == FailsafeReason::kPoseLoss) {
-        out.mode = ControlMode::kLevelDescent;
-        double thrust = failsafe_thrust_n_;
-        if (pose.inertial_vertical_velocity_m_s &&
-            std::isfinite(*pose.inertial_vertical_velocity_m_s))
-          thrust = verticalSpeedThrust_n(-config_.failsafe_descent_speed_m_s,
-                                         *pose.inertial_vertical_velocity_m_s);
-        out.command = level(thrust);
+        levelDescent(pose, &out);
         break;
       }
-      [[fallthrough]];
+      [[fallthrough]];  // the link-loss hold is position-controlled
     case FlightState::kTakingOff:
     case FlightState::kHovering:
-    case FlightState::kLanding: {
-      slewSetpoint(dt);
-      out.mode = pose_good_ ? ControlMode::kPositionControl : ControlMode::kCoast;
-      out.command = positionControl(pose);
-      if (!pose_good_) break;
-      const Eigen::Vector3d p = pose.T_world_body.translation();
-      if (state_ == FlightState::kTakingOff &&
-          std::abs(setpoint_.position_world_m.z() - target_.position_world_m.z()) < 1e-9 &&
-          std::abs(p.z() - target_.position_world_m.z()) < config_.takeoff_tolerance_m) {
-        transition(FlightState::kHovering, "take-off height reached");
-      } else if (state_ == FlightState::kLanding) {
-        const bool low =
-            p.z() < ground_z_m_ + config_.touchdown_height_margin_m &&
-            setpoint_.position_world_m.z() < ground_z_m_ + config_.touchdown_height_margin_m;
-        const bool still = have_velocity_est_ &&
-                           std::abs(velocity_est_world_m_s_.z()) < config_.touchdown_speed_m_s;
-        if (low && still) {
-          if (touchdown_since_s_ < 0) touchdown_since_s_ = time_s;
-          if (time_s - touchdown_since_s_ >= config_.touchdown_time_s) {
-            transition(FlightState::kLanded, "touchdown: motors off");
-            out.mode = ControlMode::kMotorsOff;
-            out.command = VehicleCommand{};
-          }
-        } else {
-          touchdown_since_s_ = -1;
-        }
-      }
+    case FlightState::kLanding:
+      positionControlled(dt, pose, &out);
       break;
-    }
   }
-  out.state = state_;
-  out.failsafe = failsafe_;
-  out.setpoint = setpoint_;
-  output_ = out;
   return out;
+}
+
+void FlightManager::levelDescent(const StateEstimate& pose, FlightOutput* out) const {
+  out->mode = ControlMode::kLevelDescent;
+  double thrust = failsafe_thrust_n_;
+  if (pose.inertial_vertical_velocity_m_s && std::isfinite(*pose.inertial_vertical_velocity_m_s))
+    thrust = verticalSpeedThrust_n(-config_.failsafe_descent_speed_m_s,
+                                   *pose.inertial_vertical_velocity_m_s);
+  out->command = level(thrust);
+}
+
+void FlightManager::positionControlled(double dt, const StateEstimate& pose, FlightOutput* out) {
+  slewSetpoint(dt);
+  out->mode = pose_good_ ? ControlMode::kPositionControl : ControlMode::kCoast;
+  out->command = positionControl(pose);
+  if (!pose_good_) return;
+  const Eigen::Vector3d p = pose.T_world_body.translation();
+  if (state_ == FlightState::kTakingOff &&
+      std::abs(setpoint_.position_world_m.z() - target_.position_world_m.z()) < 1e-9 &&
+      std::abs(p.z() - target_.position_world_m.z()) < config_.takeoff_tolerance_m) {
+    transition(FlightState::kHovering, "take-off height reached");
+  } else if (state_ == FlightState::kLanding) {
+    checkTouchdown(p, out);
+  }
+}
+
+void FlightManager::checkTouchdown(const Eigen::Vector3d& p, FlightOutput* out) {
+  const bool low = p.z() < ground_z_m_ + config_.touchdown_height_margin_m &&
+                   setpoint_.position_world_m.z() < ground_z_m_ + config_.touchdown_height_margin_m;
+  const bool still =
+      have_velocity_est_ && std::abs(velocity_est_world_m_s_.z()) < config_.touchdown_speed_m_s;
+  if (!(low && still)) {
+    touchdown_since_s_ = -1;
+    return;
+  }
+  if (touchdown_since_s_ < 0) touchdown_since_s_ = time_s_;
+  if (time_s_ - touchdown_since_s_ >= config_.touchdown_time_s) {
+    transition(FlightState::kLanded, "touchdown: motors off");
+    out->mode = ControlMode::kMotorsOff;
+    out->command = VehicleCommand{};
+  }
 }
 
 }  // namespace pingpose

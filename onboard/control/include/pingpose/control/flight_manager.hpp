@@ -199,6 +199,25 @@ class FlightManager {
   // Enters next and logs the change, made by command (nullptr: by the flight manager itself);
   // returns reason (for the command's acknowledgement).
   const char* transition(FlightState next, const char* reason, const char* command = nullptr);
+  // update()'s steps, in this order. Advances the clock to time_s and returns the step to
+  // integrate over; none (the tick changes nothing) when time_s is not finite or not after
+  // the last tick.
+  std::optional<double> advanceTime(double time_s);
+  // Pose quality, and the last good pose with its time and velocity.
+  void notePose(const StateEstimate& pose);
+  // The failsafe transitions: entering on pose loss, link loss or a take-off timeout while
+  // flying, and the ends of the link hold and of the pose-loss descent.
+  void checkFailsafes();
+  void checkFlightFailsafes(bool pose_lost, bool link_lost);
+  void enterLinkFailsafe();
+  void checkLinkHoldEnd(bool link_lost);
+  void checkPoseFailsafeEnd();
+  // The state's command and mode (update() fills in the state, failsafe and set-point), and
+  // the transitions on what the tick's control shows: take-off height reached, touchdown.
+  FlightOutput stateOutput(double dt_s, const StateEstimate& pose);
+  void levelDescent(const StateEstimate& pose, FlightOutput* out) const;
+  void positionControlled(double dt_s, const StateEstimate& pose, FlightOutput* out);
+  void checkTouchdown(const Eigen::Vector3d& p, FlightOutput* out);
   void enterPoseFailsafe();
   void slewSetpoint(double dt_s);
   VehicleCommand positionControl(const StateEstimate& pose);
