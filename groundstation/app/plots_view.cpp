@@ -180,8 +180,8 @@ PlotsView::Plot PlotsView::makePlot(
   for (const auto& [name, series, scale, colour, dashed, truth] : graphs) {
     QCPGraph* g = p.plot->addGraph();
     g->setName(name);
-    // Thin cosmetic pens keep the raster engine on its fast line path: a wide or dashed
-    // stroke of thousands of noisy points costs tens of milliseconds per plot.
+    // Thin cosmetic pens keep the raster engine on its fast line path, which a wide or
+    // dashed stroke leaves (the cost: docs/groundstation.md, Plots).
     QPen pen(colour, 1.0);
     pen.setCosmetic(true);
     if (dashed) pen.setStyle(Qt::DashLine);

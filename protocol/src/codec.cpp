@@ -197,7 +197,7 @@ class FieldDecoder {
 };
 
 // flatten: the field list inlines into straight-line code (each Field's wire encoding is a
-// constant then), as fast as the hand-written codec it replaced.
+// constant then), so walking it costs no more than spelling the fields out.
 [[gnu::flatten]] void encodeState(Writer& w, const StateMessage& s) {
   FieldEncoder e(w);
   visitFields(e, s);

@@ -328,10 +328,8 @@ VehicleCommand FlightManager::positionControl(const StateEstimate& pose) {
     // Keep the last command through a dropout of a frame or two; beyond that, level out so
     // a stale tilt does not carry the vehicle away before the failsafe decides. With an
     // inertial vertical speed, hold it (still, or the failsafe's descent rate when landing)
-    // rather than the trim thrust: in the pattern-loss landings the pose drops out for
-    // 0.1-0.3 s at a time near the floor, and on trim thrust the vertical speed the last pose
-    // left behind carried some of them into the floor between the dropouts (seeds 1 and
-    // 11-34: 1 crash of 25 with this hold, 2 without).
+    // rather than the trim thrust, which keeps whatever vertical speed the last pose left
+    // behind (docs/closed-loop.md, Failsafes: the pose gaps of the pattern-loss landings).
     if (time_s_ - last_good_pose_time_s_ <= config_.pose_coast_s) return output_.command;
     if (pose.inertial_vertical_velocity_m_s &&
         std::isfinite(*pose.inertial_vertical_velocity_m_s)) {

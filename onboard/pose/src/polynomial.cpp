@@ -32,7 +32,7 @@ struct Monic {
 };
 
 // Newton from x0 and from x1 at once: the two runs are independent, so advancing them in
-// lock-step lets their dependency chains overlap (this halves the P3P's time). A run
+// lock-step lets their dependency chains overlap (docs/benchmarks.md has what it saves). A run
 // succeeds when its iterate reaches the rounding noise of p or its step becomes relatively
 // tiny (the error is then the square of that); it fails when it leaves a generous
 // neighbourhood of [lo, hi], meets a zero slope, or does not settle.
@@ -184,7 +184,7 @@ int derivativeCascade(const Monic<4>& p, double lo, double hi, double scale, dou
 // min(limit, Kioustelidis' bound): every positive root of x^4 + a3 x^3 + ... + a0 is below
 // 2 max over the negative a_i of |a_i|^(1 / (4 - i)) (0 when no coefficient is negative).
 // A term's root is taken only when it can raise the maximum, and none once the maximum
-// reaches limit / 2 (libm's cbrt alone was 2 % of the P4P).
+// reaches limit / 2: the roots (a cube root among them) are the bound's whole cost.
 [[gnu::always_inline]] inline double positiveRootBound(double a3, double a2, double a1, double a0,
                                                        double limit) {
   const double half = 0.5 * limit;

@@ -219,8 +219,8 @@ bool PoseSolver::evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_
   // Under pixel noise two solutions can reproject S almost equally well (a small planar
   // pattern seen from afar), and a near solution is no exact P3P solution at all: refine
   // every plausible candidate on all four markers and keep the smallest squared error.
-  // Best S first (it wins about two times in three where two are refined), so the later
-  // ones can be given up early.
+  // Best S first (the likeliest winner, docs/benchmarks.md), so the later ones can be given
+  // up early.
   std::array<int, 4> order{0, 1, 2, 3};
   for (int i = 1; i < num; ++i)
     for (int j = i; j > 0 && s2_px[order[j]] < s2_px[order[j - 1]]; --j)
@@ -285,8 +285,8 @@ __attribute__((target_clones("avx2", "default"))) bool gaussNewton(
   const Lanes ix = {image_px[0].x(), image_px[1].x(), image_px[2].x(), image_px[3].x()};
   const Lanes iy = {image_px[0].y(), image_px[1].y(), image_px[2].y(), image_px[3].y()};
   // The state: the markers' camera-frame positions, moved by each step, and the rotation
-  // since the start as an unnormalised quaternion (a rotation matrix and a translation
-  // updated per step cost twice as much; the pose is built once, at the end).
+  // since the start as an unnormalised quaternion (cheaper per step than a rotation matrix
+  // and a translation; the pose is built once, at the end).
   const Eigen::Matrix3d& R0 = T_camera_pattern->linear();
   const Eigen::Vector3d& t0 = T_camera_pattern->translation();
   Lanes X = R0(0, 0) * mx + R0(0, 1) * my + R0(0, 2) * mz + t0.x();

@@ -6,8 +6,8 @@ namespace pingpose::session {
 
 namespace {
 
-// Slicing-by-8 tables: eight bytes per step, about 1.5 GB/s without CPU-specific code (the
-// agent runs on ARM).
+// Slicing-by-8 tables: eight bytes per step without CPU-specific code (the agent runs on
+// ARM; speed in docs/session-format.md).
 constexpr std::array<std::array<std::uint32_t, 256>, 8> makeTables() {
   std::array<std::array<std::uint32_t, 256>, 8> t{};
   for (std::uint32_t i = 0; i < 256; ++i) {

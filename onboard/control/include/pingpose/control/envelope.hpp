@@ -25,7 +25,7 @@ struct EnvelopeConfig {
   // each of the four corners (roll, pitch) = (+-t, +-t), t = this. 0 checks level only.
   double tilt_margin_rad = 0.02;
   // While the set-point moves horizontally the vehicle pitches or rolls into the move and
-  // out of it (up to 5-6.5 deg at the default slew speed in the simulator): path samples of a
+  // out of it (docs/envelope.md has the tilts the simulator flies): path samples of a
   // horizontal move are also checked at +-this about the body axis across the motion, and
   // must keep every ball inside the image there (margin >= 0 px). 0: not checked.
   double move_tilt_rad = 0.12;

@@ -70,7 +70,7 @@ struct FlightManagerConfig {
   // Yaw towards the pattern: from the hover on, the set-point's heading keeps facing the point
   // setFacePoint() gave (the pattern), wherever the set-point moves; the yaw of set_setpoint is
   // ignored. A take-off climbs at the heading it started with.
-  // Widens where the pattern stays in view about twelve-fold (docs/envelope.md).
+  // Widens where the pattern stays in view (docs/envelope.md has the figures).
   bool yaw_towards_pattern = false;
   double takeoff_tolerance_m = 0.05;  // take-off done when within this of the height
   // Taking off longer than this without reaching the height: land (airborne) or motors off
