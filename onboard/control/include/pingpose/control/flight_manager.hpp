@@ -70,7 +70,7 @@ struct FlightManagerConfig {
   // Yaw towards the pattern: from the hover on, the set-point's heading keeps facing the point
   // setFacePoint() gave (the pattern), wherever the set-point moves; the yaw of set_setpoint is
   // ignored. A take-off climbs at the heading it started with.
-  // Widens where the pattern stays in view about twelve-fold (docs/envelope.md).
+  // Widens where the pattern stays in view (docs/envelope.md has the figures).
   bool yaw_towards_pattern = false;
   double takeoff_tolerance_m = 0.05;  // take-off done when within this of the height
   // Taking off longer than this without reaching the height: land (airborne) or motors off
@@ -199,6 +199,25 @@ class FlightManager {
   // Enters next and logs the change, made by command (nullptr: by the flight manager itself);
   // returns reason (for the command's acknowledgement).
   const char* transition(FlightState next, const char* reason, const char* command = nullptr);
+  // update()'s steps, in this order. Advances the clock to time_s and returns the step to
+  // integrate over; none (the tick changes nothing) when time_s is not finite or not after
+  // the last tick.
+  std::optional<double> advanceTime(double time_s);
+  // Pose quality, and the last good pose with its time and velocity.
+  void notePose(const StateEstimate& pose);
+  // The failsafe transitions: entering on pose loss, link loss or a take-off timeout while
+  // flying, and the ends of the link hold and of the pose-loss descent.
+  void checkFailsafes();
+  void checkFlightFailsafes(bool pose_lost, bool link_lost);
+  void enterLinkFailsafe();
+  void checkLinkHoldEnd(bool link_lost);
+  void checkPoseFailsafeEnd();
+  // The state's command and mode (update() fills in the state, failsafe and set-point), and
+  // the transitions on what the tick's control shows: take-off height reached, touchdown.
+  FlightOutput stateOutput(double dt_s, const StateEstimate& pose);
+  void levelDescent(const StateEstimate& pose, FlightOutput* out) const;
+  void positionControlled(double dt_s, const StateEstimate& pose, FlightOutput* out);
+  void checkTouchdown(const Eigen::Vector3d& p, FlightOutput* out);
   void enterPoseFailsafe();
   void slewSetpoint(double dt_s);
   VehicleCommand positionControl(const StateEstimate& pose);
