@@ -71,11 +71,9 @@ bool fitCircle(const double* xs, const double* ys, int n, int n_full, double res
       Eigen::Vector3d step;
       if (!full.solve(rest, rest_weight, &step)) return false;
       a += step[0], b += step[1], rad += step[2];
-      // The next step is smaller by about the residual-to-radius ratio (Gauss-Newton's rate
-      // on a fit this good: 0.005 near, 0.03 on a far ball's ragged edge), so after one below
-      // 0.1 px it would move the centre by 0.003 px or less, far below the centre's noise
-      // (about 0.05 px), and it is not taken when no point can have left the 1 px gate.
-      // Otherwise iterations stop below 0.01 px.
+      // Stop after a step below 0.1 px when no point can have left the 1 px gate (the next
+      // step is smaller by about the residual-to-radius ratio, far below the centre's
+      // noise), otherwise after one below 0.01 px.
       const double step2 = step.squaredNorm();
       if ((step2 < 0.01 && max_res + 2 * std::sqrt(step2) < 1.0) || step2 < 1e-4) {
         converged = true;

@@ -1,7 +1,8 @@
 // Stage 2, the pre-test in SIMD form (Google Highway). foreach_target compiles this file
 // once per target Highway can reach on the architecture (x86: SSSE3, SSE4, AVX2, AVX-512;
 // aarch64: NEON, SVE), and HWY_DYNAMIC_DISPATCH picks the best one the CPU supports at the
-// first call. Only Highway's portable operations: no architecture's intrinsics.
+// first call. Portable Highway operations on every target except AVX2 and AVX-512, which
+// take the multiply-add path below (same flags, checked against the scalar pre-test).
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "scan_simd.cpp"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
@@ -33,6 +34,63 @@ void PretestRowImpl(const RowTriple& t, int x0, int n, const PretestBounds& k,
   // One lane cannot hold a site's bytes: the scalar reference (pretestSimdAvailable() is
   // false).
   pretestRow(t, x0, n, k, flags);
+#elif HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX2
+  // AVX2 and the AVX-512 targets: one site per 32-bit lane, whose neighbour bytes 0 and 2
+  // one multiply-add sums in place (Highway 1.0.3 has no portable op for it, and the
+  // portable path's regrouping shuffles make it slower than this).
+  if (n < 16) {
+    pretestRow(t, x0, n, k, flags);
+    return;
+  }
+  const __m256i byte0 = _mm256_set1_epi32(0xFF), bytes02 = _mm256_set1_epi32(0x00FF00FF);
+  const __m256i ones = _mm256_set1_epi16(1), two = _mm256_set1_epi16(2);
+  const __m256i r_min = _mm256_set1_epi16(static_cast<std::int16_t>(k.r_min));
+  const __m256i g_slope = _mm256_set1_epi16(static_cast<std::int16_t>(k.g_slope));
+  const __m256i g_offset = _mm256_set1_epi16(static_cast<std::int16_t>(k.g_offset));
+  const __m256i b_slope = _mm256_set1_epi16(static_cast<std::int16_t>(k.b_slope));
+  const __m256i b_offset = _mm256_set1_epi16(static_cast<std::int16_t>(k.b_offset));
+  const __m256i bg_offset = _mm256_set1_epi16(static_cast<std::int16_t>(k.bg_offset));
+  // Flags of the sites i .. i + 15 (reads 64 bytes of each row from one pixel left of site
+  // i). _mm256_packs_epi32 works per 128-bit half, so its 16-bit lanes hold the sites
+  // 0-3, 8-11, 4-7, 12-15; one permute puts them in order before they become bytes. The
+  // values are those of the portable path (below), so the signed 16-bit compares are exact.
+  const auto block = [&](int i) {
+    const std::uint8_t* const rows[3] = {t.row + x0 - 1 + 4 * i, t.up + x0 - 1 + 4 * i,
+                                         t.dn + x0 - 1 + 4 * i};
+    __m256i r32[2], g32[2], b32[2];
+    for (int h = 0; h < 2; ++h) {
+      const auto load = [&](const std::uint8_t* p) {
+        return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p + 32 * h));
+      };
+      const __m256i c = load(rows[0]), u = load(rows[1]), d = load(rows[2]);
+      r32[h] = _mm256_and_si256(_mm256_srli_epi32(c, 8), byte0);
+      g32[h] = _mm256_add_epi32(_mm256_madd_epi16(_mm256_and_si256(c, bytes02), ones),
+                                _mm256_add_epi32(_mm256_and_si256(_mm256_srli_epi32(u, 8), byte0),
+                                                 _mm256_and_si256(_mm256_srli_epi32(d, 8), byte0)));
+      b32[h] = _mm256_madd_epi16(
+          _mm256_add_epi16(_mm256_and_si256(u, bytes02), _mm256_and_si256(d, bytes02)), ones);
+    }
+    const __m256i r = _mm256_packs_epi32(r32[0], r32[1]);
+    const __m256i g =
+        _mm256_srli_epi16(_mm256_add_epi16(_mm256_packs_epi32(g32[0], g32[1]), two), 2);
+    const __m256i b =
+        _mm256_srli_epi16(_mm256_add_epi16(_mm256_packs_epi32(b32[0], b32[1]), two), 2);
+    const __m256i g_max =
+        _mm256_add_epi16(_mm256_srli_epi16(_mm256_mullo_epi16(r, g_slope), 8), g_offset);
+    const __m256i b_max =
+        _mm256_add_epi16(_mm256_srli_epi16(_mm256_mullo_epi16(r, b_slope), 8), b_offset);
+    const __m256i fail = _mm256_or_si256(
+        _mm256_or_si256(_mm256_cmpgt_epi16(r_min, r),
+                        _mm256_cmpgt_epi16(b, _mm256_add_epi16(g, bg_offset))),
+        _mm256_or_si256(_mm256_cmpgt_epi16(g, g_max), _mm256_cmpgt_epi16(b, b_max)));
+    const __m256i pass = _mm256_permute4x64_epi64(_mm256_andnot_si256(fail, ones), 0xD8);
+    _mm_storeu_si128(
+        reinterpret_cast<__m128i*>(flags + i),
+        _mm_packus_epi16(_mm256_castsi256_si128(pass), _mm256_extracti128_si256(pass, 1)));
+  };
+  int i = 0;
+  for (; i + 16 <= n; i += 16) block(i);
+  if (i < n) block(n - 16);  // overlaps the previous block, writing the same flags there
 #else
   const hn::ScalableTag<std::uint16_t> du;
   const hn::RebindToSigned<decltype(du)> di;

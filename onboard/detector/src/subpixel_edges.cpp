@@ -8,7 +8,7 @@ namespace pingpose::detector_detail {
 namespace {
 
 // An edge lies within -1.5 .. 2.5 px outwards of the line's first region pixel (the 4-pixel
-// coverage window), and beyond 2 px almost never, so a line whose first pixel is nearer
+// coverage window), in practice within kMaxEdgeShift, so a line whose first pixel is nearer
 // the centre than min_off - kMaxEdgeShift is not measured at all.
 constexpr double kMaxEdgeShift = 2.0;
 
@@ -35,8 +35,7 @@ struct EdgeContext {
   const EdgeRegion& region;
   bool bayer;
   // Lines whose edge normal is within 57 degrees of the scan direction: past 45 degrees a
-  // boundary pixel is measured along both axes, and the extra points lower the centre's
-  // noise more than their worse geometry adds.
+  // boundary pixel is measured along both axes, for more points on the circle fit.
   double min_off;
   // A raw line holding neither site a nor site b as red (cell positions).
   bool noRed(int site_a, int site_b) const {

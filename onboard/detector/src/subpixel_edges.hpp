@@ -15,8 +15,8 @@ namespace pingpose::detector_detail {
 
 // Least contrast (8-bit levels) between the inside and outside levels of a measured edge.
 inline constexpr double kMinContrast = 12.0;
-// Weight in the circle fit of the edge points of raw lines without red sites (green alone:
-// a third of red's contrast on an orange ball, twice the scatter).
+// Weight in the circle fit of the edge points of raw lines without red sites (green alone
+// has less contrast on an orange ball, so these points scatter more).
 inline constexpr double kNoRedLineWeight = 0.4;
 
 inline double clamp01(double a) {
@@ -30,9 +30,8 @@ inline double clamp01(double a) {
 // (1 + tan theta) / 2 of it (theta between the edge normal and the line: 0.5 px across, 1 px
 // at 45 degrees), so the samples further than 0.8 px from the first estimate are counted as
 // fully in or out: their noise, and the bias of its clipping at 0 and 1, leave the sum,
-// which then rests on the one or two samples the edge crosses. On lines past 31 degrees
-// this also cuts a little real coverage, up to about 0.05 px per point and zero on average
-// over the edge's phase.
+// which then rests on the one or two samples the edge crosses. (Past 31 degrees this also
+// cuts a little real coverage, zero on average over the edge's phase.)
 inline double edgeFromCoverages(const double* cov) {
   constexpr double kSnapPx = 0.8;
   const double e0 = cov[0] + cov[1] + cov[2] + cov[3] - 1.5;
@@ -71,10 +70,10 @@ bool edgeFromScores(const Score& score, int first_in, int last_in, int dir, int 
 // fully covered sample is brighter than the ball at the edge, and a level taken there puts
 // the edge too far in. The inside level of each channel is therefore a line through its two
 // nearest samples (t = -1, -3 and -2, -4; flat when the run is too short), held at its value
-// at t = -0.5 for the samples beyond (held at the edge it carries the shading's kink at the
-// terminator and the slope's noise too far). The outside levels are flat (the board), so
-// they average two samples of each channel (t = 3, 5 and 4, 6; one near the image border,
-// where the edge is still measured) against noise.
+// at t = -0.5 for the samples beyond (half a pixel inside the first region pixel: not
+// extrapolated further than the shading stays linear). The outside levels are flat (the
+// board), so they average two samples of each channel (t = 3, 5 and 4, 6; one near the
+// image border, where the edge is still measured) against noise.
 template <class Raw>
 bool edgeFromRaw(const Raw& raw, int green_par, int first_in, int last_in, int dir, int limit_lo,
                  int limit_hi, double* pos) {
@@ -99,10 +98,9 @@ bool edgeFromRaw(const Raw& raw, int green_par, int first_in, int last_in, int d
   // The shading scales both channels alike (the ball's colour times the light falling on
   // it; a power-law gamma keeps the ratio), so each channel's slope relative to its level
   // measures the same thing. On a line with both in contrast (red and green; blue and
-  // green on a bright board), their mean weighted by level (shot noise: a relative slope's
-  // variance goes as 1 / level) is Sum slope / Sum level, and green's slope, at a third of
-  // red's level about twice as noisy relatively, takes it. The slopes are kept multiplied
-  // by that sum of levels, `scale`, whose division the coverage's own absorbs.
+  // green on a bright board), both take their mean weighted by level (shot noise: a relative
+  // slope's variance goes as 1 / level), Sum slope / Sum level. The slopes are kept
+  // multiplied by that sum of levels, `scale`, whose division the coverage's own absorbs.
   double scale = 1;
   if (ok[0] && ok[1] && run >= 4 && fg[0] + fg[1] > 0) {
     scale = fg[0] + fg[1];
