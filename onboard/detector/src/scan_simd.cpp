@@ -52,7 +52,7 @@ void PretestRowImpl(const RowTriple& t, int x0, int n, const PretestBounds& k,
   const __m256i bg_offset = _mm256_set1_epi16(static_cast<std::int16_t>(k.bg_offset));
   // Flags of the sites i .. i + 15 (reads 64 bytes of each row from one pixel left of site
   // i). _mm256_packs_epi32 works per 128-bit half, so its 16-bit lanes hold the sites
-  // 0-3, 8-11, 4-7, 12-15; one permute puts them in order before they become bytes. The
+  // 0-3, 8-11, 4-7, 12-15; one permute of the bytes' 32-bit groups puts them in order. The
   // values are those of the portable path (below), so the signed 16-bit compares are exact.
   const auto block = [&](int i) {
     const std::uint8_t* const rows[3] = {t.row + x0 - 1 + 4 * i, t.up + x0 - 1 + 4 * i,
@@ -83,10 +83,13 @@ void PretestRowImpl(const RowTriple& t, int x0, int n, const PretestBounds& k,
         _mm256_or_si256(_mm256_cmpgt_epi16(r_min, r),
                         _mm256_cmpgt_epi16(b, _mm256_add_epi16(g, bg_offset))),
         _mm256_or_si256(_mm256_cmpgt_epi16(g, g_max), _mm256_cmpgt_epi16(b, b_max)));
-    const __m256i pass = _mm256_permute4x64_epi64(_mm256_andnot_si256(fail, ones), 0xD8);
-    _mm_storeu_si128(
-        reinterpret_cast<__m128i*>(flags + i),
-        _mm_packus_epi16(_mm256_castsi256_si128(pass), _mm256_extracti128_si256(pass, 1)));
+    // Bytes per 128-bit half after the pack: sites 0-3, 8-11 (twice) and 4-7, 12-15
+    // (twice); the 32-bit permute takes their groups 0, 4, 1, 5 into the low half.
+    const __m256i packed =
+        _mm256_packus_epi16(_mm256_andnot_si256(fail, ones), _mm256_andnot_si256(fail, ones));
+    const __m256i order = _mm256_setr_epi32(0, 4, 1, 5, 0, 4, 1, 5);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(flags + i),
+                     _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(packed, order)));
   };
   int i = 0;
   for (; i + 16 <= n; i += 16) block(i);
