@@ -3,6 +3,7 @@
 #include "pingpose/protocol/bytes.hpp"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdio>
@@ -42,7 +43,19 @@ std::uint16_t quantiseU16(double v, double scale) {
   return static_cast<std::uint16_t>(std::min(std::round(v * scale), 65535.0));
 }
 
-constexpr std::uint8_t kHeartbeatSimulating = 0x01;
+void writeText(Writer& w, const std::string& text, std::size_t max_bytes) {
+  std::size_t n = std::min({text.size(), max_bytes, w.remaining()});
+  // Do not cut a UTF-8 sequence in half.
+  if (n < text.size()) {
+    while (n > 0 && (static_cast<unsigned char>(text[n]) & 0xC0) == 0x80) --n;
+  }
+  w.bytes({reinterpret_cast<const std::uint8_t*>(text.data()), n});
+}
+std::string readText(Reader& r) {
+  auto b = r.rest();
+  return std::string(reinterpret_cast<const char*>(b.data()), b.size());
+}
+
 constexpr std::size_t kHeartbeatBytes = 20;
 constexpr std::size_t kLegacyHeartbeatBytes = 8;
 
@@ -53,9 +66,38 @@ class FieldEncoder {
   void time(const Field&, std::uint64_t t) { w_.u48(t); }
   template <class E>
   void enumeration(const Field& f, E e, int) {
-    setBits(f, static_cast<unsigned>(e));
+    if (f.wire.kind == Wire::kU8)
+      w_.u8(static_cast<std::uint8_t>(e));
+    else
+      setBits(f, static_cast<unsigned>(e));
   }
   void flag(const Field& f, bool b) { setBits(f, b ? 1u : 0u); }
+  template <class T>
+  void integer(const Field&, T v) {
+    static_assert(std::is_unsigned_v<T> && sizeof(T) != 3 && sizeof(T) <= 8);
+    if constexpr (sizeof(T) == 1)
+      w_.u8(v);
+    else if constexpr (sizeof(T) == 2)
+      w_.u16(v);
+    else if constexpr (sizeof(T) == 4)
+      w_.u32(v);
+    else
+      w_.u64(v);
+  }
+  void text(const Field& f, const std::string& s) {
+    writeText(w_, s, f.wire.limit ? f.wire.limit : w_.remaining());
+  }
+  void padding(std::size_t bytes) {
+    for (std::size_t i = 0; i < bytes; ++i) w_.u8(0);
+  }
+  template <class T>
+  void count(const Field&, const std::vector<T>& a) {
+    w_.u8(static_cast<std::uint8_t>(std::min<std::size_t>(a.size(), 255)));
+  }
+  template <class Fn>
+  void counters(const Field&, const std::vector<std::uint32_t>& a, std::size_t, Fn&&) {
+    for (std::size_t i = 0; i < std::min<std::size_t>(a.size(), 255); ++i) w_.u32(a[i]);
+  }
   void number(const Field& f, double v) {
     switch (f.wire.kind) {
       case Wire::kUnitU8: {
@@ -130,11 +172,47 @@ class FieldDecoder {
   void time(const Field&, std::uint64_t& t) { t = r_.u48(); }
   template <class E>
   void enumeration(const Field& f, E& e, int count) {
-    const unsigned v = bits(f);
-    if (v >= static_cast<unsigned>(count)) ok_ = false;
+    const unsigned v = f.wire.kind == Wire::kU8 ? r_.u8() : bits(f);
+    if (v < f.wire.first || v >= static_cast<unsigned>(count)) ok_ = false;
     e = static_cast<E>(v);
   }
   void flag(const Field& f, bool& b) { b = bits(f) != 0; }
+  template <class T>
+  void integer(const Field&, T& v) {
+    if constexpr (sizeof(T) == 1)
+      v = r_.u8();
+    else if constexpr (sizeof(T) == 2)
+      v = r_.u16();
+    else if constexpr (sizeof(T) == 4)
+      v = r_.u32();
+    else
+      v = r_.u64();
+  }
+  void text(const Field& f, std::string& s) {
+    if (f.wire.limit && r_.remaining() > f.wire.limit) {
+      ok_ = false;
+      return;
+    }
+    s = readText(r_);
+  }
+  void padding(std::size_t bytes) {
+    for (std::size_t i = 0; i < bytes; ++i) r_.u8();
+  }
+  template <class T>
+  void count(const Field&, std::vector<T>&) {
+    count_ = r_.u8();
+  }
+  // The counters fill the rest of the payload: a short or long one is malformed (ok(), and
+  // decodeFields' check that nothing is left).
+  template <class Fn>
+  void counters(const Field&, std::vector<std::uint32_t>& a, std::size_t, Fn&&) {
+    if (!r_.ok() || r_.remaining() != 4u * count_) {
+      ok_ = false;
+      return;
+    }
+    a.resize(count_);
+    for (auto& x : a) x = r_.u32();
+  }
   void number(const Field& f, double& v) {
     switch (f.wire.kind) {
       case Wire::kUnitU8:
@@ -193,35 +271,28 @@ class FieldDecoder {
   }
   Reader& r_;
   std::optional<std::uint8_t> flags_;
+  std::size_t count_ = 0;
   bool ok_ = true;
 };
 
 // flatten: the field list inlines into straight-line code (each Field's wire encoding is a
 // constant then), as fast as the hand-written codec it replaced.
-[[gnu::flatten]] void encodeState(Writer& w, const StateMessage& s) {
+template <class M>
+[[gnu::flatten]] void encodeFields(Writer& w, const M& m) {
   FieldEncoder e(w);
-  visitFields(e, s);
+  visitFields(e, m);
 }
 
-// The payload's length follows from its flags (the truth bit); any other length is malformed.
-[[gnu::flatten]] bool decodeState(Reader& r, StateMessage& s) {
+// The payload's length follows from its fields (a state's truth bit, a text's end, the
+// counters' count); any other length is malformed.
+template <class M>
+[[gnu::flatten]] bool decodeFields(Reader& r, M& m) {
   FieldDecoder d(r);
-  visitFields(d, s);
+  visitFields(d, m);
   return d.ok() && r.remaining() == 0;
 }
 
-void writeText(Writer& w, const std::string& text, std::size_t max_bytes) {
-  std::size_t n = std::min({text.size(), max_bytes, w.remaining()});
-  // Do not cut a UTF-8 sequence in half.
-  if (n < text.size()) {
-    while (n > 0 && (static_cast<unsigned char>(text[n]) & 0xC0) == 0x80) --n;
-  }
-  w.bytes({reinterpret_cast<const std::uint8_t*>(text.data()), n});
-}
-std::string readText(Reader& r) {
-  auto b = r.rest();
-  return std::string(reinterpret_cast<const char*>(b.data()), b.size());
-}
+static_assert(kMaxAckReasonBytes == 255, "Ack's field list: reason's Wire::limit");
 
 void encodeCommand(Writer& w, const Command& c) {
   w.u32(c.id);
@@ -400,21 +471,18 @@ std::size_t encodeUnsigned(const Header& header, const Message& message,
       [&](const auto& m) {
         using T = std::decay_t<decltype(m)>;
         if constexpr (std::is_same_v<T, Heartbeat>) {
-          w.u8(static_cast<std::uint8_t>(m.role));
-          w.u8(static_cast<std::uint8_t>(m.flight_state));
-          w.u8(m.simulating ? kHeartbeatSimulating : 0);
-          w.u8(0);
-          w.u32(m.uptime_ms);
-          if (header.version != kLegacyProtocolVersion) {
-            w.u64(m.session_id);
-            w.u32(m.config_version);
+          if (header.version == kLegacyProtocolVersion) {
+            // Version 1 is the version 2 layout cut after uptime_ms.
+            std::array<std::uint8_t, kHeartbeatBytes> full{};
+            Writer fw(full);
+            encodeFields(fw, m);
+            w.bytes(std::span(full).first(kLegacyHeartbeatBytes));
+          } else {
+            encodeFields(w, m);
           }
-        } else if constexpr (std::is_same_v<T, StateMessage>) {
-          encodeState(w, m);
-        } else if constexpr (std::is_same_v<T, Event>) {
-          w.u48(m.time_us & 0xFFFFFFFFFFFFull);
-          w.u8(static_cast<std::uint8_t>(m.severity));
-          writeText(w, m.text, kMaxPayloadBytes);
+        } else if constexpr (std::is_same_v<T, StateMessage> || std::is_same_v<T, Event> ||
+                             std::is_same_v<T, Ack> || std::is_same_v<T, LinkStats>) {
+          encodeFields(w, m);
         } else if constexpr (std::is_same_v<T, Fragment>) {
           w.u8(static_cast<std::uint8_t>(m.content));
           w.u8(0);
@@ -426,25 +494,11 @@ std::size_t encodeUnsigned(const Header& header, const Message& message,
           w.bytes(m.data);
         } else if constexpr (std::is_same_v<T, Command>) {
           encodeCommand(w, m);
-        } else if constexpr (std::is_same_v<T, Ack>) {
-          w.u32(m.command_id);
-          w.u8(static_cast<std::uint8_t>(m.kind));
-          w.u8(static_cast<std::uint8_t>(m.status));
-          writeText(w, m.reason, kMaxAckReasonBytes);
         } else if constexpr (std::is_same_v<T, Notice>) {
           w.u8(m.reason);
           w.u8(m.dropped_type);
           w.u16(0);
           w.u64(m.session_id);
-        } else if constexpr (std::is_same_v<T, LinkStats>) {
-          w.u48(m.time_us & 0xFFFFFFFFFFFFull);
-          w.u8(m.ground_stations);
-          w.u8(static_cast<std::uint8_t>(std::min<std::size_t>(m.dropped.size(), 255)));
-          w.u32(m.received);
-          w.u32(m.accepted);
-          w.u32(m.duplicate_commands);
-          for (std::size_t i = 0; i < std::min<std::size_t>(m.dropped.size(), 255); ++i)
-            w.u32(m.dropped[i]);
         }
       },
       message);
@@ -492,42 +546,30 @@ std::optional<Datagram> decodeUnsigned(std::span<const std::uint8_t> bytes, Drop
       if (r.remaining() != (legacy ? kLegacyHeartbeatBytes : kHeartbeatBytes))
         return fail(DropReason::kMalformed);
       Heartbeat hb;
-      const std::uint8_t role = r.u8();
-      if (role != static_cast<std::uint8_t>(Role::kAgent) &&
-          role != static_cast<std::uint8_t>(Role::kGroundStation))
-        return fail(DropReason::kMalformed);
-      hb.role = static_cast<Role>(role);
-      const std::uint8_t fs = r.u8();
-      if (fs >= kFlightStateCount) return fail(DropReason::kMalformed);
-      hb.flight_state = static_cast<FlightState>(fs);
-      const std::uint8_t hb_flags = r.u8();
-      hb.simulating = hb_flags & kHeartbeatSimulating;
-      r.u8();
-      hb.uptime_ms = r.u32();
-      if (!legacy) {
-        hb.session_id = r.u64();
-        hb.config_version = r.u32();
+      if (legacy) {
+        // Version 1 is the version 2 layout cut after uptime_ms (session and configuration
+        // version 0).
+        std::array<std::uint8_t, kHeartbeatBytes> full{};
+        const auto payload = r.rest();
+        std::copy(payload.begin(), payload.end(), full.begin());
+        Reader fr(full);
+        ok = decodeFields(fr, hb);
+      } else {
+        ok = decodeFields(r, hb);
       }
       d.message = hb;
-      ok = r.ok();
       break;
     }
     case MessageType::kState: {
       StateMessage s;
-      ok = decodeState(r, s);
+      ok = decodeFields(r, s);
       d.message = std::move(s);
       break;
     }
     case MessageType::kEvent: {
       Event e;
-      e.time_us = r.u48();
-      const std::uint8_t sev = r.u8();
-      if (!r.ok() || sev > static_cast<std::uint8_t>(Severity::kCritical))
-        return fail(DropReason::kMalformed);
-      e.severity = static_cast<Severity>(sev);
-      e.text = readText(r);
+      ok = decodeFields(r, e);
       d.message = std::move(e);
-      ok = true;
       break;
     }
     case MessageType::kFragment: {
@@ -580,32 +622,14 @@ std::optional<Datagram> decodeUnsigned(std::span<const std::uint8_t> bytes, Drop
     }
     case MessageType::kLinkStats: {
       LinkStats l;
-      l.time_us = r.u48();
-      l.ground_stations = r.u8();
-      const std::uint8_t count = r.u8();
-      l.received = r.u32();
-      l.accepted = r.u32();
-      l.duplicate_commands = r.u32();
-      if (!r.ok() || r.remaining() != 4u * count) return fail(DropReason::kMalformed);
-      l.dropped.resize(count);
-      for (auto& v : l.dropped) v = r.u32();
+      ok = decodeFields(r, l);
       d.message = std::move(l);
-      ok = r.ok();
       break;
     }
     case MessageType::kAck: {
       Ack a;
-      a.command_id = r.u32();
-      const std::uint8_t kind = r.u8();
-      const std::uint8_t status = r.u8();
-      if (!r.ok() || status > static_cast<std::uint8_t>(AckStatus::kDone) ||
-          r.remaining() > kMaxAckReasonBytes)
-        return fail(DropReason::kMalformed);
-      a.kind = static_cast<CommandKind>(kind);
-      a.status = static_cast<AckStatus>(status);
-      a.reason = readText(r);
+      ok = decodeFields(r, a);
       d.message = std::move(a);
-      ok = true;
       break;
     }
     default:

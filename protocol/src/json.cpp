@@ -20,6 +20,12 @@ class CtlJson {
   }
   void flag(const Field& f, bool b) { w_.key(f.key).value(b); }
   void number(const Field& f, double v) { w_.key(f.key).value(v); }
+  template <class T>
+  void integer(const Field& f, T v) {
+    w_.key(f.key).value(static_cast<unsigned long long>(v));
+  }
+  void text(const Field& f, const std::string& v) { w_.key(f.key).value(v); }
+  void padding(std::size_t) {}
   template <std::size_t N>
   void vector(const Field& f, const std::array<double, N>& a, const Names<N>&) {
     w_.key(f.key).numberArray(a.begin(), a.end());
@@ -84,10 +90,8 @@ std::string ackToJson(const Ack& a) {
   JsonWriter w;
   w.beginObject();
   w.key("type").value("ack");
-  w.key("command_id").value(static_cast<unsigned long long>(a.command_id));
-  w.key("command").value(toString(a.kind));
-  w.key("status").value(toString(a.status));
-  w.key("reason").value(a.reason);
+  CtlJson v(w);
+  visitFields(v, a);
   w.endObject();
   return w.str();
 }

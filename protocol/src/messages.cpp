@@ -15,6 +15,16 @@ std::optional<Axis> axisFromString(const std::string& name) {
   return std::nullopt;
 }
 
+const char* toString(Role role) {
+  switch (role) {
+    case Role::kAgent:
+      return "agent";
+    case Role::kGroundStation:
+      return "ground_station";
+  }
+  return "unknown";
+}
+
 const char* toString(Severity severity) {
   switch (severity) {
     case Severity::kDebug:

@@ -1,6 +1,7 @@
-// Every output of a state message enumerates exactly the fields of its list (visitFields in
-// messages.hpp): the codec, pingpose-ctl's JSON, state.csv, the MCAP message and its JSON
-// schema. Adding a field to StateMessage without listing it fails MembersAreAllListed; a
+// Every output of a message with a field list enumerates exactly the fields of its list
+// (visitFields in messages.hpp and codec.hpp): the codec, pingpose-ctl's JSON (state), the CSV,
+// the MCAP message and its JSON schema. StateMessage, Heartbeat, Event, LinkStats and Ack.
+// Adding a field to one of them without listing it fails MembersAreAllListed; a
 // listed field is then carried by every output, which the other tests check by giving every
 // leaf a distinct value and finding each value, once and in list order, in each output.
 #include <gtest/gtest.h>
@@ -51,6 +52,18 @@ struct MemberCounter {
   }
   void flag(const Field&, bool) { ++n; }
   void number(const Field&, double) { ++n; }
+  template <class T>
+  void integer(const Field&, T) {
+    ++n;
+  }
+  void text(const Field&, const std::string&) { ++n; }
+  void padding(std::size_t) {}
+  template <class A>
+  void count(const Field&, const A&) {}  // a wire length, not a member
+  template <class A, class Fn>
+  void counters(const Field&, const A&, std::size_t, Fn&&) {
+    ++n;
+  }
   template <class A, class... Names>
   void vector(const Field&, const A&, const Names&...) {
     ++n;
@@ -91,6 +104,12 @@ TEST(Fields, MembersAreAllListed) {
   EXPECT_EQ(listedMembers<pp::PidTerms>(), memberCount<pp::PidTerms>());
   EXPECT_EQ(listedMembers<pp::VehicleCommandTerms>(), memberCount<pp::VehicleCommandTerms>());
   EXPECT_EQ(listedMembers<pp::StageTiming>(), memberCount<pp::StageTiming>());
+  EXPECT_EQ(listedMembers<pp::Heartbeat>(), memberCount<pp::Heartbeat>());
+  EXPECT_EQ(listedMembers<pp::Event>(), memberCount<pp::Event>());
+  EXPECT_EQ(listedMembers<pp::LinkStats>(), memberCount<pp::LinkStats>());
+  EXPECT_EQ(listedMembers<pp::Ack>(), memberCount<pp::Ack>());
+  EXPECT_EQ(memberCount<pp::Heartbeat>(), 6u);
+  EXPECT_EQ(memberCount<pp::LinkStats>(), 6u);
   // The counter itself: 15 members of StateMessage today (setpoint is two).
   EXPECT_EQ(memberCount<pp::StateMessage>(), 15u);
 }
@@ -114,6 +133,19 @@ struct Filler {
   void flag(const Field&, bool& b) {
     ++k;
     b = true;
+  }
+  template <class T>
+  void integer(const Field&, T& v) {
+    v = static_cast<T>(100 + ++k);
+  }
+  void text(const Field&, std::string& t) { t = "text" + std::to_string(++k); }
+  void padding(std::size_t) {}
+  template <class A>
+  void count(const Field&, A&) {}
+  template <class Fn>
+  void counters(const Field&, std::vector<std::uint32_t>& a, std::size_t n, Fn&&) {
+    a.resize(n);
+    for (auto& x : a) x = static_cast<std::uint32_t>(1000 + ++k);
   }
   void number(const Field& f, double& v) {
     ++k;
@@ -171,6 +203,19 @@ struct Collector {
   }
   void flag(const Field&, bool b) { leaves.push_back({Leaf::kNumber, b ? 1.0 : 0.0, {}}); }
   void number(const Field&, double v) { leaves.push_back({Leaf::kNumber, v, {}}); }
+  template <class T>
+  void integer(const Field& f, T v) {
+    const double x = static_cast<double>(v);
+    number(f, f.export_scale != 0 ? x * f.export_scale : x);
+  }
+  void text(const Field&, const std::string& t) { leaves.push_back({Leaf::kText, 0, t}); }
+  void padding(std::size_t) {}
+  template <class A>
+  void count(const Field&, const A&) {}
+  template <class Fn>
+  void counters(const Field& f, const std::vector<std::uint32_t>& a, std::size_t n, Fn&&) {
+    for (std::size_t i = 0; i < n; ++i) number(f, i < a.size() ? a[i] : 0);
+  }
   template <std::size_t N>
   void vector(const Field& f, const std::array<double, N>& a, const pp::Names<N>&) {
     for (double x : a) number(f, x);
@@ -203,10 +248,19 @@ struct Collector {
   }
 };
 
-std::vector<Leaf> leavesOf(const pp::StateMessage& s) {
+template <class M>
+std::vector<Leaf> leavesOf(const M& m) {
   Collector c;
-  pp::visitFields(c, s);
+  pp::visitFields(c, m);
   return c.leaves;
+}
+
+template <class M>
+M filledMessage() {
+  M m{};
+  Filler f;
+  pp::visitFields(f, m);
+  return m;
 }
 
 pp::StateMessage filled(bool truth) {
@@ -455,6 +509,102 @@ TEST(Fields, McapMessageAndSchemaHaveEveryListedField) {
       EXPECT_EQ(in_schema.size(), message_paths.size());
     }
   }
+}
+
+// --- Heartbeat, Event, LinkStats and Ack: the same checks, one typed test per output ---
+template <class M>
+class MessageFields : public ::testing::Test {};
+using ListedMessages = ::testing::Types<pp::Heartbeat, pp::Event, pp::LinkStats, pp::Ack>;
+TYPED_TEST_SUITE(MessageFields, ListedMessages);
+
+TYPED_TEST(MessageFields, LeavesAreDistinct) {
+  const auto leaves = leavesOf(filledMessage<TypeParam>());
+  std::set<std::string> seen;
+  for (const auto& l : leaves)
+    if (l.kind == Leaf::kText || l.number != 1.0) {
+      const std::string key = l.kind == Leaf::kText ? "t:" + l.text : std::to_string(l.number);
+      EXPECT_TRUE(seen.insert(key).second) << key;
+    }
+  EXPECT_GE(leaves.size(), 3u);
+}
+
+TYPED_TEST(MessageFields, TheCodecCarriesEveryListedField) {
+  const TypeParam m = filledMessage<TypeParam>();
+  std::array<std::uint8_t, pp::kMaxDatagramBytes> buf{};
+  const std::size_t n = pp::encodeUnsigned({}, m, buf);
+  ASSERT_GT(n, 0u);
+  const auto d = pp::decodeUnsigned(std::span(buf.data(), n));
+  ASSERT_TRUE(d.has_value());
+  const auto leaves = leavesOf(m);
+  const auto back = leavesOf(std::get<TypeParam>(d->message));
+  ASSERT_EQ(back.size(), leaves.size());
+  for (std::size_t i = 0; i < leaves.size(); ++i) {
+    EXPECT_EQ(back[i].kind, leaves[i].kind) << i;
+    EXPECT_EQ(back[i].number, leaves[i].number) << "leaf " << i;
+    EXPECT_EQ(back[i].text, leaves[i].text) << i;
+  }
+}
+
+TYPED_TEST(MessageFields, CsvHasEveryListedField) {
+  const auto header = splitCsv(csvHeader<TypeParam>());
+  ASSERT_FALSE(header.empty());
+  EXPECT_EQ(header.front(), "t_s");
+  EXPECT_EQ(std::set<std::string>(header.begin(), header.end()).size(), header.size());
+  const TypeParam m = filledMessage<TypeParam>();
+  std::string row;
+  appendCsvRow(row, 5000000, m);
+  auto cells = splitCsv(row);
+  ASSERT_EQ(cells.size(), header.size());
+  EXPECT_EQ(cells.front(), "5");
+  cells.erase(cells.begin());
+  expectCells(leavesOf(m), cells, 1e-6, 0.0, "csv");
+}
+
+TEST(Fields, CtlAckJsonHasEveryListedField) {
+  const pp::Ack a = filledMessage<pp::Ack>();
+  auto scalars = flatten(pp::ackToJson(a));
+  ASSERT_FALSE(scalars.empty());
+  EXPECT_EQ(scalars.front().path, "type");
+  EXPECT_EQ(scalars.front().text, "ack");
+  scalars.erase(scalars.begin());
+  expectUniquePaths(scalars, "ctl ack");
+  expectCells(leavesOf(a), texts(scalars), 1.0, 0.0, "ctl ack");
+}
+
+// Events go out as foxglove.Log and acks share /pingpose/acks with command timeouts: their
+// MCAP shapes are fixed by those, not by the list.
+template <class M>
+void expectMcapHasEveryListedField(const char* title) {
+  const auto schema = flatten(jsonSchema<M>(title, nullptr));
+  std::set<std::string> schema_leaves;
+  for (const auto& s : schema) {
+    const std::string suffix = ".type";
+    if (s.path.size() <= suffix.size() ||
+        s.path.compare(s.path.size() - suffix.size(), suffix.size(), suffix) != 0 ||
+        s.text == "object")
+      continue;
+    std::string p = s.path.substr(0, s.path.size() - suffix.size());
+    for (std::size_t at; (at = p.find("properties.")) != std::string::npos;)
+      p.erase(at, std::string("properties.").size());
+    schema_leaves.insert(p);
+  }
+  const M m = filledMessage<M>();
+  std::string json;
+  appendJson(json, 1234567890123456789ull, m);
+  auto scalars = flatten(json);
+  ASSERT_GE(scalars.size(), 2u);
+  EXPECT_EQ(scalars[0].path, "timestamp.sec");
+  EXPECT_EQ(scalars[1].path, "timestamp.nsec");
+  expectUniquePaths(scalars, title);
+  for (const auto& x : scalars) EXPECT_TRUE(schema_leaves.count(x.path)) << title << " " << x.path;
+  EXPECT_EQ(schema_leaves.size(), scalars.size()) << title;
+  scalars.erase(scalars.begin(), scalars.begin() + 2);
+  expectCells(leavesOf(m), texts(scalars), 1e-6, 0.0, title);
+}
+
+TEST(Fields, McapHeartbeatAndLinkStatsHaveEveryListedField) {
+  expectMcapHasEveryListedField<pp::Heartbeat>("pingpose.Heartbeat");
+  expectMcapHasEveryListedField<pp::LinkStats>("pingpose.LinkStats");
 }
 
 }  // namespace

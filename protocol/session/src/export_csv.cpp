@@ -97,6 +97,26 @@ class CsvFields {
     if (header_) column(f, leafName(f));
     if (cell() && std::isfinite(v)) appendShortest(*row_, v);
   }
+  template <class T>
+  void integer(const Field& f, T v) {
+    if (f.export_scale != 0) return number(f, static_cast<double>(v) * f.export_scale);
+    if (header_) column(f, leafName(f));
+    if (cell()) appendUint(*row_, v);
+  }
+  void text(const Field& f, const std::string& v) {
+    if (header_) column(f, leafName(f));
+    if (cell()) appendCsvText(*row_, v);
+  }
+  void padding(std::size_t) {}
+  template <class T>
+  void count(const Field&, const std::vector<T>&) {}
+  template <class Fn>
+  void counters(const Field& f, const std::vector<std::uint32_t>& a, std::size_t n, Fn&& name) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (header_) column(f, stem(f) + "_" + name(i));
+      if (cell()) appendUint(*row_, i < a.size() ? a[i] : 0);
+    }
+  }
   template <std::size_t N>
   void vector(const Field& f, const std::array<double, N>& a, const pp::Names<N>& names) {
     for (std::size_t i = 0; i < N; ++i) {
@@ -198,19 +218,31 @@ class CsvFields {
 
 }  // namespace
 
-std::string stateCsvHeader() {
+template <class M>
+std::string csvHeader() {
   std::string h = "t_s";
   CsvFields v(&h, nullptr);
-  const pp::StateMessage names_only;
+  const M names_only{};
   pp::visitFields(v, names_only);
   return h;
 }
 
-void appendStateCsvRow(std::string& r, std::uint64_t t_us, const pp::StateMessage& s) {
+template <class M>
+void appendCsvRow(std::string& r, std::uint64_t t_us, const M& m) {
   time(r, t_us);
   CsvFields v(nullptr, &r);
-  pp::visitFields(v, s);
+  pp::visitFields(v, m);
 }
+
+#define PINGPOSE_CSV(M)                \
+  template std::string csvHeader<M>(); \
+  template void appendCsvRow<M>(std::string&, std::uint64_t, const M&);
+PINGPOSE_CSV(pp::StateMessage)
+PINGPOSE_CSV(pp::Heartbeat)
+PINGPOSE_CSV(pp::Event)
+PINGPOSE_CSV(pp::LinkStats)
+PINGPOSE_CSV(pp::Ack)
+#undef PINGPOSE_CSV
 
 Result<ExportStats> exportCsv(const SessionReader& session, const std::string& dir,
                               const ExportControl& control) {
@@ -221,22 +253,19 @@ Result<ExportStats> exportCsv(const SessionReader& session, const std::string& d
   if (ec)
     return R::failure("cannot create " + (root / "thumbnails").string() + ": " + ec.message());
 
-  CsvFile state(root / "state.csv", stateCsvHeader());
-  CsvFile events(root / "events.csv", "t_s,agent_t_s,severity,text");
-  CsvFile heartbeats(root / "heartbeats.csv", "t_s,flight_state,simulating,uptime_s");
+  CsvFile state(root / "state.csv", csvHeader<pp::StateMessage>());
+  CsvFile events(root / "events.csv", csvHeader<pp::Event>());
+  CsvFile heartbeats(root / "heartbeats.csv", csvHeader<pp::Heartbeat>());
   CsvFile commands(root / "commands.csv",
                    "t_s,command_id,kind,height_m,x_m,y_m,z_m,yaw_rad,axis,kp,ki,kd,output_min,"
                    "output_max,integral_limit,rate_hz,width_px,height_px,hue_min_deg,"
                    "hue_max_deg,min_saturation,min_value");
-  CsvFile acks(root / "acks.csv", "t_s,command_id,kind,status,reason,since_command_s");
+  CsvFile acks(root / "acks.csv", csvHeader<pp::Ack>() + ",since_command_s");
   CsvFile thumbnails(root / "thumbnails.csv", "t_s,agent_t_s,width_px,height_px,size_bytes,file");
   CsvFile gains(root / "gains.csv",
                 "t_s,command_id,axis,kp,ki,kd,limits_given,output_min,output_max,integral_limit");
   CsvFile notes(root / "notes.csv", "t_s,text");
-  std::string link_header = "t_s,agent_t_s,ground_stations,received,accepted,duplicate_commands";
-  for (int k = 1; k < pp::kDropReasonCount; ++k)
-    link_header += std::string(",dropped_") + pp::toString(static_cast<pp::DropReason>(k));
-  CsvFile link_stats(root / "link_stats.csv", link_header);
+  CsvFile link_stats(root / "link_stats.csv", csvHeader<pp::LinkStats>());
   CsvFile* files[] = {&state,      &events, &heartbeats, &commands,  &acks,
                       &thumbnails, &gains,  &notes,      &link_stats};
   for (auto* f : files)
@@ -266,29 +295,17 @@ Result<ExportStats> exportCsv(const SessionReader& session, const std::string& d
     const std::uint64_t t = item->time_us;
     switch (item->kind) {
       case ItemKind::kState:
-        appendStateCsvRow(state.row(), t, std::get<pp::StateMessage>(item->value));
+        appendCsvRow(state.row(), t, std::get<pp::StateMessage>(item->value));
         state.end();
         break;
-      case ItemKind::kEvent: {
-        const auto& e = std::get<pp::Event>(item->value);
-        auto& r = events.row();
-        time(r, t);
-        num(r, static_cast<double>(e.time_us) * 1e-6);
-        text(r, pp::toString(e.severity));
-        text(r, e.text);
+      case ItemKind::kEvent:
+        appendCsvRow(events.row(), t, std::get<pp::Event>(item->value));
         events.end();
         break;
-      }
-      case ItemKind::kHeartbeat: {
-        const auto& h = std::get<pp::Heartbeat>(item->value);
-        auto& r = heartbeats.row();
-        time(r, t);
-        text(r, pp::toString(h.flight_state));
-        unum(r, h.simulating);
-        num(r, h.uptime_ms * 1e-3);
+      case ItemKind::kHeartbeat:
+        appendCsvRow(heartbeats.row(), t, std::get<pp::Heartbeat>(item->value));
         heartbeats.end();
         break;
-      }
       case ItemKind::kCommand: {
         const auto& c = std::get<pp::Command>(item->value);
         command_time_us.emplace(c.id, t);
@@ -340,16 +357,14 @@ Result<ExportStats> exportCsv(const SessionReader& session, const std::string& d
       case ItemKind::kAck:
       case ItemKind::kCommandTimeout: {
         auto& r = acks.row();
-        time(r, t);
         std::uint32_t id;
         if (item->kind == ItemKind::kAck) {
           const auto& a = std::get<pp::Ack>(item->value);
           id = a.command_id;
-          unum(r, id);
-          text(r, pp::toString(a.kind));
-          text(r, pp::toString(a.status));
-          text(r, a.reason);
+          appendCsvRow(r, t, a);
         } else {
+          // A timeout row in the Ack columns.
+          time(r, t);
           id = std::get<CommandTimeout>(item->value).command_id;
           unum(r, id);
           text(r, "");
@@ -409,20 +424,10 @@ Result<ExportStats> exportCsv(const SessionReader& session, const std::string& d
         notes.end();
         break;
       }
-      case ItemKind::kLinkStats: {
-        const auto& l = std::get<pp::LinkStats>(item->value);
-        auto& r = link_stats.row();
-        time(r, t);
-        num(r, static_cast<double>(l.time_us) * 1e-6);
-        unum(r, l.ground_stations);
-        unum(r, l.received);
-        unum(r, l.accepted);
-        unum(r, l.duplicate_commands);
-        for (int k = 1; k < pp::kDropReasonCount; ++k)
-          unum(r, static_cast<std::size_t>(k - 1) < l.dropped.size() ? l.dropped[k - 1] : 0);
+      case ItemKind::kLinkStats:
+        appendCsvRow(link_stats.row(), t, std::get<pp::LinkStats>(item->value));
         link_stats.end();
         break;
-      }
       case ItemKind::kConfig:
       case ItemKind::kMetadata:
         break;

@@ -129,6 +129,21 @@ class McapJson {
   }
   void flag(const Field& f, bool b) { w_.plainKey(leafKey(f)).value(b); }
   void number(const Field& f, double v) { w_.plainKey(leafKey(f)).value(v); }
+  template <class T>
+  void integer(const Field& f, T v) {
+    if (f.export_scale != 0) return number(f, static_cast<double>(v) * f.export_scale);
+    w_.plainKey(leafKey(f)).value(static_cast<unsigned long long>(v));
+  }
+  void text(const Field& f, const std::string& v) { w_.plainKey(leafKey(f)).value(v); }
+  void padding(std::size_t) {}
+  template <class T>
+  void count(const Field&, const std::vector<T>&) {}
+  template <class Fn>
+  void counters(const Field& f, const std::vector<std::uint32_t>& a, std::size_t n, Fn&& name) {
+    for (std::size_t i = 0; i < n; ++i)
+      w_.plainKey(std::string(f.key) + "_" + name(i))
+          .value(static_cast<unsigned long long>(i < a.size() ? a[i] : 0));
+  }
   template <std::size_t N>
   void vector(const Field& f, const std::array<double, N>& a, const pp::Names<N>& names) {
     w_.plainKey(leafKey(f)).beginObject();
@@ -191,11 +206,23 @@ class McapSchema {
   template <class E>
   void enumeration(const Field& f, E, int count) {
     w_.plainKey(leafKey(f)).beginObject().key("type").value("string").key("enum").beginArray();
-    for (int i = 0; i < count; ++i) w_.value(pp::toString(static_cast<E>(i)));
+    for (int i = f.wire.first; i < count; ++i) w_.value(pp::toString(static_cast<E>(i)));
     w_.endArray().endObject();
   }
   void flag(const Field& f, bool) { leaf(leafKey(f), "boolean"); }
   void number(const Field& f, double) { leaf(leafKey(f), "number"); }
+  template <class T>
+  void integer(const Field& f, T) {
+    leaf(leafKey(f), f.export_scale != 0 ? "number" : "integer");
+  }
+  void text(const Field& f, const std::string&) { leaf(leafKey(f), "string"); }
+  void padding(std::size_t) {}
+  template <class T>
+  void count(const Field&, const std::vector<T>&) {}
+  template <class Fn>
+  void counters(const Field& f, const std::vector<std::uint32_t>&, std::size_t n, Fn&& name) {
+    for (std::size_t i = 0; i < n; ++i) leaf(std::string(f.key) + "_" + name(i), "integer");
+  }
   template <std::size_t N>
   void vector(const Field& f, const std::array<double, N>&, const pp::Names<N>& names) {
     open(leafKey(f), f.doc);
@@ -299,30 +326,40 @@ void commandJson(std::string& out, std::uint64_t ns, const pp::Command& c) {
 
 }  // namespace
 
-std::string stateJsonSchema() {
+template <class M>
+std::string jsonSchema(const char* title, const char* description) {
   JsonWriter w(JsonNumbers::kShortest);
   w.beginObject();
-  w.key("title").value("pingpose.State");
-  w.key("description").value("The agent state message, see protocol/PROTOCOL.md");
+  w.key("title").value(title);
+  if (description) w.key("description").value(description);
   w.key("type").value("object");
   w.key("properties").beginObject();
   w.key("timestamp").raw(kTimeSchema);
   McapSchema v(w);
-  const pp::StateMessage names_only;
+  const M names_only{};
   pp::visitFields(v, names_only);
   w.endObject();
   w.endObject();
   return w.str();
 }
 
-void appendStateJson(std::string& out, std::uint64_t ns, const pp::StateMessage& s) {
+template <class M>
+void appendJson(std::string& out, std::uint64_t ns, const M& m) {
   JsonWriter w(out, JsonNumbers::kShortest);
   w.beginObject();
   stamp(w, ns);
   McapJson v(w);
-  pp::visitFields(v, s);
+  pp::visitFields(v, m);
   w.endObject();
 }
+
+#define PINGPOSE_MCAP(M)                                        \
+  template std::string jsonSchema<M>(const char*, const char*); \
+  template void appendJson<M>(std::string&, std::uint64_t, const M&);
+PINGPOSE_MCAP(pp::StateMessage)
+PINGPOSE_MCAP(pp::Heartbeat)
+PINGPOSE_MCAP(pp::LinkStats)
+#undef PINGPOSE_MCAP
 
 Result<ExportStats> exportMcap(const SessionReader& session, const std::string& path,
                                const McapOptions& options, const ExportControl& control) {
@@ -341,11 +378,8 @@ Result<ExportStats> exportMcap(const SessionReader& session, const std::string& 
   const auto s_image =
       w.addSchema("foxglove.CompressedImage", "jsonschema", compressedImageSchema());
   const auto s_log = w.addSchema("foxglove.Log", "jsonschema", logSchema());
-  const auto s_heartbeat = w.addSchema(
-      "pingpose.Heartbeat", "jsonschema",
-      simpleSchema(
-          "pingpose.Heartbeat",
-          R"("flight_state":{"type":"string"},"simulating":{"type":"boolean"},"uptime_s":{"type":"number"})"));
+  const auto s_heartbeat = w.addSchema("pingpose.Heartbeat", "jsonschema",
+                                       jsonSchema<pp::Heartbeat>("pingpose.Heartbeat", nullptr));
   const auto s_command = w.addSchema(
       "pingpose.Command", "jsonschema",
       simpleSchema(
@@ -364,13 +398,8 @@ Result<ExportStats> exportMcap(const SessionReader& session, const std::string& 
   const auto s_note = w.addSchema("pingpose.Note", "jsonschema",
                                   simpleSchema("pingpose.Note", R"("text":{"type":"string"})"));
 
-  std::string link_fields =
-      R"("agent_t_s":{"type":"number"},"ground_stations":{"type":"integer"},"received":{"type":"integer"},"accepted":{"type":"integer"},"duplicate_commands":{"type":"integer"})";
-  for (int k = 1; k < pp::kDropReasonCount; ++k)
-    link_fields += std::string(R"(,"dropped_)") + pp::toString(static_cast<pp::DropReason>(k)) +
-                   R"(":{"type":"integer"})";
   const auto s_link = w.addSchema("pingpose.LinkStats", "jsonschema",
-                                  simpleSchema("pingpose.LinkStats", link_fields.c_str()));
+                                  jsonSchema<pp::LinkStats>("pingpose.LinkStats", nullptr));
 
   struct Topic {
     const char* name;
@@ -453,18 +482,10 @@ Result<ExportStats> exportMcap(const SessionReader& session, const std::string& 
         emit(t_events, ns);
         break;
       }
-      case ItemKind::kHeartbeat: {
-        const auto& h = std::get<pp::Heartbeat>(item->value);
-        JsonWriter o(json, JsonNumbers::kShortest);
-        o.beginObject();
-        stamp(o, ns);
-        o.key("flight_state").value(pp::toString(h.flight_state));
-        o.key("simulating").value(h.simulating);
-        o.key("uptime_s").value(h.uptime_ms * 1e-3);
-        o.endObject();
+      case ItemKind::kHeartbeat:
+        appendJson(json, ns, std::get<pp::Heartbeat>(item->value));
         emit(t_heartbeats, ns);
         break;
-      }
       case ItemKind::kCommand:
         commandJson(json, ns, std::get<pp::Command>(item->value));
         emit(t_commands, ns);
@@ -519,24 +540,10 @@ Result<ExportStats> exportMcap(const SessionReader& session, const std::string& 
         emit(t_notes, ns);
         break;
       }
-      case ItemKind::kLinkStats: {
-        const auto& l = std::get<pp::LinkStats>(item->value);
-        JsonWriter o(json, JsonNumbers::kShortest);
-        o.beginObject();
-        stamp(o, ns);
-        o.key("agent_t_s").value(static_cast<double>(l.time_us) * 1e-6);
-        o.key("ground_stations").value(static_cast<unsigned long long>(l.ground_stations));
-        o.key("received").value(static_cast<unsigned long long>(l.received));
-        o.key("accepted").value(static_cast<unsigned long long>(l.accepted));
-        o.key("duplicate_commands").value(static_cast<unsigned long long>(l.duplicate_commands));
-        for (int k = 1; k < pp::kDropReasonCount; ++k)
-          o.key(std::string("dropped_") + pp::toString(static_cast<pp::DropReason>(k)))
-              .value(static_cast<unsigned long long>(
-                  static_cast<std::size_t>(k - 1) < l.dropped.size() ? l.dropped[k - 1] : 0));
-        o.endObject();
+      case ItemKind::kLinkStats:
+        appendJson(json, ns, std::get<pp::LinkStats>(item->value));
         emit(t_link, ns);
         break;
-      }
       case ItemKind::kConfig:
       case ItemKind::kMetadata:
         break;  // in the MCAP Metadata record below

@@ -47,6 +47,20 @@ inline constexpr int kDropReasonCount = 12;
 inline constexpr std::uint8_t kHeaderFlagBound = 0x01;
 const char* toString(DropReason reason);
 
+// LinkStats' field list (messages.hpp, "Field lists"): the count of dropped counters sits
+// after ground_stations on the wire, the counters themselves at the end.
+template <class V, class M>
+void visitFields(V& v, M& l) requires std::is_same_v<std::remove_const_t<M>, LinkStats> {
+  v.time(kAgentTimeField, l.time_us);
+  v.integer({.key = "ground_stations"}, l.ground_stations);
+  v.count({.key = "dropped"}, l.dropped);
+  v.integer({.key = "received"}, l.received);
+  v.integer({.key = "accepted"}, l.accepted);
+  v.integer({.key = "duplicate_commands"}, l.duplicate_commands);
+  v.counters({.key = "dropped"}, l.dropped, kDropReasonCount - 1,
+             [](std::size_t i) { return toString(static_cast<DropReason>(i + 1)); });
+}
+
 struct Datagram {
   Header header;
   Message message;

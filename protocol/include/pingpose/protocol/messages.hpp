@@ -46,6 +46,7 @@ const char* toString(Axis axis);
 std::optional<Axis> axisFromString(const std::string& name);
 
 enum class Role : std::uint8_t { kAgent = 1, kGroundStation = 2 };
+const char* toString(Role role);  // "agent", "ground_station"; "unknown" for other values
 
 struct Heartbeat {
   Role role = Role::kGroundStation;
@@ -108,6 +109,7 @@ enum class Severity : std::uint8_t {
   kError = 3,
   kCritical = 4
 };
+inline constexpr int kSeverityCount = 5;
 const char* toString(Severity severity);
 
 struct Event {
@@ -224,6 +226,7 @@ struct Command {
 };
 
 enum class AckStatus : std::uint8_t { kAccepted = 0, kRejected = 1, kInProgress = 2, kDone = 3 };
+inline constexpr int kAckStatusCount = 4;
 const char* toString(AckStatus status);
 
 struct Ack {
@@ -268,6 +271,14 @@ MessageType messageType(const Message& message);
 //   v.object(field, T& member)                    a struct member with its own visitFields
 //   v.indexed(field, std::array<T, N>&, Names<N> names, Names<N> units, fn(v, T&))
 //   v.optional(field, std::optional<T>&, fn(v, T&))  present when field.wire's flag bit is set
+//   v.integer(field, T&)                          an unsigned integer, sizeof(T) bytes on the wire
+//   v.text(field, std::string&)                   UTF-8, the rest of the payload (Wire::kText)
+//   v.padding(bytes)                              zero bytes on the wire, nothing elsewhere
+//   v.count(field, std::vector<T>&)               the u8 element count of a later counters
+//                                                 field, at its wire position; nothing elsewhere
+//   v.counters(field, std::vector<std::uint32_t>&, std::size_t n, name(i))
+//                                                 u32 each on the wire; the other outputs show
+//                                                 n counters key_name(i), a missing one as 0
 
 // How a field is carried in a datagram (PROTOCOL.md, "State").
 struct Wire {
@@ -280,10 +291,15 @@ struct Wire {
     kFixedI16,  // round(v * scale) saturated to +-32767; NaN -> -32768
     kFixedU16,  // round(v * scale) saturated to [0, 65535]; NaN and negatives -> 0
     kHalf,      // IEEE 754 binary16
+    kU8,        // an enumeration as one byte, valid values first..count-1
+    kText,      // the rest of the payload, at most `limit` bytes (0: up to the datagram's
+                // end); the encoder cuts at a UTF-8 boundary, the decoder refuses longer text
   };
   Kind kind = kNone;
   double scale = 1;
   std::uint8_t bit = 0, bits = 1;
+  std::uint8_t first = 0;   // kU8: the lowest valid value
+  std::uint16_t limit = 0;  // kText: the longest text, bytes
 };
 inline constexpr Wire kWireMillimetres{Wire::kFixedI16, 1000.0};  // m (or m/s) -> 1 mm
 inline constexpr Wire kWireAngle{Wire::kFixedI16, 10000.0};       // rad -> 1e-4 rad
@@ -309,6 +325,9 @@ struct Field {
   // field: the prefix of its members' columns (default key_).
   const char* csv = nullptr;
   bool csv_root = false;  // the CSV column ignores the enclosing prefixes
+  // Of an integer: when non-zero, the exports write value * export_scale as a number (a
+  // wire count of milliseconds exported in seconds).
+  double export_scale = 0;
 };
 
 template <std::size_t N>
@@ -394,5 +413,48 @@ void visitFields(V& v, M& s) requires std::is_same_v<std::remove_const_t<M>, Sta
   v.optional({.key = "truth", .wire = wireFlag(6)}, s.truth,
              [](auto& g, auto& truth) { visitFields(g, truth); });
 }
+
+inline constexpr Field kAgentTimeField{
+    .key = "time_us", .wire = {.kind = Wire::kU48}, .export_key = "agent_t_s", .csv = "agent_t_s"};
+
+// PROTOCOL.md, "Heartbeat": role, flight state, flags (bit 0 simulating), a reserved byte,
+// uptime, session, configuration version. Version 1 stops after uptime_ms.
+template <class V, class M>
+void visitFields(V& v, M& h) requires std::is_same_v<std::remove_const_t<M>, Heartbeat> {
+  v.enumeration({.key = "role", .wire = {.kind = Wire::kU8, .first = 1}}, h.role, 3);
+  v.enumeration({.key = "flight_state", .wire = {.kind = Wire::kU8}}, h.flight_state,
+                kFlightStateCount);
+  v.flag({.key = "simulating", .wire = wireFlag(0)}, h.simulating);
+  v.padding(1);
+  v.integer({.key = "uptime_ms",
+             .unit = "s",
+             .export_key = "uptime_s",
+             .csv = "uptime",
+             .export_scale = 1e-3},
+            h.uptime_ms);
+  v.integer({.key = "session_id"}, h.session_id);
+  v.integer({.key = "config_version"}, h.config_version);
+}
+
+template <class V, class M>
+void visitFields(V& v, M& e) requires std::is_same_v<std::remove_const_t<M>, Event> {
+  v.time(kAgentTimeField, e.time_us);
+  v.enumeration({.key = "severity", .wire = {.kind = Wire::kU8}}, e.severity, kSeverityCount);
+  v.text({.key = "text", .wire = {.kind = Wire::kText}}, e.text);
+}
+
+template <class V, class M>
+void visitFields(V& v, M& a) requires std::is_same_v<std::remove_const_t<M>, Ack> {
+  v.integer({.key = "command_id"}, a.command_id);
+  // Any kind byte: a command of an unknown kind is answered too. pingpose-ctl calls it
+  // "command", the exports "kind".
+  v.enumeration(
+      {.key = "command", .wire = {.kind = Wire::kU8}, .export_key = "kind", .csv = "kind"}, a.kind,
+      256);
+  v.enumeration({.key = "status", .wire = {.kind = Wire::kU8}}, a.status, kAckStatusCount);
+  v.text({.key = "reason", .wire = {.kind = Wire::kText, .limit = 255}}, a.reason);
+}
+
+// LinkStats' list is in codec.hpp, beside the DropReason names of its counters.
 
 }  // namespace pingpose::protocol

@@ -1,22 +1,48 @@
 #pragma once
-// The exports' encodings of a state message, generated from its field list
-// (pingpose/protocol/messages.hpp, "Field lists"). exportCsv and exportMcap write these; they
-// are public so that tests can check that every listed field appears in every output.
+// The exports' encodings of the messages with a field list (pingpose/protocol/messages.hpp,
+// "Field lists"): StateMessage, Heartbeat, Event, LinkStats and Ack. exportCsv and exportMcap
+// write these; they are public so that tests can check that every listed field appears in
+// every output.
 #include <cstdint>
 #include <string>
 
+#include "pingpose/protocol/codec.hpp"
 #include "pingpose/protocol/messages.hpp"
 
 namespace pingpose::session {
 
-// state.csv: the header row (no line break) and one row appended to row (no line break);
-// t_us is the record's session time.
-std::string stateCsvHeader();
-void appendStateCsvRow(std::string& row, std::uint64_t t_us, const protocol::StateMessage& state);
+// A CSV file's header row (no line break): t_s, then the message's listed fields; and one row
+// appended to row (no line break), t_us being the record's session time. Defined for
+// StateMessage, Heartbeat, Event, LinkStats and Ack (acks.csv appends since_command_s).
+template <class M>
+std::string csvHeader();
+template <class M>
+void appendCsvRow(std::string& row, std::uint64_t t_us, const M& message);
 
-// The MCAP channel /pingpose/state: its JSON Schema and one message appended to out; ns is
-// the log time in nanoseconds since the Unix epoch.
-std::string stateJsonSchema();
-void appendStateJson(std::string& out, std::uint64_t ns, const protocol::StateMessage& state);
+// An MCAP channel's JSON Schema (description may be null) and one message appended to out;
+// ns is the log time in nanoseconds since the Unix epoch. Defined for StateMessage,
+// Heartbeat and LinkStats (events go out as foxglove.Log, acks share their channel with
+// command timeouts).
+template <class M>
+std::string jsonSchema(const char* title, const char* description);
+template <class M>
+void appendJson(std::string& out, std::uint64_t ns, const M& message);
+
+// state.csv and /pingpose/state.
+inline std::string stateCsvHeader() {
+  return csvHeader<protocol::StateMessage>();
+}
+inline void appendStateCsvRow(std::string& row, std::uint64_t t_us,
+                              const protocol::StateMessage& state) {
+  appendCsvRow(row, t_us, state);
+}
+inline std::string stateJsonSchema() {
+  return jsonSchema<protocol::StateMessage>("pingpose.State",
+                                            "The agent state message, see protocol/PROTOCOL.md");
+}
+inline void appendStateJson(std::string& out, std::uint64_t ns,
+                            const protocol::StateMessage& state) {
+  appendJson(out, ns, state);
+}
 
 }  // namespace pingpose::session
