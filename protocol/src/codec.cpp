@@ -96,7 +96,10 @@ class FieldEncoder {
   }
   template <class Fn>
   void counters(const Field&, const std::vector<std::uint32_t>& a, std::size_t, Fn&&) {
-    for (std::size_t i = 0; i < std::min<std::size_t>(a.size(), 255); ++i) w_.u32(a[i]);
+    // Bound and data read once: the byte stores below may alias anything.
+    const std::uint32_t* p = a.data();
+    const std::size_t n = std::min<std::size_t>(a.size(), 255);
+    for (std::size_t i = 0; i < n; ++i) w_.u32(p[i]);
   }
   void number(const Field& f, double v) {
     switch (f.wire.kind) {
@@ -276,9 +279,10 @@ class FieldDecoder {
 };
 
 // flatten: the field list inlines into straight-line code (each Field's wire encoding is a
-// constant then), as fast as the hand-written codec it replaced.
+// constant then); noinline: one function per message keeps encodeUnsigned and decodeUnsigned
+// small, which measured faster than inlining them there.
 template <class M>
-[[gnu::flatten]] void encodeFields(Writer& w, const M& m) {
+[[gnu::flatten, gnu::noinline]] void encodeFields(Writer& w, const M& m) {
   FieldEncoder e(w);
   visitFields(e, m);
 }
@@ -286,7 +290,7 @@ template <class M>
 // The payload's length follows from its fields (a state's truth bit, a text's end, the
 // counters' count); any other length is malformed.
 template <class M>
-[[gnu::flatten]] bool decodeFields(Reader& r, M& m) {
+[[gnu::flatten, gnu::noinline]] bool decodeFields(Reader& r, M& m) {
   FieldDecoder d(r);
   visitFields(d, m);
   return d.ok() && r.remaining() == 0;
