@@ -9,6 +9,8 @@ add_library(pingpose_common
   src/range_check.cpp
   src/transforms.cpp
   src/yaml_io.cpp
+  src/config_range.cpp
+  src/host_port.cpp
 )
 target_include_directories(pingpose_common PUBLIC include)
 target_link_libraries(pingpose_common PUBLIC Eigen3::Eigen yaml-cpp PRIVATE opencv_imgproc)

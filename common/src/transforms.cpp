@@ -1,4 +1,5 @@
 #include "pingpose/common/transforms.hpp"
+#include "pingpose/common/transforms_fields.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -14,10 +15,7 @@ double wrapAngle(double a) {
 }
 
 std::optional<std::string> CameraMount::validate() const {
-  if (!position_body_m.allFinite()) return std::string("camera_mount.position: not finite");
-  if (!(std::isfinite(tilt_up_rad) && std::abs(tilt_up_rad) < kPi / 2))
-    return std::string("camera_mount.tilt_up: must be within +-90 deg");
-  return std::nullopt;
+  return checkRanges(*this);
 }
 
 Eigen::Isometry3d CameraMount::T_body_camera() const {

@@ -93,9 +93,22 @@ bool YamlReader::has(const std::string& key) const {
   return node_ && node_.IsMap() && node_[key];
 }
 
+void YamlReader::setOrigin(const std::string& key, const std::string& origin) {
+  shared_->origins.emplace_back(key, origin);
+}
+
+std::string YamlReader::originOf(const std::string& full_key) const {
+  // The last matching override wins, as it is the one applied last.
+  for (auto it = shared_->origins.rbegin(); it != shared_->origins.rend(); ++it) {
+    const std::string& k = it->first;
+    if (full_key == k || full_key.rfind(k + ".", 0) == 0) return it->second;
+  }
+  return shared_->file;
+}
+
 void YamlReader::fail(const std::string& key, const std::string& message) {
   if (!shared_->error.empty()) return;
-  shared_->error = shared_->file + ": " + fullKey(key) + ": " + message;
+  shared_->error = originOf(fullKey(key)) + ": " + fullKey(key) + ": " + message;
 }
 
 YamlReader YamlReader::child(const std::string& key) {
@@ -121,9 +134,41 @@ void YamlReader::number(const std::string& key, double* out, double min, double 
     return;
   }
   if (!std::isfinite(d)) return fail(key, "must be a finite number");
-  if (d < min) return fail(key, "must be >= " + std::to_string(min));
-  if (d > max) return fail(key, "must be <= " + std::to_string(max));
+  if (d < min) return fail(key, "must be >= " + formatLimit(min));
+  if (d > max) return fail(key, "must be <= " + formatLimit(max));
   *out = d;
+}
+
+void YamlReader::number(const std::string& key, double* out, const Range& range) {
+  double d = *out;
+  const std::string before = shared_->error;
+  number(key, &d);
+  if (shared_->error != before || !has(key)) return;
+  if (!range.contains(d)) return fail(key, range.describe());
+  *out = d;
+}
+
+void YamlReader::integer(const std::string& key, int* out, const IntRange& range) {
+  if (!has(key)) return;
+  shared_->used.insert(fullKey(key));
+  long long i = 0;
+  try {
+    i = node_[key].as<long long>();
+  } catch (const YAML::Exception&) {
+    return fail(key, "expected a whole number");
+  }
+  if (!range.contains(i)) return fail(key, range.describe());
+  *out = static_cast<int>(i);
+}
+
+void YamlReader::vector3(const std::string& key, Eigen::Vector3d* out, const Range& range) {
+  Eigen::Vector3d v = *out;
+  const std::string before = shared_->error;
+  vector3(key, &v);
+  if (shared_->error != before || !has(key)) return;
+  for (int i = 0; i < 3; ++i)
+    if (!range.contains(v[i])) return fail(key, "each element " + range.describe());
+  *out = v;
 }
 
 void YamlReader::integer(const std::string& key, int* out, int min, int max) {
@@ -193,7 +238,7 @@ void YamlReader::finish() {
       const std::string k = kv.first.as<std::string>();
       const std::string full = path.empty() ? k : path + "." + k;
       if (!shared_->used.count(full)) {
-        shared_->error = shared_->file + ": " + full + ": unknown key";
+        shared_->error = originOf(full) + ": " + full + ": unknown key";
         return;
       }
     }

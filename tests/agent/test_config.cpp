@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -74,6 +75,83 @@ TEST(AgentConfig, MissingCameraOrPatternFileNamed) {
   auto pat = loadAgentConfig("", {"pattern.file=/nonexistent/p.yaml"});
   ASSERT_FALSE(pat.ok());
   EXPECT_NE(pat.error().find("/nonexistent/p.yaml"), std::string::npos);
+}
+
+// Values just outside each end of a range that has one.
+std::vector<double> outsideValues(const ConfigKeyRange& k) {
+  std::vector<double> v;
+  const Range& r = k.range;
+  if (std::isfinite(r.lo)) v.push_back(r.lo_open ? r.lo : r.lo - 1.0);
+  if (std::isfinite(r.hi)) v.push_back(r.hi_open ? r.hi : r.hi + 1.0);
+  return v;
+}
+
+TEST(AgentConfig, EveryOutOfRangeKeyIsNamedAndBlamesTheCommandLine) {
+  const auto keys = configRanges();
+  ASSERT_GT(keys.size(), 100u);
+  int checked = 0;
+  for (const auto& k : keys) {
+    for (double x : outsideValues(k)) {
+      const std::string value = formatLimit(x);
+      const std::string assignment =
+          k.key + "=" + (k.vector ? "[" + value + ", " + value + ", " + value + "]" : value);
+      auto c = loadAgentConfig("", {assignment});
+      ASSERT_FALSE(c.ok()) << assignment << " was accepted";
+      const std::string expected = "--set " + assignment + ": " + k.key + ": " +
+                                   (k.vector ? "each element " : "") + k.range.describe();
+      EXPECT_EQ(c.error(), expected);
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 100);
+}
+
+TEST(AgentConfig, InRangeEndsOfEveryRangeAreNotRefusedByTheReader) {
+  // Closed ends are accepted by the range itself; only cross-field rules may refuse them.
+  for (const auto& k : configRanges()) {
+    const Range& r = k.range;
+    if (std::isfinite(r.lo) && !r.lo_open) {
+      EXPECT_TRUE(r.contains(r.lo)) << k.key;
+    }
+    if (std::isfinite(r.hi) && !r.hi_open) {
+      EXPECT_TRUE(r.contains(r.hi)) << k.key;
+    }
+  }
+}
+
+TEST(AgentConfig, ErrorsBlameWhereTheValueCameFrom) {
+  // A cross-field rule (validate()) on a value from the command line.
+  auto dt = loadAgentConfig("", {"flight.max_dt_s=0.001"});
+  ASSERT_FALSE(dt.ok());
+  EXPECT_EQ(dt.error(), "--set flight.max_dt_s=0.001: flight.max_dt_s: must be >= nominal_dt_s");
+  auto listen = loadAgentConfig("", {"link.listen=nohost"}, {"--listen nohost"});
+  ASSERT_FALSE(listen.ok());
+  EXPECT_EQ(listen.error(), "--listen nohost: link.listen: expected HOST:PORT, not 'nohost'");
+  // The same value from a file names the file.
+  const auto f = writeTemp("grid.yaml", "estimator:\n  detector:\n    grid_step_px: 0\n");
+  auto file = loadAgentConfig(f);
+  ASSERT_FALSE(file.ok());
+  EXPECT_EQ(file.error(), f + ": estimator.detector.grid_step_px: must be in 1..64");
+  // Limits print as the shortest round-trip number.
+  auto kp = loadAgentConfig("", {"control.roll.kp=-1"});
+  ASSERT_FALSE(kp.ok());
+  EXPECT_EQ(kp.error(), "--set control.roll.kp=-1: control.roll.kp: must be >= 0");
+}
+
+TEST(AgentConfig, ValidateNamesTheFullKeyOfTheSameRanges) {
+  AgentConfig c;
+  c.estimator.detector.rht_iterations = 20000;
+  ASSERT_TRUE(c.validate());
+  EXPECT_EQ(*c.validate(), "estimator.detector.rht_iterations: must be in 1..10000");
+  c = AgentConfig{};
+  c.sim.vehicle.mass_kg = 0;
+  EXPECT_EQ(*c.validate(), "sim.vehicle.mass_kg: must be > 0");
+  c = AgentConfig{};
+  c.estimator.mount.tilt_up_rad = 2;
+  EXPECT_EQ(c.validate()->rfind("mount.tilt_up_rad: must be in (", 0), 0u) << *c.validate();
+  c = AgentConfig{};
+  c.sim.render.ball_bgr.x() = 2;
+  EXPECT_EQ(*c.validate(), "sim.render.ball_bgr: each element must be in [0, 1]");
 }
 
 }  // namespace

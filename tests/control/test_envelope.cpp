@@ -80,15 +80,15 @@ TEST(EnvelopeConfig, DefaultsValidateAndErrorsNameTheKey) {
   EnvelopeConfig c;
   c.margin_px = -1;
   ASSERT_TRUE(c.validate());
-  EXPECT_EQ(*c.validate(), "flight.envelope.margin_px: must be >= 0");
+  EXPECT_EQ(*c.validate(), "margin_px: must be in [0, 1000]");
   c = {};
   c.tilt_margin_rad = std::numeric_limits<double>::quiet_NaN();
   ASSERT_TRUE(c.validate());
-  EXPECT_NE(c.validate()->find("flight.envelope.tilt_margin_rad"), std::string::npos);
+  EXPECT_NE(c.validate()->find("tilt_margin_rad"), std::string::npos);
   c = {};
   c.path_step_m = 0;
   ASSERT_TRUE(c.validate());
-  EXPECT_NE(c.validate()->find("flight.envelope.path_step_m"), std::string::npos);
+  EXPECT_NE(c.validate()->find("path_step_m"), std::string::npos);
 }
 
 TEST(EnvelopeConfig, SlewRatesDefaultToTheFlightManagersRates) {

@@ -78,7 +78,7 @@ TEST(FlightManagerConfig, DefaultsValidateAndErrorsNameTheKey) {
   FlightManagerConfig c;
   c.link_timeout_s = 0;
   ASSERT_TRUE(c.validate());
-  EXPECT_NE(c.validate()->find("flight.link_timeout_s"), std::string::npos);
+  EXPECT_NE(c.validate()->find("link_timeout_s: must be > 0"), std::string::npos);
 }
 
 TEST(FlightManager, TakesOffHoversInWindAndLandsPrecisely) {

@@ -17,11 +17,11 @@ TEST(PositionControllerConfig, DefaultsValidateAndErrorsNameTheKey) {
   PositionControllerConfig c;
   c.pitch.kd = -1;
   ASSERT_TRUE(c.validate());
-  EXPECT_NE(c.validate()->find("control.pitch.kd"), std::string::npos);
+  EXPECT_NE(c.validate()->find("pitch.kd: must be >= 0"), std::string::npos);
   c = PositionControllerConfig{};
   c.thrust_max_n = 3.0;  // below the hover thrust
   ASSERT_TRUE(c.validate());
-  EXPECT_NE(c.validate()->find("control.thrust_max"), std::string::npos);
+  EXPECT_NE(c.validate()->find("thrust_max_n"), std::string::npos);
 }
 
 // The sign test the whole loop depends on: a position error ahead, to the left, or above

@@ -66,19 +66,20 @@ TEST(DetectorConfig, DefaultsAreValidAndErrorsNameTheKey) {
   DetectorConfig c;
   c.grid_step_px = 0;
   ASSERT_TRUE(c.validate().has_value());
-  EXPECT_NE(c.validate()->find("detector.grid_step"), std::string::npos);
+  EXPECT_NE(c.validate()->find("grid_step_px: must be in 1..64"), std::string::npos);
   c = DetectorConfig{};
   c.colour.min_saturation = 1.5;
-  EXPECT_NE(c.validate()->find("detector.colour.min_saturation"), std::string::npos);
+  EXPECT_NE(c.validate()->find("colour.min_saturation: must be in [0, 1]"), std::string::npos);
   c = DetectorConfig{};
   c.colour.hue_max_deg = c.colour.hue_min_deg;
   EXPECT_NE(c.validate()->find("hue_max_deg"), std::string::npos);
   c = DetectorConfig{};
   c.max_region_pixels = 1;
-  EXPECT_NE(c.validate()->find("detector.max_region_pixels"), std::string::npos);
+  EXPECT_NE(c.validate()->find("max_region_pixels: must be >= min_region_pixels"),
+            std::string::npos);
   c = DetectorConfig{};
   c.min_circle_support = -0.1;
-  EXPECT_NE(c.validate()->find("detector.min_circle_support"), std::string::npos);
+  EXPECT_NE(c.validate()->find("min_circle_support"), std::string::npos);
 }
 
 TEST(ColourTable, ClassifiesKnownColours) {

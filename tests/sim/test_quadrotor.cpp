@@ -25,11 +25,11 @@ TEST(QuadrotorParams, DefaultsValidateAndErrorsNameTheKey) {
   QuadrotorParams p;
   p.mass_kg = 0;
   ASSERT_TRUE(p.validate());
-  EXPECT_NE(p.validate()->find("sim.vehicle.mass"), std::string::npos);
+  EXPECT_NE(p.validate()->find("mass_kg: must be > 0"), std::string::npos);
   p = QuadrotorParams{};
   p.integration_rate_hz = 100;
   ASSERT_TRUE(p.validate());
-  EXPECT_NE(p.validate()->find("sim.vehicle.integration_rate"), std::string::npos);
+  EXPECT_NE(p.validate()->find("integration_rate_hz: must be >= 500"), std::string::npos);
 }
 
 TEST(Quadrotor, FreeFallMatchesGravityAfterTheMotorsSpinDown) {

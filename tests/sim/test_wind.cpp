@@ -13,11 +13,12 @@ TEST(WindParams, DefaultsValidateAndErrorsNameTheKey) {
   WindParams w;
   w.turbulence_tau_s = 0;
   ASSERT_TRUE(w.validate());
-  EXPECT_NE(w.validate()->find("sim.wind.turbulence_tau_s"), std::string::npos);
+  EXPECT_NE(w.validate()->find("turbulence_tau_s: must be > 0"), std::string::npos);
   w = WindParams{};
   w.gust_max_duration_s = 0.5;
   ASSERT_TRUE(w.validate());
-  EXPECT_NE(w.validate()->find("sim.wind.gust_max_duration_s"), std::string::npos);
+  EXPECT_NE(w.validate()->find("gust_max_duration_s: must be >= gust_min_duration_s"),
+            std::string::npos);
 }
 
 TEST(Wind, TurbulenceHasTheConfiguredSigmaAndCorrelationTime) {

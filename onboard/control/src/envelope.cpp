@@ -1,4 +1,5 @@
 #include "pingpose/control/envelope.hpp"
+#include "pingpose/control/control_fields.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -60,23 +61,7 @@ const char* lead(double margin_px) {
 }  // namespace
 
 std::optional<std::string> EnvelopeConfig::validate() const {
-  if (!(std::isfinite(margin_px) && margin_px >= 0))
-    return std::string("flight.envelope.margin_px: must be >= 0");
-  if (!(std::isfinite(tilt_margin_rad) && tilt_margin_rad >= 0 && tilt_margin_rad <= 0.5))
-    return std::string("flight.envelope.tilt_margin_rad: must be within [0, 0.5]");
-  if (!(std::isfinite(move_tilt_rad) && move_tilt_rad >= 0 && move_tilt_rad <= 0.5))
-    return std::string("flight.envelope.move_tilt_rad: must be within [0, 0.5]");
-  if (!(std::isfinite(max_distance_m) && max_distance_m > 0))
-    return std::string("flight.envelope.max_distance_m: must be > 0");
-  if (!(std::isfinite(position_tolerance_m) && position_tolerance_m >= 0 &&
-        position_tolerance_m <= 1))
-    return std::string("flight.envelope.position_tolerance_m: must be within [0, 1]");
-  if (!(std::isfinite(vertical_tolerance_m) && vertical_tolerance_m >= 0 &&
-        vertical_tolerance_m <= 1))
-    return std::string("flight.envelope.vertical_tolerance_m: must be within [0, 1]");
-  if (!(std::isfinite(path_step_m) && path_step_m >= 0.005 && path_step_m <= 1.0))
-    return std::string("flight.envelope.path_step_m: must be within [0.005, 1]");
-  return std::nullopt;
+  return checkRanges(*this);
 }
 
 VisibilityEnvelope::VisibilityEnvelope(const CameraModel& camera, const CameraMount& mount,
@@ -85,11 +70,11 @@ VisibilityEnvelope::VisibilityEnvelope(const CameraModel& camera, const CameraMo
                                        const Eigen::AlignedBox3d& suggestion_box_world_m)
     : camera_(camera), config_(config), box_(suggestion_box_world_m) {
   if (auto e = config.validate())
-    invalid_ = *e;
+    invalid_ = "flight.envelope." + *e;
   else if (auto e2 = camera.validate())
     invalid_ = "camera: " + *e2;
   else if (auto e3 = mount.validate())
-    invalid_ = *e3;
+    invalid_ = "mount." + *e3;
   else if (!(std::isfinite(pattern.ball_diameter_m) && pattern.ball_diameter_m > 0))
     invalid_ = std::string("pattern.ball_diameter: must be > 0");
   else if (!placement.origin_world_m.allFinite())

@@ -1,4 +1,5 @@
 #include "pingpose/control/flight_manager.hpp"
+#include "pingpose/control/control_fields.hpp"
 
 #include <algorithm>
 #include <cassert>
@@ -10,13 +11,6 @@
 namespace pingpose {
 
 namespace {
-
-bool positive(double x) {
-  return std::isfinite(x) && x > 0;
-}
-bool nonNegative(double x) {
-  return std::isfinite(x) && x >= 0;
-}
 
 CommandResult accept(std::string reason) {
   return {true, std::move(reason)};
@@ -69,47 +63,12 @@ const char* toString(ControlMode m) {
 }
 
 std::optional<std::string> FlightManagerConfig::validate() const {
-  auto bad = [](const char* msg) { return std::optional<std::string>(msg); };
-  if (!(nonNegative(min_confidence) && min_confidence <= 1))
-    return bad("flight.min_confidence: must be in [0, 1]");
-  if (!positive(pose_timeout_s)) return bad("flight.pose_timeout_s: must be > 0");
-  if (!positive(failsafe_descent_speed_m_s))
-    return bad("flight.failsafe_descent_speed_m_s: must be > 0");
-  if (!nonNegative(failsafe_descent_gain_1_s))
-    return bad("flight.failsafe_descent_gain_1_s: must be >= 0");
-  if (!(nonNegative(pose_coast_s) && pose_coast_s <= pose_timeout_s))
-    return bad("flight.pose_coast_s: must be in [0, pose_timeout_s]");
-  if (!nonNegative(pose_recover_s)) return bad("flight.pose_recover_s: must be >= 0");
-  if (!positive(link_timeout_s)) return bad("flight.link_timeout_s: must be > 0");
-  if (!nonNegative(link_hold_s)) return bad("flight.link_hold_s: must be >= 0");
-  if (!positive(takeoff_rate_m_s)) return bad("flight.takeoff_rate_m_s: must be > 0");
-  if (!positive(landing_rate_m_s)) return bad("flight.landing_rate_m_s: must be > 0");
-  if (!positive(setpoint_speed_xy_m_s)) return bad("flight.setpoint_speed_xy_m_s: must be > 0");
-  if (!positive(setpoint_yaw_rate_rad_s)) return bad("flight.setpoint_yaw_rate_rad_s: must be > 0");
-  if (!positive(takeoff_tolerance_m)) return bad("flight.takeoff_tolerance_m: must be > 0");
-  if (!positive(takeoff_timeout_s)) return bad("flight.takeoff_timeout_s: must be > 0");
-  if (!positive(airborne_height_m)) return bad("flight.airborne_height_m: must be > 0");
-  if (!positive(min_takeoff_height_m)) return bad("flight.min_takeoff_height_m: must be > 0");
-  if (!(std::isfinite(max_height_m) && max_height_m > min_takeoff_height_m))
-    return bad("flight.max_height_m: must exceed min_takeoff_height_m");
-  if (!nonNegative(idle_thrust_n)) return bad("flight.idle_thrust_n: must be >= 0");
-  if (!nonNegative(landing_push_below_m)) return bad("flight.landing_push_below_m: must be >= 0");
-  if (!positive(touchdown_height_margin_m))
-    return bad("flight.touchdown_height_margin_m: must be > 0");
-  if (!positive(touchdown_speed_m_s)) return bad("flight.touchdown_speed_m_s: must be > 0");
-  if (!nonNegative(touchdown_time_s)) return bad("flight.touchdown_time_s: must be >= 0");
-  if (!positive(velocity_filter_hz)) return bad("flight.velocity_filter_hz: must be > 0");
-  if (!positive(failsafe_touchdown_speed_m_s))
-    return bad("flight.failsafe_touchdown_speed_m_s: must be > 0");
-  if (!positive(failsafe_min_descent_accel_m_s2))
-    return bad("flight.failsafe_min_descent_accel_m_s2: must be > 0");
-  if (!positive(trim_filter_tau_s)) return bad("flight.trim_filter_tau_s: must be > 0");
-  if (!(std::isfinite(failsafe_time_margin) && failsafe_time_margin >= 1.0))
-    return bad("flight.failsafe_time_margin: must be >= 1");
-  if (!positive(failsafe_max_descent_s)) return bad("flight.failsafe_max_descent_s: must be > 0");
-  if (!positive(nominal_dt_s)) return bad("flight.nominal_dt_s: must be > 0");
-  if (!(std::isfinite(max_dt_s) && max_dt_s >= nominal_dt_s))
-    return bad("flight.max_dt_s: must be >= nominal_dt_s");
+  if (auto e = checkRanges(*this)) return e;
+  if (!(pose_coast_s <= pose_timeout_s))
+    return std::string("pose_coast_s: must be <= pose_timeout_s");
+  if (!(max_height_m > min_takeoff_height_m))
+    return std::string("max_height_m: must exceed min_takeoff_height_m");
+  if (!(max_dt_s >= nominal_dt_s)) return std::string("max_dt_s: must be >= nominal_dt_s");
   return std::nullopt;
 }
 

@@ -1,4 +1,5 @@
 #include "pingpose/control/pid.hpp"
+#include "pingpose/control/control_fields.hpp"
 
 #include <algorithm>
 #include <cassert>
@@ -9,18 +10,9 @@
 namespace pingpose {
 
 std::optional<std::string> PidGains::validate(const std::string& prefix) const {
-  auto bad = [&](const char* key, const char* what) {
-    return std::optional<std::string>(prefix + "." + key + ": " + what);
-  };
-  if (!(std::isfinite(kp) && kp >= 0)) return bad("kp", "must be finite and >= 0");
-  if (!(std::isfinite(ki) && ki >= 0)) return bad("ki", "must be finite and >= 0");
-  if (!(std::isfinite(kd) && kd >= 0)) return bad("kd", "must be finite and >= 0");
-  if (std::isnan(integral_limit) || integral_limit < 0)
-    return bad("integral_limit", "must be >= 0");
+  if (auto e = checkRanges(*this)) return prefix + "." + *e;
   if (std::isnan(output_min) || std::isnan(output_max) || !(output_min < output_max))
-    return bad("output_min", "must be below output_max");
-  if (!(std::isfinite(derivative_cutoff_hz) && derivative_cutoff_hz >= 0))
-    return bad("derivative_cutoff_hz", "must be finite and >= 0 (0 = no filter)");
+    return prefix + ".output_min: must be below output_max";
   return std::nullopt;
 }
 

@@ -1,4 +1,5 @@
 #include "pingpose/control/position_controller.hpp"
+#include "pingpose/control/control_fields.hpp"
 
 #include <algorithm>
 #include <cassert>
@@ -8,30 +9,16 @@
 
 namespace pingpose {
 
-namespace {
-bool positive(double x) {
-  return std::isfinite(x) && x > 0;
-}
-}  // namespace
-
 std::optional<std::string> PositionControllerConfig::validate() const {
-  if (auto e = roll.validate("control.roll")) return e;
-  if (auto e = pitch.validate("control.pitch")) return e;
-  if (auto e = yaw.validate("control.yaw")) return e;
-  if (auto e = thrust.validate("control.thrust")) return e;
-  if (!positive(mass_kg)) return std::string("control.mass: must be > 0");
-  if (!positive(gravity_m_s2)) return std::string("control.gravity: must be > 0");
-  if (!(positive(max_tilt_rad) && max_tilt_rad < 1.2))
-    return std::string("control.max_tilt: must be in (0, 1.2) rad");
-  if (!positive(max_yaw_rate_rad_s)) return std::string("control.max_yaw_rate: must be > 0");
-  if (!(std::isfinite(thrust_min_n) && thrust_min_n >= 0))
-    return std::string("control.thrust_min: must be >= 0");
-  if (!(std::isfinite(thrust_max_n) && thrust_max_n > hoverThrust_n()))
-    return std::string("control.thrust_max: must exceed the hover thrust mass * gravity");
+  if (auto e = roll.validate("roll")) return e;
+  if (auto e = pitch.validate("pitch")) return e;
+  if (auto e = yaw.validate("yaw")) return e;
+  if (auto e = thrust.validate("thrust")) return e;
+  if (auto e = checkRanges(*this)) return e;
+  if (!(thrust_max_n > hoverThrust_n()))
+    return std::string("thrust_max_n: must exceed the hover thrust mass_kg * gravity_m_s2");
   if (!(thrust_min_n < hoverThrust_n()))
-    return std::string("control.thrust_min: must be below the hover thrust mass * gravity");
-  if (!(positive(min_tilt_compensation_cos) && min_tilt_compensation_cos <= 1.0))
-    return std::string("control.min_tilt_compensation_cos: must be in (0, 1]");
+    return std::string("thrust_min_n: must be below the hover thrust mass_kg * gravity_m_s2");
   return std::nullopt;
 }
 

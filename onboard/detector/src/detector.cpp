@@ -2,6 +2,7 @@
 // scan.hpp / scan.cpp / scan_simd.cpp, regions.hpp / regions.cpp, subpixel_edges.hpp /
 // subpixel_edges.cpp and circle_fit.hpp / circle_fit.cpp (see README.md).
 #include "pingpose/detector/detector.hpp"
+#include "pingpose/detector/detector_fields.hpp"
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -20,43 +21,17 @@ using detector_detail::ColourSampler;
 using detector_detail::RowTriple;
 
 std::optional<std::string> ColourThresholds::validate() const {
-  if (!std::isfinite(hue_min_deg) || !std::isfinite(hue_max_deg) || hue_min_deg < -180.0 ||
-      hue_max_deg > 360.0)
-    return std::string("detector.colour.hue_min_deg/hue_max_deg must lie in -180..360");
+  if (auto e = checkRanges(*this)) return e;
   if (!(hue_max_deg > hue_min_deg) || hue_max_deg - hue_min_deg > 360.0)
-    return std::string("detector.colour.hue_max_deg must exceed hue_min_deg by at most 360");
-  if (!(min_saturation >= 0.0 && min_saturation <= 1.0))
-    return std::string("detector.colour.min_saturation must lie in 0..1");
-  if (!(min_value >= 0.0 && min_value <= 1.0))
-    return std::string("detector.colour.min_value must lie in 0..1");
+    return std::string("hue_max_deg: must exceed hue_min_deg by at most 360");
   return std::nullopt;
 }
 
 std::optional<std::string> DetectorConfig::validate() const {
-  if (grid_step_px < 1 || grid_step_px > 64)
-    return std::string("detector.grid_step must be in 1..64");
-  if (auto e = colour.validate()) return e;
-  if (min_region_pixels < 1) return std::string("detector.min_region_pixels must be >= 1");
+  if (auto e = checkRanges(*this)) return e;
+  if (auto e = colour.validate()) return "colour." + *e;
   if (max_region_pixels < min_region_pixels)
-    return std::string("detector.max_region_pixels must be >= detector.min_region_pixels");
-  if (min_bbox_px < 1) return std::string("detector.min_bbox_px must be >= 1");
-  if (!(max_aspect_ratio >= 1.0)) return std::string("detector.max_aspect_ratio must be >= 1");
-  if (rht_iterations < 1 || rht_iterations > 10000)
-    return std::string("detector.rht_iterations must be in 1..10000");
-  if (!(rht_tolerance_px > 0.0 && rht_tolerance_px < 100.0))
-    return std::string("detector.rht_tolerance_px must be in (0, 100)");
-  if (!(rht_relative_tolerance >= 0.0 && rht_relative_tolerance < 1.0))
-    return std::string("detector.rht_relative_tolerance must be in [0, 1)");
-  if (!(min_circle_support >= 0.0 && min_circle_support <= 1.0))
-    return std::string("detector.min_circle_support must lie in 0..1");
-  if (!(min_disc_area_ratio >= 0.0 && min_disc_area_ratio <= 1.0))
-    return std::string("detector.min_disc_area_ratio must lie in 0..1");
-  if (!(max_disc_area_ratio >= 1.0 && max_disc_area_ratio <= 100.0))
-    return std::string("detector.max_disc_area_ratio must lie in 1..100");
-  if (!(max_bbox_fill > 0.0 && max_bbox_fill <= 1.0))
-    return std::string("detector.max_bbox_fill must lie in (0, 1]");
-  if (max_regions < 4 || max_regions > 100000)
-    return std::string("detector.max_regions must be in 4..100000");
+    return std::string("max_region_pixels: must be >= min_region_pixels");
   return std::nullopt;
 }
 
@@ -65,7 +40,8 @@ MarkerDetector::MarkerDetector(const DetectorConfig& config, const CameraModel& 
   // Clamp an invalid config to something that cannot break the loops below.
   config_.grid_step_px = std::clamp(config_.grid_step_px, 1, 64);
   config_.rht_iterations = std::clamp(config_.rht_iterations, 1, 10000);
-  config_.max_regions = std::clamp(config_.max_regions, 4, 100000);
+  config_.max_regions = static_cast<int>(
+      std::clamp<long long>(config_.max_regions, kMaxRegionsRange.lo, kMaxRegionsRange.hi));
   if (!(config_.rht_tolerance_px > 0.0)) config_.rht_tolerance_px = 1.0;
   config_.min_bbox_px = std::max(1, config_.min_bbox_px);
   regions_.resize(static_cast<std::size_t>(config_.max_regions));

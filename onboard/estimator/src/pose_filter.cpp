@@ -1,4 +1,5 @@
 #include "pingpose/estimator/pose_filter.hpp"
+#include "pingpose/estimator/estimator_fields.hpp"
 
 #include <cmath>
 
@@ -7,16 +8,7 @@
 namespace pingpose {
 
 std::optional<std::string> PoseFilterConfig::validate() const {
-  auto positive = [](double v) { return std::isfinite(v) && v > 0; };
-  if (!positive(accel_noise_m_s2)) return std::string("filter.accel_noise_m_s2: must be > 0");
-  if (!positive(yaw_accel_noise_rad_s2))
-    return std::string("filter.yaw_accel_noise_rad_s2: must be > 0");
-  if (!positive(position_noise_m)) return std::string("filter.position_noise_m: must be > 0");
-  if (!positive(yaw_noise_rad)) return std::string("filter.yaw_noise_rad: must be > 0");
-  if (!positive(gate_sigma)) return std::string("filter.gate_sigma: must be > 0");
-  if (max_refused < 0) return std::string("filter.max_refused: must be >= 0");
-  if (!positive(max_gap_s)) return std::string("filter.max_gap_s: must be > 0");
-  return std::nullopt;
+  return checkRanges(*this);
 }
 
 PoseFilter::PoseFilter(const PoseFilterConfig& config) : config_(config) {}

@@ -1,4 +1,5 @@
 #include "pingpose/pose/pose_solver.hpp"
+#include "pingpose/pose/pose_fields.hpp"
 
 #include <cassert>
 #include <cmath>
@@ -99,13 +100,7 @@ double scaledSquaredDistanceFromLine(const Eigen::Vector2d& p, const Eigen::Vect
 }  // namespace
 
 std::optional<std::string> PoseConfig::validate() const {
-  if (!(std::isfinite(sigma_px) && sigma_px > 0))
-    return std::string("pose.sigma_px: must be positive and finite");
-  if (refine_iterations < 0 || refine_iterations > 100)
-    return std::string("pose.refine_iterations: must be in 0..100");
-  if (!(std::isfinite(reassign_above_px) && reassign_above_px >= 0))
-    return std::string("pose.reassign_above_px: must be >= 0 and finite");
-  return std::nullopt;
+  return checkRanges(*this);
 }
 
 struct PoseSolver::Candidate {

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "pingpose/common/config_range.hpp"
 #include "pingpose/common/result.hpp"
 
 namespace pingpose {
@@ -45,6 +46,10 @@ class YamlReader {
 
   void number(const std::string& key, double* out, double min = -1e300, double max = 1e300);
   void integer(const std::string& key, int* out, int min, int max);
+  void number(const std::string& key, double* out, const Range& range);
+  void integer(const std::string& key, int* out, const IntRange& range);
+  // Each element in `range`.
+  void vector3(const std::string& key, Eigen::Vector3d* out, const Range& range);
   void unsignedInteger(const std::string& key, std::uint64_t* out);
   void boolean(const std::string& key, bool* out);
   void text(const std::string& key, std::string* out);
@@ -69,6 +74,11 @@ class YamlReader {
   }
   // Records an error for a key of this map (e.g. from a validate() message).
   void fail(const std::string& key, const std::string& message);
+  // Errors about `key` (a full dotted key) or anything under it name `origin` instead of the
+  // file, e.g. "--set control.roll.kp=-1" for a value that came from the command line.
+  void setOrigin(const std::string& key, const std::string& origin);
+  // The origin setOrigin() gave for a full dotted key (or a section holding it), else the file.
+  std::string originOf(const std::string& full_key) const;
   // Checks every reader made from the root for keys nobody read.
   void finish();
 
@@ -80,8 +90,9 @@ class YamlReader {
   struct Shared {
     std::string file;
     std::string error;
-    std::vector<std::pair<YAML::Node, std::string>> maps;  // every map visited, with its path
-    std::set<std::string> used;                            // full key paths read
+    std::vector<std::pair<YAML::Node, std::string>> maps;      // every map visited, with its path
+    std::set<std::string> used;                                // full key paths read
+    std::vector<std::pair<std::string, std::string>> origins;  // (full key, origin)
   };
   YamlReader(const YAML::Node& node, std::string key_path, std::shared_ptr<Shared> shared);
   YAML::Node node_;

@@ -50,6 +50,11 @@ int main(int argc, char** argv) {
   using namespace pingpose::agent;
   std::string config_path = defaultConfigPath(), scenario, report_path;
   std::vector<std::string> overrides;
+  std::vector<std::string> origins;  // the option each override came from, for errors
+  auto add = [&](std::string assignment, std::string origin) {
+    overrides.push_back(std::move(assignment));
+    origins.push_back(std::move(origin));
+  };
   ScenarioOptions options;
   bool flights_given = false, hover_given = false, dump = false, no_link = false, no_log = false;
   std::string log_path;
@@ -80,16 +85,19 @@ int main(int argc, char** argv) {
     } else if (a == "--config") {
       config_path = value("a file");
     } else if (a == "--set") {
-      overrides.push_back(value("KEY=VALUE"));
+      const std::string kv = value("KEY=VALUE");
+      add(kv, "--set " + kv);
     } else if (a == "--sim") {
-      overrides.push_back("camera.source=sim");
-      overrides.push_back("vehicle=sim");
+      add("camera.source=sim", "--sim");
+      add("vehicle=sim", "--sim");
     } else if (a == "--fast") {
       realtime = false;
     } else if (a == "--listen") {
-      overrides.push_back("link.listen=" + value("HOST:PORT"));
+      const std::string address = value("HOST:PORT");
+      add("link.listen=" + address, "--listen " + address);
     } else if (a == "--key") {
-      overrides.push_back("link.key_file=" + value("a file"));
+      const std::string key = value("a file");
+      add("link.key_file=" + key, "--key " + key);
     } else if (a == "--no-link") {
       no_link = true;
     } else if (a == "--log") {
@@ -120,8 +128,9 @@ int main(int argc, char** argv) {
     }
   }
   const bool run_realtime = realtime.value_or(scenario.empty());
-  overrides.push_back(std::string("agent.clock=") + (run_realtime ? "realtime" : "lockstep"));
-  auto config = loadAgentConfig(config_path, overrides);
+  add(std::string("agent.clock=") + (run_realtime ? "realtime" : "lockstep"),
+      run_realtime ? "--realtime" : "--fast");
+  auto config = loadAgentConfig(config_path, overrides, origins);
   if (!config) return fail(config.error());
   if (dump) {
     std::cout << dumpAgentConfig(config.value());

@@ -32,15 +32,15 @@ Result<std::unique_ptr<LinkServer>> LinkServer::start(const AgentConfig& config,
   using R = Result<std::unique_ptr<LinkServer>>;
   const LinkOptions& options = config.link;
   if (auto e = options.validate()) return R::failure(*e);
-  const auto hp = parseHostPort(options.listen);
+  const auto hp = parseListenAddress(options.listen);
   const std::string key_path =
       options.key_file.empty() ? protocol::defaultKeyPath() : options.key_file;
   auto key = protocol::loadOrCreateKeyFile(key_path);
   if (!key) return R::failure(key.error());
   std::unique_ptr<LinkServer> s(new LinkServer(config, agent, clock, telemetry));
   protocol::AgentLinkConfig lc;
-  lc.listen_host = hp->first;
-  lc.listen_port = hp->second;
+  lc.listen_host = hp->host;
+  lc.listen_port = hp->port;
   lc.bounds = config.commandBounds();
   // One take-off and set-point height range on the link and in the flight manager.
   const FlightManagerConfig& fc = agent->config().flight;
@@ -122,13 +122,14 @@ protocol::Ack LinkServer::execute(const protocol::Command& command,
             g.output_max = c.output_max;
             g.integral_limit = c.integral_limit;
           }
-          if (auto err = g.validate(std::string("control.") + toString(c.axis)))
+          if (auto err = g.validate(std::string("control.") + protocol::toString(c.axis)))
             return Ack::rejected(*err);
           fm.controller().setGains(axis, g);
           agent_->noteConfigChange();
           char text[160];
           std::snprintf(text, sizeof text, "gains %s set by %s:%u: kp %g ki %g kd %g",
-                        toString(c.axis), sender.address.c_str(), sender.port, g.kp, g.ki, g.kd);
+                        protocol::toString(c.axis), sender.address.c_str(), sender.port, g.kp, g.ki,
+                        g.kd);
           telemetry_->addEvent(Severity::kInfo, text);
           return Ack::accepted();
         } else if constexpr (std::is_same_v<T, GetConfigCmd>) {

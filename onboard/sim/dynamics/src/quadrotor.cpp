@@ -1,4 +1,5 @@
 #include "pingpose/sim/quadrotor.hpp"
+#include "pingpose/sim/dynamics_fields.hpp"
 
 #include <algorithm>
 #include <cassert>
@@ -7,10 +8,6 @@
 namespace pingpose::sim {
 
 namespace {
-
-bool positive(double x) {
-  return std::isfinite(x) && x > 0;
-}
 
 double yawOf(const Eigen::Quaterniond& q) {
   const Eigen::Matrix3d R = q.toRotationMatrix();
@@ -24,34 +21,7 @@ Eigen::Quaterniond levelWithYaw(double yaw_rad) {
 }  // namespace
 
 std::optional<std::string> QuadrotorParams::validate() const {
-  if (!positive(mass_kg)) return std::string("sim.vehicle.mass: must be > 0");
-  if (!inertia_kg_m2.allFinite() || (inertia_kg_m2.array() <= 0).any())
-    return std::string("sim.vehicle.inertia: all three must be > 0");
-  if (!positive(gravity_m_s2)) return std::string("sim.vehicle.gravity: must be > 0");
-  if (!positive(arm_length_m)) return std::string("sim.vehicle.arm_length: must be > 0");
-  if (!positive(yaw_torque_per_thrust_m))
-    return std::string("sim.vehicle.yaw_torque_per_thrust: must be > 0");
-  if (!(std::isfinite(thrust_to_weight) && thrust_to_weight > 1.0))
-    return std::string("sim.vehicle.thrust_to_weight: must be > 1 (else it cannot hover)");
-  if (!positive(motor_tau_up_s)) return std::string("sim.vehicle.motor_tau_up: must be > 0");
-  if (!positive(motor_tau_down_s)) return std::string("sim.vehicle.motor_tau_down: must be > 0");
-  if (!drag_body_n_s_m.allFinite() || (drag_body_n_s_m.array() < 0).any())
-    return std::string("sim.vehicle.drag: must be finite and >= 0");
-  if (!positive(attitude_kp_1_s2)) return std::string("sim.vehicle.attitude_kp: must be > 0");
-  if (!(std::isfinite(attitude_kd_1_s) && attitude_kd_1_s >= 0))
-    return std::string("sim.vehicle.attitude_kd: must be >= 0");
-  if (!positive(yaw_rate_k_1_s)) return std::string("sim.vehicle.yaw_rate_k: must be > 0");
-  if (!(positive(max_angle_command_rad) && max_angle_command_rad < 1.5))
-    return std::string("sim.vehicle.max_angle_command: must be in (0, 1.5) rad");
-  if (!(std::isfinite(gear_height_m) && gear_height_m >= 0))
-    return std::string("sim.vehicle.gear_height: must be >= 0");
-  if (!positive(crash_touchdown_speed_m_s))
-    return std::string("sim.vehicle.crash_touchdown_speed: must be > 0");
-  if (!(positive(crash_tilt_rad) && crash_tilt_rad <= 3.15))
-    return std::string("sim.vehicle.crash_tilt: must be in (0, pi] rad");
-  if (!(std::isfinite(integration_rate_hz) && integration_rate_hz >= 500.0))
-    return std::string("sim.vehicle.integration_rate: must be >= 500 Hz");
-  return std::nullopt;
+  return checkRanges(*this);
 }
 
 Eigen::Isometry3d VehicleState::T_world_body() const {

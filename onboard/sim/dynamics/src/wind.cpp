@@ -1,4 +1,5 @@
 #include "pingpose/sim/wind.hpp"
+#include "pingpose/sim/dynamics_fields.hpp"
 
 #include <cassert>
 #include <cmath>
@@ -10,19 +11,9 @@ constexpr double kTwoPi = 6.28318530717958647692;
 }
 
 std::optional<std::string> WindParams::validate() const {
-  if (!mean_world_m_s.allFinite()) return std::string("sim.wind.mean_world_m_s: not finite");
-  if (!turbulence_sigma_m_s.allFinite() || (turbulence_sigma_m_s.array() < 0).any())
-    return std::string("sim.wind.turbulence_sigma_m_s: must be finite and >= 0");
-  if (!(std::isfinite(turbulence_tau_s) && turbulence_tau_s > 0))
-    return std::string("sim.wind.turbulence_tau_s: must be > 0");
-  if (!(std::isfinite(gust_rate_hz) && gust_rate_hz >= 0))
-    return std::string("sim.wind.gust_rate_hz: must be >= 0");
-  if (!(std::isfinite(gust_max_m_s) && gust_max_m_s >= 0))
-    return std::string("sim.wind.gust_max_m_s: must be >= 0");
-  if (!(std::isfinite(gust_min_duration_s) && gust_min_duration_s > 0))
-    return std::string("sim.wind.gust_min_duration_s: must be > 0");
-  if (!(std::isfinite(gust_max_duration_s) && gust_max_duration_s >= gust_min_duration_s))
-    return std::string("sim.wind.gust_max_duration_s: must be >= gust_min_duration_s");
+  if (auto e = checkRanges(*this)) return e;
+  if (!(gust_max_duration_s >= gust_min_duration_s))
+    return std::string("gust_max_duration_s: must be >= gust_min_duration_s");
   return std::nullopt;
 }
 

@@ -1,4 +1,5 @@
 #include "pingpose/sim/renderer.hpp"
+#include "pingpose/sim/render_fields.hpp"
 
 #include <algorithm>
 #include <cassert>
@@ -118,45 +119,25 @@ void addNoise(const float* __restrict values, const float* __restrict noise, int
 }  // namespace
 
 std::optional<std::string> RenderConfig::validate() const {
-  if (!finiteIn(ball_bgr, 0.0, 1.0)) return "render.ball_bgr: each channel must be in 0..1";
-  if (!finiteIn(board_bgr, 0.0, 1.0)) return "render.board_bgr: each channel must be in 0..1";
-  if (!finiteIn(void_bgr, 0.0, 1.0)) return "render.void_bgr: each channel must be in 0..1";
-  if (!(std::isfinite(board_margin_m) && board_margin_m >= 0.0 && board_margin_m < 10.0))
-    return "render.board_margin_m must be in [0, 10) m";
-  if (!(light_dir_pattern.allFinite() && light_dir_pattern.norm() > 1e-9))
-    return "render.light_dir_pattern must be a finite non-zero vector";
-  if (!(std::isfinite(ambient) && ambient >= 0.0)) return "render.ambient must be >= 0";
-  if (!(std::isfinite(diffuse) && diffuse >= 0.0)) return "render.diffuse must be >= 0";
-  if (!(std::isfinite(exposure_scale) && exposure_scale > 0.0))
-    return "render.exposure_scale must be > 0";
-  if (!(std::isfinite(wall_distance_m) && wall_distance_m > 0.05))
-    return "render.wall_distance_m must be > 0.05 m (behind the board)";
-  if (!(std::isfinite(floor_distance_m) && floor_distance_m > 0.0))
-    return "render.floor_distance_m must be > 0 m";
+  if (auto e = checkRanges(*this)) return e;
+  if (!finiteIn(void_bgr, 0.0, 1.0)) return "void_bgr: each channel must be in [0, 1]";
+  if (!(light_dir_pattern.norm() > 1e-9)) return "light_dir_pattern: must be a non-zero vector";
   for (std::size_t i = 0; i < distractors.size(); ++i) {
     const Distractor& d = distractors[i];
-    const std::string key = "render.distractors[" + std::to_string(i) + "]";
-    if (!d.centre_pattern_m.allFinite()) return key + ".centre_pattern_m must be finite";
+    const std::string key = "distractors[" + std::to_string(i) + "]";
+    if (!d.centre_pattern_m.allFinite()) return key + ".centre_pattern_m: must be finite";
     if (!(std::isfinite(d.diameter_m) && d.diameter_m > 0.0))
-      return key + ".diameter_m must be > 0";
-    if (!finiteIn(d.bgr, 0.0, 1.0)) return key + ".bgr: each channel must be in 0..1";
+      return key + ".diameter_m: must be > 0";
+    if (!finiteIn(d.bgr, 0.0, 1.0)) return key + ".bgr: each channel must be in [0, 1]";
   }
   for (std::size_t i = 0; i < clutter_patches.size(); ++i) {
     const ClutterPatch& c = clutter_patches[i];
-    const std::string key = "render.clutter_patches[" + std::to_string(i) + "]";
-    if (!c.centre_wall_m.allFinite()) return key + ".centre_wall_m must be finite";
+    const std::string key = "clutter_patches[" + std::to_string(i) + "]";
+    if (!c.centre_wall_m.allFinite()) return key + ".centre_wall_m: must be finite";
     if (!(c.size_m.allFinite() && c.size_m.minCoeff() > 0.0))
-      return key + ".size_m must be > 0 in both directions";
-    if (!finiteIn(c.bgr, 0.0, 1.0)) return key + ".bgr: each channel must be in 0..1";
+      return key + ".size_m: must be > 0 in both directions";
+    if (!finiteIn(c.bgr, 0.0, 1.0)) return key + ".bgr: each channel must be in [0, 1]";
   }
-  if (motion_blur_samples < 1 || motion_blur_samples > 64)
-    return "render.motion_blur_samples must be in 1..64";
-  if (edge_supersampling < 1 || edge_supersampling > 8)
-    return "render.edge_supersampling must be in 1..8";
-  if (!(std::isfinite(read_noise_dn) && read_noise_dn >= 0.0))
-    return "render.read_noise_dn must be >= 0";
-  if (!(std::isfinite(shot_noise_gain_e_per_dn) && shot_noise_gain_e_per_dn > 0.0))
-    return "render.shot_noise_gain_e_per_dn must be > 0";
   return std::nullopt;
 }
 

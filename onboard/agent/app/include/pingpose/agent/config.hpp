@@ -9,6 +9,8 @@
 
 #include "pingpose/agent/core_config.hpp"
 #include "pingpose/agent/sim_config.hpp"
+#include "pingpose/common/config_range.hpp"
+#include "pingpose/common/host_port.hpp"
 #include "pingpose/common/result.hpp"
 #include "pingpose/protocol/validate.hpp"
 
@@ -27,8 +29,8 @@ struct LinkOptions {
   std::optional<std::string> validate() const;
 };
 
-// Parses "HOST:PORT" (also "[v6]:PORT"). Empty on error.
-std::optional<std::pair<std::string, std::uint16_t>> parseHostPort(const std::string& s);
+// link.listen as parsed (port 0: a free one).
+std::optional<HostPort> parseListenAddress(const std::string& listen);
 
 // The core's fields plus the application's: which vehicle and clock, the simulator, the link.
 struct AgentConfig : AgentCoreConfig {
@@ -42,16 +44,29 @@ struct AgentConfig : AgentCoreConfig {
   std::optional<std::string> validate() const;
 };
 // Reads the YAML file (empty path: built-in defaults only), applies the overrides
-// ("control.roll.kp=0.8"), loads the camera and pattern files, validates. Errors name the
-// file and the key.
+// ("control.roll.kp=0.8"), loads the camera and pattern files, validates. Errors name where
+// the value came from and the full dotted key: "config.yaml: control.roll.kp: must be >= 0",
+// or for a value from an override origins[i] (default "--set " + overrides[i]), e.g.
+// "--listen 1.2.3.4:99999: link.listen: ...".
 Result<AgentConfig> loadAgentConfig(const std::string& path,
-                                    const std::vector<std::string>& overrides = {});
+                                    const std::vector<std::string>& overrides = {},
+                                    const std::vector<std::string>& origins = {});
 
 // The configuration as YAML in the layout loadAgentConfig() reads (every key), followed by a
 // `resolved:` section with the camera model and pattern the agent loaded (ground stations
 // draw the visible region from them; loadAgentConfig() ignores the section). For get_config
 // and diagnostics.
 std::string dumpAgentConfig(const AgentConfig& config);
+
+// A numeric key of the file and the values it may take (Range::any() when unlimited).
+struct ConfigKeyRange {
+  std::string key;  // full dotted key, "estimator.detector.grid_step_px"
+  Range range;
+  bool integer = false;  // a whole number
+  bool vector = false;   // a list of 3 numbers, each in range
+};
+// Every numeric key of the file, in file order.
+std::vector<ConfigKeyRange> configRanges();
 
 // resources/config/default.yaml in the source tree.
 std::string defaultConfigPath();

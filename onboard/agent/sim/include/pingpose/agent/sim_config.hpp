@@ -5,7 +5,10 @@
 #include <optional>
 #include <string>
 
+#include "pingpose/common/config_range.hpp"
+#include "pingpose/sim/dynamics_fields.hpp"
 #include "pingpose/sim/quadrotor.hpp"
+#include "pingpose/sim/render_fields.hpp"
 #include "pingpose/sim/renderer.hpp"
 #include "pingpose/sim/wind.hpp"
 
@@ -25,8 +28,25 @@ struct SimSection {
     r.motion_blur_samples = 3;
     return r;
   }();
-  // The rules of sim.* given the camera's frame rate; names the key.
+  // The rules of sim.* given the camera's frame rate; names the full key.
   std::optional<std::string> validate(double camera_rate_hz) const;
 };
+
+// The sim section's fields with their allowed values (YAML section sim).
+template <class V>
+void visitFields(V& v, SimSection& s) {
+  v.u64("seed", s.seed);
+  v.vec3("start_position_world_m", s.start_position_world_m);
+  v.number("start_yaw_rad", s.start_yaw_rad, Range::closed(-10.0, 10.0));
+  v.integer("latency_frames", s.latency_frames, IntRange{0, 10});
+  // Also shorter than the frame period (validate()).
+  v.number("exposure_s", s.exposure_s, Range::closedOpen(0.0, 1.0));
+  auto vehicle = v.child("vehicle");
+  visitFields(vehicle, s.vehicle);
+  auto wind = v.child("wind");
+  visitFields(wind, s.wind);
+  auto render = v.child("render");
+  visitFields(render, s.render);
+}
 
 }  // namespace pingpose::agent
