@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "pingpose/common/host_port.hpp"
 #include "pingpose/common/json.hpp"
 #include "pingpose/protocol/auth.hpp"
 #include "pingpose/protocol/json.hpp"
@@ -85,19 +86,6 @@ std::optional<double> parseNumber(const std::string& s) {
   const double v = std::strtod(s.c_str(), &end);
   if (s.empty() || end != s.c_str() + s.size()) return std::nullopt;
   return v;
-}
-
-// "host:port" or "[v6]:port".
-bool parseHostPort(const std::string& s, std::string* host, std::uint16_t* port) {
-  const auto colon = s.rfind(':');
-  if (colon == std::string::npos || colon == 0) return false;
-  std::string h = s.substr(0, colon);
-  if (h.size() > 2 && h.front() == '[' && h.back() == ']') h = h.substr(1, h.size() - 2);
-  const auto p = parseNumber(s.substr(colon + 1));
-  if (!p || *p < 1 || *p > 65535 || *p != std::floor(*p)) return false;
-  *host = h;
-  *port = static_cast<std::uint16_t>(*p);
-  return true;
 }
 
 // Degrees as a person types them -> radians on the wire, wrapped to [-pi, pi].
@@ -626,7 +614,10 @@ int main(int argc, char** argv) {
     };
     if (a == "--agent") {
       auto v = next();
-      if (!v || !parseHostPort(*v, &opt.host, &opt.port)) return badArgs("--agent takes HOST:PORT");
+      const auto hp = v ? pingpose::parseHostPort(*v) : std::nullopt;
+      if (!hp) return badArgs("--agent takes HOST:PORT (port 1..65535)");
+      opt.host = hp->host;
+      opt.port = hp->port;
     } else if (a == "--key") {
       auto v = next();
       if (!v) return badArgs("--key takes a file name");

@@ -19,7 +19,7 @@ AgentConfig defaults() {
 
 TEST(ClosedLoop, ShortPaperHoverMeetsTheTargets) {
   ScenarioOptions o;
-  o.name = "paper-hover";
+  o.scenario = Scenario::kPaperHover;
   o.flights = 1;
   o.hover_s = 15.0;
   o.seed = 3;
@@ -39,7 +39,7 @@ TEST(ClosedLoop, ShortPaperHoverMeetsTheTargets) {
 
 TEST(ClosedLoop, PatternLossLandsWithoutCrash) {
   ScenarioOptions o;
-  o.name = "pattern-loss";
+  o.scenario = Scenario::kPatternLoss;
   o.flights = 1;
   o.hover_s = 10.0;
   auto r = runScenario(defaults(), o);
@@ -52,7 +52,7 @@ TEST(ClosedLoop, PatternLossLandsWithoutCrash) {
 
 TEST(ClosedLoop, LinkLossHoldsThenLands) {
   ScenarioOptions o;
-  o.name = "link-loss";
+  o.scenario = Scenario::kLinkLoss;
   o.flights = 1;
   o.hover_s = 10.0;
   auto r = runScenario(defaults(), o);
@@ -130,7 +130,7 @@ TEST(ClosedLoop, SimulatedFlightIsIndependentOfLateWakeUps) {
 
 TEST(ClosedLoop, ManualFlightEstimateErrorsAreSmall) {
   ScenarioOptions o;
-  o.name = "paper-manual";
+  o.scenario = Scenario::kPaperManual;
   o.flights = 1;
   auto r = runScenario(defaults(), o);
   ASSERT_TRUE(r.ok()) << r.error();

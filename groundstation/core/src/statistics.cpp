@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "pingpose/common/mean_std.hpp"
 #include "pingpose/common/transforms.hpp"
 
 namespace pingpose::gs {
@@ -36,7 +37,7 @@ ErrorStats computeErrorStats(const TelemetryStore& store, const ErrorStatsOption
   out.against_truth = truth;
   const auto& pose = truth ? kTruthSeries : kEstimateSeries;
   const std::size_t begin = store.lowerBound(store.lastTime() - options.window_s);
-  std::array<double, 4> sum{}, sum_sq{};
+  std::array<MeanStdAccumulator, 4> acc;
   const float hovering = static_cast<float>(protocol::FlightState::kHovering);
   for (std::size_t i = begin; i < store.size(); ++i) {
     if (options.hovering_only && store.value(Series::kFlightState, i) != hovering) continue;
@@ -55,16 +56,13 @@ ErrorStats computeErrorStats(const TelemetryStore& store, const ErrorStatsOption
     if (out.samples == 0) out.t0_s = store.time(i);
     out.t1_s = store.time(i);
     ++out.samples;
-    for (int a = 0; a < kErrorAxisCount; ++a) {
-      sum[a] += e[a];
-      sum_sq[a] += e[a] * e[a];
-    }
+    for (int a = 0; a < kErrorAxisCount; ++a) acc[a].add(e[a]);
   }
   if (out.samples == 0) return out;
-  const double n = static_cast<double>(out.samples);
   for (int a = 0; a < kErrorAxisCount; ++a) {
-    out.mean[a] = sum[a] / n;
-    out.stddev[a] = std::sqrt(std::max(0.0, sum_sq[a] / n - out.mean[a] * out.mean[a]));
+    const MeanStd m = acc[a].result();
+    out.mean[a] = m.mean;
+    out.stddev[a] = m.stddev;
   }
   return out;
 }

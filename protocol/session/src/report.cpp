@@ -6,14 +6,15 @@
 //           table caption).
 //  Table 3: |pose - setpoint| while landed after a landing: x, y (cm), yaw (deg), same source
 //           rule.
-// mean and sample standard deviation (n - 1) of the absolute errors; angle errors wrapped to
-// (-pi, pi] first.
+// mean and sample standard deviation (n - 1, common/mean_std.hpp, as the scenario report and
+// the ground station) of the absolute errors; angle errors wrapped to (-pi, pi] first.
 #include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <fstream>
 #include <vector>
 
+#include "pingpose/common/mean_std.hpp"
 #include "pingpose/session/export.hpp"
 
 namespace pingpose::session {
@@ -27,21 +28,12 @@ double wrap(double a) {
   return a <= -M_PI ? a + 2 * M_PI : a;
 }
 
+// |error| samples of one table column; n/a below one sample (mean) or two (deviation).
 struct Column {
-  std::vector<double> v;
-  void add(double x) { v.push_back(std::abs(x)); }
-  double mean() const {
-    double s = 0;
-    for (double x : v) s += x;
-    return v.empty() ? NAN : s / static_cast<double>(v.size());
-  }
-  double stddev() const {
-    if (v.size() < 2) return NAN;
-    const double m = mean();
-    double s = 0;
-    for (double x : v) s += (x - m) * (x - m);
-    return std::sqrt(s / static_cast<double>(v.size() - 1));
-  }
+  MeanStdAccumulator acc;
+  void add(double x) { acc.add(std::abs(x)); }
+  double mean() const { return acc.count() > 0 ? acc.result().mean : NAN; }
+  double stddev() const { return acc.count() > 1 ? acc.result().stddev : NAN; }
 };
 
 std::string fmt(double v) {
@@ -134,10 +126,10 @@ std::string makeReport(const SessionReader& session, const std::string& title) {
       for (int i = 0; i < 3; ++i) c[3 + i].add(wrap(s.rpy_rad[i] - s.truth->rpy_rad[i]) * kDeg);
     }
     out += "\n## Table 1: estimate error against sim truth\n\n";
-    if (c[0].v.empty()) {
+    if (c[0].acc.count() == 0) {
       out += "Not available: the session has no sim truth (recorded on hardware).\n";
     } else {
-      out += "All " + std::to_string(c[0].v.size()) +
+      out += "All " + std::to_string(c[0].acc.count()) +
              " states with a valid estimate and truth, all phases. X, Y and Z in cm, roll, pitch "
              "and yaw in degrees.\n\n";
       out += table({"X", "Y", "Z", "roll", "pitch", "yaw"}, c);
@@ -161,7 +153,7 @@ std::string makeReport(const SessionReader& session, const std::string& title) {
     }
     std::string s = std::string("Pose source: ") +
                     (truth ? "sim truth" : "the estimate (no sim truth)") + "; " +
-                    std::to_string(c[0].v.size()) + " states.\n\n";
+                    std::to_string(c[0].acc.count()) + " states.\n\n";
     return s + (with_z ? table({"X", "Y", "Z", "yaw"}, c) : table({"X", "Y", "yaw"}, c));
   };
 

@@ -138,9 +138,11 @@ int main(int argc, char** argv) {
   }
 
   if (!scenario.empty()) {
-    options.name = scenario;
+    const auto parsed = scenarioFromString(scenario);
+    if (!parsed) return fail("unknown scenario '" + scenario + "' (" + scenarioNames() + ")");
+    options.scenario = *parsed;
     options.realtime = run_realtime;
-    if (scenario != "paper-hover" && scenario != "paper-manual") {
+    if (*parsed != Scenario::kPaperHover && *parsed != Scenario::kPaperManual) {
       if (!flights_given) options.flights = 1;
       if (!hover_given) options.hover_s = 20.0;
     }

@@ -12,18 +12,18 @@ Result<std::unique_ptr<AgentRuntime>> AgentRuntime::create(const AgentConfig& co
     rt->clock_ = std::make_unique<RealtimeClock>(config.camera.spin_wait_us);
   else
     rt->clock_ = std::make_unique<LockstepClock>();
-  std::string error;
   if (config.camera.source == "sim") {
     rt->sim_ = std::make_unique<SimWorld>(config, config.sim);
     rt->camera_ = std::make_unique<SimCamera>(rt->sim_.get());
-  } else if (config.camera.source.rfind("images:", 0) == 0) {
-    rt->camera_ = makeImageSequenceSource(config.camera.source.substr(7), config.camera.format,
-                                          config.camera.rate_hz, &error);
   } else {
-    rt->camera_ = makeVideoCaptureSource(config.camera.source, rt->clock_.get(),
-                                         config.camera.rate_hz, &error);
+    auto camera =
+        config.camera.source.rfind("images:", 0) == 0
+            ? makeImageSequenceSource(config.camera.source.substr(7), config.camera.format,
+                                      config.camera.rate_hz)
+            : makeVideoCaptureSource(config.camera.source, rt->clock_.get(), config.camera.rate_hz);
+    if (!camera) return R::failure(camera.error());
+    rt->camera_ = std::move(camera).value();
   }
-  if (!rt->camera_) return R::failure(error);
   if (config.vehicle == "sim" && rt->sim_)
     rt->vehicle_ = std::make_unique<SimVehicle>(rt->sim_.get());
   else

@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+#include <optional>
 
 namespace pingpose::agent {
 
@@ -21,7 +22,8 @@ class VideoCaptureSource final : public CameraSource {
         file_(spec_.rfind("video:", 0) == 0) {}
   // A video file is recorded footage like an image sequence: no clock of its own.
   bool pacedByClock() const override { return file_; }
-  bool open(std::string* error) {
+  // Empty when opened, else the error.
+  std::optional<std::string> open() {
     bool ok = false;
     if (spec_.rfind("v4l2:", 0) == 0) {
       const std::string dev = spec_.substr(5);
@@ -31,8 +33,8 @@ class VideoCaptureSource final : public CameraSource {
     } else if (spec_.rfind("video:", 0) == 0) {
       ok = capture_.open(spec_.substr(6));
     }
-    if (!ok) *error = "camera.source: cannot open '" + spec_ + "'";
-    return ok;
+    if (!ok) return "camera.source: cannot open '" + spec_ + "'";
+    return std::nullopt;
   }
   bool grab(CameraFrame* frame) override {
     if (!capture_.read(image_) || image_.empty()) {
@@ -108,20 +110,21 @@ class ImageSequenceSource final : public CameraSource {
 
 }  // namespace
 
-std::unique_ptr<CameraSource> makeVideoCaptureSource(const std::string& spec, const Clock* clock,
-                                                     double rate_hz, std::string* error) {
+Result<std::unique_ptr<CameraSource>> makeVideoCaptureSource(const std::string& spec,
+                                                             const Clock* clock, double rate_hz) {
+  using R = Result<std::unique_ptr<CameraSource>>;
   auto s = std::make_unique<VideoCaptureSource>(spec, clock, rate_hz);
-  if (!s->open(error)) return nullptr;
-  return s;
+  if (auto e = s->open()) return R::failure(*e);
+  return R(std::move(s));
 }
 
-std::unique_ptr<CameraSource> makeImageSequenceSource(const std::string& dir, PixelFormat bayer,
-                                                      double rate_hz, std::string* error) {
+Result<std::unique_ptr<CameraSource>> makeImageSequenceSource(const std::string& dir,
+                                                              PixelFormat bayer, double rate_hz) {
+  using R = Result<std::unique_ptr<CameraSource>>;
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) {
-    *error = "camera.source: images:" + dir + " is not a directory";
-    return nullptr;
+    return R::failure("camera.source: images:" + dir + " is not a directory");
   }
   std::vector<std::string> files;
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
@@ -133,10 +136,9 @@ std::unique_ptr<CameraSource> makeImageSequenceSource(const std::string& dir, Pi
   }
   std::sort(files.begin(), files.end());
   if (files.empty()) {
-    *error = "camera.source: no image files in " + dir;
-    return nullptr;
+    return R::failure("camera.source: no image files in " + dir);
   }
-  return std::make_unique<ImageSequenceSource>(std::move(files), bayer, dir, rate_hz);
+  return R(std::make_unique<ImageSequenceSource>(std::move(files), bayer, dir, rate_hz));
 }
 
 }  // namespace pingpose::agent

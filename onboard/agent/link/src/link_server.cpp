@@ -112,7 +112,7 @@ protocol::Ack LinkServer::execute(const protocol::Command& command,
         } else if constexpr (std::is_same_v<T, SetSetpointCmd>) {
           return fromResult(fm.setSetpoint(c.x_m, c.y_m, c.z_m, c.yaw_rad));
         } else if constexpr (std::is_same_v<T, SetGainsCmd>) {
-          const pingpose::Axis axis = static_cast<pingpose::Axis>(static_cast<int>(c.axis));
+          const pingpose::Axis axis = c.axis;
           PidGains g = fm.controller().pid(axis).gains();
           g.kp = c.kp;
           g.ki = c.ki;

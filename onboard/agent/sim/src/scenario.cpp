@@ -12,18 +12,7 @@ namespace pingpose::agent {
 
 namespace {
 
-// Welford's running mean and variance.
-struct Accumulator {
-  double mean = 0, m2 = 0;
-  int n = 0;
-  void add(double x) {
-    ++n;
-    const double d = x - mean;
-    mean += d / n;
-    m2 += d * (x - mean);
-  }
-  MeanStd result() const { return {mean, n > 1 ? std::sqrt(m2 / (n - 1)) : 0.0, n}; }
-};
+using Accumulator = MeanStdAccumulator;
 
 const Eigen::Vector3d kHoverPoint(1.6, 0.0, 0.8);
 constexpr double kHoverYaw = kPi;
@@ -110,8 +99,8 @@ FlightReport autonomousFlight(const AgentConfig& c, const ScenarioOptions& o, in
     }
     if (hover_start >= 0 && landing_started < 0) {
       const double rel = t - hover_start;
-      if (o.name == "pattern-loss") world.setPatternHidden(rel >= 5.0 && rel < 7.0);
-      if (o.name == "link-loss" && rel >= 5.0) link_alive = false;
+      if (o.scenario == Scenario::kPatternLoss) world.setPatternHidden(rel >= 5.0 && rel < 7.0);
+      if (o.scenario == Scenario::kLinkLoss && rel >= 5.0) link_alive = false;
       if (rel >= hover_end_rel && agent.flight().state() == FlightState::kHovering) {
         const auto res = agent.flight().land();
         f.events.push_back(stateEvent(t, res.accepted ? std::string("land accepted") : res.reason));
@@ -139,7 +128,7 @@ FlightReport autonomousFlight(const AgentConfig& c, const ScenarioOptions& o, in
       agent.flight().setSetpoint(kHoverPoint.x(), kHoverPoint.y(), kHoverPoint.z(), kHoverYaw);
     }
     const auto& truth = world.vehicle().state();
-    if (hover_start >= 0 && landing_started < 0 && o.name == "paper-hover") {
+    if (hover_start >= 0 && landing_started < 0 && o.scenario == Scenario::kPaperHover) {
       const double rel = t - hover_start;
       if (rel >= kSettle_s && rel < hover_end_rel) {
         const Eigen::Vector3d e = truth.position_world_m - kHoverPoint;
@@ -261,12 +250,34 @@ void pool(const std::array<MeanStd, 6>& src, int n, std::array<MeanStd, 6>* dst,
 
 }  // namespace
 
+namespace {
+constexpr std::pair<Scenario, const char*> kScenarioNames[] = {
+    {Scenario::kPaperHover, "paper-hover"},
+    {Scenario::kPaperManual, "paper-manual"},
+    {Scenario::kPatternLoss, "pattern-loss"},
+    {Scenario::kLinkLoss, "link-loss"}};
+}  // namespace
+
+const char* toString(Scenario scenario) {
+  for (const auto& [s, n] : kScenarioNames)
+    if (s == scenario) return n;
+  return "?";
+}
+
+std::optional<Scenario> scenarioFromString(std::string_view name) {
+  for (const auto& [s, n] : kScenarioNames)
+    if (name == n) return s;
+  return std::nullopt;
+}
+
+std::string scenarioNames() {
+  std::string out;
+  for (const auto& [s, n] : kScenarioNames) out += (out.empty() ? "" : ", ") + std::string(n);
+  return out;
+}
+
 Result<ScenarioReport> runScenario(const AgentConfig& config, const ScenarioOptions& o) {
   using R = Result<ScenarioReport>;
-  if (o.name != "paper-hover" && o.name != "paper-manual" && o.name != "pattern-loss" &&
-      o.name != "link-loss")
-    return R::failure("unknown scenario '" + o.name +
-                      "' (paper-hover, paper-manual, pattern-loss, link-loss)");
   if (o.flights < 1 || o.flights > 1000) return R::failure("--flights must be in 1..1000");
   if (!(o.hover_s > 0 && o.hover_s <= 3600)) return R::failure("--hover must be in (0, 3600] s");
   if (config.camera.source != "sim" || config.vehicle != "sim")
@@ -291,15 +302,15 @@ Result<ScenarioReport> runScenario(const AgentConfig& config, const ScenarioOpti
   std::array<Accumulator, 3> landing;
   for (int i = 0; i < o.flights; ++i) {
     const AgentConfig fc = flightConfig(config, o, i, &rng);
-    FlightReport f = o.name == "paper-manual" ? manualFlight(fc, o, i, &rep, &rng)
-                                              : autonomousFlight(fc, o, i, &rep);
+    FlightReport f = o.scenario == Scenario::kPaperManual ? manualFlight(fc, o, i, &rep, &rng)
+                                                          : autonomousFlight(fc, o, i, &rep);
     if (f.crashed) ++rep.crashes;
     if (f.completed) ++rep.completed;
     pool(f.estimate, 6, &rep.estimate, &est_sums);
     std::array<MeanStd, 6> h{};
     for (int k = 0; k < 4; ++k) h[k] = f.hover[k];
     pool(h, 4, &hover6, &hover_sums);
-    if (o.name != "paper-manual")
+    if (o.scenario != Scenario::kPaperManual)
       for (int k = 0; k < 3; ++k) landing[k].add(f.landing[k]);
     rep.flights.push_back(std::move(f));
   }
@@ -318,11 +329,11 @@ std::string formatTables(const ScenarioReport& r) {
   line(
       "Scenario %s: %d flight(s), seed %llu; %d completed, %d crashed; %.1f s simulated in %.1f s "
       "(%.1fx real time)\nDisturbances: %s\n\n",
-      r.options.name.c_str(), static_cast<int>(r.flights.size()),
+      toString(r.options.scenario), static_cast<int>(r.flights.size()),
       static_cast<unsigned long long>(r.options.seed), r.completed, r.crashes, r.sim_time_s,
       r.wall_time_s, r.wall_time_s > 0 ? r.sim_time_s / r.wall_time_s : 0.0,
       r.disturbances.c_str());
-  if (r.options.name == "paper-manual" || r.estimate[0].count > 0) {
+  if (r.options.scenario == Scenario::kPaperManual || r.estimate[0].count > 0) {
     line(
         "Table 1: Error statistics of the estimate against truth. X, Y and Z in cm, roll, pitch "
         "and yaw in degrees\n");
@@ -336,7 +347,7 @@ std::string formatTables(const ScenarioReport& r) {
          radToDeg(r.estimate[5].stddev));
     line("(paper, manual flights: mean 1.21 2.34 1.84 cm, 1.20 1.65 1.40 deg)\n\n");
   }
-  if (r.options.name == "paper-hover") {
+  if (r.options.scenario == Scenario::kPaperHover) {
     line("Table 2: Error statistics during the hovering phase. X, Y and Z in cm, yaw in degrees\n");
     line("%-16s %8s %8s %8s %8s\n", "", "X", "Y", "Z", "yaw");
     line("%-16s %8.2f %8.2f %8.2f %8.2f\n", "mean", 100 * r.hover[0].mean, 100 * r.hover[1].mean,
@@ -345,7 +356,7 @@ std::string formatTables(const ScenarioReport& r) {
          100 * r.hover[1].stddev, 100 * r.hover[2].stddev, radToDeg(r.hover[3].stddev));
     line("(paper: mean 12.39 10.27 4.02 cm, 4.87 deg)\n\n");
   }
-  if (r.options.name != "paper-manual") {
+  if (r.options.scenario != Scenario::kPaperManual) {
     line("Table 3: Error statistics after landing. X and Y in cm, yaw in degrees\n");
     line("%-16s %8s %8s %8s\n", "", "X", "Y", "yaw");
     line("%-16s %8.2f %8.2f %8.2f\n", "mean", 100 * r.landing[0].mean, 100 * r.landing[1].mean,
@@ -370,10 +381,10 @@ std::string formatTables(const ScenarioReport& r) {
          static_cast<unsigned long long>(f.seed), f.completed ? "completed" : "NOT completed",
          f.crashed ? ", CRASH: " : "", f.crashed ? f.crash_reason.c_str() : "", f.sim_time_s,
          f.wall_time_s, 100 * f.pose_found_fraction);
-    if (r.options.name == "paper-hover")
+    if (r.options.scenario == Scenario::kPaperHover)
       line(", hover |e| %.1f %.1f %.1f cm %.2f deg", 100 * f.hover[0].mean, 100 * f.hover[1].mean,
            100 * f.hover[2].mean, radToDeg(f.hover[3].mean));
-    if (r.options.name != "paper-manual")
+    if (r.options.scenario != Scenario::kPaperManual)
       line(", landed %.1f %.1f cm %.1f deg", 100 * f.landing[0], 100 * f.landing[1],
            radToDeg(f.landing[2]));
     if (!f.failsafe.empty()) line(", failsafe %s", f.failsafe.c_str());
@@ -400,7 +411,7 @@ std::string toJson(const ScenarioReport& r, const AgentConfig& config) {
   };
   w.beginObject();
   w.key("scenario")
-      .value(r.options.name)
+      .value(toString(r.options.scenario))
       .key("seed")
       .value(static_cast<unsigned long long>(r.options.seed));
   w.key("flights_requested").value(r.options.flights).key("hover_s").value(r.options.hover_s);

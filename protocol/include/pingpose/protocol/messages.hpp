@@ -9,6 +9,7 @@
 #include <variant>
 #include <vector>
 
+#include "pingpose/common/axis.hpp"
 #include "pingpose/common/flight_state.hpp"
 
 namespace pingpose::protocol {
@@ -38,10 +39,9 @@ using pingpose::flightStateFromString;
 using pingpose::kFlightStateCount;
 using pingpose::toString;
 
-// The paper's four loops: roll controls lateral y, pitch forward x, yaw the heading, thrust
-// the height z.
-enum class Axis : std::uint8_t { kRoll = 0, kPitch = 1, kYaw = 2, kThrust = 3 };
-inline constexpr int kAxisCount = 4;
+// The paper's four loops (common/axis.hpp); the enum's value is the wire's axis byte.
+using pingpose::Axis;
+using pingpose::kAxisCount;
 const char* toString(Axis axis);
 std::optional<Axis> axisFromString(const std::string& name);
 

@@ -1,19 +1,20 @@
 #pragma once
-// "HOST:PORT" parsing for the agent address (the same rules as pingpose-ctl's --agent).
+// The agent address as typed in the ground station: the common HOST:PORT rules
+// (pingpose/common/host_port.hpp), with surrounding blanks ignored and a default port.
 #include <cstdint>
 #include <optional>
 #include <string>
 
+#include "pingpose/common/host_port.hpp"
+
 namespace pingpose::gs {
 
-struct HostPort {
-  std::string host;
-  std::uint16_t port = 0;
-};
+using pingpose::formatHostPort;
+using pingpose::HostPort;
 
-// "host:port", "[v6]:port" (brackets stripped) or "host" alone (default_port). Empty on a
-// missing host, a port that is not an integer in [1, 65535], or trailing garbage.
+// "host:port", "[v6]:port" (brackets stripped) or "host" alone (default_port), after
+// trimming blanks at both ends. Empty on a missing host, a port not in [1, 65535], or
+// anything parseHostPort() refuses.
 std::optional<HostPort> parseHostPort(const std::string& text, std::uint16_t default_port);
-std::string formatHostPort(const HostPort& address);
 
 }  // namespace pingpose::gs

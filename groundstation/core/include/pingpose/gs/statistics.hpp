@@ -28,7 +28,7 @@ struct ErrorStats {
   bool against_truth = false;
   double t0_s = 0, t1_s = 0;       // time span of the samples used
   std::array<double, 4> mean{};    // |error|, m (x, y, z) and rad (yaw), by ErrorAxis
-  std::array<double, 4> stddev{};  // population standard deviation of |error|
+  std::array<double, 4> stddev{};  // sample standard deviation (n - 1) of |error|, 0 below 2
 };
 
 // |setpoint - pose| statistics over the window ending at the store's last sample; yaw

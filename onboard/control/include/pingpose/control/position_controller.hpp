@@ -6,14 +6,11 @@
 #include <optional>
 #include <string>
 
+#include "pingpose/common/axis.hpp"
 #include "pingpose/common/vehicle.hpp"
 #include "pingpose/control/pid.hpp"
 
 namespace pingpose {
-
-// Paper's naming: the roll loop controls lateral y, pitch controls forward x (both in the
-// yaw-aligned frame), thrust controls height Z, yaw controls heading.
-enum class Axis { kRoll, kPitch, kYaw, kThrust };
 
 struct PositionSetpoint {
   Eigen::Vector3d position_world_m = Eigen::Vector3d::Zero();

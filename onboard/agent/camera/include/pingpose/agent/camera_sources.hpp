@@ -5,17 +5,18 @@
 #include <string>
 
 #include "pingpose/agent/interfaces.hpp"
+#include "pingpose/common/result.hpp"
 
 namespace pingpose::agent {
 
 // A camera through OpenCV's VideoCapture: a V4L2 device, a GStreamer pipeline or a video
 // file. Frames arrive as BGR; a live camera's are stamped with the clock at arrival, a
 // file's k-th frame at k / rate_hz (the file is paced like an image sequence).
-std::unique_ptr<CameraSource> makeVideoCaptureSource(const std::string& spec, const Clock* clock,
-                                                     double rate_hz, std::string* error);
+Result<std::unique_ptr<CameraSource>> makeVideoCaptureSource(const std::string& spec,
+                                                             const Clock* clock, double rate_hz);
 // An image sequence: the image files of a directory in name order. Single-channel images
 // are raw Bayer in the given order, 3-channel ones BGR; frame k is stamped k / rate_hz.
-std::unique_ptr<CameraSource> makeImageSequenceSource(const std::string& dir, PixelFormat bayer,
-                                                      double rate_hz, std::string* error);
+Result<std::unique_ptr<CameraSource>> makeImageSequenceSource(const std::string& dir,
+                                                              PixelFormat bayer, double rate_hz);
 
 }  // namespace pingpose::agent

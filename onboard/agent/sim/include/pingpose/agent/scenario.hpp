@@ -12,24 +12,33 @@
 #include <string>
 #include <vector>
 
+#include <optional>
+#include <string_view>
+
 #include "pingpose/agent/config.hpp"
 #include "pingpose/agent/stats.hpp"
+#include "pingpose/common/mean_std.hpp"
 #include "pingpose/common/result.hpp"
 
 namespace pingpose::agent {
 
+// The paper's scenarios; their command-line names are toString()'s.
+enum class Scenario { kPaperHover, kPaperManual, kPatternLoss, kLinkLoss };
+const char* toString(Scenario scenario);  // "paper-hover", ...
+// Empty for an unknown name.
+std::optional<Scenario> scenarioFromString(std::string_view name);
+// "paper-hover, paper-manual, pattern-loss, link-loss"
+std::string scenarioNames();
+
 struct ScenarioOptions {
-  std::string name = "paper-hover";
+  Scenario scenario = Scenario::kPaperHover;
   int flights = 10;
   std::uint64_t seed = 1;
   double hover_s = 60.0;  // paper-hover, pattern-loss and link-loss hover length
   bool realtime = false;  // pace to the wall clock instead of lockstep
 };
 
-struct MeanStd {
-  double mean = 0, stddev = 0;
-  int count = 0;
-};
+using pingpose::MeanStd;  // common/mean_std.hpp: sample standard deviation (n - 1)
 
 struct FlightReport {
   int index = 0;
