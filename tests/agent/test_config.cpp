@@ -77,6 +77,14 @@ TEST(AgentConfig, MissingCameraOrPatternFileNamed) {
   EXPECT_NE(pat.error().find("/nonexistent/p.yaml"), std::string::npos);
 }
 
+// The reader's wording of a key's range.
+std::string describe(const ConfigKeyRange& k) {
+  if (k.integer)
+    return IntRange{static_cast<long long>(k.range.lo), static_cast<long long>(k.range.hi)}
+        .describe();
+  return k.range.describe();
+}
+
 // Values just outside each end of a range that has one.
 std::vector<double> outsideValues(const ConfigKeyRange& k) {
   std::vector<double> v;
@@ -98,7 +106,7 @@ TEST(AgentConfig, EveryOutOfRangeKeyIsNamedAndBlamesTheCommandLine) {
       auto c = loadAgentConfig("", {assignment});
       ASSERT_FALSE(c.ok()) << assignment << " was accepted";
       const std::string expected = "--set " + assignment + ": " + k.key + ": " +
-                                   (k.vector ? "each element " : "") + k.range.describe();
+                                   (k.vector ? "each element " : "") + describe(k);
       EXPECT_EQ(c.error(), expected);
       ++checked;
     }

@@ -80,7 +80,7 @@ TEST(EnvelopeConfig, DefaultsValidateAndErrorsNameTheKey) {
   EnvelopeConfig c;
   c.margin_px = -1;
   ASSERT_TRUE(c.validate());
-  EXPECT_EQ(*c.validate(), "margin_px: must be in [0, 1000]");
+  EXPECT_EQ(*c.validate(), "margin_px: must be >= 0");
   c = {};
   c.tilt_margin_rad = std::numeric_limits<double>::quiet_NaN();
   ASSERT_TRUE(c.validate());

@@ -81,10 +81,10 @@ void visitFields(V& v, FlightManagerConfig& f) {
 // `enabled` belongs to the agent (AgentCoreConfig::envelope_enabled), read beside these.
 template <class V>
 void visitFields(V& v, EnvelopeConfig& e) {
-  v.number("margin_px", e.margin_px, Range::closed(0.0, 1000.0));
+  v.number("margin_px", e.margin_px, Range::atLeast(0.0));
   v.number("tilt_margin_rad", e.tilt_margin_rad, Range::closed(0.0, 0.5));
   v.number("move_tilt_rad", e.move_tilt_rad, Range::closed(0.0, 0.5));
-  v.number("max_distance_m", e.max_distance_m, Range::openClosed(0.0, 100.0));
+  v.number("max_distance_m", e.max_distance_m, Range::above(0.0));
   v.number("position_tolerance_m", e.position_tolerance_m, Range::closed(0.0, 1.0));
   v.number("vertical_tolerance_m", e.vertical_tolerance_m, Range::closed(0.0, 1.0));
   v.number("path_step_m", e.path_step_m, Range::closed(0.005, 1.0));
