@@ -14,5 +14,4 @@ else()
   message(STATUS "pingpose-gs GUI not built (Qt 6 Widgets, PrintSupport or QCustomPlotQt6 missing)")
 endif()
 
-# pingpose-ctl, the command-line ground station (Qt-free).
-add_subdirectory(ctl)
+# pingpose-ctl (ctl/) is added by the top-level CMakeLists.txt, also where this folder is not.
