@@ -60,7 +60,7 @@ constexpr std::size_t kHeartbeatBytes = 20;
 constexpr std::size_t kLegacyHeartbeatBytes = 8;
 
 // Encodes a message in the order of its field list (messages.hpp, "Field lists").
-class FieldEncoder {
+class FieldEncoder : public LeafWalk<FieldEncoder> {
  public:
   explicit FieldEncoder(Writer& w) : w_(w) {}
   void time(const Field&, std::uint64_t t) { w_.u48(t); }
@@ -121,28 +121,6 @@ class FieldEncoder {
         w_.u8(0);  // unreachable for the lists in messages.hpp (test_fields checks)
     }
   }
-  template <std::size_t N>
-  void vector(const Field& f, const std::array<double, N>& a, const Names<N>&) {
-    for (double x : a) number(f, x);
-  }
-  template <std::size_t R, std::size_t C>
-  void matrix(const Field& f, const std::array<std::array<double, C>, R>& m, const Names<R>&,
-              const Names<C>&) {
-    for (const auto& row : m)
-      for (double x : row) number(f, x);
-  }
-  template <class Fn>
-  void group(const Field&, Fn&& fn) {
-    fn(*this);
-  }
-  template <class T>
-  void object(const Field&, const T& member) {
-    visitFields(*this, member);
-  }
-  template <class T, std::size_t N, class Fn>
-  void indexed(const Field&, const std::array<T, N>& a, const Names<N>&, const Names<N>&, Fn&& fn) {
-    for (const auto& e : a) fn(*this, e);
-  }
   template <class T, class Fn>
   void optional(const Field& f, const std::optional<T>& o, Fn&& fn) {
     setBits(f, o ? 1u : 0u);
@@ -168,7 +146,7 @@ class FieldEncoder {
 
 // Decodes what FieldEncoder wrote; ok() is false for an enum value out of range (the reader
 // records a short read itself).
-class FieldDecoder {
+class FieldDecoder : public LeafWalk<FieldDecoder> {
  public:
   explicit FieldDecoder(Reader& r) : r_(r) {}
   bool ok() const { return ok_ && r_.ok(); }
@@ -233,28 +211,6 @@ class FieldDecoder {
       default:
         ok_ = false;
     }
-  }
-  template <std::size_t N>
-  void vector(const Field& f, std::array<double, N>& a, const Names<N>&) {
-    for (double& x : a) number(f, x);
-  }
-  template <std::size_t R, std::size_t C>
-  void matrix(const Field& f, std::array<std::array<double, C>, R>& m, const Names<R>&,
-              const Names<C>&) {
-    for (auto& row : m)
-      for (double& x : row) number(f, x);
-  }
-  template <class Fn>
-  void group(const Field&, Fn&& fn) {
-    fn(*this);
-  }
-  template <class T>
-  void object(const Field&, T& member) {
-    visitFields(*this, member);
-  }
-  template <class T, std::size_t N, class Fn>
-  void indexed(const Field&, std::array<T, N>& a, const Names<N>&, const Names<N>&, Fn&& fn) {
-    for (auto& e : a) fn(*this, e);
   }
   template <class T, class Fn>
   void optional(const Field& f, std::optional<T>& o, Fn&& fn) {

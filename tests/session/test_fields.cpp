@@ -121,7 +121,9 @@ struct Leaf {
   std::string text;   // enumerations
 };
 
-// Gives every leaf a distinct value that its wire encoding carries exactly.
+// Gives every leaf a distinct value that its wire encoding carries exactly. Filler and
+// Collector walk the lists themselves (not through LeafWalk, which the codec uses), so a
+// fault there shows in the round trip.
 struct Filler {
   int k = 0;
   void time(const Field&, std::uint64_t& t) { t = 1000003ull * static_cast<std::uint64_t>(++k); }
@@ -401,25 +403,6 @@ TEST(Fields, LeavesAreDistinct) {
   EXPECT_GE(leaves.size(), 57u);  // 57 in the list today
 }
 
-TEST(Fields, TheCodecCarriesEveryListedField) {
-  for (bool truth : {true, false}) {
-    const pp::StateMessage s = filled(truth);
-    std::array<std::uint8_t, pp::kMaxDatagramBytes> buf{};
-    const std::size_t n = pp::encodeUnsigned({}, s, buf);
-    ASSERT_GT(n, 0u);
-    const auto d = pp::decodeUnsigned(std::span(buf.data(), n));
-    ASSERT_TRUE(d.has_value());
-    const auto leaves = leavesOf(s);
-    const auto back = leavesOf(std::get<pp::StateMessage>(d->message));
-    ASSERT_EQ(back.size(), leaves.size());
-    for (std::size_t i = 0; i < leaves.size(); ++i) {
-      EXPECT_EQ(back[i].kind, leaves[i].kind) << i;
-      EXPECT_EQ(back[i].number, leaves[i].number) << "leaf " << i << " truth " << truth;
-      EXPECT_EQ(back[i].text, leaves[i].text) << i;
-    }
-  }
-}
-
 TEST(Fields, CtlJsonHasEveryListedField) {
   for (bool truth : {true, false}) {
     const pp::StateMessage s = filled(truth);
@@ -444,14 +427,14 @@ std::vector<std::string> splitCsv(const std::string& line) {
 }
 
 TEST(Fields, CsvHasEveryListedField) {
-  const auto header = splitCsv(stateCsvHeader());
+  const auto header = splitCsv(csvHeader<pp::StateMessage>());
   ASSERT_FALSE(header.empty());
   EXPECT_EQ(header.front(), "t_s");
   EXPECT_EQ(std::set<std::string>(header.begin(), header.end()).size(), header.size());
   for (bool truth : {true, false}) {
     const pp::StateMessage s = filled(truth);
     std::string row;
-    appendStateCsvRow(row, 5000000, s);
+    appendCsvRow(row, 5000000, s);
     auto cells = splitCsv(row);
     ASSERT_EQ(cells.size(), header.size());
     EXPECT_EQ(cells.front(), "5");
@@ -473,11 +456,11 @@ TEST(Fields, CsvHasEveryListedField) {
   }
 }
 
-TEST(Fields, McapMessageAndSchemaHaveEveryListedField) {
-  // The schema's leaves: every "properties" member that is not itself an object.
-  const auto schema = flatten(stateJsonSchema());
-  std::vector<std::string> schema_leaves;
-  for (const auto& s : schema) {
+// A JSON Schema's leaves: every "properties" member that is not itself an object, as the
+// dotted path of the message member it describes.
+std::set<std::string> schemaLeaves(const std::string& schema_json) {
+  std::set<std::string> leaves;
+  for (const auto& s : flatten(schema_json)) {
     const std::string suffix = ".type";
     if (s.path.size() <= suffix.size() ||
         s.path.compare(s.path.size() - suffix.size(), suffix.size(), suffix) != 0 ||
@@ -486,12 +469,40 @@ TEST(Fields, McapMessageAndSchemaHaveEveryListedField) {
     std::string p = s.path.substr(0, s.path.size() - suffix.size());
     for (std::size_t at; (at = p.find("properties.")) != std::string::npos;)
       p.erase(at, std::string("properties.").size());
-    schema_leaves.push_back(p);
+    leaves.insert(p);
   }
+  return leaves;
+}
+
+// The codec round trip of m gives back every listed leaf exactly.
+template <class M>
+void expectCodecCarriesEveryLeaf(const M& m, const std::string& label) {
+  std::array<std::uint8_t, pp::kMaxDatagramBytes> buf{};
+  const std::size_t n = pp::encodeUnsigned({}, m, buf);
+  ASSERT_GT(n, 0u) << label;
+  const auto d = pp::decodeUnsigned(std::span(buf.data(), n));
+  ASSERT_TRUE(d.has_value()) << label;
+  const auto leaves = leavesOf(m);
+  const auto back = leavesOf(std::get<M>(d->message));
+  ASSERT_EQ(back.size(), leaves.size()) << label;
+  for (std::size_t i = 0; i < leaves.size(); ++i) {
+    EXPECT_EQ(back[i].kind, leaves[i].kind) << label << " leaf " << i;
+    EXPECT_EQ(back[i].number, leaves[i].number) << label << " leaf " << i;
+    EXPECT_EQ(back[i].text, leaves[i].text) << label << " leaf " << i;
+  }
+}
+
+TEST(Fields, TheCodecCarriesEveryListedField) {
+  for (bool truth : {true, false})
+    expectCodecCarriesEveryLeaf(filled(truth), truth ? "with truth" : "without truth");
+}
+
+TEST(Fields, McapMessageAndSchemaHaveEveryListedField) {
+  const auto schema_leaves = schemaLeaves(jsonSchema<pp::StateMessage>("pingpose.State", nullptr));
   for (bool truth : {true, false}) {
     const pp::StateMessage s = filled(truth);
     std::string json;
-    appendStateJson(json, 1234567890123456789ull, s);
+    appendJson(json, 1234567890123456789ull, s);
     auto scalars = flatten(json);
     ASSERT_GE(scalars.size(), 2u);
     EXPECT_EQ(scalars[0].path, "timestamp.sec");
@@ -503,10 +514,8 @@ TEST(Fields, McapMessageAndSchemaHaveEveryListedField) {
     expectCells(leavesOf(s), texts(scalars), 1e-6, 0.0, "mcap");
     if (truth) {
       // truth's "type" is ["object","null"]: its flattened type entries are .type[0], [1].
-      std::vector<std::string> message_paths(paths.begin(), paths.end());
-      std::set<std::string> in_schema(schema_leaves.begin(), schema_leaves.end());
-      for (const auto& p : message_paths) EXPECT_TRUE(in_schema.count(p)) << p;
-      EXPECT_EQ(in_schema.size(), message_paths.size());
+      for (const auto& p : paths) EXPECT_TRUE(schema_leaves.count(p)) << p;
+      EXPECT_EQ(schema_leaves.size(), paths.size());
     }
   }
 }
@@ -529,20 +538,7 @@ TYPED_TEST(MessageFields, LeavesAreDistinct) {
 }
 
 TYPED_TEST(MessageFields, TheCodecCarriesEveryListedField) {
-  const TypeParam m = filledMessage<TypeParam>();
-  std::array<std::uint8_t, pp::kMaxDatagramBytes> buf{};
-  const std::size_t n = pp::encodeUnsigned({}, m, buf);
-  ASSERT_GT(n, 0u);
-  const auto d = pp::decodeUnsigned(std::span(buf.data(), n));
-  ASSERT_TRUE(d.has_value());
-  const auto leaves = leavesOf(m);
-  const auto back = leavesOf(std::get<TypeParam>(d->message));
-  ASSERT_EQ(back.size(), leaves.size());
-  for (std::size_t i = 0; i < leaves.size(); ++i) {
-    EXPECT_EQ(back[i].kind, leaves[i].kind) << i;
-    EXPECT_EQ(back[i].number, leaves[i].number) << "leaf " << i;
-    EXPECT_EQ(back[i].text, leaves[i].text) << i;
-  }
+  expectCodecCarriesEveryLeaf(filledMessage<TypeParam>(), "");
 }
 
 TYPED_TEST(MessageFields, CsvHasEveryListedField) {
@@ -575,19 +571,7 @@ TEST(Fields, CtlAckJsonHasEveryListedField) {
 // MCAP shapes are fixed by those, not by the list.
 template <class M>
 void expectMcapHasEveryListedField(const char* title) {
-  const auto schema = flatten(jsonSchema<M>(title, nullptr));
-  std::set<std::string> schema_leaves;
-  for (const auto& s : schema) {
-    const std::string suffix = ".type";
-    if (s.path.size() <= suffix.size() ||
-        s.path.compare(s.path.size() - suffix.size(), suffix.size(), suffix) != 0 ||
-        s.text == "object")
-      continue;
-    std::string p = s.path.substr(0, s.path.size() - suffix.size());
-    for (std::size_t at; (at = p.find("properties.")) != std::string::npos;)
-      p.erase(at, std::string("properties.").size());
-    schema_leaves.insert(p);
-  }
+  const auto schema_leaves = schemaLeaves(jsonSchema<M>(title, nullptr));
   const M m = filledMessage<M>();
   std::string json;
   appendJson(json, 1234567890123456789ull, m);

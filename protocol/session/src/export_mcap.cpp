@@ -373,7 +373,10 @@ Result<ExportStats> exportMcap(const SessionReader& session, const std::string& 
     return R::failure(message);
   };
 
-  const auto s_state = w.addSchema("pingpose.State", "jsonschema", stateJsonSchema());
+  const auto s_state =
+      w.addSchema("pingpose.State", "jsonschema",
+                  jsonSchema<pp::StateMessage>(
+                      "pingpose.State", "The agent state message, see protocol/PROTOCOL.md"));
   const auto s_pose = w.addSchema("foxglove.PoseInFrame", "jsonschema", poseInFrameSchema());
   const auto s_image =
       w.addSchema("foxglove.CompressedImage", "jsonschema", compressedImageSchema());
@@ -442,7 +445,7 @@ Result<ExportStats> exportMcap(const SessionReader& session, const std::string& 
     switch (item->kind) {
       case ItemKind::kState: {
         const auto& s = std::get<pp::StateMessage>(item->value);
-        appendStateJson(json, ns, s);
+        appendJson(json, ns, s);
         emit(t_state, ns);
         if (s.pose_valid) {
           json.clear();

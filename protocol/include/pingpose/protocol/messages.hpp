@@ -340,6 +340,38 @@ inline constexpr Names<kAxisCount> kAxisNames{"roll", "pitch", "yaw", "thrust"};
 // The output units of the four loops: roll and pitch angles, yaw rate, thrust.
 inline constexpr Names<kAxisCount> kAxisOutputUnits{"rad", "rad", "rad_s", "n"};
 
+// The structural kinds for visitors that see a field list as a flat run of leaves (the codec;
+// tests): a vector's or matrix's components go to Derived::number in order, a group's and an
+// object's members and an indexed field's elements are visited with the same visitor. Derived
+// supplies the leaf kinds and optional(). Const and mutable messages alike.
+template <class Derived>
+struct LeafWalk {
+  template <class A, class Components>
+  void vector(const Field& f, A& a, const Components&) {
+    for (auto& x : a) self().number(f, x);
+  }
+  template <class M, class Rows, class Columns>
+  void matrix(const Field& f, M& m, const Rows&, const Columns&) {
+    for (auto& row : m)
+      for (auto& x : row) self().number(f, x);
+  }
+  template <class Fn>
+  void group(const Field&, Fn&& fn) {
+    fn(self());
+  }
+  template <class T>
+  void object(const Field&, T& member) {
+    visitFields(self(), member);
+  }
+  template <class A, class Indices, class Units, class Fn>
+  void indexed(const Field&, A& a, const Indices&, const Units&, Fn&& fn) {
+    for (auto& e : a) fn(self(), e);
+  }
+
+ private:
+  Derived& self() { return static_cast<Derived&>(*this); }
+};
+
 template <class V, class M>
 void visitFields(V& v, M& t) requires std::is_same_v<std::remove_const_t<M>, PidTerms> {
   v.number({.key = "p", .wire = kWireHalf}, t.p);

@@ -28,21 +28,4 @@ std::string jsonSchema(const char* title, const char* description);
 template <class M>
 void appendJson(std::string& out, std::uint64_t ns, const M& message);
 
-// state.csv and /pingpose/state.
-inline std::string stateCsvHeader() {
-  return csvHeader<protocol::StateMessage>();
-}
-inline void appendStateCsvRow(std::string& row, std::uint64_t t_us,
-                              const protocol::StateMessage& state) {
-  appendCsvRow(row, t_us, state);
-}
-inline std::string stateJsonSchema() {
-  return jsonSchema<protocol::StateMessage>("pingpose.State",
-                                            "The agent state message, see protocol/PROTOCOL.md");
-}
-inline void appendStateJson(std::string& out, std::uint64_t ns,
-                            const protocol::StateMessage& state) {
-  appendJson(out, ns, state);
-}
-
 }  // namespace pingpose::session
