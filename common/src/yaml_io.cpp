@@ -121,7 +121,7 @@ YamlReader YamlReader::child(const std::string& key) {
   return YamlReader(c.IsMap() ? c : YAML::Node(), fullKey(key), shared_);
 }
 
-void YamlReader::number(const std::string& key, double* out, double min, double max) {
+void YamlReader::number(const std::string& key, double* out, const Range& range) {
   if (!has(key)) return;
   shared_->used.insert(fullKey(key));
   const YAML::Node v = node_[key];
@@ -134,16 +134,6 @@ void YamlReader::number(const std::string& key, double* out, double min, double 
     return;
   }
   if (!std::isfinite(d)) return fail(key, "must be a finite number");
-  if (d < min) return fail(key, "must be >= " + formatLimit(min));
-  if (d > max) return fail(key, "must be <= " + formatLimit(max));
-  *out = d;
-}
-
-void YamlReader::number(const std::string& key, double* out, const Range& range) {
-  double d = *out;
-  const std::string before = shared_->error;
-  number(key, &d);
-  if (shared_->error != before || !has(key)) return;
   if (!range.contains(d)) return fail(key, range.describe());
   *out = d;
 }
@@ -169,20 +159,6 @@ void YamlReader::vector3(const std::string& key, Eigen::Vector3d* out, const Ran
   for (int i = 0; i < 3; ++i)
     if (!range.contains(v[i])) return fail(key, "each element " + range.describe());
   *out = v;
-}
-
-void YamlReader::integer(const std::string& key, int* out, int min, int max) {
-  if (!has(key)) return;
-  shared_->used.insert(fullKey(key));
-  long long i = 0;
-  try {
-    i = node_[key].as<long long>();
-  } catch (const YAML::Exception&) {
-    return fail(key, "expected a whole number");
-  }
-  if (i < min || i > max)
-    return fail(key, "must be in " + std::to_string(min) + ".." + std::to_string(max));
-  *out = static_cast<int>(i);
 }
 
 void YamlReader::unsignedInteger(const std::string& key, std::uint64_t* out) {

@@ -18,9 +18,9 @@ Result<Gains> read(const std::string& text, const std::vector<std::string>& over
   Gains g;
   YamlReader r(root, "", "cfg.yaml");
   auto c = r.child("control").child("roll");
-  c.number("kp", &g.kp, 0.0);
-  c.number("ki", &g.ki, 0.0, 10.0);
-  c.integer("n", &g.n, 1, 5);
+  c.number("kp", &g.kp, Range::atLeast(0.0));
+  c.number("ki", &g.ki, Range::closed(0.0, 10.0));
+  c.integer("n", &g.n, IntRange{1, 5});
   c.boolean("on", &g.on);
   r.finish();
   if (!r.ok()) return Result<Gains>::failure(r.error());

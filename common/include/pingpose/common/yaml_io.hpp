@@ -35,7 +35,7 @@ namespace pingpose {
 // error is kept. Usage:
 //   YamlReader r(root, "", path);
 //   auto roll = r.child("control").child("roll");
-//   roll.number("kp", &gains.kp, 0.0);
+//   roll.number("kp", &gains.kp, Range::atLeast(0.0));
 //   ...; r.finish();  if (!r.ok()) ... r.error()
 class YamlReader {
  public:
@@ -44,9 +44,7 @@ class YamlReader {
   YamlReader child(const std::string& key);
   bool has(const std::string& key) const;
 
-  void number(const std::string& key, double* out, double min = -1e300, double max = 1e300);
-  void integer(const std::string& key, int* out, int min, int max);
-  void number(const std::string& key, double* out, const Range& range);
+  void number(const std::string& key, double* out, const Range& range = Range::any());
   void integer(const std::string& key, int* out, const IntRange& range);
   // Each element in `range`.
   void vector3(const std::string& key, Eigen::Vector3d* out, const Range& range);
