@@ -70,6 +70,19 @@ protocol::Ack LinkServer::handle(const protocol::Command& command, const protoco
   return ack;
 }
 
+protocol::Ack LinkServer::awaitFinal(const CommandResult& started, const protocol::Command& command,
+                                     const protocol::Sender& sender, const char* progress,
+                                     FlightState during, FlightState until, const char* done_text) {
+  using protocol::Ack;
+  if (!started.accepted) return Ack::rejected(started.reason);
+  std::lock_guard<std::mutex> l(mutex_);
+  Ack done = Ack::done(done_text);
+  done.command_id = command.id;
+  done.kind = command.kind();
+  pending_done_.push_back({sender, done, during, until, agent_->flight().transitionCount()});
+  return Ack::inProgress(progress);
+}
+
 protocol::Ack LinkServer::execute(const protocol::Command& command,
                                   const protocol::Sender& sender) {
   using namespace protocol;
@@ -83,25 +96,11 @@ protocol::Ack LinkServer::execute(const protocol::Command& command,
         } else if constexpr (std::is_same_v<T, DisarmCmd>) {
           return fromResult(fm.disarm());
         } else if constexpr (std::is_same_v<T, TakeOffCmd>) {
-          const CommandResult r = fm.takeOff(c.height_m);
-          if (!r.accepted) return Ack::rejected(r.reason);
-          std::lock_guard<std::mutex> l(mutex_);
-          Ack done = Ack::done("hovering");
-          done.command_id = command.id;
-          done.kind = command.kind();
-          pending_done_.push_back({sender, done, pingpose::FlightState::kTakingOff,
-                                   pingpose::FlightState::kHovering, fm.transitionCount()});
-          return Ack::inProgress("taking off");
+          return awaitFinal(fm.takeOff(c.height_m), command, sender, "taking off",
+                            FlightState::kTakingOff, FlightState::kHovering, "hovering");
         } else if constexpr (std::is_same_v<T, LandCmd>) {
-          const CommandResult r = fm.land();
-          if (!r.accepted) return Ack::rejected(r.reason);
-          std::lock_guard<std::mutex> l(mutex_);
-          Ack done = Ack::done("landed");
-          done.command_id = command.id;
-          done.kind = command.kind();
-          pending_done_.push_back({sender, done, pingpose::FlightState::kLanding,
-                                   pingpose::FlightState::kLanded, fm.transitionCount()});
-          return Ack::inProgress("landing");
+          return awaitFinal(fm.land(), command, sender, "landing", FlightState::kLanding,
+                            FlightState::kLanded, "landed");
         } else if constexpr (std::is_same_v<T, ResetCmd>) {
           if (auto why = agent_->resetLocked()) return Ack::rejected(*why);
           return Ack::accepted(config_.vehicle == "sim"

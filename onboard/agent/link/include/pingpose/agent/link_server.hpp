@@ -70,6 +70,11 @@ class LinkServer final : public protocol::CommandHandler {
   LinkServer(const AgentConfig& config, Agent* agent, const Clock* clock,
              TelemetryBuilder* telemetry);
   protocol::Ack execute(const protocol::Command& command, const protocol::Sender& sender);
+  // A take-off or land the flight manager started: acked in_progress now, and its final ack
+  // (done_text when the state reaches `until`) queued for afterTick(). Command lock held.
+  protocol::Ack awaitFinal(const CommandResult& started, const protocol::Command& command,
+                           const protocol::Sender& sender, const char* progress, FlightState during,
+                           FlightState until, const char* done_text);
 
   AgentConfig config_;  // as loaded; the live gains and colours are the agent's
   Agent* agent_;
