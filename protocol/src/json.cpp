@@ -8,9 +8,11 @@ namespace {
 
 // pingpose-ctl's JSON of a field list: keys as Field::key, vectors and matrices as arrays,
 // indexed fields as objects keyed by the index names, absent optionals as null.
-class CtlJson {
+class CtlJson : public JsonNodes<CtlJson> {
  public:
   explicit CtlJson(JsonWriter& w) : w_(w) {}
+  JsonWriter& json() { return w_; }
+  void nodeKey(const Field& f) { w_.key(f.key); }
   void time(const Field& f, std::uint64_t t) {
     w_.key(f.key).value(static_cast<unsigned long long>(t));
   }
@@ -36,38 +38,6 @@ class CtlJson {
     w_.key(f.key).beginArray();
     for (const auto& row : m) w_.numberArray(row.begin(), row.end());
     w_.endArray();
-  }
-  template <class Fn>
-  void group(const Field& f, Fn&& fn) {
-    w_.key(f.key).beginObject();
-    fn(*this);
-    w_.endObject();
-  }
-  template <class T>
-  void object(const Field& f, const T& member) {
-    group(f, [&](CtlJson& v) { visitFields(v, member); });
-  }
-  template <class T, std::size_t N, class Fn>
-  void indexed(const Field& f, const std::array<T, N>& a, const Names<N>& names, const Names<N>&,
-               Fn&& fn) {
-    w_.key(f.key).beginObject();
-    for (std::size_t i = 0; i < N; ++i) {
-      w_.key(names[i]).beginObject();
-      fn(*this, a[i]);
-      w_.endObject();
-    }
-    w_.endObject();
-  }
-  template <class T, class Fn>
-  void optional(const Field& f, const std::optional<T>& o, Fn&& fn) {
-    w_.key(f.key);
-    if (!o) {
-      w_.null();
-      return;
-    }
-    w_.beginObject();
-    fn(*this, *o);
-    w_.endObject();
   }
 
  private:

@@ -6,6 +6,7 @@
 
 #include "mcap_writer.hpp"
 #include "pingpose/common/json.hpp"
+#include "pingpose/protocol/json.hpp"
 #include "pingpose/session/export.hpp"
 #include "pingpose/session/export_fields.hpp"
 #include "text_out.hpp"
@@ -117,9 +118,11 @@ const char* nodeKey(const Field& f) {
 
 // The MCAP message of a field list: keys as leafKey / nodeKey, vectors and matrices as
 // objects keyed by their component names, absent optionals as null, numbers shortest.
-class McapJson {
+class McapJson : public pp::JsonNodes<McapJson> {
  public:
   explicit McapJson(JsonWriter& w) : w_(w) {}
+  JsonWriter& json() { return w_; }
+  void nodeKey(const Field& f) { w_.plainKey(session::nodeKey(f)); }
   void time(const Field& f, std::uint64_t t) {
     w_.plainKey(leafKey(f)).value(static_cast<double>(t) * 1e-6);
   }
@@ -153,44 +156,13 @@ class McapJson {
   template <std::size_t R, std::size_t C>
   void matrix(const Field& f, const std::array<std::array<double, C>, R>& m,
               const pp::Names<R>& rows, const pp::Names<C>& cols) {
-    w_.plainKey(nodeKey(f)).beginObject();
+    nodeKey(f);
+    w_.beginObject();
     for (std::size_t r = 0; r < R; ++r) {
       w_.plainKey(rows[r]).beginObject();
       for (std::size_t c = 0; c < C; ++c) w_.plainKey(cols[c]).value(m[r][c]);
       w_.endObject();
     }
-    w_.endObject();
-  }
-  template <class Fn>
-  void group(const Field& f, Fn&& fn) {
-    w_.plainKey(nodeKey(f)).beginObject();
-    fn(*this);
-    w_.endObject();
-  }
-  template <class T>
-  void object(const Field& f, const T& member) {
-    group(f, [&](McapJson& v) { pp::visitFields(v, member); });
-  }
-  template <class T, std::size_t N, class Fn>
-  void indexed(const Field& f, const std::array<T, N>& a, const pp::Names<N>& names,
-               const pp::Names<N>&, Fn&& fn) {
-    w_.plainKey(nodeKey(f)).beginObject();
-    for (std::size_t i = 0; i < N; ++i) {
-      w_.plainKey(names[i]).beginObject();
-      fn(*this, a[i]);
-      w_.endObject();
-    }
-    w_.endObject();
-  }
-  template <class T, class Fn>
-  void optional(const Field& f, const std::optional<T>& o, Fn&& fn) {
-    w_.plainKey(nodeKey(f));
-    if (!o) {
-      w_.null();
-      return;
-    }
-    w_.beginObject();
-    fn(*this, *o);
     w_.endObject();
   }
 
