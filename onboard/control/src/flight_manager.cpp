@@ -124,7 +124,7 @@ CommandResult FlightManager::reset() {
   // reset count for nothing, so a take-off waits for fresh ones.
   pose_good_ = false;
   ever_good_pose_ = false;
-  have_velocity_est_ = false;
+  velocity_est_world_m_s_.reset();
   fresh_pose_needed_ = true;
   return accept(transition(FlightState::kIdle, "reset by command", "reset"));
 }
@@ -235,7 +235,7 @@ CommandResult FlightManager::emergencyStop() {
 
 void FlightManager::enterPoseFailsafe() {
   failsafe_start_s_ = time_s_;
-  const double vz = have_velocity_est_ ? velocity_est_world_m_s_.z() : 0.0;
+  const double vz = velocity_est_world_m_s_ ? velocity_est_world_m_s_->z() : 0.0;
   const double since_pose = time_s_ - last_good_pose_time_s_;
   const double height =
       std::max(0.01, last_T_world_body_.translation().z() + vz * since_pose - ground_z_m_);
@@ -358,8 +358,7 @@ void FlightManager::notePose(const StateEstimate& pose) {
   if (good) {
     if (!pose_good_) good_since_s_ = time_s_;
     // The stage's velocity, held through pose gaps for the touchdown check and failsafes.
-    if (pose.velocity_world_m_s) velocity_est_world_m_s_ = *pose.velocity_world_m_s;
-    have_velocity_est_ = pose.velocity_world_m_s.has_value();
+    velocity_est_world_m_s_ = pose.velocity_world_m_s;
     last_T_world_body_ = pose.T_world_body;
     last_good_pose_time_s_ = time_s_;
     ever_good_pose_ = true;
@@ -491,8 +490,8 @@ void FlightManager::positionControlled(double dt, const StateEstimate& pose, Fli
 void FlightManager::checkTouchdown(const Eigen::Vector3d& p, FlightOutput* out) {
   const bool low = p.z() < ground_z_m_ + config_.touchdown_height_margin_m &&
                    setpoint_.position_world_m.z() < ground_z_m_ + config_.touchdown_height_margin_m;
-  const bool still =
-      have_velocity_est_ && std::abs(velocity_est_world_m_s_.z()) < config_.touchdown_speed_m_s;
+  const bool still = velocity_est_world_m_s_ &&
+                     std::abs(velocity_est_world_m_s_->z()) < config_.touchdown_speed_m_s;
   if (!(low && still)) {
     touchdown_since_s_ = -1;
     return;

@@ -193,7 +193,9 @@ class FlightManager {
   PositionController& controller() { return controller_; }
   const FlightManagerConfig& config() const { return config_; }
   // The state estimate's velocity at the last good pose (W, m/s); zero before any.
-  const Eigen::Vector3d& velocityEstimate_world_m_s() const { return velocity_est_world_m_s_; }
+  Eigen::Vector3d velocityEstimate_world_m_s() const {
+    return velocity_est_world_m_s_.value_or(Eigen::Vector3d::Zero());
+  }
 
  private:
   // Enters next and logs the change, made by command (nullptr: by the flight manager itself);
@@ -254,8 +256,7 @@ class FlightManager {
   double last_good_pose_time_s_ = 0;
   double good_since_s_ = 0;
   Eigen::Isometry3d last_T_world_body_ = Eigen::Isometry3d::Identity();
-  Eigen::Vector3d velocity_est_world_m_s_ = Eigen::Vector3d::Zero();
-  bool have_velocity_est_ = false;
+  std::optional<Eigen::Vector3d> velocity_est_world_m_s_;  // of the last good pose, if it had one
   double last_control_time_s_ = 0;
   bool have_control_time_ = false;
   // Link bookkeeping.
