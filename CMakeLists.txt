@@ -13,9 +13,9 @@ option(PINGPOSE_WERROR "Treat warnings as errors" OFF)
 option(PINGPOSE_BUILD_TESTS "Build the tests" ON)
 option(PINGPOSE_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(PINGPOSE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-# Modules to leave out of this build tree. Only "groundstation" (its core and GUI; not
-# pingpose-ctl) can be left out (a machine without Qt, the sanitizer tree): every other
-# module is a dependency of the agent.
+# Modules to leave out of this build tree. Only "groundstation" can be left out, and only its
+# Qt GUI is (a machine without Qt, the sanitizer tree): its Qt-free core and pingpose-ctl
+# build everywhere; every other module is a dependency of the agent.
 set(PINGPOSE_SKIP_MODULES "" CACHE STRING "Modules not to build (only: groundstation)")
 foreach(module IN LISTS PINGPOSE_SKIP_MODULES)
   if(NOT module STREQUAL "groundstation")
@@ -90,12 +90,7 @@ add_subdirectory(common)
 add_subdirectory(protocol)
 add_subdirectory(protocol/session)
 add_subdirectory(onboard)
-if(NOT "groundstation" IN_LIST PINGPOSE_SKIP_MODULES)
-  add_subdirectory(groundstation)
-endif()
-# pingpose-ctl is ground-side but Qt-free: it builds in every tree (the sanitizer tree and
-# the arm64 one too), since the agent's and the sessions' tests drive it.
-add_subdirectory(groundstation/ctl)
+add_subdirectory(groundstation)
 
 if(PINGPOSE_BUILD_TESTS)
   add_subdirectory(tests)

@@ -1,6 +1,4 @@
-if(NOT "groundstation" IN_LIST PINGPOSE_SKIP_MODULES)
-  add_subdirectory(gs)
-endif()
+add_subdirectory(gs)  # builds only where the GUI does
 find_package(benchmark QUIET)
 if(NOT benchmark_FOUND OR NOT TARGET pingpose_eval)
   message(STATUS "Benchmarks not built (Google Benchmark or the renderer missing)")

@@ -1,8 +1,7 @@
 add_subdirectory(support)
 
 # Each module's tests live in tests/<module>/ with their own CMakeLists.txt.
+# tests/groundstation builds the GUI's tests only where the GUI is built.
 foreach(module common protocol detector pose estimator render sim control agent session groundstation tools)
-  if(NOT "${module}" IN_LIST PINGPOSE_SKIP_MODULES)
-    add_subdirectory(${module})
-  endif()
+  add_subdirectory(${module})
 endforeach()
