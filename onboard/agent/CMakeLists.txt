@@ -2,7 +2,7 @@
 #   core/     camera -> estimator -> pose filter -> flight manager -> vehicle link; no
 #             simulator, link or file-format code
 #   camera/   real camera sources (V4L2, GStreamer, video files, image sequences)
-#   vehicle/  real vehicle links (none yet beyond "no vehicle"; MAVLink goes here)
+#   vehicle/  real vehicle links: none, MAVLink 2 (PX4, ArduPilot)
 #   sim/      the simulator as camera, vehicle and truth; the paper's scenarios
 #   link/     telemetry and the ground-station link server
 #   app/      the configuration file, the runtime that builds the parts, the onboard log,
@@ -22,17 +22,26 @@ target_link_libraries(pingpose_camera
   PUBLIC pingpose_agent_core
   PRIVATE opencv_videoio opencv_imgcodecs opencv_imgproc)
 
-add_library(pingpose_vehicle INTERFACE)
-target_include_directories(pingpose_vehicle INTERFACE vehicle/include)
-target_link_libraries(pingpose_vehicle INTERFACE pingpose_agent_core)
+find_package(Boost REQUIRED)  # Asio (header-only): serial and UDP
+add_library(pingpose_vehicle STATIC
+  vehicle/src/autopilot_modes.cpp
+  vehicle/src/mavlink_options.cpp
+  vehicle/src/mavlink_transport.cpp
+  vehicle/src/mavlink_vehicle.cpp
+)
+target_include_directories(pingpose_vehicle PUBLIC vehicle/include)
+target_link_libraries(pingpose_vehicle
+  PUBLIC pingpose_agent_core pingpose_mavlink
+  PRIVATE Boost::boost Threads::Threads)
 
 add_library(pingpose_agent_sim STATIC
+  sim/src/sim_autopilot.cpp
   sim/src/sim_config.cpp
   sim/src/sim_world.cpp
 )
 target_include_directories(pingpose_agent_sim PUBLIC sim/include)
 target_link_libraries(pingpose_agent_sim
-  PUBLIC pingpose_agent_core pingpose_sim pingpose_render
+  PUBLIC pingpose_agent_core pingpose_vehicle pingpose_sim pingpose_render
   PRIVATE opencv_imgproc)
 
 add_library(pingpose_agent_config STATIC app/src/config.cpp)

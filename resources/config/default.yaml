@@ -135,7 +135,24 @@ flight:                           # flight manager: states, setpoint motion, fai
     vertical_tolerance_m: 0.1     # ... and this far off in z (9 cm undershoot after a descent)
     path_step_m: 0.05             # sampling of the way to a set-point
 
-vehicle: sim                      # sim | none (estimate only)
+vehicle:
+  type: sim                       # sim | none (estimate only) | mavlink (PX4, ArduPilot)
+  mavlink:                        # a flight controller over MAVLink 2 (docs/mavlink.md)
+    url: udp-listen:0.0.0.0:14540 # serial:/dev/ttyACM0:921600 | udp-listen:HOST:PORT | udp:HOST:PORT
+    system_id: 1                  # own ids: the autopilot's system, the onboard computer
+    component_id: 191
+    target_system: 0              # 0: the first autopilot heard
+    target_component: 1
+    autopilot: auto               # auto | px4 | ardupilot (must match its heartbeat)
+    control: attitude             # attitude (the agent's PIDs) | position (the autopilot's EKF)
+    signing_key: ""               # 64 hex characters: MAVLink 2 signing; empty: unsigned
+    signing_link_id: 0
+    hover_thrust: 0.5             # normalised thrust that holds the weight (PX4 MPC_THR_HOVER)
+    heartbeat_timeout_s: 1.5      # autopilot silent this long: link lost
+    stream_before_mode_s: 1.2     # set-points before asking for OFFBOARD (PX4: > 1 s)
+    command_timeout_s: 0.5        # COMMAND_LONG resent when unanswered this long
+    command_retries: 3
+    vision_delay_s: 0             # added to vision pose stamps (position control)
 
 agent:
   clock: lockstep                 # lockstep (as fast as the CPU allows) | realtime
@@ -191,6 +208,11 @@ sim:                              # the built-in simulator
     noise: true
     read_noise_dn: 1.5
     shot_noise_gain_e_per_dn: 8
+  autopilot:                      # the simulated vehicle behind MAVLink (vehicle.type mavlink)
+    type: none                    # none | px4 | ardupilot
+    heading_offset_rad: 0.3       # its north from W's +X (a compass heading)
+    hover_thrust: 0.5             # normalised thrust that holds the weight
+    refuse_arm_reason: ""         # non-empty: it refuses to arm with this text
 
 link:                             # the ground-station link (protocol/PROTOCOL.md)
   listen: 0.0.0.0:14650           # HOST:PORT the agent listens on

@@ -100,6 +100,7 @@ CommandResult FlightManager::arm() {
   if (latched()) return refuse(std::string("arm refused: ") + latchedRefusal(state_));
   if (state_ != FlightState::kIdle && state_ != FlightState::kLanded)
     return refuse("arm refused: only from idle or landed");
+  if (!vehicle_arm_refusal_.empty()) return refuse("arm refused: " + vehicle_arm_refusal_);
   return accept(transition(FlightState::kArmed, "armed by command", "arm"));
 }
 
@@ -139,6 +140,26 @@ void FlightManager::vehicleCrashed(const std::string& reason) {
   output_.state = state_;
 }
 
+void FlightManager::vehicleDisengaged(const std::string& reason) {
+  if (state_ == FlightState::kIdle || latched()) return;
+  std::string& kept = owned_reasons_[transition_count_ % kTransitionLog];  // this one's slot
+  kept = reason;
+  transition(FlightState::kIdle, kept.c_str());
+  controller_.reset();
+  have_control_time_ = false;
+  output_.command = VehicleCommand{};
+  output_.mode = ControlMode::kMotorsOff;
+  output_.state = state_;
+}
+
+void FlightManager::vehicleRequestsLanding(const std::string& reason) {
+  const bool holding = state_ == FlightState::kFailsafe && failsafe_ == FailsafeReason::kLinkLoss;
+  if (state_ != FlightState::kTakingOff && state_ != FlightState::kHovering && !holding) return;
+  std::string& kept = owned_reasons_[transition_count_ % kTransitionLog];  // this one's slot
+  kept = reason;
+  startLanding(kept.c_str());
+}
+
 CommandResult FlightManager::takeOff(double height_m) {
   if (latched()) return refuse(std::string("take_off refused: ") + latchedRefusal(state_));
   if (state_ != FlightState::kArmed) return refuse("take_off refused: only when armed");
@@ -146,6 +167,8 @@ CommandResult FlightManager::takeOff(double height_m) {
                        config_.max_height_m, "flight.min_takeoff_height_m, flight.max_height_m"))
     return refuse(*e);
   if (!pose_good_) return refuse("take_off refused: no good pose");
+  if (!vehicle_takeoff_refusal_.empty())
+    return refuse("take_off refused: " + vehicle_takeoff_refusal_);
   if (fresh_pose_needed_ && time_s_ - good_since_s_ < config_.pose_recover_s)
     return refuse(
         "take_off refused: no steady pose since the reset yet (good for less than "

@@ -115,7 +115,12 @@ void visitAgent(V v, AgentConfig& c) {
     e.boolean("enabled", c.envelope_enabled);
     visitFields(e, c.envelope);
   }
-  v.text("vehicle", c.vehicle);
+  {
+    auto veh = v.child("vehicle");
+    veh.text("type", c.vehicle);
+    auto m = veh.child("mavlink");
+    visitFields(m, c.mavlink);
+  }
   v.child("agent").enumeration(
       "clock", c.clock, {{"lockstep", ClockMode::kLockstep}, {"realtime", ClockMode::kRealtime}});
   {
@@ -232,9 +237,11 @@ std::optional<std::string> AgentConfig::validate() const {
     return "camera.source: expected sim, v4l2:DEVICE, gstreamer:PIPELINE, video:FILE or "
            "images:DIR, not '" +
            camera.source + "'";
-  if (vehicle != "sim" && vehicle != "none") return "vehicle: expected sim or none";
+  if (vehicle != "sim" && vehicle != "none" && vehicle != "mavlink")
+    return "vehicle.type: expected sim, none or mavlink, not '" + vehicle + "'";
   if (vehicle == "sim" && camera.source != "sim")
-    return "vehicle: the simulated vehicle needs camera.source sim";
+    return "vehicle.type: the simulated vehicle needs camera.source sim";
+  if (auto e = mavlink.validate()) return "vehicle.mavlink." + *e;
   if (auto e = sim.validate(camera.rate_hz)) return e;
   if (auto e = link.validate()) return e;
   return commandBounds().validate();
@@ -253,9 +260,16 @@ Result<AgentConfig> loadAgentConfig(const std::string& path,
   }
   // What dumpAgentConfig() adds for ground stations, not configuration.
   if (root.IsMap() && root["resolved"]) root.remove("resolved");
+  // The short form "vehicle: sim" is vehicle.type.
+  if (root.IsMap() && root["vehicle"] && root["vehicle"].IsScalar()) {
+    YAML::Node section(YAML::NodeType::Map);
+    section["type"] = root["vehicle"].Scalar();
+    root["vehicle"] = section;
+  }
   YamlReader r(root, "", file);
   for (std::size_t i = 0; i < overrides.size(); ++i) {
-    const std::string& o = overrides[i];
+    std::string o = overrides[i];
+    if (o.rfind("vehicle=", 0) == 0) o = "vehicle.type=" + o.substr(8);
     const std::string origin = i < origins.size() ? origins[i] : "--set " + o;
     if (auto e = applyOverride(root, o)) return R::failure(*e);
     r.setOrigin(o.substr(0, o.find('=')), origin);

@@ -1,6 +1,7 @@
 #include "pingpose/agent/runtime.hpp"
 
 #include "pingpose/agent/camera_sources.hpp"
+#include "pingpose/agent/mavlink_vehicle.hpp"
 #include "pingpose/agent/null_vehicle.hpp"
 
 namespace pingpose::agent {
@@ -24,10 +25,34 @@ Result<std::unique_ptr<AgentRuntime>> AgentRuntime::create(const AgentConfig& co
     if (!camera) return R::failure(camera.error());
     rt->camera_ = std::move(camera).value();
   }
-  if (config.vehicle == "sim" && rt->sim_)
+  if (config.vehicle == "sim" && rt->sim_) {
     rt->vehicle_ = std::make_unique<SimVehicle>(rt->sim_.get());
-  else
+  } else if (config.vehicle == "mavlink") {
+    auto link = MavlinkVehicle::open(config.mavlink, config.control.mass_kg);
+    if (!link) return R::failure(link.error());
+    const std::uint16_t port = link.value()->transport().localPort();
+    rt->vehicle_ = std::move(link).value();
+    if (rt->sim_ && config.sim.autopilot.type != "none") {
+      if (port == 0)
+        return R::failure(
+            "sim.autopilot: the simulated autopilot needs vehicle.mavlink.url "
+            "udp-listen:HOST:PORT");
+      SimAutopilotOptions o;
+      o.kind = config.sim.autopilot.type == "ardupilot" ? AutopilotKind::kArduPilot
+                                                        : AutopilotKind::kPx4;
+      o.system_id = config.mavlink.target_system ? config.mavlink.target_system : 1;
+      o.component_id = config.mavlink.target_component ? config.mavlink.target_component : 1;
+      o.hover_thrust = config.sim.autopilot.hover_thrust;
+      o.heading_offset_rad = config.sim.autopilot.heading_offset_rad;
+      o.signing_key = config.mavlink.signing_key;
+      o.refuse_arm_reason = config.sim.autopilot.refuse_arm_reason;
+      auto ap = SimAutopilot::open(rt->sim_.get(), o, port);
+      if (!ap) return R::failure(ap.error());
+      rt->sim_autopilot_ = std::move(ap).value();
+    }
+  } else {
     rt->vehicle_ = std::make_unique<NullVehicle>();
+  }
   rt->agent_ =
       std::make_unique<Agent>(config, rt->camera_.get(), rt->vehicle_.get(), rt->clock_.get());
   return R(std::move(rt));
@@ -40,7 +65,9 @@ bool AgentRuntime::step(bool link_alive) {
     next_tick_us_ = frameTimeUs(ticks_, config_.camera.rate_hz);
     clock_->waitUntilUs(next_tick_us_);
     ++ticks_;
-    return agent_->tick(link_alive, next_tick_us_);
+    const bool ok = agent_->tick(link_alive, next_tick_us_);
+    if (sim_autopilot_) sim_autopilot_->pump();
+    return ok;
   }
   ++ticks_;
   return agent_->tick(link_alive);

@@ -101,6 +101,26 @@ std::optional<std::string> Agent::resetLocked() {
   return std::nullopt;
 }
 
+void Agent::applyVehicleNotices() {
+  while (auto notice = vehicle_->takeNotice()) {
+    if (notice->kind == VehicleNotice::Kind::kDisengaged)
+      flight_.vehicleDisengaged(notice->reason);
+    else
+      flight_.vehicleRequestsLanding(notice->reason);
+  }
+  vehicle_events_in_.clear();
+  vehicle_->takeEvents(&vehicle_events_in_);
+  for (auto& e : vehicle_events_in_)
+    vehicle_events_[vehicle_event_count_++ % kVehicleEventLog] = std::move(e);
+  std::string arm = vehicle_->armRefusal();
+  std::string takeoff = vehicle_->takeoffRefusal();
+  if (arm != vehicle_arm_refusal_ || takeoff != vehicle_takeoff_refusal_) {
+    vehicle_arm_refusal_ = arm;
+    vehicle_takeoff_refusal_ = takeoff;
+    flight_.setVehicleRefusals(std::move(arm), std::move(takeoff));
+  }
+}
+
 bool Agent::tick(bool link_alive, std::optional<std::uint64_t> frame_time_us) {
   TickRecord& r = last_;
   const std::uint64_t clock_us = clock_->nowUs();
@@ -127,6 +147,7 @@ bool Agent::tick(bool link_alive, std::optional<std::uint64_t> frame_time_us) {
       pending_colour_.reset();
     }
   }
+  vehicle_->poll(clock_->nowUs());
   if (!camera_->grab(&frame_)) {
     VehicleCommand off;
     vehicle_->send(off, clock_->nowUs());
@@ -172,10 +193,18 @@ bool Agent::tick(bool link_alive, std::optional<std::uint64_t> frame_time_us) {
       if (!why.empty())
         flight_.vehicleCrashed("vehicle crashed: " + why + "; motors off until reset");
     }
+    applyVehicleNotices();
     r.flight = flight_.update(now_s, state, link_alive);
     r.control = flight_.controller().status();
     r.velocity_world_m_s = flight_.velocityEstimate_world_m_s();
   }
+  VehicleTickInput input;
+  input.tick_time_us = r.time_us;
+  input.estimate = &state;
+  input.new_pose = state_.accepted();
+  input.exposure_time_us = r.exposure_time_us;
+  input.flight = &r.flight;
+  vehicle_->observe(input, clock_->nowUs());
   vehicle_->send(r.flight.command, clock_->nowUs());
   const auto sent = SteadyClock::now();
   r.control_us = usBetween(control_start, sent);

@@ -77,7 +77,7 @@ FlightReport autonomousFlight(const AgentConfig& c, const ScenarioOptions& o, in
   Agent& agent = rt.agent();
   FlightAccumulators acc;
   const auto wall0 = std::chrono::steady_clock::now();
-  std::uint64_t transitions_seen = 0;
+  std::uint64_t transitions_seen = 0, vehicle_events_seen = 0;
   double hover_start = -1, landing_started = -1, landed_at = -1;
   const double hover_end_rel = kSettle_s + o.hover_s;
   const double period = 1.0 / c.camera.rate_hz;
@@ -91,7 +91,8 @@ FlightReport autonomousFlight(const AgentConfig& c, const ScenarioOptions& o, in
     }
     if (armed && !took_off && t >= 1.0) {
       const auto res = agent.flight().takeOff(kHoverPoint.z());
-      if (res.accepted || t > 3.0) {
+      // An autopilot over MAVLink takes a few seconds to hand over (stream, mode, arm).
+      if (res.accepted || t > (c.vehicle == "mavlink" ? 8.0 : 3.0)) {
         f.events.push_back(
             stateEvent(t, res.accepted ? std::string("take_off accepted") : res.reason));
         took_off = true;
@@ -122,6 +123,9 @@ FlightReport autonomousFlight(const AgentConfig& c, const ScenarioOptions& o, in
       hover_reached = hover_reached || s == FlightState::kHovering;
       if ((s == FlightState::kLanded || s == FlightState::kIdle) && took_off && landed_at < 0)
         landed_at = t;
+    });
+    agent.forEachVehicleEventSince(&vehicle_events_seen, [&](std::uint64_t, const VehicleEvent& e) {
+      f.events.push_back(stateEvent(t, ("vehicle: " + e.text).c_str()));
     });
     if (hover_reached && hover_start < 0) {  // (outside the walk: it holds the command lock)
       hover_start = t;
@@ -280,8 +284,13 @@ Result<ScenarioReport> runScenario(const AgentConfig& config, const ScenarioOpti
   using R = Result<ScenarioReport>;
   if (o.flights < 1 || o.flights > 1000) return R::failure("--flights must be in 1..1000");
   if (!(o.hover_s > 0 && o.hover_s <= 3600)) return R::failure("--hover must be in (0, 3600] s");
-  if (config.camera.source != "sim" || config.vehicle != "sim")
-    return R::failure("scenarios need camera.source sim and vehicle sim");
+  const bool sim_vehicle = config.vehicle == "sim" ||
+                           (config.vehicle == "mavlink" && config.sim.autopilot.type != "none" &&
+                            o.scenario != Scenario::kPaperManual);
+  if (config.camera.source != "sim" || !sim_vehicle)
+    return R::failure(
+        "scenarios need camera.source sim and vehicle sim (or vehicle mavlink with "
+        "sim.autopilot.type px4 or ardupilot; not paper-manual)");
   ScenarioReport rep;
   rep.options = o;
   {

@@ -149,6 +149,21 @@ class FlightManager {
   // The vehicle reports a crash: crashed with the motors off, latched until reset(). The
   // reason is kept as long as its transition is in the log.
   void vehicleCrashed(const std::string& reason);
+  // The vehicle stopped taking the agent's commands by itself (the pilot took over with the
+  // RC, the autopilot refused to arm or left the control mode): any state but idle and the
+  // latched ones -> idle with the reason; the output is motors-off, which the vehicle link
+  // must not turn into a disarm it was not asked for (vehicle_link rules).
+  void vehicleDisengaged(const std::string& reason);
+  // The vehicle asks for a landing (its autopilot link is lost in flight): taking off,
+  // hovering or link-loss hold -> landing with the reason; else nothing.
+  void vehicleRequestsLanding(const std::string& reason);
+  // What the vehicle refuses now, checked by arm() and takeOff(): arm_refusal (e.g. "the
+  // autopilot link is lost"), takeoff_refusal (e.g. "waiting for the autopilot to enter
+  // OFFBOARD"); empty: allowed. Set when they change (the simulator never sets them).
+  void setVehicleRefusals(std::string arm_refusal, std::string takeoff_refusal) {
+    vehicle_arm_refusal_ = std::move(arm_refusal);
+    vehicle_takeoff_refusal_ = std::move(takeoff_refusal);
+  }
   // Emergency_stopped, crashed, idle or landed -> idle. Refused while armed or flying.
   CommandResult reset();
   // Consulted by takeOff, setSetpoint and land (not owned; nullptr: no check).
@@ -271,6 +286,9 @@ class FlightManager {
   double trim_thrust_n_ = 0;  // learned hover thrust, N
   double failsafe_cut_s_ = 0;
   bool failsafe_inertial_ = false;
+  // setVehicleRefusals().
+  std::string vehicle_arm_refusal_;
+  std::string vehicle_takeoff_refusal_;
 };
 
 // "from -> to (reason)", as events and logs show a state change.

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "pingpose/agent/core_config.hpp"
+#include "pingpose/agent/mavlink_options.hpp"
 #include "pingpose/agent/sim_config.hpp"
 #include "pingpose/common/config_range.hpp"
 #include "pingpose/common/host_port.hpp"
@@ -34,7 +35,8 @@ std::optional<HostPort> parseListenAddress(const std::string& listen);
 
 // The core's fields plus the application's: which vehicle and clock, the simulator, the link.
 struct AgentConfig : AgentCoreConfig {
-  std::string vehicle = "sim";  // sim | none
+  std::string vehicle = "sim";  // vehicle.type: sim | none | mavlink
+  MavlinkOptions mavlink;       // vehicle.mavlink
   ClockMode clock = ClockMode::kLockstep;
   SimSection sim;
   LinkOptions link;

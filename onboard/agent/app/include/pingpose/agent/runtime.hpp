@@ -5,6 +5,7 @@
 
 #include "pingpose/agent/agent.hpp"
 #include "pingpose/agent/config.hpp"
+#include "pingpose/agent/sim_autopilot.hpp"
 #include "pingpose/agent/sim_world.hpp"
 #include "pingpose/common/result.hpp"
 
@@ -21,6 +22,9 @@ class AgentRuntime {
 
   Agent& agent() { return *agent_; }
   SimWorld* sim() { return sim_.get(); }  // null unless simulating
+  // The simulated autopilot (sim.autopilot.type with vehicle.type mavlink); else null.
+  SimAutopilot* simAutopilot() { return sim_autopilot_.get(); }
+  VehicleLink& vehicle() { return *vehicle_; }
   Clock& clock() { return *clock_; }
   const AgentConfig& config() const { return config_; }
   std::string describe() const;
@@ -32,6 +36,7 @@ class AgentRuntime {
   std::unique_ptr<SimWorld> sim_;
   std::unique_ptr<CameraSource> camera_;
   std::unique_ptr<VehicleLink> vehicle_;
+  std::unique_ptr<SimAutopilot> sim_autopilot_;
   std::unique_ptr<Agent> agent_;
   std::uint64_t next_tick_us_ = 0;
   std::uint64_t ticks_ = 0;

@@ -101,6 +101,19 @@ class Agent {
     }
     *seen = n;
   }
+  // The vehicle's events (autopilot status texts, link changes) from number *seen on, under
+  // the command lock, as fn(number, event); *seen becomes the count. The last
+  // kVehicleEventLog are kept; older ones are skipped.
+  static constexpr std::uint64_t kVehicleEventLog = 64;
+  template <class Fn>
+  void forEachVehicleEventSince(std::uint64_t* seen, Fn fn) const {
+    std::lock_guard<std::mutex> lock(command_mutex_);
+    const std::uint64_t n = vehicle_event_count_;
+    for (std::uint64_t k = std::max(*seen, n > kVehicleEventLog ? n - kVehicleEventLog : 0); k < n;
+         ++k)
+      fn(k, vehicle_events_[k % kVehicleEventLog]);
+    *seen = n;
+  }
   // Applied by the next tick, before its frame is processed (the detector is not
   // thread-safe). Any thread.
   void requestColourThresholds(const ColourThresholds& t);
@@ -127,6 +140,9 @@ class Agent {
   void setTickObserver(std::function<void(const TickRecord&)> f) { observer_ = std::move(f); }
 
  private:
+  // The vehicle's notices and refusals into the flight manager; command lock held.
+  void applyVehicleNotices();
+
   AgentCoreConfig config_;
   CameraSource* camera_;
   VehicleLink* vehicle_;
@@ -144,6 +160,10 @@ class Agent {
   mutable std::mutex command_mutex_;
   std::optional<ColourThresholds> pending_colour_;
   bool pending_reset_ = false;
+  std::string vehicle_arm_refusal_, vehicle_takeoff_refusal_;  // as last given to flight_
+  std::array<VehicleEvent, kVehicleEventLog> vehicle_events_{};
+  std::uint64_t vehicle_event_count_ = 0;
+  std::vector<VehicleEvent> vehicle_events_in_;  // scratch for takeEvents()
   std::atomic<std::uint32_t> config_version_{1};
 };
 

@@ -9,9 +9,12 @@
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "pingpose/common/image.hpp"
+#include "pingpose/common/state_estimate.hpp"
 #include "pingpose/common/vehicle.hpp"
+#include "pingpose/control/flight_manager.hpp"
 
 namespace pingpose::agent {
 
@@ -44,11 +47,51 @@ class CameraSource {
   virtual bool pacedByClock() const { return false; }
 };
 
+// What a tick gives the vehicle besides the command: a link to an autopilot feeds the pose
+// to the autopilot's estimator and flies the set-point itself (MAVLink position control).
+struct VehicleTickInput {
+  std::uint64_t tick_time_us = 0;           // the time the estimate is for (TickRecord)
+  const StateEstimate* estimate = nullptr;  // this tick's state estimate
+  bool new_pose = false;                    // a camera pose was accepted this tick
+  std::uint64_t exposure_time_us = 0;       // of that pose's frame, agent clock
+  const FlightOutput* flight = nullptr;     // state, slewed set-point, command, control mode
+};
+
+// What the vehicle asks of the flight manager, taken once by the agent's tick.
+struct VehicleNotice {
+  enum class Kind {
+    kDisengaged,  // the vehicle stopped taking commands (pilot took over, refused): to idle
+    kLand,        // land now (the autopilot link is lost in flight)
+  };
+  Kind kind = Kind::kDisengaged;
+  std::string reason;
+};
+
+// Something the vehicle reported, for the operator's event log (autopilot status texts,
+// link changes). severity: MAVLink's (0 emergency .. 7 debug).
+struct VehicleEvent {
+  int severity = 6;
+  std::string text;
+};
+
 class VehicleLink {
  public:
   virtual ~VehicleLink() = default;
+  // Takes in what the vehicle sent since the last call (non-blocking); at the start of each
+  // tick, before accelerationWorld_m_s2() and notices are read.
+  virtual void poll(std::uint64_t /*time_us*/) {}
+  // This tick's estimate and flight output, just before send().
+  virtual void observe(const VehicleTickInput& /*input*/, std::uint64_t /*time_us*/) {}
   // Sends the command for the next control period. Never blocks for long, never throws.
   virtual void send(const VehicleCommand& command, std::uint64_t time_us) = 0;
+  // Why arming, or a take-off, is refused now (empty: allowed); the flight manager checks
+  // them (setVehicleRefusals).
+  virtual std::string armRefusal() const { return {}; }
+  virtual std::string takeoffRefusal() const { return {}; }
+  // The oldest notice not yet taken.
+  virtual std::optional<VehicleNotice> takeNotice() { return std::nullopt; }
+  // Appends the events since the last call.
+  virtual void takeEvents(std::vector<VehicleEvent>* /*out*/) {}
   virtual std::string describe() const = 0;
   // The vehicle's inertial acceleration in the world frame (gravity removed), from its IMU
   // and attitude estimate, if the vehicle reports one (the AscTec low-level board does).

@@ -14,6 +14,15 @@
 
 namespace pingpose::agent {
 
+// sim.autopilot: the simulated vehicle behind a MAVLink endpoint (sim_autopilot.hpp), for
+// vehicle.type mavlink with camera.source sim.
+struct SimAutopilotSection {
+  std::string type = "none";        // none | px4 | ardupilot
+  double heading_offset_rad = 0.3;  // its north from W's +X (a magnetometer heading)
+  double hover_thrust = 0.5;        // normalised thrust that holds the weight
+  std::string refuse_arm_reason;    // non-empty: it refuses to arm, with this text
+};
+
 struct SimSection {
   std::uint64_t seed = 1;
   Eigen::Vector3d start_position_world_m{1.6, 0.0, 0.05};
@@ -28,6 +37,7 @@ struct SimSection {
     r.motion_blur_samples = 3;
     return r;
   }();
+  SimAutopilotSection autopilot;
   // The rules of sim.* given the camera's frame rate; names the full key.
   std::optional<std::string> validate(double camera_rate_hz) const;
 };
@@ -47,6 +57,11 @@ void visitFields(V& v, SimSection& s) {
   visitFields(wind, s.wind);
   auto render = v.child("render");
   visitFields(render, s.render);
+  auto ap = v.child("autopilot");
+  ap.text("type", s.autopilot.type);
+  ap.number("heading_offset_rad", s.autopilot.heading_offset_rad, Range::closed(-10.0, 10.0));
+  ap.number("hover_thrust", s.autopilot.hover_thrust, Range::open(0.0, 1.0));
+  ap.text("refuse_arm_reason", s.autopilot.refuse_arm_reason);
 }
 
 }  // namespace pingpose::agent
