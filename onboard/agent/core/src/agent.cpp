@@ -207,6 +207,7 @@ bool Agent::tick(bool link_alive, std::optional<std::uint64_t> frame_time_us) {
   vehicle_->observe(input, clock_->nowUs());
   vehicle_->send(r.flight.command, clock_->nowUs());
   const auto sent = SteadyClock::now();
+  r.autopilot = vehicle_->autopilotReport();
   r.control_us = usBetween(control_start, sent);
   r.latency_us = usBetween(frame_ready, sent);
 

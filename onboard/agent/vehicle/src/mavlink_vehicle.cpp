@@ -769,6 +769,25 @@ std::string MavlinkVehicle::takeoffRefusal() const {
   return {};
 }
 
+std::optional<AutopilotReport> MavlinkVehicle::autopilotReport() const {
+  AutopilotReport r;
+  r.connected = status_.connected;
+  if (status_.ever_connected)
+    r.autopilot = status_.kind == AutopilotKind::kPx4         ? "PX4"
+                  : status_.kind == AutopilotKind::kArduPilot ? "ArduPilot"
+                                                              : "unknown";
+  r.mode = status_.ever_connected ? status_.mode : std::string();
+  r.custom_mode = status_.custom_mode;
+  r.armed = status_.armed;
+  r.system_status = status_.system_status;
+  r.landed_state = status_.landed_state;
+  r.battery_v = status_.battery_v;
+  r.battery_remaining_pct = status_.battery_remaining_pct;
+  r.link = transport_->describe();
+  r.phase = toString(status_.phase);
+  return r;
+}
+
 std::optional<VehicleNotice> MavlinkVehicle::takeNotice() {
   if (notices_.empty()) return std::nullopt;
   VehicleNotice n = std::move(notices_.front());

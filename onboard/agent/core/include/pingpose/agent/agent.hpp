@@ -36,7 +36,9 @@ struct TickRecord {
   Eigen::Isometry3d T_world_body_filtered = Eigen::Isometry3d::Identity();
   Eigen::Vector3d velocity_world_m_s = Eigen::Vector3d::Zero();  // flight manager's estimate
   FlightOutput flight;                                           // state, setpoint, command, mode
-  PositionControlStatus control;                                 // each PID's P, I, D and output
+  // The vehicle's autopilot after this tick (MAVLink vehicles; none for the simulator).
+  std::optional<AutopilotReport> autopilot;
+  PositionControlStatus control;  // each PID's P, I, D and output
   // Stage times of this tick, microseconds.
   double capture_us = 0, detect_us = 0, pose_us = 0, control_us = 0;
   double latency_us = 0;  // frame available -> command sent

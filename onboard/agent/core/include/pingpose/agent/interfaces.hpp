@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
@@ -74,6 +75,23 @@ struct VehicleEvent {
   std::string text;
 };
 
+// What a vehicle with an autopilot of its own reports about it, for telemetry, the ground
+// station and the session files (the simulator and "none" have none).
+struct AutopilotReport {
+  bool connected = false;  // its heartbeat within the timeout
+  std::string autopilot;   // "PX4", "ArduPilot", or "" before a heartbeat
+  std::string mode;        // "OFFBOARD", "GUIDED_NOGPS", "POSCTL", ...
+  std::uint32_t custom_mode = 0;
+  bool armed = false;
+  std::uint8_t system_status = 0;  // MAV_STATE
+  std::uint8_t landed_state = 0;   // MAV_LANDED_STATE: 0 undefined, 1 on ground, 2 in air, ...
+  double battery_v = std::numeric_limits<double>::quiet_NaN();  // NaN: unknown
+  int battery_remaining_pct = -1;                               // -1: unknown
+  std::string link;   // the transport, "udp-listen:0.0.0.0:14540"
+  std::string phase;  // the hand-over: "idle", "engaged", ... (mavlink_vehicle.hpp)
+  bool operator==(const AutopilotReport&) const = default;
+};
+
 class VehicleLink {
  public:
   virtual ~VehicleLink() = default;
@@ -92,6 +110,8 @@ class VehicleLink {
   virtual std::optional<VehicleNotice> takeNotice() { return std::nullopt; }
   // Appends the events since the last call.
   virtual void takeEvents(std::vector<VehicleEvent>* /*out*/) {}
+  // The autopilot's state, for a vehicle that has one.
+  virtual std::optional<AutopilotReport> autopilotReport() const { return std::nullopt; }
   virtual std::string describe() const = 0;
   // The vehicle's inertial acceleration in the world frame (gravity removed), from its IMU
   // and attitude estimate, if the vehicle reports one (the AscTec low-level board does).

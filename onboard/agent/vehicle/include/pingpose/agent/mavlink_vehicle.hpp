@@ -92,6 +92,7 @@ class MavlinkVehicle final : public VehicleLink {
   std::string takeoffRefusal() const override;
   std::optional<VehicleNotice> takeNotice() override;
   void takeEvents(std::vector<VehicleEvent>* out) override;
+  std::optional<AutopilotReport> autopilotReport() const override;
 
   const AutopilotStatus& status() const { return status_; }
   const MavlinkLinkStats& stats() const { return stats_; }
