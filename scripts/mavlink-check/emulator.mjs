@@ -1383,14 +1383,14 @@ function quit(reason) {
 }
 
 // ---------------------------------------------------------------- start
-const splitter = new MavLinkPacketSplitter({}, { onCrcError: () => crcErrors++ });
-const parser = new MavLinkPacketParser();
-splitter.pipe(parser);
-let currentRinfo = null;
-parser.on("data", (packet) => onPacket(packet, currentRinfo));
+// A MAVLink packet never spans UDP datagrams: each datagram is split on its own, so a
+// truncated or malformed one cannot swallow the start of the next.
 sock.on("message", (buf, rinfo) => {
-  currentRinfo = rinfo;
-  splitter.write(buf);
+  const splitter = new MavLinkPacketSplitter({}, { onCrcError: () => crcErrors++ });
+  const parser = new MavLinkPacketParser();
+  splitter.pipe(parser);
+  parser.on("data", (packet) => onPacket(packet, rinfo));
+  splitter.end(buf);
 });
 sock.on("error", (e) => {
   emit({ event: "error", what: "socket", message: String(e.message ?? e) });
