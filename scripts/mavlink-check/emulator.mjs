@@ -7,7 +7,7 @@
 // Usage: node emulator.mjs --autopilot px4|ardupilot [--listen 127.0.0.1:0] [--agent HOST:PORT]
 //   [--system-id 1] [--signing-key HEX64] [--hover-thrust 0.5] [--seed N] [--no-rc]
 //   [--of-loss-t 1.0] [--obl-rc-act 0] [--disarm-land 2] [--disarm-preflight 10]
-//   [--guid-timeout 3] [--guid-options 8] [--disarm-delay 10]
+//   [--guid-timeout 3] [--guid-options 8] [--disarm-delay 10] [--yaw-rate-integrates]
 //
 // RULES IMPLEMENTED (sources: https://docs.px4.io/main/en/flight_modes/offboard.html,
 // https://docs.px4.io/main/en/advanced_config/parameter_reference.html,
@@ -96,6 +96,9 @@
 //    once when landed.
 //  - Position estimate lost in GUIDED/LOITER: EKF failsafe (FS_EKF_ACTION 1) -> LAND.
 //  - MAV_CMD_NAV_LAND -> LAND (descent 0.5 m/s = LAND_SPEED).
+// --yaw-rate-integrates (not the default; ArduCopter 4.0's use_yaw_rate behaviour): with the
+// yaw-rate bit clear, q gives roll and pitch only and the yaw target integrates body_yaw_rate
+// (from the vehicle's yaw when the set-point stream starts), for both autopilots.
 // Physics: rigid body in NED, 250 Hz fixed step on wall-clock time; attitude follows the
 // set-point quaternion with a first-order time constant of 0.08 s plus feed-forward rates;
 // acceleration = thrust / hover_thrust * g along body -z + gravity - 0.25/s * velocity (linear
@@ -120,7 +123,7 @@ function usage(message) {
     "usage: node emulator.mjs --autopilot px4|ardupilot [--listen HOST:PORT] [--agent HOST:PORT]\n" +
       "  [--system-id N] [--signing-key HEX64] [--hover-thrust T] [--seed N] [--no-rc]\n" +
       "  [--of-loss-t S] [--obl-rc-act N] [--disarm-land S] [--disarm-preflight S]\n" +
-      "  [--guid-timeout S] [--guid-options N] [--disarm-delay S]\n",
+      "  [--guid-timeout S] [--guid-options N] [--disarm-delay S] [--yaw-rate-integrates]\n",
   );
   process.exit(2);
 }
@@ -148,6 +151,7 @@ function parseArgs(argv) {
     guidTimeout: 3.0,
     guidOptions: 8,
     disarmDelay: 10,
+    yawRateIntegrates: false,
   };
   const num = (name, v, lo, hi) => {
     const x = Number(v);
@@ -173,6 +177,7 @@ function parseArgs(argv) {
       case "--guid-timeout": o.guidTimeout = num(a, v(), 0.1, 60); break;
       case "--guid-options": o.guidOptions = num(a, v(), 0, 2 ** 31 - 1); break;
       case "--disarm-delay": o.disarmDelay = num(a, v(), 0, 127); break;
+      case "--yaw-rate-integrates": o.yawRateIntegrates = true; break;
       case "-h": case "--help": usage(); break;
       default: usage(`unknown argument ${a}`);
     }
@@ -433,6 +438,7 @@ const st = {
   spFirst: null,
   spLast: null,
   spLostEmitted: true,
+  yawInt: 0, // --yaw-rate-integrates: the integrated yaw target
   // ArduPilot guided
   guided: null,
   // link
@@ -455,6 +461,7 @@ function streamEstablished(now) {
 function touchStream(now) {
   if (st.spLast === null || now - st.spLast >= 0.5) {
     st.spFirst = now;
+    st.yawInt = yawOf(st.q);
     emit({ event: "setpoint_stream_started" });
   }
   st.spLast = now;
@@ -645,10 +652,18 @@ function control(now, dt) {
   return hold(st.holdYaw);
 }
 
+// --yaw-rate-integrates: roll and pitch of q, yaw integrated from the yaw rate.
+function integratedYawTarget(q, rates, dt) {
+  st.yawInt = wrapPi(st.yawInt + rates[2] * dt);
+  const e = qToEuler(q);
+  return qFromEuler(e.roll, e.pitch, st.yawInt);
+}
+
 function px4Offboard(now, dt, est) {
   const sp = st.sp;
   if (!sp) return { q: level(st.holdYaw), ff: [0, 0, 0], thrust: climbThrust(0) };
   if (sp.kind === "attitude") {
+    if (sp.q && opt.yawRateIntegrates && sp.yawRateUsed) return { q: integratedYawTarget(sp.q, sp.rates, dt), ff: sp.rates, thrust: sp.thrust };
     return { q: sp.q ?? st.q, ff: sp.rates, thrust: sp.thrust };
   }
   if (!est) return { q: level(st.holdYaw), ff: [0, 0, 0], thrust: climbThrust(0) };
@@ -679,6 +694,7 @@ function arduGuided(now, dt, est) {
     if (g.q === null) {
       return { q: st.q, ff: g.rates, thrust: g.thrust ?? climbThrust(g.climb) };
     }
+    if (opt.yawRateIntegrates && g.yawRateUsed) return { q: integratedYawTarget(g.q, g.rates, dt), ff: g.rates, thrust: g.thrust ?? climbThrust(g.climb) };
     g.q = qnorm(qmul(g.q, qexp(g.rates, dt)));
     return { q: g.q, ff: g.rates, thrust: g.thrust ?? climbThrust(g.climb) };
   }
@@ -953,6 +969,7 @@ function onSetAttitudeTarget(m, now) {
       q: attIgnored ? null : qnorm(qIn),
       rates,
       thrust: tm & 64 || !finite(m.thrust) ? prevThrust : clamp(m.thrust, 0, 1),
+      yawRateUsed: (tm & 4) === 0,
     };
     touchStream(now);
     return;
@@ -971,7 +988,7 @@ function onSetAttitudeTarget(m, now) {
     const up = t >= 0.5 ? (t - 0.5) * 2 * 2.5 : -(0.5 - t) * 2 * 1.5;
     climb = -up;
   }
-  st.guided = { sub: "angle", q: qZero ? null : qnorm(qIn), rates, thrust, climb, t: now };
+  st.guided = { sub: "angle", q: qZero ? null : qnorm(qIn), rates, thrust, climb, t: now, yawRateUsed: (tm & 4) === 0 };
 }
 
 function onSetPositionTarget(m, now) {

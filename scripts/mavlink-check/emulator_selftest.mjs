@@ -153,7 +153,7 @@ class Link {
     const e = { id, m: pk.protocol.data(pk.payload, clazz), t, hdr: pk.header };
     this.last[id] = e;
     this.counts[id] = (this.counts[id] ?? 0) + 1;
-    if (this.handlers[id]) this.handlers[id](e);
+    for (const h of this.handlers[id] ?? []) h(e);
     for (const w of [...this.waiters]) if (w.id === id && w.pred(e.m, e)) w.resolve(e);
   }
   waitMsg(id, pred = () => true, timeoutMs = 2000, what = `msg ${id}`) {
@@ -213,7 +213,11 @@ class Link {
   }
   // SET_ATTITUDE_TARGET at 50 Hz from the fields of the returned object while `on`.
   attitudeStream() {
-    const s = { q: [1, 0, 0, 0], thrust: 0, typeMask: 7, yawRate: 0, on: false };
+    const s = { q: [1, 0, 0, 0], thrust: 0, typeMask: 7, yawRate: 0, on: false, holdZ: null };
+    // holdZ: thrust from a PD loop on LOCAL_POSITION_NED z (NED), as an agent's height loop.
+    this.onMsg(MSG.LOCAL_POSITION_NED, (e) => {
+      if (s.holdZ !== null) s.thrust = Math.min(0.8, Math.max(0.2, 0.5 + 0.12 * (e.m.z - s.holdZ) + 0.12 * e.m.vz));
+    });
     s.timer = setInterval(() => {
       if (!s.on) return;
       const m = new common.SetAttitudeTarget();
@@ -223,26 +227,36 @@ class Link {
     return s;
   }
   positionStream() {
-    const s = { pos: [0, 0, -1], on: false };
+    const s = { pos: [0, 0, -1], yaw: 0, on: false };
     s.timer = setInterval(() => {
       if (!s.on) return;
       const m = new common.SetPositionTargetLocalNed();
-      Object.assign(m, { timeBootMs: Math.floor(now() * 1000), x: s.pos[0], y: s.pos[1], z: s.pos[2], vx: 0, vy: 0, vz: 0, afx: 0, afy: 0, afz: 0, yaw: 0, yawRate: 0, typeMask: 0b110111111000, targetSystem: 1, targetComponent: 1, coordinateFrame: common.MavFrame.LOCAL_NED });
+      Object.assign(m, { timeBootMs: Math.floor(now() * 1000), x: s.pos[0], y: s.pos[1], z: s.pos[2], vx: 0, vy: 0, vz: 0, afx: 0, afy: 0, afz: 0, yaw: s.yaw, yawRate: 0, typeMask: 0b100111111000 /* velocity, acceleration, yaw rate ignored */, targetSystem: 1, targetComponent: 1, coordinateFrame: common.MavFrame.LOCAL_NED });
       this.send(m);
     }, 20);
     return s;
   }
   // Echo LOCAL_POSITION_NED back as VISION_POSITION_ESTIMATE while `on`: a perfect camera pose.
-  visionEcho() {
+  visionEcho({ odometry = false } = {}) {
     const s = { on: false };
-    this.handlers[MSG.LOCAL_POSITION_NED] = (e) => {
+    this.onMsg(MSG.LOCAL_POSITION_NED, (e) => {
       if (!s.on) return;
+      if (odometry) {
+        const q = this.last[MSG.ATTITUDE_QUATERNION]?.m ?? { q1: 1, q2: 0, q3: 0, q4: 0 };
+        const o = new common.Odometry();
+        Object.assign(o, { timeUsec: BigInt(Date.now()) * 1000n, x: e.m.x, y: e.m.y, z: e.m.z, q: [q.q1, q.q2, q.q3, q.q4], vx: NaN, vy: NaN, vz: NaN, rollspeed: NaN, pitchspeed: NaN, yawspeed: NaN, poseCovariance: [NaN], velocityCovariance: [NaN], frameId: common.MavFrame.LOCAL_NED, childFrameId: common.MavFrame.BODY_FRD, resetCounter: 0, estimatorType: common.MavEstimatorType.VISION, quality: 100 });
+        this.send(o);
+        return;
+      }
       const a = this.last[MSG.ATTITUDE]?.m ?? { roll: 0, pitch: 0, yaw: 0 };
       const v = new common.VisionPositionEstimate();
       Object.assign(v, { usec: BigInt(Date.now()) * 1000n, x: e.m.x, y: e.m.y, z: e.m.z, roll: a.roll, pitch: a.pitch, yaw: a.yaw, covariance: [], resetCounter: 0 });
       this.send(v);
-    };
+    });
     return s;
+  }
+  onMsg(id, fn) {
+    (this.handlers[id] ??= []).push(fn);
   }
   close() {
     clearInterval(this.hbTimer);
@@ -352,6 +366,14 @@ async function px4() {
     const roll = link.last[MSG.ATTITUDE].m.roll;
     check(S, Math.abs(roll - 0.15) < 0.02, "attitude follows SET_ATTITUDE_TARGET q (roll 0.15 rad)", `roll ${roll.toFixed(3)}`);
     att.q = [1, 0, 0, 0];
+    // PX4: body_yaw_rate is feed-forward; the yaw target stays q's (0): no turning.
+    att.typeMask = 3;
+    att.yawRate = 0.5;
+    await sleep(600);
+    const yaw = link.last[MSG.ATTITUDE].m.yaw;
+    check(S, Math.abs(yaw) < 0.1, "body_yaw_rate with q's yaw fixed at 0: yaw stays near 0 (feed-forward only)", `yaw ${yaw.toFixed(3)}`);
+    att.typeMask = 7;
+    att.yawRate = 0;
     await sleep(300);
 
     r = await link.command(CMD.COMPONENT_ARM_DISARM, [0]);
@@ -576,8 +598,122 @@ async function signing() {
   }
 }
 
+// ---------------------------------------------------------------- PX4: no position, no RC, landing
+async function px4Land() {
+  const S = "px4-land";
+  const link = new Link(S);
+  const port = await link.bind();
+  const emu = new Emulator(S, ["--autopilot", "px4", "--listen", "127.0.0.1:0", "--agent", `127.0.0.1:${port}`, "--no-rc", "--disarm-preflight", "1.5", "--yaw-rate-integrates"]);
+  const att = link.attitudeStream();
+  try {
+    const ready = await emu.waitEvent((e) => e.event === "ready", 5000, "ready", 0);
+    link.remote = { host: "127.0.0.1", port: ready.port };
+    link.heartbeats();
+    await hb(link, () => true, 2500, "first");
+
+    // COM_DISARM_PRFLT (1.5 s here): armed but never taking off.
+    let r = await link.command(CMD.COMPONENT_ARM_DISARM, [1]);
+    check(S, r === 0, "arm in MANUAL ACCEPTED", `result ${r}`);
+    const armed = await emu.waitEvent((e) => e.event === "armed", 1000, "armed", 0);
+    const pre = await emu.waitEvent((e) => e.event === "disarmed", 3000, "disarmed (preflight)", 0);
+    check(S, pre.reason === "preflight_timeout" && pre.t - armed.t > 1.4 && pre.t - armed.t < 1.7, "auto-disarm COM_DISARM_PRFLT after 1.5 s without take-off", JSON.stringify(pre));
+
+    // SET_MODE OFFBOARD is acked as MAV_CMD_DO_SET_MODE.
+    att.on = true;
+    await sleep(1300);
+    const sm = new common.SetMode();
+    Object.assign(sm, { targetSystem: 1, baseMode: 1, customMode: PX4_MODE(6) });
+    const smAck = link.waitMsg(MSG.COMMAND_ACK, (m) => m.command === CMD.DO_SET_MODE, 1000, "COMMAND_ACK(176) for SET_MODE");
+    link.send(sm);
+    check(S, (await smAck).m.result === 0, "SET_MODE OFFBOARD -> COMMAND_ACK(DO_SET_MODE) ACCEPTED");
+    await hb(link, (m) => m.customMode === PX4_MODE(6), 1500, "OFFBOARD");
+    r = await link.command(CMD.COMPONENT_ARM_DISARM, [1]);
+    check(S, r === 0, "arm in OFFBOARD ACCEPTED", `result ${r}`);
+    att.holdZ = -1;
+    await link.waitMsg(MSG.LOCAL_POSITION_NED, (m) => m.z < -0.8, 3000, "z < -0.8");
+    // --yaw-rate-integrates: q gives roll/pitch, the yaw target integrates body_yaw_rate.
+    att.typeMask = 3;
+    att.yawRate = 0.5;
+    await sleep(1000);
+    att.yawRate = 0;
+    await sleep(200);
+    const yaw = link.last[MSG.ATTITUDE].m.yaw;
+    check(S, Math.abs(yaw - 0.5) < 0.08, "--yaw-rate-integrates: 0.5 rad/s for 1 s turns ~0.5 rad", `yaw ${yaw.toFixed(3)}`);
+
+    // Set-points stop, no position estimate, no RC: the fallback chain ends in Land.
+    const mark = emu.mark();
+    att.on = false;
+    await hb(link, (m) => m.customMode === PX4_MODE(4, 6), 2500, "AUTO.LAND after set-point loss");
+    const lost = await emu.waitEvent((e) => e.event === "setpoint_stream_lost", 500, "setpoint_stream_lost", mark);
+    check(S, lost.action === "failsafe:AUTO.LAND", "no position estimate, no RC: OFFBOARD loss -> AUTO.LAND", JSON.stringify(lost));
+    await link.waitMsg(MSG.EXTENDED_SYS_STATE, (m) => m.landedState === 4, 1000, "LANDING");
+    check(S, true, "EXTENDED_SYS_STATE LANDING");
+    const ground = await emu.waitEvent((e) => e.event === "landed_state" && e.state === "ON_GROUND", 6000, "ON_GROUND", mark);
+    const dis = await emu.waitEvent((e) => e.event === "disarmed", 3000, "disarmed (landed)", mark);
+    check(S, dis.reason === "landed" && dis.t - ground.t > 1.9 && dis.t - ground.t < 2.3, "auto-disarm COM_DISARM_LAND 2 s after landing", `${JSON.stringify(dis)} landed at ${ground.t}`);
+    await hb(link, (m) => (m.baseMode & 128) === 0, 1500, "disarmed");
+  } catch (e) {
+    check(S, false, "sequence aborted", e.message);
+  } finally {
+    clearInterval(att.timer);
+    const code = await emu.stop();
+    check(S, code === 0, "emulator quits with 0", `exit ${code}`);
+    link.close();
+  }
+}
+
+// ---------------------------------------------------------------- PX4: position offboard on ODOMETRY
+async function px4Position() {
+  const S = "px4-position";
+  const link = new Link(S);
+  const port = await link.bind();
+  const emu = new Emulator(S, ["--autopilot", "px4", "--listen", "127.0.0.1:0", "--agent", `127.0.0.1:${port}`]);
+  const pos = link.positionStream();
+  const odom = link.visionEcho({ odometry: true });
+  try {
+    const ready = await emu.waitEvent((e) => e.event === "ready", 5000, "ready", 0);
+    link.remote = { host: "127.0.0.1", port: ready.port };
+    link.heartbeats();
+    await hb(link, () => true, 2500, "first");
+    odom.on = true;
+    await emu.waitEvent((e) => e.event === "position_estimate" && e.valid, 1500, "position_estimate valid (ODOMETRY)", 0);
+    check(S, true, "ODOMETRY (LOCAL_NED) gives a position estimate");
+    pos.on = true;
+    await sleep(1300);
+    let r = await link.command(CMD.DO_SET_MODE, [1, 6, 0]);
+    check(S, r === 0, "OFFBOARD with position set-points and a position estimate ACCEPTED", `result ${r}`);
+    r = await link.command(CMD.COMPONENT_ARM_DISARM, [1]);
+    check(S, r === 0, "arm ACCEPTED", `result ${r}`);
+    const hov = await link.waitMsg(MSG.LOCAL_POSITION_NED, (m) => Math.abs(m.z + 1) < 0.1 && Math.abs(m.vz) < 0.2, 5000, "hover at z = -1");
+    check(S, Math.hypot(hov.m.x, hov.m.y) < 0.1, "flies to the position set-point (0, 0, -1)", `(${hov.m.x.toFixed(2)}, ${hov.m.y.toFixed(2)}, ${hov.m.z.toFixed(2)})`);
+    pos.pos = [1, 0.5, -1];
+    pos.yaw = 0.5;
+    const moved = await link.waitMsg(MSG.LOCAL_POSITION_NED, (m) => Math.abs(m.x - 1) < 0.1 && Math.abs(m.y - 0.5) < 0.1, 4000, "at (1, 0.5)");
+    check(S, Math.abs(moved.m.z + 1) < 0.15, "moves to (1, 0.5, -1)", `z ${moved.m.z.toFixed(2)}`);
+    const yaw = link.last[MSG.ATTITUDE].m.yaw;
+    check(S, Math.abs(yaw - 0.5) < 0.05, "yaw follows the set-point's yaw (0.5 rad)", `yaw ${yaw.toFixed(3)}`);
+
+    // NAV_LAND: descends holding the position, then COM_DISARM_LAND.
+    const mark = emu.mark();
+    r = await link.command(CMD.NAV_LAND);
+    check(S, r === 0, "NAV_LAND ACCEPTED", `result ${r}`);
+    await hb(link, (m) => m.customMode === PX4_MODE(4, 6), 1500, "AUTO.LAND");
+    pos.on = false;
+    const dis = await emu.waitEvent((e) => e.event === "disarmed", 6000, "disarmed after landing", mark);
+    const lp = link.last[MSG.LOCAL_POSITION_NED].m;
+    check(S, dis.reason === "landed" && Math.abs(lp.x - 1) < 0.15 && Math.abs(lp.y - 0.5) < 0.15 && lp.z === 0, "lands where it was and auto-disarms", `${dis.reason} at (${lp.x.toFixed(2)}, ${lp.y.toFixed(2)}, ${lp.z.toFixed(2)})`);
+  } catch (e) {
+    check(S, false, "sequence aborted", e.message);
+  } finally {
+    clearInterval(pos.timer);
+    const code = await emu.stop();
+    check(S, code === 0, "emulator quits with 0", `exit ${code}`);
+    link.close();
+  }
+}
+
 const started = Date.now();
-await Promise.all([px4(), ardupilot(), signing()]);
+await Promise.all([px4(), ardupilot(), signing(), px4Land(), px4Position()]);
 const secs = ((Date.now() - started) / 1000).toFixed(1);
 if (failures.length) {
   console.log("\nFailed:");
