@@ -289,15 +289,17 @@ async function px4() {
     check(S, h.m.customMode === PX4_MODE(1) && (h.m.baseMode & 1) && !(h.m.baseMode & 128) && h.m.systemStatus === 3, "HEARTBEAT: MANUAL, custom mode enabled, disarmed, STANDBY", `custom ${h.m.customMode} base ${h.m.baseMode} status ${h.m.systemStatus}`);
     check(S, h.hdr.sysid === 1 && h.hdr.compid === 1 && h.hdr.magic === 0xfd, "HEARTBEAT: MAVLink 2 from 1/1");
 
-    // Rates over one second.
+    // Rates over 1.5 s of the client's clock (timers drift on a loaded machine: measured time,
+    // and a tolerance that takes one message more or less at either end).
     const c0 = { ...link.counts };
-    await sleep(1000);
-    const rate = (id) => (link.counts[id] ?? 0) - (c0[id] ?? 0);
-    check(S, rate(MSG.ATTITUDE) >= 40 && rate(MSG.ATTITUDE) <= 60, "ATTITUDE ~50 Hz", `${rate(MSG.ATTITUDE)}/s`);
-    check(S, rate(MSG.ATTITUDE_QUATERNION) >= 40 && rate(MSG.ATTITUDE_QUATERNION) <= 60, "ATTITUDE_QUATERNION ~50 Hz", `${rate(MSG.ATTITUDE_QUATERNION)}/s`);
-    check(S, rate(MSG.HIGHRES_IMU) >= 40 && rate(MSG.HIGHRES_IMU) <= 60, "HIGHRES_IMU ~50 Hz", `${rate(MSG.HIGHRES_IMU)}/s`);
-    check(S, rate(MSG.LOCAL_POSITION_NED) >= 24 && rate(MSG.LOCAL_POSITION_NED) <= 36, "LOCAL_POSITION_NED ~30 Hz", `${rate(MSG.LOCAL_POSITION_NED)}/s`);
-    check(S, rate(MSG.EXTENDED_SYS_STATE) >= 4 && rate(MSG.EXTENDED_SYS_STATE) <= 6, "EXTENDED_SYS_STATE ~5 Hz", `${rate(MSG.EXTENDED_SYS_STATE)}/s`);
+    const w0 = now();
+    await sleep(1500);
+    const window = now() - w0;
+    const rate = (id) => ((link.counts[id] ?? 0) - (c0[id] ?? 0)) / window;
+    const about = (id, hz) => Math.abs(rate(id) - hz) <= 0.15 * hz + 1.5 / window;
+    for (const [name, hz] of [["ATTITUDE", 50], ["ATTITUDE_QUATERNION", 50], ["HIGHRES_IMU", 50], ["LOCAL_POSITION_NED", 30], ["EXTENDED_SYS_STATE", 5]]) {
+      check(S, about(MSG[name], hz), `${name} ~${hz} Hz`, `${rate(MSG[name]).toFixed(1)}/s over ${window.toFixed(2)} s`);
+    }
     const imu = link.last[MSG.HIGHRES_IMU].m;
     check(S, Math.abs(imu.zacc + 9.81) < 0.3 && Math.abs(imu.xacc) < 0.3 && Math.abs(imu.yacc) < 0.3, "HIGHRES_IMU at rest, level: acc = (0, 0, -9.81) in FRD", `(${imu.xacc.toFixed(2)}, ${imu.yacc.toFixed(2)}, ${imu.zacc.toFixed(2)})`);
     check(S, link.last[MSG.SYS_STATUS]?.m.voltageBattery > 10000, "SYS_STATUS battery voltage", `${link.last[MSG.SYS_STATUS]?.m.voltageBattery} mV`);
