@@ -1417,9 +1417,10 @@ let timer = null;
 sock.bind(opt.listenAddr.port, opt.listenAddr.host, () => {
   emit({ event: "ready", port: sock.address().port, autopilot: opt.autopilot, system_id: SYSID, signing: !!opt.key });
   timer = setInterval(tick, 4);
+  // stdin only after "ready", so that the ready line is always the first one.
+  const rl = readline.createInterface({ input: process.stdin });
+  rl.on("line", onControl);
+  rl.on("close", () => quit("stdin closed"));
 });
-const rl = readline.createInterface({ input: process.stdin });
-rl.on("line", onControl);
-rl.on("close", () => quit("stdin closed"));
 process.on("SIGTERM", () => quit("SIGTERM"));
 process.on("SIGINT", () => quit("SIGINT"));

@@ -1,9 +1,10 @@
 #!/usr/bin/env node
-// Self-test of emulator.mjs: a node-mavlink client (standing in for the agent) drives three
-// emulators in parallel over UDP on 127.0.0.1 through the PX4 offboard sequence, the
-// ArduCopter GUIDED_NOGPS sequence and MAVLink 2 signing, and checks what comes back on the
-// link and on the emulator's stdout. Prints one line per check and a closing
-// "N passed, N failed" line; exit 1 if any check failed. Takes about 15 s.
+// Self-test of emulator.mjs: a node-mavlink client (standing in for the agent) drives seven
+// emulators, six sequences in parallel, over UDP on 127.0.0.1: the PX4 offboard sequence, the
+// ArduCopter GUIDED_NOGPS sequence, MAVLink 2 signing, PX4 landing and auto-disarm, PX4
+// position offboard, and parameters / climb-rate thrust / pilot fallbacks; it checks what
+// comes back on the link and on the emulators' stdout. Prints one line per check and a closing
+// "N passed, N failed" line; exit 1 if any check failed. Takes about 20 s.
 // Usage: bash scripts/mavlink-check/install.sh && node scripts/mavlink-check/emulator_selftest.mjs
 import { spawn } from "node:child_process";
 import dgram from "node:dgram";
@@ -714,8 +715,79 @@ async function px4Position() {
   }
 }
 
+// ---------------------------------------------------------------- parameters, climb-rate thrust, pilot fallbacks
+async function misc() {
+  const S = "misc";
+  const linkA = new Link(`${S}-ardupilot`);
+  const portA = await linkA.bind();
+  const linkP = new Link(`${S}-px4`);
+  const portP = await linkP.bind();
+  const emuA = new Emulator(S, ["--autopilot", "ardupilot", "--listen", "127.0.0.1:0", "--agent", `127.0.0.1:${portA}`]);
+  const emuP = new Emulator(S, ["--autopilot", "px4", "--listen", "127.0.0.1:0", "--agent", `127.0.0.1:${portP}`]);
+  const att = linkA.attitudeStream();
+  const paramSet = (link, name, value, type) => {
+    const m = new common.ParamSet();
+    Object.assign(m, { targetSystem: 1, targetComponent: 1, paramId: name, paramValue: value, paramType: type });
+    const reply = link.waitMsg(MSG.PARAM_VALUE, (v) => v.paramId === name, 1000, `PARAM_VALUE ${name}`);
+    link.send(m);
+    return reply;
+  };
+  try {
+    const [rA, rP] = await Promise.all([emuA, emuP].map((e) => e.waitEvent((x) => x.event === "ready", 5000, "ready", 0)));
+    linkA.remote = { host: "127.0.0.1", port: rA.port };
+    linkP.remote = { host: "127.0.0.1", port: rP.port };
+    linkA.heartbeats();
+    linkP.heartbeats();
+    await Promise.all([hb(linkA, () => true, 2500, "first"), hb(linkP, () => true, 2500, "first")]);
+
+    // PX4 encodes an INT32 parameter byte-wise in the float.
+    const b = Buffer.alloc(4);
+    b.writeInt32LE(4, 0);
+    const pv = (await paramSet(linkP, "COM_OBL_RC_ACT", b.readFloatLE(0), common.MavParamType.INT32)).m;
+    b.writeFloatLE(pv.paramValue, 0);
+    check(S, b.readInt32LE(0) === 4 && pv.paramType === common.MavParamType.INT32, "PX4 PARAM_SET COM_OBL_RC_ACT = 4, byte-wise INT32 encoding", `${b.readInt32LE(0)}`);
+    // PX4: the pilot selects Position without a position estimate -> Altitude.
+    emuP.control({ cmd: "pilot_mode", mode: "POSCTL" });
+    await hb(linkP, (m) => m.customMode === PX4_MODE(2), 1500, "ALTCTL");
+    const ev = await emuP.waitEvent((e) => e.event === "mode" && e.mode === "ALTCTL", 500, "mode ALTCTL", 0);
+    check(S, ev.requested === "POSCTL", "PX4 pilot_mode POSCTL without a position estimate falls back to ALTCTL", JSON.stringify(ev));
+
+    // ArduPilot: GUID_OPTIONS 0 -> thrust is a climb rate.
+    const go = (await paramSet(linkA, "GUID_OPTIONS", 0, common.MavParamType.INT32)).m;
+    check(S, go.paramValue === 0, "ArduPilot PARAM_SET GUID_OPTIONS = 0", `${go.paramValue}`);
+    const m0 = emuA.mark();
+    emuA.control({ cmd: "pilot_mode", mode: "LOITER" });
+    const ref = await emuA.waitEvent((e) => e.event === "refused" && e.what === "mode", 1000, "refused LOITER", m0);
+    await sleep(200);
+    check(S, /requires position/.test(ref.reason) && linkA.last[MSG.HEARTBEAT].m.customMode === 0, "ArduPilot pilot_mode LOITER without a position estimate refused, stays STABILIZE", ref.reason);
+    let r = await linkA.command(CMD.DO_SET_MODE, [1, 20]);
+    check(S, r === 0, "GUIDED_NOGPS ACCEPTED", `result ${r}`);
+    r = await linkA.command(CMD.COMPONENT_ARM_DISARM, [1]);
+    check(S, r === 0, "arm ACCEPTED", `result ${r}`);
+    att.thrust = 0.75; // climb at (0.75 - 0.5) * 2 * 2.5 m/s = 1.25 m/s
+    att.on = true;
+    await sleep(1500);
+    const vzUp = linkA.last[MSG.LOCAL_POSITION_NED].m.vz;
+    check(S, Math.abs(vzUp + 1.25) < 0.15, "thrust 0.75 without GUID_OPTIONS bit 3: climbs at 1.25 m/s (WPNAV_SPEED_UP 2.5 m/s)", `vz ${vzUp.toFixed(2)}`);
+    att.thrust = 0.5;
+    await sleep(1000);
+    const vzHold = linkA.last[MSG.LOCAL_POSITION_NED].m.vz;
+    check(S, Math.abs(vzHold) < 0.1, "thrust 0.5: holds altitude (zero climb)", `vz ${vzHold.toFixed(2)}`);
+    r = await linkA.command(CMD.COMPONENT_ARM_DISARM, [0, 21196]);
+    check(S, r === 0, "forced disarm ACCEPTED", `result ${r}`);
+  } catch (e) {
+    check(S, false, "sequence aborted", e.message);
+  } finally {
+    clearInterval(att.timer);
+    const codes = await Promise.all([emuA.stop(), emuP.stop()]);
+    check(S, codes.every((c) => c === 0), "emulators quit with 0", `exit ${codes}`);
+    linkA.close();
+    linkP.close();
+  }
+}
+
 const started = Date.now();
-await Promise.all([px4(), ardupilot(), signing(), px4Land(), px4Position()]);
+await Promise.all([px4(), ardupilot(), signing(), px4Land(), px4Position(), misc()]);
 const secs = ((Date.now() - started) / 1000).toFixed(1);
 if (failures.length) {
   console.log("\nFailed:");
