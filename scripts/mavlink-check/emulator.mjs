@@ -1304,20 +1304,26 @@ function logic(now) {
   }
 }
 
+// Each stream keeps its phase: a late tick (a loaded machine) sends what fell due, at most two
+// per stream, so the average rate holds; more than one period behind, it starts a new phase.
 function telemetry(now) {
   for (const s of streams.values()) {
     if (!Number.isFinite(s.interval)) continue;
-    if (now >= s.next) {
+    for (let k = 0; k < 2 && now >= s.next; k++) {
       s.fn();
       s.next += s.interval;
-      if (s.next < now) s.next = now + s.interval;
     }
+    if (s.next < now - s.interval) s.next = now + s.interval;
   }
 }
 
 let overruns = 0;
+let lastTick = null;
+let maxTickGap = 0;
 function tick() {
   const now = nowS();
+  if (lastTick !== null) maxTickGap = Math.max(maxTickGap, now - lastTick);
+  lastTick = now;
   let due = Math.floor(now / DT) - steps;
   if (due > 250) {
     overruns++;
@@ -1375,7 +1381,7 @@ function onControl(line) {
       break;
     }
     case "status":
-      emit({ event: "status", mode: st.mode, armed: st.armed, landed: st.landed, landed_state: common.MavLandedState[st.landedState], position: st.p.map(round3), velocity: st.v.map(round3), attitude: Object.fromEntries(Object.entries(qToEuler(st.q)).map(([k, v]) => [k, round3(v)])), thrust: round3(st.thrust), estimate_valid: st.estimateValid, battery_v: round3(st.battery), sent: sentCount, rejected: rejectCount.n });
+      emit({ event: "status", mode: st.mode, armed: st.armed, landed: st.landed, landed_state: common.MavLandedState[st.landedState], position: st.p.map(round3), velocity: st.v.map(round3), attitude: Object.fromEntries(Object.entries(qToEuler(st.q)).map(([k, v]) => [k, round3(v)])), thrust: round3(st.thrust), estimate_valid: st.estimateValid, battery_v: round3(st.battery), sent: sentCount, rejected: rejectCount.n, max_tick_gap_ms: Math.round(maxTickGap * 1000) });
       break;
     case "quit":
       quit("stdin quit");
@@ -1415,6 +1421,13 @@ sock.on("error", (e) => {
 });
 let timer = null;
 sock.bind(opt.listenAddr.port, opt.listenAddr.host, () => {
+  // 2 MiB (capped by net.core.rmem_max): on a loaded machine the default ~200 KiB fills while
+  // the process waits for a CPU, and the kernel drops datagrams.
+  try {
+    sock.setRecvBufferSize(2 * 1024 * 1024);
+  } catch {
+    /* keep the default */
+  }
   emit({ event: "ready", port: sock.address().port, autopilot: opt.autopilot, system_id: SYSID, signing: !!opt.key });
   timer = setInterval(tick, 4);
   // stdin only after "ready", so that the ready line is always the first one.
