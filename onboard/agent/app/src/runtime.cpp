@@ -3,6 +3,7 @@
 #include "pingpose/agent/camera_sources.hpp"
 #include "pingpose/agent/mavlink_vehicle.hpp"
 #include "pingpose/agent/null_vehicle.hpp"
+#include "pingpose/common/ned.hpp"
 
 namespace pingpose::agent {
 
@@ -31,7 +32,24 @@ Result<std::unique_ptr<AgentRuntime>> AgentRuntime::create(const AgentConfig& co
     auto link = MavlinkVehicle::open(config.mavlink, config.control.mass_kg);
     if (!link) return R::failure(link.error());
     const std::uint16_t port = link.value()->transport().localPort();
+    MavlinkVehicle* mav = link.value().get();
     rt->vehicle_ = std::move(link).value();
+    if (rt->sim_ && config.sim.autopilot.type == "none") {
+      // An autopilot that simulates itself (PX4 SITL, the emulator): the rendered camera
+      // follows the pose it reports, its local origin at the simulator's start pose.
+      const Eigen::Vector3d origin = config.sim.start_position_world_m;
+      const Eigen::Matrix3d R_world_ned =
+          Eigen::AngleAxisd(config.sim.start_yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+          flipYZ();
+      rt->sim_->followPose([mav, origin, R_world_ned]() -> std::optional<Eigen::Isometry3d> {
+        const auto T_ned = mav->reportedPoseNed();
+        if (!T_ned) return std::nullopt;
+        Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+        T.translation() = origin + R_world_ned * T_ned->translation();
+        T.linear() = R_world_ned * T_ned->linear() * flipYZ();
+        return T;
+      });
+    }
     if (rt->sim_ && config.sim.autopilot.type != "none") {
       if (port == 0)
         return R::failure(

@@ -55,12 +55,21 @@ void SimWorld::coverPattern(cv::Mat* image, const sim::RenderTruth& truth) const
 
 void SimWorld::advanceFrame(CameraFrame* frame) {
   const double exposure = sim_.exposure_s;
-  // Step to shutter open, then through the exposure, with the held command.
-  if (period_s_ - exposure > 0) quad_.step(command_, period_s_ - exposure);
-  const Eigen::Isometry3d T_open = quad_.state().T_world_body();
-  if (exposure > 0) quad_.step(command_, exposure);
-  const Eigen::Isometry3d T_close = quad_.state().T_world_body();
-  const double t_mid_s = quad_.state().time_s - 0.5 * exposure;
+  Eigen::Isometry3d T_open, T_close;
+  double t_mid_s = 0;
+  if (follow_) {
+    if (auto p = follow_()) followed_ = *p;
+    T_open = T_close = followed_.value_or(quad_.state().T_world_body());
+    follow_time_s_ += period_s_;
+    t_mid_s = follow_time_s_ - 0.5 * exposure;
+  } else {
+    // Step to shutter open, then through the exposure, with the held command.
+    if (period_s_ - exposure > 0) quad_.step(command_, period_s_ - exposure);
+    T_open = quad_.state().T_world_body();
+    if (exposure > 0) quad_.step(command_, exposure);
+    T_close = quad_.state().T_world_body();
+    t_mid_s = quad_.state().time_s - 0.5 * exposure;
+  }
 
   Pending p;
   if (!pool_.empty()) {
@@ -101,6 +110,8 @@ void SimWorld::advanceFrame(CameraFrame* frame) {
 }
 
 VehicleTruth SimWorld::vehicleTruth() const {
+  if (follow_ && followed_)
+    return {followed_->translation(), Eigen::Quaterniond(followed_->linear())};
   const auto& st = quad_.state();
   return {st.position_world_m, st.q_world_body};
 }

@@ -65,10 +65,7 @@ class UdpTransport final : public MavlinkTransport {
         if (ec == asio::error::connection_refused) continue;
         break;
       }
-      if (listen_) {
-        remote_ = from;
-        have_remote_ = true;
-      }
+      sender_ = from;
       stats_.bytes_in += n;
       taken += n;
       on_bytes({buffer_.data(), n});
@@ -89,6 +86,12 @@ class UdpTransport final : public MavlinkTransport {
       stats_.bytes_out += n;
   }
 
+  void acceptSenderAsPeer() override {
+    if (!listen_) return;
+    remote_ = sender_;
+    have_remote_ = true;
+  }
+
   std::string peer() const override {
     if (!have_remote_) return {};
     return formatHostPort({remote_.address().to_string(), remote_.port()});
@@ -106,6 +109,7 @@ class UdpTransport final : public MavlinkTransport {
   udp::socket socket_;
   bool listen_;
   udp::endpoint remote_;
+  udp::endpoint sender_;  // of the datagram being delivered
   bool have_remote_ = false;
   std::vector<std::uint8_t> buffer_;
   std::string describe_;

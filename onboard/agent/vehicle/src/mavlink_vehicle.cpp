@@ -204,6 +204,12 @@ void MavlinkVehicle::onPacket(const mavlink::Packet& p, std::uint64_t time_us) {
       imu_time_us_ = time_us;
       have_imu_ = true;
     }
+  } else if (auto lp = mavlink::decode<mavlink::LocalPositionNed>(p)) {
+    const Eigen::Vector3d pos(lp->x, lp->y, lp->z);
+    if (pos.allFinite()) {
+      position_ned_m_ = pos;
+      have_position_ = true;
+    }
   } else if (auto st = mavlink::decode<mavlink::Statustext>(p)) {
     const std::string text = textOf(*st);
     if (st->severity <= kSeverityWarning) {
@@ -255,6 +261,7 @@ void MavlinkVehicle::onHeartbeat(const mavlink::Packet& p, const mavlink::Heartb
   if (status_.ever_connected && p.system_id != status_.system_id) return;
   if (options_.target_component && p.component_id != options_.target_component) return;
 
+  transport_->acceptSenderAsPeer();  // a valid autopilot heartbeat: reply there
   AutopilotKind seen = AutopilotKind::kAuto;
   if (hb.autopilot == kAutopilotPx4) seen = AutopilotKind::kPx4;
   if (hb.autopilot == kAutopilotArduPilot) seen = AutopilotKind::kArduPilot;
@@ -767,6 +774,14 @@ std::string MavlinkVehicle::takeoffRefusal() const {
   if (status_.phase != EngagePhase::kEngaged)
     return std::string("waiting for the autopilot (") + toString(status_.phase) + ")";
   return {};
+}
+
+std::optional<Eigen::Isometry3d> MavlinkVehicle::reportedPoseNed() const {
+  if (!have_attitude_ || !have_position_) return std::nullopt;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = q_ned_frd_.toRotationMatrix();
+  T.translation() = position_ned_m_;
+  return T;
 }
 
 std::optional<AutopilotReport> MavlinkVehicle::autopilotReport() const {

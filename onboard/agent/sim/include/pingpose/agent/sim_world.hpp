@@ -4,7 +4,9 @@
 // frame latency. Lockstep: each grab() advances simulated time by one frame period, holding
 // the last command the vehicle received. Deterministic for a given seed.
 #include <deque>
+#include <functional>
 #include <memory>
+#include <optional>
 #include <random>
 
 #include "pingpose/agent/core_config.hpp"
@@ -29,6 +31,12 @@ class SimWorld final : public TruthSource {
   // last exposure_s, and delivers the frame from latency_frames periods ago.
   void advanceFrame(CameraFrame* frame);
   void setCommand(const VehicleCommand& c) { command_ = c; }
+  // Renders from poses someone else flies (an autopilot's own simulation reporting its pose
+  // over MAVLink) instead of the quadrotor: each frame asks pose() for the body pose in W;
+  // nullopt (none known yet) keeps the last one. The quadrotor then stands still.
+  void followPose(std::function<std::optional<Eigen::Isometry3d>()> pose) {
+    follow_ = std::move(pose);
+  }
   // An accelerometer-derived world acceleration: truth plus seeded white noise (0.05 m/s^2)
   // and a constant bias (up to 0.03 m/s^2 per axis), as a low-level board reports it.
   Eigen::Vector3d imuAcceleration_world_m_s2();
@@ -37,7 +45,7 @@ class SimWorld final : public TruthSource {
   VehicleTruth vehicleTruth() const override;
   // Truth of the frame last delivered by advanceFrame().
   const FrameTruth& deliveredTruth() const { return delivered_truth_; }
-  double time_s() const { return quad_.state().time_s; }
+  double time_s() const { return follow_ ? follow_time_s_ : quad_.state().time_s; }
   double framePeriod_s() const { return period_s_; }
 
   // Test and scenario hooks: cover the pattern with a black card (it is not seen) and
@@ -69,6 +77,9 @@ class SimWorld final : public TruthSource {
   cv::Mat delivered_image_;
   std::uint64_t sequence_ = 0;
   bool pattern_hidden_ = false;
+  std::function<std::optional<Eigen::Isometry3d>()> follow_;
+  std::optional<Eigen::Isometry3d> followed_;  // the last pose follow_ gave
+  double follow_time_s_ = 0;
   std::mt19937_64 imu_rng_;
   Eigen::Vector3d imu_bias_m_s2_ = Eigen::Vector3d::Zero();
 };

@@ -29,8 +29,11 @@ class MavlinkTransport {
   // Dropped and counted when the peer is unknown yet (udp-listen before the first datagram)
   // or the device's queue is full.
   virtual void send(std::span<const std::uint8_t> bytes) = 0;
-  // udp-listen: the address datagrams come from (where replies go); empty before any.
+  // udp-listen: replies go to the sender of a datagram the caller vouched for with
+  // acceptSenderAsPeer() (inside poll()'s callback: the datagram being delivered), so that
+  // junk from elsewhere cannot take the link over. Empty before one.
   virtual std::string peer() const = 0;
+  virtual void acceptSenderAsPeer() {}
   virtual std::string describe() const = 0;
   virtual const TransportStats& stats() const = 0;
   // The local UDP port (udp-listen with port 0 picks one); 0 for serial.

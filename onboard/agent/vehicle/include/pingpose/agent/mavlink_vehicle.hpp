@@ -95,6 +95,9 @@ class MavlinkVehicle final : public VehicleLink {
   std::optional<AutopilotReport> autopilotReport() const override;
 
   const AutopilotStatus& status() const { return status_; }
+  // The autopilot's own pose estimate (LOCAL_POSITION_NED and ATTITUDE_QUATERNION): body FRD
+  // in its local NED frame; nullopt before both arrived.
+  std::optional<Eigen::Isometry3d> reportedPoseNed() const;
   const MavlinkLinkStats& stats() const { return stats_; }
   const mavlink::ParserStats& parserStats() const { return parser_.stats(); }
   const MavlinkTransport& transport() const { return *transport_; }
@@ -160,6 +163,8 @@ class MavlinkVehicle final : public VehicleLink {
   // From the autopilot.
   Eigen::Quaterniond q_ned_frd_ = Eigen::Quaterniond::Identity();
   bool have_attitude_ = false;
+  Eigen::Vector3d position_ned_m_ = Eigen::Vector3d::Zero();
+  bool have_position_ = false;
   Eigen::Vector3d specific_force_frd_ = Eigen::Vector3d::Zero();
   std::uint64_t imu_time_us_ = 0;
   bool have_imu_ = false;
