@@ -25,15 +25,17 @@ PINGPOSE_BUILD_DIR="$asan" bash scripts/build.sh -DCMAKE_BUILD_TYPE=Debug \
   "-DCMAKE_CXX_FLAGS_DEBUG=-g -O1" -DPINGPOSE_SANITIZE=ON -DPINGPOSE_WERROR=ON \
   -DPINGPOSE_BUILD_TESTS=ON -DPINGPOSE_BUILD_BENCHMARKS=OFF -DPINGPOSE_SKIP_MODULES=groundstation
 # Left out (ctest -E), so that the stage fits CI's time:
-# - protocol_decode_fuzzer: builds its own clang++ -fsanitize=fuzzer,address,undefined binary,
-#   which the Release tree's run above already ran;
+# - protocol_decode_fuzzer, mavlink_parser_fuzzer: build their own clang++
+#   -fsanitize=fuzzer,address,undefined binaries, which the Release tree's run already ran;
+#   mavlink_emulator_selftest: node only, run by the Release tree;
 # - Envelope.CheckMoveIsCheapEnoughForACommandHandler: a speed bound, meaningless under ASan;
 # - the long simulated flights and sweeps, 10-20x slower under ASan (minutes each): the
 #   ClosedLoop scenarios but the lockstep one, EnvelopeFlight, LinkEndToEnd, LinkSafety,
-#   ScriptedFlight, Envelope.VisibleFlightVolume..., Rendered.MovingHoverFrames...; the same
-#   code runs in the shorter tests kept here;
-# - OnboardLog.SurvivesKillNine... and ReplayAcrossRestart...: wall-clock bounds on a
-#   real-time agent, which under ASan runs slower than real time.
+#   ScriptedFlight, Envelope.VisibleFlightVolume..., Rendered.MovingHoverFrames...,
+#   ClosedLoopMavlink and the MavlinkVehicleLink tests that fly; the same code runs in the
+#   shorter tests kept here (the MAVLink refusals);
+# - OnboardLog.SurvivesKillNine..., ReplayAcrossRestart... and MavlinkEmulator: wall-clock
+#   bounds on a real-time agent, which under ASan runs slower than real time.
 # Leak checking is on (ASan's default on Linux); UB already aborts (-fno-sanitize-recover).
 export UBSAN_OPTIONS="print_stacktrace=1"
 excluded='^(protocol_decode_fuzzer|Envelope\.CheckMoveIsCheapEnoughForACommandHandler'
@@ -42,5 +44,8 @@ excluded+='|Rendered\.MovingHoverFramesAlwaysGiveFourMarkers'
 excluded+='|ClosedLoop\.(ShortPaperHover|PatternLoss|LinkLoss|ManualFlight|SimulatedFlight).*'
 excluded+='|OnboardLog\.SurvivesKillNineLosingAtMostTheLastSecond'
 excluded+='|ReplayAcrossRestart\.ACapturedArmFromTheLastRunIsRefused'
-excluded+='|(EnvelopeFlight|LinkEndToEnd|LinkSafety|ScriptedFlight)\..*)$'
+excluded+='|mavlink_parser_fuzzer|mavlink_emulator_selftest'
+excluded+='|MavlinkVehicleLink\.(Px4HandOver|ArduPilot|PilotTakeOver|HeartbeatLoss|EmergencyStop).*'
+excluded+='|MavlinkVehicleLink\.(SignedLink|GarbageFlood).*'
+excluded+='|(EnvelopeFlight|LinkEndToEnd|LinkSafety|ScriptedFlight|ClosedLoopMavlink|MavlinkEmulator)\..*)$'
 ctest --test-dir "$asan" --output-on-failure -j"$(nproc)" --timeout 900 -E "$excluded"

@@ -2,6 +2,14 @@ if(TARGET pingpose_agent)
   pingpose_add_test(test_agent
     SOURCES test_config.cpp test_stats.cpp test_closed_loop.cpp test_mavlink_vehicle.cpp test_link_e2e.cpp test_link_safety.cpp test_replay_restart.cpp test_envelope_flight.cpp test_sources.cpp test_onboard_log.cpp
     LIBS pingpose_scenarios)
+  # The link against the node-mavlink autopilot emulator (real time, both processes).
+  pingpose_add_test(test_mavlink_emulator SOURCES test_mavlink_emulator.cpp LIBS pingpose_agent)
+  target_compile_definitions(test_mavlink_emulator PRIVATE
+    PINGPOSE_MAVLINK_CHECK_DIR="${PROJECT_SOURCE_DIR}/scripts/mavlink-check")
+  # The emulator's own check of its PX4 and ArduPilot rules, with a node-mavlink client.
+  add_test(NAME mavlink_emulator_selftest
+    COMMAND bash -c "bash '${PROJECT_SOURCE_DIR}/scripts/mavlink-check/install.sh' && node '${PROJECT_SOURCE_DIR}/scripts/mavlink-check/emulator_selftest.mjs'")
+  set_tests_properties(mavlink_emulator_selftest PROPERTIES TIMEOUT 180)
   pingpose_runnable(agent_bin pingpose-agent)
   target_compile_definitions(test_agent PRIVATE PINGPOSE_AGENT_BIN="${agent_bin}")
   add_dependencies(test_agent pingpose-agent)

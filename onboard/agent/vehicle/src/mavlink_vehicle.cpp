@@ -46,6 +46,8 @@ constexpr double kYawLeadMax_rad = 0.5;
 constexpr std::uint64_t kImuStale_us = 100000;
 constexpr std::uint64_t kWarningRecent_us = 3000000;
 constexpr std::uint64_t kAckGrace_us = 300000;
+constexpr std::uint64_t kDisarmRetry_us = 500000;
+constexpr double kDisarmPatience_s = 6.0;
 
 const char* resultName(std::uint8_t r) {
   switch (r) {
@@ -519,6 +521,11 @@ void MavlinkVehicle::send(const VehicleCommand& command, std::uint64_t time_us) 
     case EngagePhase::kEngaged:
       streamSetpoint(command, time_us);
       break;
+    case EngagePhase::kDisarming:
+      // Zero thrust until the disarm is through (a forced one too: the motors must not keep
+      // the last thrust while it is on its way).
+      streamSetpoint(VehicleCommand{}, time_us);
+      break;
     default:
       break;
   }
@@ -619,10 +626,7 @@ void MavlinkVehicle::advancePhase(const VehicleCommand& command, std::uint64_t t
     case EngagePhase::kEngaged:
       if (!want) {
         enterPhase(EngagePhase::kDisarming, time_us);
-        queueCommand(kCmdArmDisarm, {0, 0, 0, 0, 0, 0, 0}, "disarm",
-                     [this](bool ok, const std::string& why) {
-                       if (!ok) event(kSeverityWarning, "disarm refused: " + why);
-                     });
+        requestDisarm();
       } else if (options_.control == MavlinkControl::kPosition &&
                  flight_.mode == ControlMode::kLevelDescent && !land_handed_over_) {
         // Without a pose the autopilot lands better on its own sensors than an open-loop
@@ -633,9 +637,30 @@ void MavlinkVehicle::advancePhase(const VehicleCommand& command, std::uint64_t t
       }
       break;
     case EngagePhase::kDisarming:
-      if (!status_.armed && commands_.empty()) enterPhase(EngagePhase::kIdle, time_us);
+      if (!status_.armed && commands_.empty()) {
+        enterPhase(EngagePhase::kIdle, time_us);
+      } else if (disarm_retry_at_us_ && time_us >= disarm_retry_at_us_) {
+        disarm_retry_at_us_ = 0;
+        if (static_cast<double>(time_us - phase_since_us_) * 1e-6 < kDisarmPatience_s) {
+          requestDisarm();
+        } else {
+          event(kSeverityWarning,
+                "the autopilot did not disarm after the touchdown; it disarms on its own when "
+                "its land detector agrees (PX4 COM_DISARM_LAND), or disarm it by RC");
+          enterPhase(EngagePhase::kIdle, time_us);
+        }
+      }
       break;
   }
+}
+
+void MavlinkVehicle::requestDisarm() {
+  // After a touchdown the autopilot's land detector may not agree yet ("not landed"): the
+  // zero-thrust set-points keep streaming and the disarm is asked again.
+  queueCommand(kCmdArmDisarm, {0, 0, 0, 0, 0, 0, 0}, "disarm", [this](bool ok, const std::string&) {
+    if (!ok && status_.phase == EngagePhase::kDisarming)
+      disarm_retry_at_us_ = now_us_ + kDisarmRetry_us;
+  });
 }
 
 void MavlinkVehicle::streamSetpoint(const VehicleCommand& command, std::uint64_t time_us) {

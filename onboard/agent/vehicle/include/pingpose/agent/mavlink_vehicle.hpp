@@ -125,6 +125,7 @@ class MavlinkVehicle final : public VehicleLink {
   void sendPeriodic(std::uint64_t time_us);
   void enterPhase(EngagePhase phase, std::uint64_t time_us);
   void requestArm(std::uint64_t time_us);
+  void requestDisarm();
   void noteModeAccepted(std::uint32_t mode);
   void disengage(const std::string& reason);
   void event(int severity, std::string text);
@@ -158,7 +159,9 @@ class MavlinkVehicle final : public VehicleLink {
   std::string last_warning_;
   std::uint64_t last_warning_us_ = 0;
   std::uint64_t now_us_ = 0;
-  std::uint64_t acked_us_ = 0;  // last ACCEPTED mode or arm (heartbeat grace)
+  std::uint64_t acked_us_ = 0;
+  std::uint64_t disarm_retry_at_us_ = 0;  // a refused disarm is asked again then (0: not)  // last
+                                          // ACCEPTED mode or arm (heartbeat grace)
 
   // From the autopilot.
   Eigen::Quaterniond q_ned_frd_ = Eigen::Quaterniond::Identity();
