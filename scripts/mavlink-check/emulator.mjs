@@ -123,7 +123,8 @@ function usage(message) {
     "usage: node emulator.mjs --autopilot px4|ardupilot [--listen HOST:PORT] [--agent HOST:PORT]\n" +
       "  [--system-id N] [--signing-key HEX64] [--hover-thrust T] [--seed N] [--no-rc]\n" +
       "  [--of-loss-t S] [--obl-rc-act N] [--disarm-land S] [--disarm-preflight S]\n" +
-      "  [--guid-timeout S] [--guid-options N] [--disarm-delay S] [--yaw-rate-integrates]\n",
+      "  [--guid-timeout S] [--guid-options N] [--disarm-delay S] [--yaw-rate-integrates]\n" +
+      "  [--initial-yaw-deg D]\n",
   );
   process.exit(2);
 }
@@ -152,6 +153,7 @@ function parseArgs(argv) {
     guidOptions: 8,
     disarmDelay: 10,
     yawRateIntegrates: false,
+    initialYawDeg: 0,
   };
   const num = (name, v, lo, hi) => {
     const x = Number(v);
@@ -168,6 +170,7 @@ function parseArgs(argv) {
       case "--system-id": o.systemId = num(a, v(), 1, 255); break;
       case "--signing-key": o.signingKey = v(); break;
       case "--hover-thrust": o.hoverThrust = num(a, v(), 0.05, 0.95); break;
+      case "--initial-yaw-deg": o.initialYawDeg = num(a, v(), -360, 360); break;
       case "--seed": o.seed = num(a, v(), 0, 2 ** 32 - 1); break;
       case "--no-rc": o.rc = false; break;
       case "--of-loss-t": o.ofLossT = num(a, v(), 0.05, 60); break;
@@ -415,7 +418,8 @@ const st = {
   // physics (NED, body FRD; q body -> NED)
   p: [0, 0, 0],
   v: [0, 0, 0],
-  q: [1, 0, 0, 0],
+  // Booted on the floor, level, heading --initial-yaw-deg (its compass).
+  q: [Math.cos((opt.initialYawDeg * Math.PI) / 360), 0, 0, Math.sin((opt.initialYawDeg * Math.PI) / 360)],
   w: [0, 0, 0],
   thrust: 0,
   specificForce: [0, 0, -G],

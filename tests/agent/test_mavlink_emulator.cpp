@@ -104,11 +104,18 @@ struct LiveAgent {
   std::uint64_t transitions = 0, events = 0;
   std::string log;
 
-  LiveAgent(const std::string& autopilot, std::vector<std::string> emulator_args = {}) {
+  LiveAgent(const std::string& autopilot, std::vector<std::string> emulator_args = {},
+            const std::string& control = "attitude") {
     auto c = loadAgentConfig(
         defaultConfigPath(),
         {"vehicle=mavlink", "vehicle.mavlink.url=udp-listen:127.0.0.1:0", "sim.autopilot.type=none",
-         "agent.clock=realtime", "vehicle.mavlink.autopilot=" + autopilot});
+         "agent.clock=realtime", "vehicle.mavlink.autopilot=" + autopilot,
+         "vehicle.mavlink.control=" + control,
+         // The emulator's north: W's +X in position control (its estimator then takes the
+         // vision frame as is, as EKF2 fusing vision yaw), else the heading it boots with
+         // faces the pattern (yaw pi), an autopilot frame turned half a turn from W's.
+         "sim.autopilot.heading_offset_rad=" +
+             std::string(control == "position" ? "0" : "3.141592653589793")});
     EXPECT_TRUE(c.ok()) << c.error();
     auto made = AgentRuntime::create(c.value());
     EXPECT_TRUE(made.ok()) << made.error();
@@ -174,6 +181,21 @@ TEST_F(MavlinkEmulator, Px4ArmOffboardTakeOffHoverLand) {
   ASSERT_TRUE(a.runUntil([&] { return a.emu->printed(R"("event":"disarmed")"); }, 6.0)) << a.dump();
   EXPECT_FALSE(a.emu->printed(R"("what":"arm")")) << a.dump();
   EXPECT_FALSE(a.emu->printed(R"("what":"mode")")) << a.dump();
+}
+
+TEST_F(MavlinkEmulator, Px4PositionControlOnTheAgentsVisionPose) {
+  // ODOMETRY into the emulator's estimator, SET_POSITION_TARGET_LOCAL_NED from the flight
+  // manager's set-point; PX4 grants OFFBOARD position control only with a fresh vision pose.
+  LiveAgent a("px4", {"--initial-yaw-deg", "180"}, "position");
+  ASSERT_TRUE(a.emu->started());
+  ASSERT_TRUE(a.flyToHover()) << a.dump();
+  EXPECT_TRUE(a.emu->printed(R"("event":"position_estimate")")) << a.dump();
+  a.run(3.0);
+  EXPECT_EQ(a.state(), FlightState::kHovering) << a.dump();
+  EXPECT_NEAR(a.agent().last().T_world_body_filtered.translation().z(), 0.8, 0.1) << a.dump();
+  EXPECT_GT(a.link().stats().vision_out, 200u);
+  ASSERT_TRUE(a.agent().flight().land().accepted);
+  ASSERT_TRUE(a.runUntil([&] { return a.state() == FlightState::kLanded; }, 15.0)) << a.dump();
 }
 
 TEST_F(MavlinkEmulator, ArduPilotGuidedNoGpsTakeOffHoverLand) {

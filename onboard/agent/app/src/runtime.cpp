@@ -36,10 +36,12 @@ Result<std::unique_ptr<AgentRuntime>> AgentRuntime::create(const AgentConfig& co
     rt->vehicle_ = std::move(link).value();
     if (rt->sim_ && config.sim.autopilot.type == "none") {
       // An autopilot that simulates itself (PX4 SITL, the emulator): the rendered camera
-      // follows the pose it reports, its local origin at the simulator's start pose.
+      // follows the pose it reports, its local origin at the simulator's start position and
+      // its north at sim.autopilot.heading_offset_rad in W.
       const Eigen::Vector3d origin = config.sim.start_position_world_m;
       const Eigen::Matrix3d R_world_ned =
-          Eigen::AngleAxisd(config.sim.start_yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+          Eigen::AngleAxisd(config.sim.autopilot.heading_offset_rad, Eigen::Vector3d::UnitZ())
+              .toRotationMatrix() *
           flipYZ();
       rt->sim_->followPose([mav, origin, R_world_ned]() -> std::optional<Eigen::Isometry3d> {
         const auto T_ned = mav->reportedPoseNed();
