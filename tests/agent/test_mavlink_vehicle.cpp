@@ -3,7 +3,10 @@
 // the hand-over, the refusals, the pilot's take-over, link loss, the forced disarm, signing
 // and a flood of garbage. The independent emulator (node-mavlink) checks the same rules in
 // test_mavlink_emulator.cpp; the closed-loop accuracy is ClosedLoopMavlink.*.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <termios.h>
+#include <unistd.h>
 
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/udp.hpp>
@@ -350,6 +353,74 @@ TEST(MavlinkVehicleLink, GarbageFloodOnTheUdpPortNeitherCrashesNorStallsTheLink)
   const auto& ps = rig.link().parserStats();
   EXPECT_GT(ps.crc_errors + ps.unknown_ids + ps.bytes_dropped, 100u);
   EXPECT_EQ(rig.link().status().phase, EngagePhase::kEngaged);
+}
+
+// The serial transport on a pseudo-terminal (a real tty as the kernel presents a USB or UART
+// adapter): frames amid garbage, split at odd places, in both directions.
+TEST(MavlinkSerial, FramesAmidGarbageOverAPseudoTerminal) {
+  const int master = ::posix_openpt(O_RDWR | O_NOCTTY);
+  ASSERT_GE(master, 0);
+  ASSERT_EQ(::grantpt(master), 0);
+  ASSERT_EQ(::unlockpt(master), 0);
+  termios raw{};
+  ASSERT_EQ(::tcgetattr(master, &raw), 0);
+  ::cfmakeraw(&raw);
+  ASSERT_EQ(::tcsetattr(master, TCSANOW, &raw), 0);
+  const std::string slave = ::ptsname(master);
+
+  MavlinkOptions o;
+  o.url = "serial:" + slave + ":921600";
+  auto link = MavlinkVehicle::open(o, 0.57);
+  ASSERT_TRUE(link.ok()) << link.error();
+
+  mavlink::Encoder autopilot(1, 1);
+  mavlink::Heartbeat hb;
+  hb.type = 2;
+  hb.autopilot = 12;  // PX4
+  hb.base_mode = 1;
+  hb.custom_mode = px4::customMode(px4::kMainPosctl);
+  std::vector<std::uint8_t> bytes = {0x00, 0xFD, 0x09, 0x55,
+                                     0xFE, 0x10, 0x42};  // junk, false magics
+  autopilot.encode(hb, 0, &bytes);
+  bytes.insert(bytes.end(), {0xFD, 0x01, 0x00});  // a frame cut off
+  autopilot.encode(hb, 0, &bytes);
+  // Written in uneven pieces, as a UART delivers them.
+  std::size_t at = 0;
+  for (std::size_t piece = 3; at < bytes.size(); piece = piece % 7 + 2) {
+    const std::size_t n = std::min(piece, bytes.size() - at);
+    ASSERT_EQ(::write(master, bytes.data() + at, n), static_cast<ssize_t>(n));
+    at += n;
+    link.value()->poll(1000 * at);
+  }
+  for (int i = 0; i < 50 && !link.value()->status().connected; ++i) {
+    ::usleep(2000);  // the tty layer hands the bytes over asynchronously
+    link.value()->poll(100000);
+  }
+  EXPECT_TRUE(link.value()->status().connected);
+  EXPECT_EQ(link.value()->status().kind, AutopilotKind::kPx4);
+  EXPECT_EQ(link.value()->status().mode, "POSCTL");
+
+  // The link's own heartbeat reaches the other end of the line.
+  link.value()->send(VehicleCommand{}, 200000);
+  link.value()->poll(200000);  // runs the queued write
+  mavlink::Parser parser;
+  bool heard = false;
+  std::array<std::uint8_t, 512> buf{};
+  ::fcntl(master, F_SETFL, ::fcntl(master, F_GETFL) | O_NONBLOCK);
+  for (int i = 0; i < 50 && !heard; ++i) {
+    const auto n = ::read(master, buf.data(), buf.size());
+    if (n > 0)
+      parser.feed(std::span<const std::uint8_t>(buf.data(), static_cast<std::size_t>(n)), 0,
+                  [&](const mavlink::Packet& p) {
+                    if (auto h = mavlink::decode<mavlink::Heartbeat>(p))
+                      heard = heard || (h->type == 18 && p.component_id == 191);
+                  });
+    else
+      ::usleep(2000);
+    link.value()->poll(200000);
+  }
+  EXPECT_TRUE(heard);
+  ::close(master);
 }
 
 // The closed loop over MAVLink, paper-hover as in the paper's Table 2/3 (shortened here; the

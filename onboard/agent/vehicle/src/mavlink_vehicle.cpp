@@ -33,7 +33,7 @@ constexpr std::uint8_t kAttitudeIgnoreRollPitchRate = 0x01 | 0x02;
 constexpr std::uint16_t kPositionAndYawOnly = 8 | 16 | 32 | 64 | 128 | 256 | 2048;
 // Message ids whose intervals the link asks for, and at what rate (Hz).
 constexpr std::array<std::pair<std::uint32_t, double>, 5> kStreams = {{
-    {mavlink::AttitudeQuaternion::kId, 50.0},
+    {mavlink::AttitudeQuaternion::kId, 50.0},  // ArduPilot answers UNSUPPORTED: ATTITUDE then
     {mavlink::HighresImu::kId, 50.0},
     {mavlink::ExtendedSysState::kId, 5.0},
     {mavlink::SysStatus::kId, 1.0},
@@ -200,12 +200,21 @@ void MavlinkVehicle::onPacket(const mavlink::Packet& p, std::uint64_t time_us) {
   } else if (auto aq = mavlink::decode<mavlink::AttitudeQuaternion>(p)) {
     q_ned_frd_ = quatFromArray({aq->q1, aq->q2, aq->q3, aq->q4});
     have_attitude_ = true;
-  } else if (auto imu = mavlink::decode<mavlink::HighresImu>(p)) {
-    specific_force_frd_ = Eigen::Vector3d(imu->xacc, imu->yacc, imu->zacc);
-    if (specific_force_frd_.allFinite()) {
-      imu_time_us_ = time_us;
-      have_imu_ = true;
+    have_quaternion_ = true;
+  } else if (auto att = mavlink::decode<mavlink::Attitude>(p)) {
+    // ArduPilot streams ATTITUDE, PX4 ATTITUDE_QUATERNION; the quaternion wins when both come.
+    if (!have_quaternion_) {
+      q_ned_frd_ = Eigen::Quaterniond(fromRollPitchYaw(att->roll, att->pitch, att->yaw));
+      have_attitude_ = q_ned_frd_.coeffs().allFinite();
     }
+  } else if (auto imu = mavlink::decode<mavlink::HighresImu>(p)) {
+    noteSpecificForce(Eigen::Vector3d(imu->xacc, imu->yacc, imu->zacc), time_us);
+    have_highres_imu_ = true;
+  } else if (auto simu = mavlink::decode<mavlink::ScaledImu>(p)) {
+    // milli-g; HIGHRES_IMU (m/s^2, more resolution) wins when both come.
+    if (!have_highres_imu_)
+      noteSpecificForce(Eigen::Vector3d(simu->xacc, simu->yacc, simu->zacc) * (kGravity * 1e-3),
+                        time_us);
   } else if (auto lp = mavlink::decode<mavlink::LocalPositionNed>(p)) {
     const Eigen::Vector3d pos(lp->x, lp->y, lp->z);
     if (pos.allFinite()) {
@@ -252,6 +261,13 @@ void MavlinkVehicle::onPacket(const mavlink::Packet& p, std::uint64_t time_us) {
       }
     }
   }
+}
+
+void MavlinkVehicle::noteSpecificForce(const Eigen::Vector3d& f_frd, std::uint64_t time_us) {
+  if (!f_frd.allFinite()) return;
+  specific_force_frd_ = f_frd;
+  imu_time_us_ = time_us;
+  have_imu_ = true;
 }
 
 void MavlinkVehicle::onHeartbeat(const mavlink::Packet& p, const mavlink::Heartbeat& hb,

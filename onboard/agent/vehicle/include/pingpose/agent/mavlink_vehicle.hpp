@@ -116,6 +116,7 @@ class MavlinkVehicle final : public VehicleLink {
   void onHeartbeat(const mavlink::Packet& p, const mavlink::Heartbeat& hb, std::uint64_t time_us);
   void onCommandAck(const mavlink::CommandAck& ack, std::uint64_t time_us);
   void checkLink(std::uint64_t time_us);
+  void noteSpecificForce(const Eigen::Vector3d& f_frd, std::uint64_t time_us);
   void serviceCommands(std::uint64_t time_us);
   void queueCommand(std::uint16_t command, std::array<float, 7> params, std::string what,
                     std::function<void(bool, const std::string&)> done, bool urgent = false);
@@ -166,6 +167,8 @@ class MavlinkVehicle final : public VehicleLink {
   // From the autopilot.
   Eigen::Quaterniond q_ned_frd_ = Eigen::Quaterniond::Identity();
   bool have_attitude_ = false;
+  bool have_quaternion_ = false;   // ATTITUDE_QUATERNION seen (ATTITUDE then ignored)
+  bool have_highres_imu_ = false;  // HIGHRES_IMU seen (SCALED_IMU then ignored)
   Eigen::Vector3d position_ned_m_ = Eigen::Vector3d::Zero();
   bool have_position_ = false;
   Eigen::Vector3d specific_force_frd_ = Eigen::Vector3d::Zero();
