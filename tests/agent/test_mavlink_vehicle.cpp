@@ -278,6 +278,22 @@ TEST(MavlinkVehicleLink, HeartbeatLossLandsAndRefusesArming) {
   EXPECT_TRUE(rig.logHas("autopilot link back")) << rig.logText();
 }
 
+TEST(MavlinkVehicleLink, PoseLossInPositionControlHandsTheLandingToTheAutopilot) {
+  auto o = mavlinkOverrides("px4");
+  o.push_back("vehicle.mavlink.control=position");
+  Rig rig(o);
+  ASSERT_TRUE(rig.takeOffToHover()) << rig.logText();
+  rig.rt->sim()->setPatternHidden(true);
+  ASSERT_TRUE(rig.runUntil([&] { return rig.autopilot().modeName() == "AUTO.LAND"; }, 3.0))
+      << rig.logText();
+  rig.step();  // the link's event of that tick
+  EXPECT_TRUE(rig.logHas("the autopilot lands on its own")) << rig.logText();
+  ASSERT_TRUE(rig.runUntil([&] { return rig.rt->sim()->vehicle().state().on_ground; }, 10.0));
+  // The mode change was the link's own request, not a take-over.
+  EXPECT_FALSE(rig.logHas("pilot took over")) << rig.logText();
+  EXPECT_FALSE(rig.rt->sim()->vehicle().state().crashed);
+}
+
 TEST(MavlinkVehicleLink, EmergencyStopIsAForcedDisarmInTheAir) {
   Rig rig(mavlinkOverrides("px4"));
   ASSERT_TRUE(rig.takeOffToHover()) << rig.logText();
