@@ -2,9 +2,12 @@
 # - pingpose_protocol_codec: messages, codec, auth, fragments, JSON, validation; no Asio, so a
 #   session reader or a Qt ground station links it alone;
 # - pingpose_protocol: the Asio UDP link (link.cpp) on top of the codec.
+# The MAVLink codec of the vehicle link, pingpose_mavlink, is in mavlink/.
 find_package(Boost REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
+
+add_subdirectory(mavlink)
 
 add_library(pingpose_protocol_codec STATIC
   src/auth.cpp
