@@ -131,8 +131,8 @@ void Parser::feedBytes(std::span<const std::uint8_t> bytes, std::uint64_t now_un
   }
 }
 
-// Returns the bytes dealt with; the rest (a magic byte and less than one frame) waits for
-// more.
+// Returns the bytes dealt with; the rest (from a magic byte: less than one frame, or an
+// unknown frame and up to 2 bytes of the next header) waits for more.
 std::size_t Parser::scan(std::span<const std::uint8_t> data, std::uint64_t now_unix_us, Sink sink,
                          void* fn) {
   std::size_t i = 0;
@@ -151,9 +151,10 @@ std::size_t Parser::scan(std::span<const std::uint8_t> data, std::uint64_t now_u
   return i;
 }
 
-// data starts with a magic byte. A frame that fails its CRC (or whose framing is unknown)
-// gives up only its magic byte, so that a good frame starting inside it is still found; a
-// frame with a good CRC, or an unknown id under known framing, is dropped whole.
+// data starts with a magic byte. Only what a CRC has confirmed is skipped as a frame: a
+// frame that fails its CRC gives up just its magic byte, so that a good frame starting
+// inside it (after a truncated one) is still found; a frame with a bad signature gives up
+// what precedes its signature, which the CRC does not cover.
 Parser::Outcome Parser::frame(std::span<const std::uint8_t> data, std::uint64_t now_unix_us,
                               Sink sink, void* fn) {
   const bool v2 = data[0] == kMagicV2;
@@ -175,8 +176,17 @@ Parser::Outcome Parser::frame(std::span<const std::uint8_t> data, std::uint64_t 
       v2 ? static_cast<std::uint32_t>(f[7] | (f[8] << 8) | (f[9] << 16)) : f[5];
   const MessageInfo* info = findMessage(msg_id);
   if (info == nullptr) {
+    // No CRC_EXTRA, so no CRC check. A MAVLink 2 frame is skipped whole when another MAVLink 2
+    // header follows it (a message this codec does not know); otherwise, and for MAVLink 1
+    // (whose header has nothing to check), only its magic byte is (it may be a false start).
+    if (!v2) {
+      ++stats_.unknown_ids;
+      return {1, false};
+    }
+    if (data.size() < total + 3) return {};
+    const bool framed = data[total] == kMagicV2 && (data[total + 2] & ~kIncompatSigned) == 0;
     ++stats_.unknown_ids;
-    return {total, false};
+    return {framed ? total : 1, false};
   }
   const std::uint16_t crc = frameCrc(f.first(body), info->crc_extra);
   if (f[body] != static_cast<std::uint8_t>(crc) || f[body + 1] != (crc >> 8)) {
@@ -197,7 +207,16 @@ Parser::Outcome Parser::frame(std::span<const std::uint8_t> data, std::uint64_t 
     p.is_signed = true;
     p.link_id = sig[0];
     p.signature_timestamp = getLe48(sig.data() + 1);
-    if (key_ && !acceptSignature(f, now_unix_us)) return {total, false};
+    if (key_) {
+      switch (checkSignature(f, now_unix_us)) {
+        case Signature::kGood:
+          break;
+        case Signature::kBad:
+          return {body + kCrcBytes, false};
+        case Signature::kRefused:
+          return {total, false};
+      }
+    }
   } else if (require_signed_) {
     ++stats_.unsigned_rejected;
     return {total, false};
@@ -212,12 +231,13 @@ Parser::Outcome Parser::frame(std::span<const std::uint8_t> data, std::uint64_t 
   return {total, true};
 }
 
-bool Parser::acceptSignature(std::span<const std::uint8_t> frame, std::uint64_t now_unix_us) {
+Parser::Signature Parser::checkSignature(std::span<const std::uint8_t> frame,
+                                         std::uint64_t now_unix_us) {
   const auto sig = frame.last(kSignatureBytes);
   const auto expected = frameSignature(*key_, frame.first(frame.size() - 6));
   if (sodium_memcmp(expected.data(), sig.data() + 7, expected.size()) != 0) {
     ++stats_.bad_signatures;
-    return false;
+    return Signature::kBad;
   }
   const std::uint8_t system_id = frame[5], component_id = frame[6], link_id = sig[0];
   const std::uint64_t ts = getLe48(sig.data() + 1);
@@ -234,23 +254,23 @@ bool Parser::acceptSignature(std::span<const std::uint8_t> frame, std::uint64_t 
   if (stream != nullptr) {
     if (ts <= stream->timestamp) {
       ++stats_.replayed;
-      return false;
+      return Signature::kRefused;
     }
   } else {
     if (ts + kNewStreamWindow < local_timestamp_) {
       ++stats_.replayed;
-      return false;
+      return Signature::kRefused;
     }
     if (stream_count_ == streams_.size()) {
       ++stats_.streams_full;
-      return false;
+      return Signature::kRefused;
     }
     stream = &streams_[stream_count_++];
     *stream = {system_id, component_id, link_id, 0};
   }
   stream->timestamp = ts;
   local_timestamp_ = std::max(local_timestamp_, ts);
-  return true;
+  return Signature::kGood;
 }
 
 }  // namespace pingpose::mavlink

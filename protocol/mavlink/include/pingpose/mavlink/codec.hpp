@@ -87,8 +87,10 @@ class Parser {
   // Calls on_packet(const Packet&) for each good frame in order. Resynchronises on the next
   // magic byte after garbage or a bad frame. now_unix_us: the local clock for the signing
   // rules. MAVLink 1 frames (0xFE) are accepted. Unknown message ids cannot be CRC-checked
-  // (no CRC_EXTRA): such a frame is dropped whole and counted. Unknown incompat flag bits:
-  // dropped and counted. on_packet must not feed this parser.
+  // (no CRC_EXTRA): dropped and counted; a MAVLink 2 one is skipped whole when the next
+  // MAVLink 2 header follows it (so it waits for 3 more bytes), else rescanned like garbage.
+  // Unknown incompat flag bits: dropped and counted. The error counters count false starts
+  // (magic bytes inside garbage or a bad frame) too. on_packet must not feed this parser.
   template <class Fn>
   void feed(std::span<const std::uint8_t> bytes, std::uint64_t now_unix_us, Fn&& on_packet) {
     using F = std::remove_reference_t<Fn>;
@@ -117,14 +119,15 @@ class Parser {
   std::size_t scan(std::span<const std::uint8_t> data, std::uint64_t now_unix_us, Sink sink,
                    void* fn);
   Outcome frame(std::span<const std::uint8_t> data, std::uint64_t now_unix_us, Sink sink, void* fn);
-  bool acceptSignature(std::span<const std::uint8_t> frame, std::uint64_t now_unix_us);
+  enum class Signature { kGood, kBad, kRefused };  // kRefused: good but replayed / no room
+  Signature checkSignature(std::span<const std::uint8_t> frame, std::uint64_t now_unix_us);
 
   std::optional<SigningKey> key_;
   bool require_signed_ = false;
   std::array<Stream, kMaxSigningStreams> streams_{};
   std::size_t stream_count_ = 0;
   std::uint64_t local_timestamp_ = 0;
-  // A partial frame: fewer than kMaxFrameBytes bytes, so one more frame always fits.
+  // What scan() left: at most one frame and 2 bytes, so the rest of that frame always fits.
   std::array<std::uint8_t, 2 * kMaxFrameBytes> pending_{};
   std::size_t pending_len_ = 0;
   std::array<std::uint8_t, kMaxPayloadBytes> payload_{};
