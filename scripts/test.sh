@@ -25,8 +25,8 @@ PINGPOSE_BUILD_DIR="$asan" bash scripts/build.sh -DCMAKE_BUILD_TYPE=Debug \
   "-DCMAKE_CXX_FLAGS_DEBUG=-g -O1" -DPINGPOSE_SANITIZE=ON -DPINGPOSE_WERROR=ON \
   -DPINGPOSE_BUILD_TESTS=ON -DPINGPOSE_BUILD_BENCHMARKS=OFF -DPINGPOSE_SKIP_MODULES=groundstation
 # Left out (ctest -E), so that the stage fits CI's time:
-# - protocol_decode_fuzzer: builds its own clang++ -fsanitize=fuzzer,address,undefined binary,
-#   which the Release tree's run above already ran;
+# - protocol_decode_fuzzer, mavlink_parser_fuzzer: each builds its own clang++
+#   -fsanitize=fuzzer,address,undefined binary, which the Release tree's run above already ran;
 # - Envelope.CheckMoveIsCheapEnoughForACommandHandler: a speed bound, meaningless under ASan;
 # - the long simulated flights and sweeps, 10-20x slower under ASan (minutes each): the
 #   ClosedLoop scenarios but the lockstep one, EnvelopeFlight, LinkEndToEnd, LinkSafety,
@@ -36,7 +36,7 @@ PINGPOSE_BUILD_DIR="$asan" bash scripts/build.sh -DCMAKE_BUILD_TYPE=Debug \
 #   real-time agent, which under ASan runs slower than real time.
 # Leak checking is on (ASan's default on Linux); UB already aborts (-fno-sanitize-recover).
 export UBSAN_OPTIONS="print_stacktrace=1"
-excluded='^(protocol_decode_fuzzer|Envelope\.CheckMoveIsCheapEnoughForACommandHandler'
+excluded='^(protocol_decode_fuzzer|mavlink_parser_fuzzer|Envelope\.CheckMoveIsCheapEnoughForACommandHandler'
 excluded+='|Envelope\.VisibleFlightVolumeFixedYawVersusYawTowardsThePattern'
 excluded+='|Rendered\.MovingHoverFramesAlwaysGiveFourMarkers'
 excluded+='|ClosedLoop\.(ShortPaperHover|PatternLoss|LinkLoss|ManualFlight|SimulatedFlight).*'
