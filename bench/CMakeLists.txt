@@ -1,7 +1,16 @@
 add_subdirectory(gs)  # builds only where the GUI does
 find_package(benchmark QUIET)
-if(NOT benchmark_FOUND OR NOT TARGET pingpose_eval)
-  message(STATUS "Benchmarks not built (Google Benchmark or the renderer missing)")
+if(NOT benchmark_FOUND)
+  message(STATUS "Benchmarks not built (Google Benchmark missing)")
+  return()
+endif()
+
+# The MAVLink codec (docs/mavlink.md).
+add_executable(pingpose-bench-mavlink mavlink_bench.cpp)
+target_link_libraries(pingpose-bench-mavlink PRIVATE pingpose_mavlink benchmark::benchmark)
+
+if(NOT TARGET pingpose_eval)
+  message(STATUS "Estimator benchmarks not built (the renderer missing)")
   return()
 endif()
 find_library(APRILTAG_LIBRARY apriltag)

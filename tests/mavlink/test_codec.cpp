@@ -89,6 +89,23 @@ std::vector<std::uint8_t> encodeOne(const Msg& m, std::optional<SigningKey> key 
   return out;
 }
 
+// --- CRC ---
+
+TEST(MavlinkCrc, IsCrc16Mcrf4xxAndTheFastPathAgrees) {
+  static_assert(crcAccumulate(std::string_view("123456789"), kCrcInit) == 0x6F91);
+  const std::string check = "123456789";
+  const std::vector<std::uint8_t> bytes(check.begin(), check.end());
+  EXPECT_EQ(crcAccumulateFast(bytes, kCrcInit), 0x6F91);
+  std::mt19937 rng(1);
+  for (std::size_t n = 0; n < 300; ++n) {
+    std::vector<std::uint8_t> b(n);
+    for (auto& x : b) x = static_cast<std::uint8_t>(rng());
+    const auto start = static_cast<std::uint16_t>(rng());
+    ASSERT_EQ(crcAccumulateFast(b, start), crcAccumulate(std::span<const std::uint8_t>(b), start))
+        << n;
+  }
+}
+
 // --- Messages ---
 
 TEST(MavlinkMessages, EveryMessageRoundTripsWithEveryFieldNonZeroUnsignedAndSigned) {

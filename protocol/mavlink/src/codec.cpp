@@ -30,7 +30,7 @@ std::uint64_t getLe48(const std::uint8_t* p) {
 
 // The CRC a frame carries: over everything after the magic byte up to the CRC, then CRC_EXTRA.
 std::uint16_t frameCrc(std::span<const std::uint8_t> header_and_payload, std::uint8_t extra) {
-  return crcAccumulate(extra, crcAccumulate(header_and_payload.subspan(1), kCrcInit));
+  return crcAccumulate(extra, crcAccumulateFast(header_and_payload.subspan(1), kCrcInit));
 }
 
 }  // namespace

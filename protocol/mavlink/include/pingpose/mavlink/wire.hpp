@@ -7,6 +7,7 @@
 #include <bit>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <span>
 #include <string_view>
 #include <type_traits>
@@ -29,6 +30,33 @@ constexpr std::uint16_t crcAccumulate(std::span<const std::uint8_t> bytes, std::
 }
 constexpr std::uint16_t crcAccumulate(std::string_view text, std::uint16_t crc) {
   for (const char c : text) crc = crcAccumulate(static_cast<std::uint8_t>(c), crc);
+  return crc;
+}
+
+namespace detail {
+// kCrcTables[k][b]: the CRC (from 0) of byte b followed by k zero bytes, for slicing by 8.
+consteval std::array<std::array<std::uint16_t, 256>, 8> crcTables() {
+  std::array<std::array<std::uint16_t, 256>, 8> t{};
+  for (int b = 0; b < 256; ++b) t[0][b] = crcAccumulate(static_cast<std::uint8_t>(b), 0);
+  for (int k = 1; k < 8; ++k)
+    for (int b = 0; b < 256; ++b)
+      t[k][b] = static_cast<std::uint16_t>((t[k - 1][b] >> 8) ^ t[0][t[k - 1][b] & 0xFF]);
+  return t;
+}
+inline constexpr auto kCrcTables = crcTables();
+}  // namespace detail
+
+// crcAccumulate(bytes, crc), 8 bytes per step (the frames' CRC).
+inline std::uint16_t crcAccumulateFast(std::span<const std::uint8_t> bytes, std::uint16_t crc) {
+  const auto& t = detail::kCrcTables;
+  const std::uint8_t* p = bytes.data();
+  std::size_t n = bytes.size();
+  for (; n >= 8; n -= 8, p += 8) {
+    const auto x = static_cast<std::uint16_t>(crc ^ (p[0] | (p[1] << 8)));
+    crc = static_cast<std::uint16_t>(t[7][x & 0xFF] ^ t[6][x >> 8] ^ t[5][p[2]] ^ t[4][p[3]] ^
+                                     t[3][p[4]] ^ t[2][p[5]] ^ t[1][p[6]] ^ t[0][p[7]]);
+  }
+  for (; n > 0; --n, ++p) crc = static_cast<std::uint16_t>((crc >> 8) ^ t[0][(crc ^ *p) & 0xFF]);
   return crc;
 }
 
@@ -159,6 +187,9 @@ struct PayloadWriter {
   void put(const T& v) {
     if constexpr (FieldShape<T>::kCount != 0) {
       for (const auto& e : v) put(e);
+    } else if constexpr (std::endian::native == std::endian::little) {
+      std::memcpy(out + pos, &v, sizeof(T));
+      pos += sizeof(T);
     } else {
       const auto u = std::bit_cast<UnsignedOf<T>>(v);
       for (std::size_t i = 0; i < sizeof(T); ++i)
@@ -188,6 +219,9 @@ struct PayloadReader {
   void get(T& v) {
     if constexpr (FieldShape<T>::kCount != 0) {
       for (auto& e : v) get(e);
+    } else if (std::endian::native == std::endian::little && pos + sizeof(T) <= in.size()) {
+      std::memcpy(&v, in.data() + pos, sizeof(T));
+      pos += sizeof(T);
     } else {
       using U = UnsignedOf<T>;
       U u = 0;
