@@ -182,6 +182,16 @@ TEST(MavlinkMessages, DefaultsAreZeroButTheHeartbeatsMavlinkVersion) {
   EXPECT_EQ(findMessage(331)->crc_extra, 91);
   EXPECT_EQ(findMessage(3), nullptr);
   EXPECT_EQ(findMessage(0x7FFFFF), nullptr);
+  // Members are declared in the XML's order, so designated initialisers follow the spec.
+  constexpr SetAttitudeTarget sat{.time_boot_ms = 1,
+                                  .target_system = 1,
+                                  .target_component = MAV_COMP_ID_AUTOPILOT1,
+                                  .type_mask = ATTITUDE_TARGET_TYPEMASK_BODY_ROLL_RATE_IGNORE,
+                                  .q = {1, 0, 0, 0},
+                                  .thrust = 0.5f};
+  static_assert(sat.thrust_body[2] == 0 && sat.body_yaw_rate == 0);
+  constexpr Odometry odo{.time_usec = 1, .frame_id = MAV_FRAME_LOCAL_FRD, .x = 1, .quality = 100};
+  static_assert(odo.child_frame_id == 0 && odo.x == 1);
 }
 
 // --- Known frames (produced with node-mavlink 2.3.0, scripts/mavlink-check) ---

@@ -1,9 +1,10 @@
 #pragma once
 // The MAVLink messages a companion computer exchanges with a PX4 / ArduPilot autopilot, one
-// struct each, fields named as in MAVLink's common.xml / minimal.xml and in MAVLink's units
-// (no conversions). Each struct's visitFields is its field list in wire order (wire.hpp): it
-// drives the codec, and a static_assert checks that it reproduces the spec's CRC_EXTRA and
-// payload lengths, which fixes the base fields' names, types and order.
+// struct each, members named and declared in the order of MAVLink's common.xml / minimal.xml
+// (so designated initialisers follow the spec's tables), in MAVLink's units (no conversions).
+// Each struct's visitFields is its field list in wire order (wire.hpp): it drives the codec,
+// and a static_assert checks that it reproduces the spec's CRC_EXTRA and payload lengths,
+// which fixes the base fields' names, types and order.
 #include <array>
 #include <cstdint>
 #include <type_traits>
@@ -21,10 +22,10 @@ struct Heartbeat {
   static constexpr std::uint32_t kId = 0;
   static constexpr std::uint8_t kCrcExtra = 50;
   static constexpr const char* kName = "HEARTBEAT";
+  std::uint8_t type = 0;       // MAV_TYPE
+  std::uint8_t autopilot = 0;  // MAV_AUTOPILOT
+  std::uint8_t base_mode = 0;  // MAV_MODE_FLAG bits
   std::uint32_t custom_mode = 0;
-  std::uint8_t type = 0;           // MAV_TYPE
-  std::uint8_t autopilot = 0;      // MAV_AUTOPILOT
-  std::uint8_t base_mode = 0;      // MAV_MODE_FLAG bits
   std::uint8_t system_status = 0;  // MAV_STATE
   std::uint8_t mavlink_version = 3;
 
@@ -51,13 +52,13 @@ struct SysStatus {
   std::uint16_t load = 0;             // d%
   std::uint16_t voltage_battery = 0;  // mV
   std::int16_t current_battery = 0;   // cA
+  std::int8_t battery_remaining = 0;  // %
   std::uint16_t drop_rate_comm = 0;   // c%
   std::uint16_t errors_comm = 0;
   std::uint16_t errors_count1 = 0;
   std::uint16_t errors_count2 = 0;
   std::uint16_t errors_count3 = 0;
   std::uint16_t errors_count4 = 0;
-  std::int8_t battery_remaining = 0;  // %
   std::uint32_t onboard_control_sensors_present_extended = 0;
   std::uint32_t onboard_control_sensors_enabled_extended = 0;
   std::uint32_t onboard_control_sensors_health_extended = 0;
@@ -221,6 +222,10 @@ struct CommandLong {
   static constexpr std::uint32_t kId = 76;
   static constexpr std::uint8_t kCrcExtra = 152;
   static constexpr const char* kName = "COMMAND_LONG";
+  std::uint8_t target_system = 0;
+  std::uint8_t target_component = 0;
+  std::uint16_t command = 0;  // MAV_CMD
+  std::uint8_t confirmation = 0;
   float param1 = 0;
   float param2 = 0;
   float param3 = 0;
@@ -228,10 +233,6 @@ struct CommandLong {
   float param5 = 0;
   float param6 = 0;
   float param7 = 0;
-  std::uint16_t command = 0;  // MAV_CMD
-  std::uint8_t target_system = 0;
-  std::uint8_t target_component = 0;
-  std::uint8_t confirmation = 0;
 
   template <class V, class M>
   static constexpr void visitFields(V& v, M& m) {
@@ -280,14 +281,14 @@ struct SetAttitudeTarget {
   static constexpr std::uint8_t kCrcExtra = 49;
   static constexpr const char* kName = "SET_ATTITUDE_TARGET";
   std::uint32_t time_boot_ms = 0;  // ms
-  std::array<float, 4> q{};        // w, x, y, z; FRD body to NED
-  float body_roll_rate = 0;        // rad/s
-  float body_pitch_rate = 0;
-  float body_yaw_rate = 0;
-  float thrust = 0;  // normalised, 0..1 (-1..1 for vehicles that reverse)
   std::uint8_t target_system = 0;
   std::uint8_t target_component = 0;
   std::uint8_t type_mask = 0;  // ATTITUDE_TARGET_TYPEMASK bits
+  std::array<float, 4> q{};    // w, x, y, z; FRD body to NED
+  float body_roll_rate = 0;    // rad/s
+  float body_pitch_rate = 0;
+  float body_yaw_rate = 0;
+  float thrust = 0;  // normalised, 0..1 (-1..1 for vehicles that reverse)
   std::array<float, 3> thrust_body{};
 
   template <class V, class M>
@@ -312,12 +313,12 @@ struct AttitudeTarget {
   static constexpr std::uint8_t kCrcExtra = 22;
   static constexpr const char* kName = "ATTITUDE_TARGET";
   std::uint32_t time_boot_ms = 0;  // ms
+  std::uint8_t type_mask = 0;      // ATTITUDE_TARGET_TYPEMASK bits
   std::array<float, 4> q{};        // w, x, y, z
   float body_roll_rate = 0;        // rad/s
   float body_pitch_rate = 0;
   float body_yaw_rate = 0;
   float thrust = 0;
-  std::uint8_t type_mask = 0;  // ATTITUDE_TARGET_TYPEMASK bits
 
   template <class V, class M>
   static constexpr void visitFields(V& v, M& m) {
@@ -338,7 +339,11 @@ struct SetPositionTargetLocalNed {
   static constexpr std::uint8_t kCrcExtra = 143;
   static constexpr const char* kName = "SET_POSITION_TARGET_LOCAL_NED";
   std::uint32_t time_boot_ms = 0;  // ms
-  float x = 0;                     // m
+  std::uint8_t target_system = 0;
+  std::uint8_t target_component = 0;
+  std::uint8_t coordinate_frame = 0;  // MAV_FRAME
+  std::uint16_t type_mask = 0;        // POSITION_TARGET_TYPEMASK bits
+  float x = 0;                        // m
   float y = 0;
   float z = 0;
   float vx = 0;  // m/s
@@ -347,12 +352,8 @@ struct SetPositionTargetLocalNed {
   float afx = 0;  // m/s/s (N when POSITION_TARGET_TYPEMASK_FORCE_SET)
   float afy = 0;
   float afz = 0;
-  float yaw = 0;                // rad
-  float yaw_rate = 0;           // rad/s
-  std::uint16_t type_mask = 0;  // POSITION_TARGET_TYPEMASK bits
-  std::uint8_t target_system = 0;
-  std::uint8_t target_component = 0;
-  std::uint8_t coordinate_frame = 0;  // MAV_FRAME
+  float yaw = 0;       // rad
+  float yaw_rate = 0;  // rad/s
 
   template <class V, class M>
   static constexpr void visitFields(V& v, M& m) {
@@ -381,8 +382,10 @@ struct PositionTargetLocalNed {
   static constexpr std::uint32_t kId = 85;
   static constexpr std::uint8_t kCrcExtra = 140;
   static constexpr const char* kName = "POSITION_TARGET_LOCAL_NED";
-  std::uint32_t time_boot_ms = 0;  // ms
-  float x = 0;                     // m
+  std::uint32_t time_boot_ms = 0;     // ms
+  std::uint8_t coordinate_frame = 0;  // MAV_FRAME
+  std::uint16_t type_mask = 0;        // POSITION_TARGET_TYPEMASK bits
+  float x = 0;                        // m
   float y = 0;
   float z = 0;
   float vx = 0;  // m/s
@@ -391,10 +394,8 @@ struct PositionTargetLocalNed {
   float afx = 0;  // m/s/s
   float afy = 0;
   float afz = 0;
-  float yaw = 0;                      // rad
-  float yaw_rate = 0;                 // rad/s
-  std::uint16_t type_mask = 0;        // POSITION_TARGET_TYPEMASK bits
-  std::uint8_t coordinate_frame = 0;  // MAV_FRAME
+  float yaw = 0;       // rad
+  float yaw_rate = 0;  // rad/s
 
   template <class V, class M>
   static constexpr void visitFields(V& v, M& m) {
@@ -554,8 +555,10 @@ struct Odometry {
   static constexpr std::uint32_t kId = 331;
   static constexpr std::uint8_t kCrcExtra = 91;
   static constexpr const char* kName = "ODOMETRY";
-  std::uint64_t time_usec = 0;  // us
-  float x = 0;                  // m, in frame_id
+  std::uint64_t time_usec = 0;      // us
+  std::uint8_t frame_id = 0;        // MAV_FRAME
+  std::uint8_t child_frame_id = 0;  // MAV_FRAME
+  float x = 0;                      // m, in frame_id
   float y = 0;
   float z = 0;
   std::array<float, 4> q{};  // w, x, y, z
@@ -568,8 +571,6 @@ struct Odometry {
   // Row-major upper-right triangles of the 6x6 covariances; NaN in the first element: unknown.
   std::array<float, 21> pose_covariance{};
   std::array<float, 21> velocity_covariance{};
-  std::uint8_t frame_id = 0;        // MAV_FRAME
-  std::uint8_t child_frame_id = 0;  // MAV_FRAME
   std::uint8_t reset_counter = 0;
   std::uint8_t estimator_type = 0;  // MAV_ESTIMATOR_TYPE
   std::int8_t quality = 0;          // %, -1 failed, 0 unknown
