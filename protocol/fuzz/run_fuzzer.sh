@@ -1,7 +1,7 @@
 #!/bin/sh
 # Builds a libFuzzer target with clang++ (-fsanitize=fuzzer,address,undefined) and runs it
 # for a bounded number of inputs on a seed corpus of valid inputs the target writes itself.
-# usage: run_fuzzer.sh SOURCE_ROOT OUT_DIR [RUNS] [TARGET]
+# usage: [PINGPOSE_FUZZ_SECONDS=30] run_fuzzer.sh SOURCE_ROOT OUT_DIR [RUNS] [TARGET]
 #   TARGET: decode (the link's datagram decoder, default) or mavlink_parser (the MAVLink parser)
 set -eu
 src=$1
@@ -44,6 +44,6 @@ if [ "$stale" = 1 ] && ! "$cxx" -std=c++20 -O1 -g -fsanitize=fuzzer,address,unde
   exit 1
 fi
 PINGPOSE_FUZZ_WRITE_SEEDS="$out/corpus" "$bin" \
-  -runs="$runs" -max_total_time=30 -max_len="$max_len" -seed=1 \
+  -runs="$runs" -max_total_time="${PINGPOSE_FUZZ_SECONDS:-30}" -max_len="$max_len" -seed=1 \
   -artifact_prefix="$out/" "$out/corpus"
 echo "run_fuzzer: $target, $runs inputs, no crash"

@@ -471,7 +471,7 @@ TEST(MavlinkFraming, BitFlippedFramesNeverProduceAPacketAndResync) {
   Parser ref;
   ref.setSigning(exampleKey(), false);
   const auto expected = summary(parseAll(ref, tail));
-  for (const std::size_t k : {std::size_t{1}, std::size_t{2}, std::size_t{5}}) {
+  for (const std::size_t k : {std::size_t{1}, std::size_t{2}, std::size_t{4}, std::size_t{5}}) {
     const auto& good = frames[k];
     for (std::size_t bit = 0; bit < good.size() * 8; ++bit) {
       auto bad = good;
