@@ -78,9 +78,9 @@ class Parser {
   // key set: a signed frame must carry a valid signature and pass the MAVLink 2 replay rules
   // (per (system, component, link id) stream a timestamp greater than the last accepted one;
   // a new stream's timestamp not more than 1 minute behind the local one; the local
-  // timestamp is the max of the clock and every accepted timestamp). require_signed: unsigned
-  // frames (MAVLink 1 ones too) are dropped and counted. No key: signed frames are accepted
-  // without checking their signature. The replay state survives a key change.
+  // timestamp is the max of the clock and every accepted timestamp). require_signed (with a
+  // key): unsigned frames (MAVLink 1 ones too) are dropped and counted. No key: signed frames
+  // are accepted without checking their signature. The replay state survives a key change.
   void setSigning(std::optional<SigningKey> key, bool require_signed = true);
 
   // Feeds received bytes (a serial stream or one UDP datagram; a frame may span calls).
@@ -127,7 +127,7 @@ class Parser {
   std::array<Stream, kMaxSigningStreams> streams_{};
   std::size_t stream_count_ = 0;
   std::uint64_t local_timestamp_ = 0;
-  // What scan() left: at most one frame and 2 bytes, so the rest of that frame always fits.
+  // What scan() left: less than one frame and 3 bytes, so the rest of that frame always fits.
   std::array<std::uint8_t, 2 * kMaxFrameBytes> pending_{};
   std::size_t pending_len_ = 0;
   std::array<std::uint8_t, kMaxPayloadBytes> payload_{};
