@@ -127,7 +127,7 @@ class Parser {
   std::array<Stream, kMaxSigningStreams> streams_{};
   std::size_t stream_count_ = 0;
   std::uint64_t local_timestamp_ = 0;
-  // What scan() left: less than one frame and 3 bytes, so the rest of that frame always fits.
+  // What scan() left: at most one frame and 2 bytes, so the rest of that frame always fits.
   std::array<std::uint8_t, 2 * kMaxFrameBytes> pending_{};
   std::size_t pending_len_ = 0;
   std::array<std::uint8_t, kMaxPayloadBytes> payload_{};
