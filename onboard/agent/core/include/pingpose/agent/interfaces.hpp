@@ -6,12 +6,16 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "pingpose/common/image.hpp"
+#include "pingpose/common/state_estimate.hpp"
 #include "pingpose/common/vehicle.hpp"
+#include "pingpose/control/flight_manager.hpp"
 
 namespace pingpose::agent {
 
@@ -44,11 +48,70 @@ class CameraSource {
   virtual bool pacedByClock() const { return false; }
 };
 
+// What a tick gives the vehicle besides the command: a link to an autopilot feeds the pose
+// to the autopilot's estimator and flies the set-point itself (MAVLink position control).
+struct VehicleTickInput {
+  std::uint64_t tick_time_us = 0;           // the time the estimate is for (TickRecord)
+  const StateEstimate* estimate = nullptr;  // this tick's state estimate
+  bool new_pose = false;                    // a camera pose was accepted this tick
+  std::uint64_t exposure_time_us = 0;       // of that pose's frame, agent clock
+  const FlightOutput* flight = nullptr;     // state, slewed set-point, command, control mode
+};
+
+// What the vehicle asks of the flight manager, taken once by the agent's tick.
+struct VehicleNotice {
+  enum class Kind {
+    kDisengaged,  // the vehicle stopped taking commands (pilot took over, refused): to idle
+    kLand,        // land now (the autopilot link is lost in flight)
+  };
+  Kind kind = Kind::kDisengaged;
+  std::string reason;
+};
+
+// Something the vehicle reported, for the operator's event log (autopilot status texts,
+// link changes). severity: MAVLink's (0 emergency .. 7 debug).
+struct VehicleEvent {
+  int severity = 6;
+  std::string text;
+};
+
+// What a vehicle with an autopilot of its own reports about it, for telemetry, the ground
+// station and the session files (the simulator and "none" have none).
+struct AutopilotReport {
+  bool connected = false;  // its heartbeat within the timeout
+  std::string autopilot;   // "PX4", "ArduPilot", or "" before a heartbeat
+  std::string mode;        // "OFFBOARD", "GUIDED_NOGPS", "POSCTL", ...
+  std::uint32_t custom_mode = 0;
+  bool armed = false;
+  std::uint8_t system_status = 0;  // MAV_STATE
+  std::uint8_t landed_state = 0;   // MAV_LANDED_STATE: 0 undefined, 1 on ground, 2 in air, ...
+  double battery_v = std::numeric_limits<double>::quiet_NaN();  // NaN: unknown
+  int battery_remaining_pct = -1;                               // -1: unknown
+  std::string link;   // the transport, "udp-listen:0.0.0.0:14540"
+  std::string phase;  // the hand-over: "idle", "engaged", ... (mavlink_vehicle.hpp)
+  bool operator==(const AutopilotReport&) const = default;
+};
+
 class VehicleLink {
  public:
   virtual ~VehicleLink() = default;
+  // Takes in what the vehicle sent since the last call (non-blocking); at the start of each
+  // tick, before accelerationWorld_m_s2() and notices are read.
+  virtual void poll(std::uint64_t /*time_us*/) {}
+  // This tick's estimate and flight output, just before send().
+  virtual void observe(const VehicleTickInput& /*input*/, std::uint64_t /*time_us*/) {}
   // Sends the command for the next control period. Never blocks for long, never throws.
   virtual void send(const VehicleCommand& command, std::uint64_t time_us) = 0;
+  // Why arming, or a take-off, is refused now (empty: allowed); the flight manager checks
+  // them (setVehicleRefusals).
+  virtual std::string armRefusal() const { return {}; }
+  virtual std::string takeoffRefusal() const { return {}; }
+  // The oldest notice not yet taken.
+  virtual std::optional<VehicleNotice> takeNotice() { return std::nullopt; }
+  // Appends the events since the last call.
+  virtual void takeEvents(std::vector<VehicleEvent>* /*out*/) {}
+  // The autopilot's state, for a vehicle that has one.
+  virtual std::optional<AutopilotReport> autopilotReport() const { return std::nullopt; }
   virtual std::string describe() const = 0;
   // The vehicle's inertial acceleration in the world frame (gravity removed), from its IMU
   // and attitude estimate, if the vehicle reports one (the AscTec low-level board does).
