@@ -55,13 +55,13 @@ endif()
 
 # pingpose_add_test(NAME SOURCES a.cpp b.cpp LIBS lib1 lib2): one GoogleTest binary in ctest.
 function(pingpose_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;PROPERTIES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     PINGPOSE_RESOURCE_DIR="${PINGPOSE_RESOURCE_DIR}"
     PINGPOSE_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ${ARG_PROPERTIES})
 endfunction()
 
 # pingpose_runnable(VAR target): in VAR, a path a test can exec to run the target: its binary,

@@ -3,7 +3,9 @@ if(TARGET pingpose_agent)
     SOURCES test_config.cpp test_stats.cpp test_closed_loop.cpp test_mavlink_vehicle.cpp test_link_e2e.cpp test_link_safety.cpp test_replay_restart.cpp test_envelope_flight.cpp test_sources.cpp test_onboard_log.cpp
     LIBS pingpose_scenarios)
   # The link against the node-mavlink autopilot emulator (real time, both processes).
-  pingpose_add_test(test_mavlink_emulator SOURCES test_mavlink_emulator.cpp LIBS pingpose_agent)
+  # One at a time: each runs a real-time agent and the emulator, which keep wall-clock rules.
+  pingpose_add_test(test_mavlink_emulator SOURCES test_mavlink_emulator.cpp LIBS pingpose_agent
+    PROPERTIES RESOURCE_LOCK realtime_mavlink)
   target_compile_definitions(test_mavlink_emulator PRIVATE
     PINGPOSE_MAVLINK_CHECK_DIR="${PROJECT_SOURCE_DIR}/scripts/mavlink-check")
   # The emulator's own check of its PX4 and ArduPilot rules, with a node-mavlink client.

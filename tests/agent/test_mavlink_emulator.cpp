@@ -111,6 +111,8 @@ struct LiveAgent {
         {"vehicle=mavlink", "vehicle.mavlink.url=udp-listen:127.0.0.1:0", "sim.autopilot.type=none",
          "agent.clock=realtime", "vehicle.mavlink.autopilot=" + autopilot,
          "vehicle.mavlink.control=" + control,
+         // The followed pose is one per frame: motion blur would render it several times.
+         "sim.render.motion_blur_samples=1",
          // The emulator's north: W's +X in position control (its estimator then takes the
          // vision frame as is, as EKF2 fusing vision yaw), else the heading it boots with
          // faces the pattern (yaw pi), an autopilot frame turned half a turn from W's.

@@ -440,7 +440,9 @@ TEST(MavlinkSerial, FramesAmidGarbageOverAPseudoTerminal) {
 }
 
 // The closed loop over MAVLink, paper-hover as in the paper's Table 2/3 (shortened here; the
-// 10 x 60 s figures are in docs/closed-loop.md).
+// 10 x 60 s figures, PX4 and ArduPilot in both control modes, are in docs/closed-loop.md): one
+// autopilot per control mode here, PX4 position control flies in MavlinkEmulator.* and in
+// PoseLossInPositionControl... above.
 ScenarioReport mavlinkHover(const std::string& autopilot, const std::string& control) {
   auto o = mavlinkOverrides(autopilot);
   o.push_back("vehicle.mavlink.control=" + control);
@@ -469,10 +471,6 @@ void expectWithinPaperTargets(const ScenarioReport& r) {
 
 TEST(ClosedLoopMavlink, Px4AttitudeControlHoversWithinThePaperTargets) {
   expectWithinPaperTargets(mavlinkHover("px4", "attitude"));
-}
-
-TEST(ClosedLoopMavlink, Px4PositionControlHoversWithinThePaperTargets) {
-  expectWithinPaperTargets(mavlinkHover("px4", "position"));
 }
 
 TEST(ClosedLoopMavlink, ArduPilotPositionControlHoversWithinThePaperTargets) {

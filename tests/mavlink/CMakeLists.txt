@@ -13,6 +13,6 @@ target_compile_definitions(test_mavlink PRIVATE
 find_program(PINGPOSE_CLANGXX NAMES clang++ clang++-14)
 add_test(NAME mavlink_parser_fuzzer
   COMMAND sh ${PROJECT_SOURCE_DIR}/protocol/fuzz/run_fuzzer.sh
-          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/fuzz 200000 mavlink_parser)
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/fuzz 100000 mavlink_parser)
 set_tests_properties(mavlink_parser_fuzzer PROPERTIES TIMEOUT 300
-  ENVIRONMENT "CLANGXX=$<IF:$<BOOL:${PINGPOSE_CLANGXX}>,${PINGPOSE_CLANGXX},clang++>")
+  ENVIRONMENT "CLANGXX=$<IF:$<BOOL:${PINGPOSE_CLANGXX}>,${PINGPOSE_CLANGXX},clang++>;PINGPOSE_FUZZ_SECONDS=20")

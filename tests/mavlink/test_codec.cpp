@@ -461,6 +461,25 @@ TEST(MavlinkFraming, TruncatedFrameIsDroppedAndTheNextFrameArrives) {
   }
 }
 
+// One UDP datagram per feed: a frame cut at the end of one datagram would take the next
+// datagram's bytes as its own; discardPending() at the datagram's end keeps the next one whole.
+TEST(MavlinkFraming, DiscardPendingAtADatagramsEndKeepsTheNextDatagramWhole) {
+  Heartbeat hb;
+  hb.type = 2;
+  hb.custom_mode = 7;
+  const auto whole = encodeOne(hb);
+  const std::vector<std::uint8_t> cut(whole.begin(), whole.begin() + 5);
+  Parser p;
+  int heard = 0;
+  p.feed(cut, kTestNowUs, [&](const Packet&) { ++heard; });
+  EXPECT_EQ(p.pendingBytes(), cut.size());
+  p.discardPending();
+  EXPECT_EQ(p.pendingBytes(), 0u);
+  EXPECT_EQ(p.stats().bytes_dropped, cut.size());
+  p.feed(whole, kTestNowUs, [&](const Packet& pk) { heard += decode<Heartbeat>(pk) ? 1 : 0; });
+  EXPECT_EQ(heard, 1);
+}
+
 // Every single-bit error, in an unsigned and in a signed frame: no packet from it, and the
 // frames after it arrive (the first one may be held back only by a length byte that now
 // claims more bytes than the stream has, so several follow).

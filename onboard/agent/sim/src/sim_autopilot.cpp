@@ -7,14 +7,12 @@
 #include "pingpose/agent/autopilot_modes.hpp"
 #include "pingpose/common/ned.hpp"
 #include "pingpose/common/transforms.hpp"
+#include "pingpose/mavlink/enums.hpp"
 
 namespace pingpose::agent {
 namespace {
 
-constexpr std::uint16_t kCmdArmDisarm = 400, kCmdDoSetMode = 176, kCmdNavLand = 21,
-                        kCmdSetMessageInterval = 511;
-constexpr std::uint8_t kAccepted = 0, kTemporarilyRejected = 1, kDenied = 2, kUnsupported = 3;
-constexpr std::uint8_t kSeverityCritical = 2, kSeverityWarning = 4, kSeverityInfo = 6;
+using namespace mavlink;                     // the MAV_* constants, named as in common.xml
 constexpr double kStreamGap_s = 0.5;         // a longer gap restarts the stream's age
 constexpr double kOffboardNeeds_s = 1.0;     // PX4: more than this of set-points
 constexpr double kOffboardLoss_s = 1.0;      // PX4 COM_OF_LOSS_T
@@ -112,7 +110,7 @@ bool SimAutopilot::positionMode() const {
 void SimAutopilot::setMode(std::uint32_t mode) {
   if (mode == custom_mode_) return;
   custom_mode_ = mode;
-  statusText(kSeverityInfo, "mode " + modeName());
+  statusText(MAV_SEVERITY_INFO, "mode " + modeName());
 }
 
 void SimAutopilot::pilotSelectsMode(std::uint32_t custom_mode) {
@@ -145,53 +143,54 @@ void SimAutopilot::noteSetpoint(double t) {
 void SimAutopilot::onCommand(const mavlink::Packet& p, const mavlink::CommandLong& c, double t) {
   const bool on_ground = world_->vehicle().state().on_ground;
   switch (c.command) {
-    case kCmdArmDisarm:
+    case MAV_CMD_COMPONENT_ARM_DISARM:
       if (c.param1 > 0.5f) {
         if (!options_.refuse_arm_reason.empty()) {
-          statusText(kSeverityCritical, options_.refuse_arm_reason);
-          ack(p, c.command, kDenied);
+          statusText(MAV_SEVERITY_CRITICAL, options_.refuse_arm_reason);
+          ack(p, c.command, MAV_RESULT_DENIED);
           return;
         }
-        if (!armed_) statusText(kSeverityInfo, "Armed by external command");
+        if (!armed_) statusText(MAV_SEVERITY_INFO, "Armed by external command");
         armed_ = true;
         landed_since_s_ = -1;
-        ack(p, c.command, kAccepted);
+        ack(p, c.command, MAV_RESULT_ACCEPTED);
       } else {
         const bool forced = std::abs(c.param2 - 21196.0f) < 0.5f;
         if (!on_ground && !forced) {
-          statusText(kSeverityCritical, "Disarming denied: not landed");
-          ack(p, c.command, kDenied);
+          statusText(MAV_SEVERITY_CRITICAL, "Disarming denied: not landed");
+          ack(p, c.command, MAV_RESULT_DENIED);
           return;
         }
         if (armed_)
-          statusText(kSeverityInfo, forced ? "Disarmed by force" : "Disarmed by external command");
+          statusText(MAV_SEVERITY_INFO,
+                     forced ? "Disarmed by force" : "Disarmed by external command");
         armed_ = false;
-        ack(p, c.command, kAccepted);
+        ack(p, c.command, MAV_RESULT_ACCEPTED);
       }
       return;
-    case kCmdDoSetMode: {
+    case MAV_CMD_DO_SET_MODE: {
       const std::uint32_t mode = customModeFromParams(options_.kind, c.param2, c.param3);
       std::string why;
       if (!acceptMode(mode, t, &why)) {
-        statusText(kSeverityCritical, why);
-        ack(p, c.command, kTemporarilyRejected);
+        statusText(MAV_SEVERITY_CRITICAL, why);
+        ack(p, c.command, MAV_RESULT_TEMPORARILY_REJECTED);
         return;
       }
       setMode(mode);
-      ack(p, c.command, kAccepted);
+      ack(p, c.command, MAV_RESULT_ACCEPTED);
       return;
     }
-    case kCmdNavLand:
+    case MAV_CMD_NAV_LAND:
       setMode(options_.kind == AutopilotKind::kArduPilot
                   ? copter::kLand
                   : px4::customMode(px4::kMainAuto, px4::kSubAutoLand));
-      ack(p, c.command, kAccepted);
+      ack(p, c.command, MAV_RESULT_ACCEPTED);
       return;
-    case kCmdSetMessageInterval:
-      ack(p, c.command, kAccepted);  // it streams at fixed rates anyway
+    case MAV_CMD_SET_MESSAGE_INTERVAL:
+      ack(p, c.command, MAV_RESULT_ACCEPTED);  // it streams at fixed rates anyway
       return;
     default:
-      ack(p, c.command, kUnsupported);
+      ack(p, c.command, MAV_RESULT_UNSUPPORTED);
       return;
   }
 }
@@ -236,6 +235,7 @@ void SimAutopilot::pump() {
   const std::uint64_t now = unixUs();
   transport_->poll([&](std::span<const std::uint8_t> bytes) {
     parser_.feed(bytes, now, [&](const mavlink::Packet& p) { onPacket(p, t); });
+    if (transport_->datagrams()) parser_.discardPending();
   });
   fly(t);
   sendTelemetry(t);
@@ -246,14 +246,14 @@ void SimAutopilot::fly(double t) {
   // Offboard / guided loss rules.
   if (options_.kind == AutopilotKind::kPx4 && px4::mainMode(custom_mode_) == px4::kMainOffboard &&
       (last_setpoint_s_ < 0 || t - last_setpoint_s_ > kOffboardLoss_s)) {
-    statusText(kSeverityWarning, "Failsafe: offboard signal lost, landing");
+    statusText(MAV_SEVERITY_WARNING, "Failsafe: offboard signal lost, landing");
     setMode(px4::customMode(px4::kMainAuto, px4::kSubAutoLand));
   }
   if (armed_ && s.on_ground && !inOffboardLike()) {
     if (landed_since_s_ < 0) landed_since_s_ = t;
     if (t - landed_since_s_ > kDisarmAfterLanding_s && options_.kind == AutopilotKind::kPx4) {
       armed_ = false;
-      statusText(kSeverityInfo, "Disarmed by landing");
+      statusText(MAV_SEVERITY_INFO, "Disarmed by landing");
     }
   } else {
     landed_since_s_ = -1;
@@ -321,11 +321,12 @@ void SimAutopilot::sendTelemetry(double t) {
   if (t - last_heartbeat_s_ >= 1.0) {
     last_heartbeat_s_ = t;
     mavlink::Heartbeat hb;
-    hb.type = 2;  // MAV_TYPE_QUADROTOR
-    hb.autopilot = options_.kind == AutopilotKind::kArduPilot ? 3 : 12;
-    hb.base_mode = 1 | (armed_ ? 128 : 0);
+    hb.type = MAV_TYPE_QUADROTOR;
+    hb.autopilot = options_.kind == AutopilotKind::kArduPilot ? MAV_AUTOPILOT_ARDUPILOTMEGA
+                                                              : MAV_AUTOPILOT_PX4;
+    hb.base_mode = MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | (armed_ ? MAV_MODE_FLAG_SAFETY_ARMED : 0);
     hb.custom_mode = custom_mode_;
-    hb.system_status = armed_ ? 4 : 3;  // ACTIVE : STANDBY
+    hb.system_status = armed_ ? MAV_STATE_ACTIVE : MAV_STATE_STANDBY;
     write(hb);
   }
   mavlink::AttitudeQuaternion aq;
@@ -370,7 +371,7 @@ void SimAutopilot::sendTelemetry(double t) {
   if (t - last_ext_s_ >= 0.2) {
     last_ext_s_ = t;
     mavlink::ExtendedSysState e;
-    e.landed_state = !armed_ || s.on_ground ? 1 : 2;  // ON_GROUND : IN_AIR
+    e.landed_state = !armed_ || s.on_ground ? MAV_LANDED_STATE_ON_GROUND : MAV_LANDED_STATE_IN_AIR;
     write(e);
   }
   if (t - last_slow_s_ >= 1.0) {

@@ -98,6 +98,7 @@ class UdpTransport final : public MavlinkTransport {
   }
   std::string describe() const override { return describe_; }
   const TransportStats& stats() const override { return stats_; }
+  bool datagrams() const override { return true; }
   std::uint16_t localPort() const override {
     boost::system::error_code ec;
     const auto ep = socket_.local_endpoint(ec);

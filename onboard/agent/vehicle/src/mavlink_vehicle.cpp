@@ -7,30 +7,24 @@
 #include "pingpose/agent/autopilot_modes.hpp"
 #include "pingpose/common/ned.hpp"
 #include "pingpose/common/transforms.hpp"
+#include "pingpose/mavlink/enums.hpp"
 
 namespace pingpose::agent {
 namespace {
 
 constexpr double kGravity = 9.80665;
-// MAVLink numbers this file uses (common.xml / minimal.xml).
-constexpr std::uint16_t kCmdArmDisarm = 400, kCmdDoSetMode = 176, kCmdNavLand = 21,
-                        kCmdSetMessageInterval = 511;
-constexpr float kForceDisarmMagic = 21196.0f;
-constexpr std::uint8_t kResultAccepted = 0, kResultTemporarilyRejected = 1, kResultDenied = 2,
-                       kResultUnsupported = 3, kResultFailed = 4, kResultInProgress = 5,
-                       kResultCancelled = 6;
-constexpr std::uint8_t kModeFlagCustomModeEnabled = 1, kModeFlagSafetyArmed = 128;
-constexpr std::uint8_t kAutopilotGeneric = 0, kAutopilotArduPilot = 3, kAutopilotInvalid = 8,
-                       kAutopilotPx4 = 12;
-constexpr std::uint8_t kTypeGcs = 6, kTypeOnboardController = 18;
-constexpr std::uint8_t kSeverityWarning = 4;
-constexpr std::uint8_t kFrameLocalNed = 1, kFrameBodyFrd = 12, kFrameLocalFrd = 20;
-constexpr std::uint8_t kEstimatorVision = 3;
-// SET_ATTITUDE_TARGET: ignore the body roll and pitch rates (fly the attitude, the thrust
-// and the yaw rate).
-constexpr std::uint8_t kAttitudeIgnoreRollPitchRate = 0x01 | 0x02;
+using namespace mavlink;                       // the MAV_* constants, named as in common.xml
+constexpr float kForceDisarmMagic = 21196.0f;  // MAV_CMD_COMPONENT_ARM_DISARM param2
+// SET_ATTITUDE_TARGET: fly the attitude, the thrust and the yaw rate.
+constexpr std::uint8_t kAttitudeIgnoreRollPitchRate =
+    ATTITUDE_TARGET_TYPEMASK_BODY_ROLL_RATE_IGNORE |
+    ATTITUDE_TARGET_TYPEMASK_BODY_PITCH_RATE_IGNORE;
 // SET_POSITION_TARGET_LOCAL_NED: position and yaw only.
-constexpr std::uint16_t kPositionAndYawOnly = 8 | 16 | 32 | 64 | 128 | 256 | 2048;
+constexpr std::uint16_t kPositionAndYawOnly =
+    POSITION_TARGET_TYPEMASK_VX_IGNORE | POSITION_TARGET_TYPEMASK_VY_IGNORE |
+    POSITION_TARGET_TYPEMASK_VZ_IGNORE | POSITION_TARGET_TYPEMASK_AX_IGNORE |
+    POSITION_TARGET_TYPEMASK_AY_IGNORE | POSITION_TARGET_TYPEMASK_AZ_IGNORE |
+    POSITION_TARGET_TYPEMASK_YAW_RATE_IGNORE;
 // Message ids whose intervals the link asks for, and at what rate (Hz).
 constexpr std::array<std::pair<std::uint32_t, double>, 5> kStreams = {{
     {mavlink::AttitudeQuaternion::kId, 50.0},  // ArduPilot answers UNSUPPORTED: ATTITUDE then
@@ -51,19 +45,19 @@ constexpr double kDisarmPatience_s = 6.0;
 
 const char* resultName(std::uint8_t r) {
   switch (r) {
-    case kResultAccepted:
+    case MAV_RESULT_ACCEPTED:
       return "ACCEPTED";
-    case kResultTemporarilyRejected:
+    case MAV_RESULT_TEMPORARILY_REJECTED:
       return "TEMPORARILY_REJECTED";
-    case kResultDenied:
+    case MAV_RESULT_DENIED:
       return "DENIED";
-    case kResultUnsupported:
+    case MAV_RESULT_UNSUPPORTED:
       return "UNSUPPORTED";
-    case kResultFailed:
+    case MAV_RESULT_FAILED:
       return "FAILED";
-    case kResultInProgress:
+    case MAV_RESULT_IN_PROGRESS:
       return "IN_PROGRESS";
-    case kResultCancelled:
+    case MAV_RESULT_CANCELLED:
       return "CANCELLED";
     default:
       return "result ?";
@@ -183,6 +177,7 @@ void MavlinkVehicle::poll(std::uint64_t time_us) {
   const std::uint64_t unix_us = unixNow();
   transport_->poll([&](std::span<const std::uint8_t> bytes) {
     parser_.feed(bytes, unix_us, [&](const mavlink::Packet& p) { onPacket(p, time_us); });
+    if (transport_->datagrams()) parser_.discardPending();
   });
   checkLink(time_us);
 }
@@ -223,7 +218,7 @@ void MavlinkVehicle::onPacket(const mavlink::Packet& p, std::uint64_t time_us) {
     }
   } else if (auto st = mavlink::decode<mavlink::Statustext>(p)) {
     const std::string text = textOf(*st);
-    if (st->severity <= kSeverityWarning) {
+    if (st->severity <= MAV_SEVERITY_WARNING) {
       last_warning_ = text;
       last_warning_us_ = time_us;
     }
@@ -273,7 +268,8 @@ void MavlinkVehicle::noteSpecificForce(const Eigen::Vector3d& f_frd, std::uint64
 void MavlinkVehicle::onHeartbeat(const mavlink::Packet& p, const mavlink::Heartbeat& hb,
                                  std::uint64_t time_us) {
   // Only an autopilot's heartbeat: not ground stations, other companions or ourselves.
-  if (hb.autopilot == kAutopilotInvalid || hb.type == kTypeGcs || hb.type == kTypeOnboardController)
+  if (hb.autopilot == MAV_AUTOPILOT_INVALID || hb.type == MAV_TYPE_GCS ||
+      hb.type == MAV_TYPE_ONBOARD_CONTROLLER)
     return;
   if (options_.target_system && p.system_id != options_.target_system) return;
   if (status_.ever_connected && p.system_id != status_.system_id) return;
@@ -281,8 +277,8 @@ void MavlinkVehicle::onHeartbeat(const mavlink::Packet& p, const mavlink::Heartb
 
   transport_->acceptSenderAsPeer();  // a valid autopilot heartbeat: reply there
   AutopilotKind seen = AutopilotKind::kAuto;
-  if (hb.autopilot == kAutopilotPx4) seen = AutopilotKind::kPx4;
-  if (hb.autopilot == kAutopilotArduPilot) seen = AutopilotKind::kArduPilot;
+  if (hb.autopilot == MAV_AUTOPILOT_PX4) seen = AutopilotKind::kPx4;
+  if (hb.autopilot == MAV_AUTOPILOT_ARDUPILOTMEGA) seen = AutopilotKind::kArduPilot;
   if (!status_.ever_connected) {
     status_.system_id = p.system_id;
     status_.component_id = p.component_id;
@@ -292,9 +288,9 @@ void MavlinkVehicle::onHeartbeat(const mavlink::Packet& p, const mavlink::Heartb
                            : "autopilot type " + std::to_string(hb.autopilot);
     event(6, "autopilot found: " + what + ", system " + std::to_string(p.system_id) + " on " +
                  transport_->describe());
-    if (hb.autopilot == kAutopilotGeneric || seen == AutopilotKind::kAuto)
-      event(kSeverityWarning, "autopilot type " + std::to_string(hb.autopilot) +
-                                  " is neither PX4 nor ArduPilot: its modes are not known");
+    if (hb.autopilot == MAV_AUTOPILOT_GENERIC || seen == AutopilotKind::kAuto)
+      event(MAV_SEVERITY_WARNING, "autopilot type " + std::to_string(hb.autopilot) +
+                                      " is neither PX4 nor ArduPilot: its modes are not known");
   }
   status_.kind = seen;
   if (!status_.connected && status_.ever_connected)
@@ -310,12 +306,12 @@ void MavlinkVehicle::onHeartbeat(const mavlink::Packet& p, const mavlink::Heartb
   if (time_us < acked_us_ + kAckGrace_us &&
       (status_.phase == EngagePhase::kArmRequested || status_.phase == EngagePhase::kEngaged) &&
       (!inControlMode(kind(), options_.control, hb.custom_mode) ||
-       !(hb.base_mode & kModeFlagSafetyArmed)))
+       !(hb.base_mode & MAV_MODE_FLAG_SAFETY_ARMED)))
     return;
   const bool was_armed = status_.armed;
   const std::uint32_t old_mode = status_.custom_mode;
-  status_.armed = (hb.base_mode & kModeFlagSafetyArmed) != 0;
-  status_.custom_mode = (hb.base_mode & kModeFlagCustomModeEnabled) ? hb.custom_mode : 0;
+  status_.armed = (hb.base_mode & MAV_MODE_FLAG_SAFETY_ARMED) != 0;
+  status_.custom_mode = (hb.base_mode & MAV_MODE_FLAG_CUSTOM_MODE_ENABLED) ? hb.custom_mode : 0;
   status_.mode = modeName(kind(), status_.custom_mode);
   if (old_mode != status_.custom_mode || !sent_first_periodic_)
     event(6, "autopilot mode " + status_.mode);
@@ -363,19 +359,19 @@ void MavlinkVehicle::onCommandAck(const mavlink::CommandAck& ack, std::uint64_t 
       commands_.front().msg.command != ack.command)
     return;
   PendingCommand& c = commands_.front();
-  if (ack.result == kResultInProgress) {
+  if (ack.result == MAV_RESULT_IN_PROGRESS) {
     c.sent_us = time_us;  // still working: wait another timeout, no resend
     return;
   }
   PendingCommand done = std::move(c);
   commands_.pop_front();
-  if (ack.result == kResultAccepted) {
+  if (ack.result == MAV_RESULT_ACCEPTED) {
     if (done.done) done.done(true, {});
     return;
   }
   ++stats_.commands_failed;
   const std::string why = std::string(resultName(ack.result)) + recentAutopilotReason(time_us);
-  event(kSeverityWarning, "autopilot refused " + done.what + ": " + why);
+  event(MAV_SEVERITY_WARNING, "autopilot refused " + done.what + ": " + why);
   if (done.done) done.done(false, why);
 }
 
@@ -448,7 +444,7 @@ void MavlinkVehicle::serviceCommands(std::uint64_t time_us) {
         ++stats_.commands_failed;
         const std::string why =
             "no COMMAND_ACK after " + std::to_string(failed.attempts) + " tries";
-        event(kSeverityWarning, "autopilot did not answer " + failed.what + ": " + why);
+        event(MAV_SEVERITY_WARNING, "autopilot did not answer " + failed.what + ": " + why);
         if (failed.done) failed.done(false, why);
         continue;
       }
@@ -468,7 +464,7 @@ void MavlinkVehicle::serviceCommands(std::uint64_t time_us) {
 
 void MavlinkVehicle::requestArm(std::uint64_t time_us) {
   enterPhase(EngagePhase::kArmRequested, time_us);
-  queueCommand(kCmdArmDisarm, {1, 0, 0, 0, 0, 0, 0}, "arm",
+  queueCommand(MAV_CMD_COMPONENT_ARM_DISARM, {1, 0, 0, 0, 0, 0, 0}, "arm",
                [this](bool ok, const std::string& why) {
                  if (status_.phase != EngagePhase::kArmRequested) return;
                  if (!ok) {
@@ -504,7 +500,7 @@ void MavlinkVehicle::disengage(const std::string& reason) {
   // Commands still queued belong to the hand-over that failed.
   while (!commands_.empty() && !commands_.back().in_flight) commands_.pop_back();
   enterPhase(EngagePhase::kIdle, now_us_);
-  event(kSeverityWarning, reason);
+  event(MAV_SEVERITY_WARNING, reason);
   notices_.push_back({VehicleNotice::Kind::kDisengaged, reason});
 }
 
@@ -550,9 +546,9 @@ void MavlinkVehicle::send(const VehicleCommand& command, std::uint64_t time_us) 
 void MavlinkVehicle::sendPeriodic(std::uint64_t time_us) {
   if (!sent_first_periodic_ || time_us >= last_heartbeat_out_us_ + 1000000) {
     mavlink::Heartbeat hb;
-    hb.type = kTypeOnboardController;
-    hb.autopilot = kAutopilotInvalid;
-    hb.system_status = 4;  // MAV_STATE_ACTIVE
+    hb.type = MAV_TYPE_ONBOARD_CONTROLLER;
+    hb.autopilot = MAV_AUTOPILOT_INVALID;
+    hb.system_status = MAV_STATE_ACTIVE;
     write(hb);
     last_heartbeat_out_us_ = time_us;
   }
@@ -567,7 +563,7 @@ void MavlinkVehicle::sendPeriodic(std::uint64_t time_us) {
     if (!sent_first_periodic_) {
       // The streams the link reads, at the rates it needs (autopilots stream some by default).
       for (const auto& [id, rate] : kStreams)
-        queueCommand(kCmdSetMessageInterval,
+        queueCommand(MAV_CMD_SET_MESSAGE_INTERVAL,
                      {static_cast<float>(id), static_cast<float>(1e6 / rate), 0, 0, 0, 0, 0},
                      "set message interval " + std::to_string(id), {});
     }
@@ -583,7 +579,8 @@ void MavlinkVehicle::advancePhase(const VehicleCommand& command, std::uint64_t t
   if (emergency && status_.phase != EngagePhase::kIdle &&
       status_.phase != EngagePhase::kDisarming) {
     enterPhase(EngagePhase::kDisarming, time_us);
-    queueCommand(kCmdArmDisarm, {0, kForceDisarmMagic, 0, 0, 0, 0, 0}, "forced disarm", {}, true);
+    queueCommand(MAV_CMD_COMPONENT_ARM_DISARM, {0, kForceDisarmMagic, 0, 0, 0, 0, 0},
+                 "forced disarm", {}, true);
     return;
   }
   const bool want = command.motors_on && !emergency;
@@ -614,7 +611,8 @@ void MavlinkVehicle::advancePhase(const VehicleCommand& command, std::uint64_t t
         enterPhase(EngagePhase::kModeRequested, time_us);
         const SetModeParams p = setModeParams(kind(), mode);
         const std::string name = modeName(kind(), mode);
-        queueCommand(kCmdDoSetMode, {kModeFlagCustomModeEnabled, p.main, p.sub, 0, 0, 0, 0},
+        queueCommand(MAV_CMD_DO_SET_MODE,
+                     {MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, p.main, p.sub, 0, 0, 0, 0},
                      "set mode " + name, [this, name, mode](bool ok, const std::string& why) {
                        if (status_.phase != EngagePhase::kModeRequested) return;
                        if (!ok) {
@@ -633,7 +631,7 @@ void MavlinkVehicle::advancePhase(const VehicleCommand& command, std::uint64_t t
         // Called off before the hand-over finished: undo an arm that may have happened.
         if (status_.armed || status_.phase == EngagePhase::kArmRequested) {
           enterPhase(EngagePhase::kDisarming, time_us);
-          queueCommand(kCmdArmDisarm, {0, 0, 0, 0, 0, 0, 0}, "disarm", {}, true);
+          queueCommand(MAV_CMD_COMPONENT_ARM_DISARM, {0, 0, 0, 0, 0, 0, 0}, "disarm", {}, true);
         } else {
           enterPhase(EngagePhase::kIdle, time_us);
         }
@@ -648,8 +646,8 @@ void MavlinkVehicle::advancePhase(const VehicleCommand& command, std::uint64_t t
         // Without a pose the autopilot lands better on its own sensors than an open-loop
         // descent can be expressed as a position set-point.
         land_handed_over_ = true;
-        queueCommand(kCmdNavLand, {0, 0, 0, NAN, NAN, NAN, NAN}, "land", {}, true);
-        event(kSeverityWarning, "pose lost: the autopilot lands on its own (MAV_CMD_NAV_LAND)");
+        queueCommand(MAV_CMD_NAV_LAND, {0, 0, 0, NAN, NAN, NAN, NAN}, "land", {}, true);
+        event(MAV_SEVERITY_WARNING, "pose lost: the autopilot lands on its own (MAV_CMD_NAV_LAND)");
       }
       break;
     case EngagePhase::kDisarming:
@@ -660,7 +658,7 @@ void MavlinkVehicle::advancePhase(const VehicleCommand& command, std::uint64_t t
         if (static_cast<double>(time_us - phase_since_us_) * 1e-6 < kDisarmPatience_s) {
           requestDisarm();
         } else {
-          event(kSeverityWarning,
+          event(MAV_SEVERITY_WARNING,
                 "the autopilot did not disarm after the touchdown; it disarms on its own when "
                 "its land detector agrees (PX4 COM_DISARM_LAND), or disarm it by RC");
           enterPhase(EngagePhase::kIdle, time_us);
@@ -673,10 +671,11 @@ void MavlinkVehicle::advancePhase(const VehicleCommand& command, std::uint64_t t
 void MavlinkVehicle::requestDisarm() {
   // After a touchdown the autopilot's land detector may not agree yet ("not landed"): the
   // zero-thrust set-points keep streaming and the disarm is asked again.
-  queueCommand(kCmdArmDisarm, {0, 0, 0, 0, 0, 0, 0}, "disarm", [this](bool ok, const std::string&) {
-    if (!ok && status_.phase == EngagePhase::kDisarming)
-      disarm_retry_at_us_ = now_us_ + kDisarmRetry_us;
-  });
+  queueCommand(MAV_CMD_COMPONENT_ARM_DISARM, {0, 0, 0, 0, 0, 0, 0}, "disarm",
+               [this](bool ok, const std::string&) {
+                 if (!ok && status_.phase == EngagePhase::kDisarming)
+                   disarm_retry_at_us_ = now_us_ + kDisarmRetry_us;
+               });
 }
 
 void MavlinkVehicle::streamSetpoint(const VehicleCommand& command, std::uint64_t time_us) {
@@ -725,7 +724,7 @@ void MavlinkVehicle::streamSetpoint(const VehicleCommand& command, std::uint64_t
     sp.time_boot_ms = bootMs(time_us);
     sp.target_system = targetSystem();
     sp.target_component = static_cast<std::uint8_t>(options_.target_component);
-    sp.coordinate_frame = kFrameLocalNed;
+    sp.coordinate_frame = MAV_FRAME_LOCAL_NED;
     sp.type_mask = kPositionAndYawOnly;
     sp.x = static_cast<float>(p.x());
     sp.y = static_cast<float>(p.y());
@@ -744,8 +743,8 @@ void MavlinkVehicle::sendVision() {
       static_cast<double>(tick_time_us_) + status_.clock_offset_us + options_.vision_delay_s * 1e6;
   mavlink::Odometry o;
   o.time_usec = static_cast<std::uint64_t>(std::max(0.0, stamp_us));
-  o.frame_id = kFrameLocalFrd;
-  o.child_frame_id = kFrameBodyFrd;
+  o.frame_id = MAV_FRAME_LOCAL_FRD;
+  o.child_frame_id = MAV_FRAME_BODY_FRD;
   const Eigen::Vector3d p = worldToNed(estimate_.T_world_body.translation());
   o.x = static_cast<float>(p.x());
   o.y = static_cast<float>(p.y());
@@ -778,7 +777,7 @@ void MavlinkVehicle::sendVision() {
   }
   o.velocity_covariance.fill(0.0f);
   o.velocity_covariance[0] = NAN;
-  o.estimator_type = kEstimatorVision;
+  o.estimator_type = MAV_ESTIMATOR_TYPE_VISION;
   o.quality = static_cast<std::int8_t>(std::clamp(estimate_.confidence * 100.0, 0.0, 100.0));
   write(o);
   ++stats_.vision_out;

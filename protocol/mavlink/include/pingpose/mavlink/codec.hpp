@@ -102,6 +102,12 @@ class Parser {
   const ParserStats& stats() const { return stats_; }
   // Bytes of a partial frame held for the next feed().
   std::size_t pendingBytes() const { return pending_len_; }
+  // Drops a partial frame: the end of a UDP datagram, where a frame cannot go on in the next
+  // one (a cut or lying frame would otherwise swallow the next datagram's start).
+  void discardPending() {
+    stats_.bytes_dropped += pending_len_;
+    pending_len_ = 0;
+  }
 
  private:
   using Sink = void (*)(void*, const Packet&);

@@ -36,6 +36,8 @@ class MavlinkTransport {
   virtual void acceptSenderAsPeer() {}
   virtual std::string describe() const = 0;
   virtual const TransportStats& stats() const = 0;
+  // true: poll() delivers whole datagrams (UDP), so a frame never continues in the next one.
+  virtual bool datagrams() const { return false; }
   // The local UDP port (udp-listen with port 0 picks one); 0 for serial.
   virtual std::uint16_t localPort() const { return 0; }
 };
