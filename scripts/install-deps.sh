@@ -8,7 +8,7 @@ PACKAGES=(
   build-essential cmake ninja-build ccache pkg-config git clang clang-format
   libopencv-dev opencv-doc libeigen3-dev libboost-dev libyaml-cpp-dev
   qt6-base-dev libqcustomplot-dev libgl-dev
-  libgtest-dev libgmock-dev libbenchmark-dev libapriltag-dev libsodium-dev libzstd-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libapriltag-dev libsodium-dev libssl-dev libzstd-dev
   libclang-rt-14-dev libhwy-dev
   xvfb xauth
 )

@@ -14,10 +14,12 @@ case "$target" in
     sources="$src/protocol/fuzz/decode_fuzzer.cpp $src/protocol/src/codec.cpp $src/protocol/src/auth.cpp
       $src/protocol/src/messages.cpp $src/protocol/src/fragment.cpp"
     headers="$src/protocol/include $src/common/include"
+    libs="libsodium"
     max_len=1300 ;;
   mavlink_parser)
     sources="$src/protocol/mavlink/fuzz/parser_fuzzer.cpp $src/protocol/mavlink/src/codec.cpp"
     headers="$src/protocol/mavlink/include"
+    libs="libcrypto"
     max_len=2048 ;;
   *)
     echo "run_fuzzer: unknown target '$target' (decode, mavlink_parser)" >&2
@@ -39,7 +41,7 @@ if [ "$stale" = 1 ] && ! "$cxx" -std=c++20 -O1 -g -fsanitize=fuzzer,address,unde
     -fno-sanitize-recover=undefined \
     $includes \
     $sources \
-    $(pkg-config --cflags --libs libsodium) -o "$bin"; then
+    $(pkg-config --cflags --libs $libs) -o "$bin"; then
   echo "run_fuzzer: build failed (libFuzzer runtime: apt-get install libclang-rt-14-dev)" >&2
   exit 1
 fi

@@ -1,18 +1,32 @@
 #include "pingpose/mavlink/codec.hpp"
 
-#include <sodium.h>
+#include <openssl/crypto.h>
+#include <openssl/evp.h>
 
 #include <algorithm>
 #include <cstring>
+#include <memory>
 #include <stdexcept>
 
 namespace pingpose::mavlink {
 
 namespace {
 
-void ensureSodium() {
-  static const bool ok = sodium_init() >= 0;
-  if (!ok) throw std::runtime_error("libsodium initialisation failed");
+// OpenSSL's SHA-256 (it uses the CPU's SHA extensions where there are some: x86 SHA-NI,
+// ARMv8 SHA2); the algorithm is fetched once and each thread keeps one digest context.
+const EVP_MD* sha256() {
+  static EVP_MD* const md = EVP_MD_fetch(nullptr, "SHA256", nullptr);
+  if (!md) throw std::runtime_error("OpenSSL has no SHA256");
+  return md;
+}
+
+EVP_MD_CTX* digestContext() {
+  struct Free {
+    void operator()(EVP_MD_CTX* c) const { EVP_MD_CTX_free(c); }
+  };
+  thread_local const std::unique_ptr<EVP_MD_CTX, Free> ctx(EVP_MD_CTX_new());
+  if (!ctx) throw std::runtime_error("OpenSSL: no digest context");
+  return ctx.get();
 }
 
 int hexDigit(char c) {
@@ -48,13 +62,14 @@ std::optional<SigningKey> parseSigningKeyHex(std::string_view hex) {
 
 std::array<std::uint8_t, 6> frameSignature(const SigningKey& key,
                                            std::span<const std::uint8_t> frame_to_timestamp) {
-  ensureSodium();
-  crypto_hash_sha256_state st;
-  crypto_hash_sha256_init(&st);
-  crypto_hash_sha256_update(&st, key.secret.data(), key.secret.size());
-  crypto_hash_sha256_update(&st, frame_to_timestamp.data(), frame_to_timestamp.size());
-  std::uint8_t hash[crypto_hash_sha256_BYTES];
-  crypto_hash_sha256_final(&st, hash);
+  EVP_MD_CTX* ctx = digestContext();
+  std::uint8_t hash[EVP_MAX_MD_SIZE];
+  unsigned int n = 0;
+  if (EVP_DigestInit_ex2(ctx, sha256(), nullptr) != 1 ||
+      EVP_DigestUpdate(ctx, key.secret.data(), key.secret.size()) != 1 ||
+      EVP_DigestUpdate(ctx, frame_to_timestamp.data(), frame_to_timestamp.size()) != 1 ||
+      EVP_DigestFinal_ex(ctx, hash, &n) != 1 || n != 32)
+    throw std::runtime_error("OpenSSL: SHA-256 failed");
   std::array<std::uint8_t, 6> sig;
   std::memcpy(sig.data(), hash, sig.size());
   return sig;
@@ -63,7 +78,7 @@ std::array<std::uint8_t, 6> frameSignature(const SigningKey& key,
 // --- Encoder ---
 
 void Encoder::setSigning(std::optional<SigningKey> key, std::uint8_t link_id) {
-  if (key) ensureSodium();
+  if (key) sha256();  // fails here, not on the first frame, without SHA-256
   key_ = key;
   link_id_ = link_id;
 }
@@ -105,7 +120,7 @@ void Encoder::appendFrame(std::uint32_t msg_id, std::uint8_t crc_extra,
 // --- Parser ---
 
 void Parser::setSigning(std::optional<SigningKey> key, bool require_signed) {
-  if (key) ensureSodium();
+  if (key) sha256();  // fails here, not on the first frame, without SHA-256
   key_ = key;
   require_signed_ = key.has_value() && require_signed;
 }
@@ -235,7 +250,7 @@ Parser::Signature Parser::checkSignature(std::span<const std::uint8_t> frame,
                                          std::uint64_t now_unix_us) {
   const auto sig = frame.last(kSignatureBytes);
   const auto expected = frameSignature(*key_, frame.first(frame.size() - 6));
-  if (sodium_memcmp(expected.data(), sig.data() + 7, expected.size()) != 0) {
+  if (CRYPTO_memcmp(expected.data(), sig.data() + 7, expected.size()) != 0) {
     ++stats_.bad_signatures;
     return Signature::kBad;
   }
