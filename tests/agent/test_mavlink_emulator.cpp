@@ -196,6 +196,12 @@ TEST_F(MavlinkEmulator, Px4PositionControlOnTheAgentsVisionPose) {
   EXPECT_EQ(a.state(), FlightState::kHovering) << a.dump();
   EXPECT_NEAR(a.agent().last().T_world_body_filtered.translation().z(), 0.8, 0.1) << a.dump();
   EXPECT_GT(a.link().stats().vision_out, 200u);
+  // The emulator's clock starts at its own start, after the agent's: TIMESYNC measured a
+  // negative offset of a few seconds at most, over a loopback round trip.
+  ASSERT_TRUE(a.link().status().have_timesync);
+  EXPECT_LT(a.link().status().clock_offset_us, 0.0);
+  EXPECT_GT(a.link().status().clock_offset_us, -5e6);
+  EXPECT_LT(a.link().status().timesync_rtt_us, 50000.0);
   ASSERT_TRUE(a.agent().flight().land().accepted);
   ASSERT_TRUE(a.runUntil([&] { return a.state() == FlightState::kLanded; }, 15.0)) << a.dump();
 }

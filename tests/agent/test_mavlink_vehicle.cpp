@@ -181,6 +181,9 @@ TEST(MavlinkVehicleLink, Px4HandOverStreamsThenOffboardThenArm) {
       << rig.logText();
   EXPECT_EQ(rig.autopilot().modeName(), "OFFBOARD");
   EXPECT_TRUE(rig.autopilot().armed());
+  // Both clocks are simulated time here: TIMESYNC finds them equal within a tick.
+  EXPECT_TRUE(rig.link().status().have_timesync);
+  EXPECT_LT(std::abs(rig.link().status().clock_offset_us), 17000.0);
   // The mode was asked for only after the stream had run for stream_before_mode_s.
   EXPECT_GE(rig.autopilot().setpointsReceived(), 60u);
   std::string refusal;
