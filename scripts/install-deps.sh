@@ -11,6 +11,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev libapriltag-dev libsodium-dev libzstd-dev
   libclang-rt-14-dev libhwy-dev
   xvfb xauth
+  stress-ng
 )
 
 # Node.js and npm run the MCAP conformance check; a machine may already have them from

@@ -151,6 +151,26 @@ void YamlReader::integer(const std::string& key, int* out, const IntRange& range
   *out = static_cast<int>(i);
 }
 
+void YamlReader::integerList(const std::string& key, std::vector<int>* out, const IntRange& range) {
+  if (!has(key)) return;
+  shared_->used.insert(fullKey(key));
+  const YAML::Node v = node_[key];
+  if (!v.IsSequence()) return fail(key, "expected a list of whole numbers ([] or [0, 1])");
+  std::vector<int> list;
+  for (const auto& e : v) {
+    long long i = 0;
+    try {
+      if (!e.IsScalar()) throw YAML::Exception(YAML::Mark(), "");
+      i = e.as<long long>();
+    } catch (const YAML::Exception&) {
+      return fail(key, "expected a list of whole numbers ([] or [0, 1])");
+    }
+    if (!range.contains(i)) return fail(key, "each element " + range.describe());
+    list.push_back(static_cast<int>(i));
+  }
+  *out = std::move(list);
+}
+
 void YamlReader::vector3(const std::string& key, Eigen::Vector3d* out, const Range& range) {
   Eigen::Vector3d v = *out;
   const std::string before = shared_->error;

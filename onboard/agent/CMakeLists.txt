@@ -61,11 +61,13 @@ target_link_libraries(pingpose_link_server
 # The whole agent minus its main(): the runtime and the onboard log over every part.
 add_library(pingpose_agent STATIC
   app/src/onboard_log.cpp
+  app/src/realtime.cpp
   app/src/runtime.cpp
 )
 target_link_libraries(pingpose_agent
   PUBLIC pingpose_agent_config pingpose_camera pingpose_vehicle pingpose_agent_sim
-         pingpose_link_server pingpose_session)
+         pingpose_link_server pingpose_session
+  PRIVATE Threads::Threads)
 
 add_library(pingpose_scenarios STATIC sim/src/scenario.cpp)
 target_link_libraries(pingpose_scenarios PUBLIC pingpose_agent)

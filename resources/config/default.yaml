@@ -156,6 +156,12 @@ vehicle:
 
 agent:
   clock: lockstep                 # lockstep (as fast as the CPU allows) | realtime
+  realtime:                       # the loop thread with clock realtime (docs/realtime.md)
+    priority: 0                   # SCHED_FIFO priority 1..99 (CAP_SYS_NICE or RLIMIT_RTPRIO); 0: normal
+    lock_memory: false            # mlockall(MCL_CURRENT | MCL_FUTURE) (CAP_IPC_LOCK or RLIMIT_MEMLOCK)
+    cpus: []                      # CPUs the loop thread may run on, e.g. [1]; empty: any
+    prefault_stack_kb: 256        # stack touched once before the loop; 0: none
+    required: false               # true: a setting that cannot be applied stops the agent
 
 sim:                              # the built-in simulator
   seed: 1                         # wind, camera noise

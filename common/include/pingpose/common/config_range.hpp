@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace pingpose {
 
@@ -82,6 +83,10 @@ class RangeCheck {
   void vec3(const char* key, const Eigen::Vector3d& v, Range r = Range::any()) {
     for (int i = 0; i < 3; ++i)
       if (!r.contains(v[i])) return fail(key, "each element " + r.describe());
+  }
+  void integerList(const char* key, const std::vector<int>& v, IntRange r) {
+    for (int x : v)
+      if (!r.contains(x)) return fail(key, "each element " + r.describe());
   }
   template <class T>
   void u64(const char*, const T&) {}

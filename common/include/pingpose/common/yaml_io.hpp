@@ -46,6 +46,8 @@ class YamlReader {
 
   void number(const std::string& key, double* out, const Range& range = Range::any());
   void integer(const std::string& key, int* out, const IntRange& range);
+  // A list of whole numbers ([] or [0, 3]), each in `range`.
+  void integerList(const std::string& key, std::vector<int>* out, const IntRange& range);
   // Each element in `range`.
   void vector3(const std::string& key, Eigen::Vector3d* out, const Range& range);
   void unsignedInteger(const std::string& key, std::uint64_t* out);

@@ -34,6 +34,9 @@ struct ReadVisitor {
   ReadVisitor child(const char* key) { return {r.child(key)}; }
   void number(const char* key, double& v, Range range = Range::any()) { r.number(key, &v, range); }
   void integer(const char* key, int& v, IntRange range) { r.integer(key, &v, range); }
+  void integerList(const char* key, std::vector<int>& v, IntRange range) {
+    r.integerList(key, &v, range);
+  }
   void u64(const char* key, std::uint64_t& v) { r.unsignedInteger(key, &v); }
   void u32(const char* key, std::uint32_t& v) {
     std::uint64_t x = v;
@@ -62,6 +65,12 @@ struct WriteVisitor {
   }
   void number(const char* key, double& v, Range = {}) { node[key] = formatLimit(v); }
   void integer(const char* key, int& v, IntRange) { node[key] = v; }
+  void integerList(const char* key, std::vector<int>& v, IntRange) {
+    YAML::Node list(YAML::NodeType::Sequence);
+    for (int x : v) list.push_back(x);
+    list.SetStyle(YAML::EmitterStyle::Flow);
+    node[key] = list;
+  }
   void u64(const char* key, std::uint64_t& v) { node[key] = v; }
   void u32(const char* key, std::uint32_t& v) { node[key] = v; }
   void boolean(const char* key, bool& v) { node[key] = v; }
@@ -121,8 +130,13 @@ void visitAgent(V v, AgentConfig& c) {
     auto m = veh.child("mavlink");
     visitFields(m, c.mavlink);
   }
-  v.child("agent").enumeration(
-      "clock", c.clock, {{"lockstep", ClockMode::kLockstep}, {"realtime", ClockMode::kRealtime}});
+  {
+    auto a = v.child("agent");
+    a.enumeration("clock", c.clock,
+                  {{"lockstep", ClockMode::kLockstep}, {"realtime", ClockMode::kRealtime}});
+    auto rt = a.child("realtime");
+    visitFields(rt, c.realtime);
+  }
   {
     auto s = v.child("sim");
     visitFields(s, c.sim);
@@ -156,6 +170,11 @@ struct RangeListVisitor {
   void vec3(const char* key, Eigen::Vector3d&, Range range = Range::any()) {
     out->push_back({prefix + key, range, false, true});
   }
+  void integerList(const char* key, std::vector<int>&, IntRange range) {
+    out->push_back({prefix + key,
+                    Range::closed(static_cast<double>(range.lo), static_cast<double>(range.hi)),
+                    true, true});
+  }
   void u64(const char*, std::uint64_t&) {}
   void u32(const char*, std::uint32_t&) {}
   void boolean(const char*, bool&) {}
@@ -175,6 +194,14 @@ std::vector<ConfigKeyRange> configRanges() {
 
 std::optional<HostPort> parseListenAddress(const std::string& listen) {
   return parseHostPort(listen, {.allow_port_zero = true});
+}
+
+std::optional<std::string> RealtimeOptions::validate() const {
+  if (auto e = checkRanges(*this)) return e;
+  for (std::size_t i = 0; i < cpus.size(); ++i)
+    for (std::size_t k = 0; k < i; ++k)
+      if (cpus[i] == cpus[k]) return "cpus: CPU " + std::to_string(cpus[i]) + " listed twice";
+  return std::nullopt;
 }
 
 std::optional<std::string> LinkOptions::validate() const {
@@ -244,6 +271,7 @@ std::optional<std::string> AgentConfig::validate() const {
   if (auto e = mavlink.validate()) return "vehicle.mavlink." + *e;
   if (auto e = sim.validate(camera.rate_hz)) return e;
   if (auto e = link.validate()) return e;
+  if (auto e = realtime.validate()) return "agent.realtime." + *e;
   return commandBounds().validate();
 }
 

@@ -11,6 +11,7 @@
 
 #include "pingpose/agent/link_server.hpp"
 #include "pingpose/agent/onboard_log.hpp"
+#include "pingpose/agent/realtime.hpp"
 #include "pingpose/agent/runtime.hpp"
 #include "pingpose/agent/scenario.hpp"
 
@@ -42,6 +43,42 @@ int fail(const std::string& msg) {
   std::cerr << "pingpose-agent: " << msg << "\n";
   return 2;
 }
+
+// agent.realtime (docs/realtime.md) in real time only: lockstep runs use the whole CPU.
+// Settings that cannot be applied are reported once each; false when a required one failed.
+class LoopRealtime {
+ public:
+  explicit LoopRealtime(const pingpose::agent::AgentConfig& config)
+      : options_(config.realtime), on_(config.clock == pingpose::agent::ClockMode::kRealtime) {
+    if (!on_ && options_.any())
+      std::cout << "pingpose-agent: agent.realtime not applied: lockstep clock" << std::endl;
+  }
+  // Before the parts are built.
+  bool lockMemory() {
+    return !on_ || check(pingpose::agent::lockProcessMemory(options_, &report_));
+  }
+  // On the loop thread, just before the loop.
+  bool applyToThisThread() {
+    if (!on_) return true;
+    if (!check(pingpose::agent::applyLoopThreadSettings(options_, &report_))) return false;
+    std::string what = report_.fifo ? "" : "normal scheduling";
+    for (const auto& a : report_.applied) what += (what.empty() ? "" : ", ") + a;
+    std::cout << "pingpose-agent: loop thread: " << what << std::endl;
+    return true;
+  }
+
+ private:
+  bool check(const std::optional<std::string>& error) {
+    for (; reported_ < report_.failed.size(); ++reported_)
+      if (!error) std::cerr << "pingpose-agent: " << report_.failed[reported_] << std::endl;
+    if (error) fail(*error);
+    return !error;
+  }
+  pingpose::agent::RealtimeOptions options_;
+  bool on_;
+  pingpose::agent::RealtimeReport report_;
+  std::size_t reported_ = 0;
+};
 
 }  // namespace
 
@@ -149,6 +186,9 @@ int main(int argc, char** argv) {
     std::cout << "pingpose-agent: scenario " << scenario << ", " << options.flights
               << " flight(s), seed " << options.seed
               << (run_realtime ? ", real time" : ", lockstep") << std::endl;
+    // The scenario builds and flies its flights on this thread.
+    LoopRealtime loop_rt(config.value());
+    if (!loop_rt.lockMemory() || !loop_rt.applyToThisThread()) return 2;
     auto report = runScenario(config.value(), options);
     if (!report) return fail(report.error());
     std::cout << formatTables(report.value());
@@ -161,6 +201,8 @@ int main(int argc, char** argv) {
     return report->crashes == 0 && report->completed == options.flights ? 0 : 1;
   }
 
+  LoopRealtime loop_rt(config.value());
+  if (!loop_rt.lockMemory()) return 2;
   auto runtime = AgentRuntime::create(config.value());
   if (!runtime) return fail(runtime.error());
   AgentRuntime& rt = *runtime.value();
@@ -188,6 +230,8 @@ int main(int argc, char** argv) {
               << std::endl;
   }
   std::cout << "pingpose-agent: " << rt.describe() << std::endl;
+  // After the link's and the log's threads started: they keep normal scheduling.
+  if (!loop_rt.applyToThisThread()) return 2;
   static std::atomic<bool> stop{false};
   std::signal(SIGINT, [](int) { stop = true; });
   std::signal(SIGTERM, [](int) { stop = true; });
@@ -212,8 +256,9 @@ int main(int argc, char** argv) {
   const AgentTiming& tm = rt.agent().timing();
   std::printf(
       "timing (us): detect median %.1f p99 %.1f; pose median %.2f; latency median %.1f p99 "
-      "%.1f; jitter p99 %.1f\n",
+      "%.1f; jitter p99 %.1f; tick lateness p99 %.1f max %.1f\n",
       tm.detect.quantile(0.5), tm.detect.quantile(0.99), tm.pose.quantile(0.5),
-      tm.latency.quantile(0.5), tm.latency.quantile(0.99), tm.period_jitter.quantile(0.99));
+      tm.latency.quantile(0.5), tm.latency.quantile(0.99), tm.period_jitter.quantile(0.99),
+      tm.lateness.quantile(0.99), tm.lateness.max());
   return 0;
 }

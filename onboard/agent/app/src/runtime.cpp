@@ -9,10 +9,14 @@ namespace pingpose::agent {
 Result<std::unique_ptr<AgentRuntime>> AgentRuntime::create(const AgentConfig& config) {
   using R = Result<std::unique_ptr<AgentRuntime>>;
   std::unique_ptr<AgentRuntime> rt(new AgentRuntime(config));
-  if (config.clock == ClockMode::kRealtime)
-    rt->clock_ = std::make_unique<RealtimeClock>(config.camera.spin_wait_us);
-  else
+  RealtimeClock* realtime = nullptr;
+  if (config.clock == ClockMode::kRealtime) {
+    auto clock = std::make_unique<RealtimeClock>(config.camera.spin_wait_us);
+    realtime = clock.get();
+    rt->clock_ = std::move(clock);
+  } else {
     rt->clock_ = std::make_unique<LockstepClock>();
+  }
   if (config.camera.source == "sim") {
     rt->sim_ = std::make_unique<SimWorld>(config, config.sim);
     rt->camera_ = std::make_unique<SimCamera>(rt->sim_.get());
@@ -55,6 +59,8 @@ Result<std::unique_ptr<AgentRuntime>> AgentRuntime::create(const AgentConfig& co
   }
   rt->agent_ =
       std::make_unique<Agent>(config, rt->camera_.get(), rt->vehicle_.get(), rt->clock_.get());
+  // The parts hold the clock but have not read it; frame 0 is due now, not at construction.
+  if (realtime) realtime->restart();
   return R(std::move(rt));
 }
 

@@ -22,6 +22,10 @@ RealtimeClock::RealtimeClock(double spin_wait_us)
     : start_ns_(steadyNs()),
       spin_ns_(static_cast<std::int64_t>(std::max(0.0, spin_wait_us) * 1e3)) {}
 
+void RealtimeClock::restart() {
+  start_ns_ = steadyNs();
+}
+
 std::uint64_t RealtimeClock::nowUs() const {
   return static_cast<std::uint64_t>((steadyNs() - start_ns_) / 1000);
 }
@@ -130,6 +134,12 @@ bool Agent::tick(bool link_alive, std::optional<std::uint64_t> frame_time_us) {
     const double period_us = 1e6 / config_.camera.rate_hz;
     const double actual_us = static_cast<double>(clock_us - last_tick_start_us_);
     timing_.period_jitter.add(std::abs(actual_us - period_us));
+  }
+  if (frame_time_us && clock_->realtime()) {
+    const double late_us =
+        clock_us > *frame_time_us ? static_cast<double>(clock_us - *frame_time_us) : 0.0;
+    timing_.lateness.add(late_us);
+    if (late_us >= 1e6 / config_.camera.rate_hz) ++timing_.ticks_late_over_one_frame;
   }
   last_tick_start_us_ = clock_us;
   have_last_tick_ = true;

@@ -41,6 +41,8 @@ void mergeTiming(const AgentTiming& t, ScenarioReport* rep) {
   rep->control_us.merge(t.control);
   rep->latency_us.merge(t.latency);
   rep->jitter_us.merge(t.period_jitter);
+  rep->lateness_us.merge(t.lateness);
+  rep->ticks_late_over_one_frame += t.ticks_late_over_one_frame;
 }
 
 std::string stateEvent(double t, const std::string& what) {
@@ -383,6 +385,10 @@ std::string formatTables(const ScenarioReport& r) {
   if (r.jitter_us.count() > 0)
     line("; loop period jitter median %.1f p99 %.1f max %.1f", r.jitter_us.quantile(0.5),
          r.jitter_us.quantile(0.99), r.jitter_us.max());
+  if (r.lateness_us.count() > 0)
+    line("; tick start after its frame time p99 %.1f max %.1f (%llu ticks a frame or more late)",
+         r.lateness_us.quantile(0.99), r.lateness_us.max(),
+         static_cast<unsigned long long>(r.ticks_late_over_one_frame));
   line("\n\n");
   line("Per flight:\n");
   for (const auto& f : r.flights) {
@@ -459,7 +465,10 @@ std::string toJson(const ScenarioReport& r, const AgentConfig& config) {
   timing("control", r.control_us);
   timing("frame_to_command_latency", r.latency_us);
   timing("loop_period_jitter", r.jitter_us);
+  timing("tick_lateness", r.lateness_us);
   w.endObject();
+  w.key("ticks_late_over_one_frame")
+      .value(static_cast<unsigned long long>(r.ticks_late_over_one_frame));
   w.key("table1_estimate_error");
   table1(r.estimate);
   w.key("table2_hover_error").beginObject();

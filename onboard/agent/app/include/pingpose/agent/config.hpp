@@ -9,6 +9,7 @@
 
 #include "pingpose/agent/core_config.hpp"
 #include "pingpose/agent/mavlink_options.hpp"
+#include "pingpose/agent/realtime.hpp"
 #include "pingpose/agent/sim_config.hpp"
 #include "pingpose/common/config_range.hpp"
 #include "pingpose/common/host_port.hpp"
@@ -38,6 +39,7 @@ struct AgentConfig : AgentCoreConfig {
   std::string vehicle = "sim";  // vehicle.type: sim | none | mavlink
   MavlinkOptions mavlink;       // vehicle.mavlink
   ClockMode clock = ClockMode::kLockstep;
+  RealtimeOptions realtime;  // agent.realtime: the loop thread's scheduling (realtime clock)
   SimSection sim;
   LinkOptions link;
 
@@ -65,7 +67,7 @@ struct ConfigKeyRange {
   std::string key;  // full dotted key, "estimator.detector.grid_step_px"
   Range range;
   bool integer = false;  // a whole number
-  bool vector = false;   // a list of 3 numbers, each in range
+  bool vector = false;   // a list (3 numbers unless integer), each element in range
 };
 // Every numeric key of the file, in file order.
 std::vector<ConfigKeyRange> configRanges();

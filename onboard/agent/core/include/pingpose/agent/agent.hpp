@@ -46,6 +46,9 @@ struct TickRecord {
 
 struct AgentTiming {
   RunningStats capture, detect, pose, control, latency, period_jitter;
+  // Real time, sources paced by the runtime: how long after its frame time a tick started.
+  RunningStats lateness;
+  std::uint64_t ticks_late_over_one_frame = 0;  // lateness of a whole frame period or more
 };
 
 // The visibility envelope as the flight manager's guard, slewing at the flight manager's rates.
@@ -185,6 +188,9 @@ class RealtimeClock final : public Clock {
  public:
   // spin_wait_us: sleep until that long before a deadline, then busy-wait to it.
   explicit RealtimeClock(double spin_wait_us = 0.0);
+  // Zero becomes now. Only before anything read the clock (the parts' construction would
+  // otherwise make the first ticks late).
+  void restart();
   std::uint64_t nowUs() const override;
   void waitUntilUs(std::uint64_t t_us) override;
   bool realtime() const override { return true; }

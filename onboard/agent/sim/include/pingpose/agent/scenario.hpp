@@ -70,6 +70,8 @@ struct ScenarioReport {
   double sim_time_s = 0, wall_time_s = 0;
   // Per-stage timing over all flights, microseconds.
   RunningStats detect_us, pose_us, control_us, latency_us, jitter_us;
+  RunningStats lateness_us;  // real time: tick start after its frame time
+  std::uint64_t ticks_late_over_one_frame = 0;
   std::string disturbances;  // wind settings as text
 };
 
