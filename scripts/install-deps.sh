@@ -11,7 +11,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev libapriltag-dev libsodium-dev libzstd-dev
   libclang-rt-14-dev libhwy-dev
   xvfb xauth
-  stress-ng
+  stress-ng  # the CPU load of scripts/bench-realtime.sh
 )
 
 # Node.js and npm run the MCAP conformance check; a machine may already have them from
