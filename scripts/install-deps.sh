@@ -11,6 +11,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev libapriltag-dev libsodium-dev libssl-dev libzstd-dev
   libclang-rt-14-dev libhwy-dev
   xvfb xauth
+  stress-ng  # the CPU load of scripts/bench-realtime.sh
 )
 
 # Node.js and npm run the MCAP conformance check; a machine may already have them from
