@@ -53,7 +53,8 @@ bool interrupted() {
 
 const char* kUsage =
     "usage: pingpose-ctl [--agent HOST:PORT] [--key FILE] [--json] COMMAND\n"
-    "  status                      latest state, the agent's link counters and session id\n"
+    "  status                      latest state, the agent's link counters and session id,\n"
+    "                              its vehicle's autopilot (a vehicle with one)\n"
     "  arm | disarm | land | hold | estop\n"
     "  reset                       leave emergency_stopped or crashed (motors off) for idle\n"
     "  take-off H                  height in metres\n"
@@ -62,7 +63,8 @@ const char* kUsage =
     "  thumbnails RATE_HZ W H      camera thumbnails (rate 0 = off)\n"
     "  colour HMIN HMAX SMIN VMIN  marker colour thresholds (degrees, [0,1])\n"
     "  get-config                  print the agent's configuration (YAML)\n"
-    "  watch [--seconds N]         print state messages (N seconds, or until Ctrl-C)\n"
+    "  watch [--seconds N]         print state messages, events and the autopilot's status\n"
+    "                              (N seconds, or until Ctrl-C)\n"
     "  record FILE [--seconds N]   record telemetry to a session file (docs/session-format.md)\n"
     "  fly SCRIPT                  fly a script as one ground station (link kept alive);\n"
     "                              SCRIPT: steps separated by ';' or newlines, '-' reads stdin\n"
@@ -747,19 +749,23 @@ int main(int argc, char** argv) {
 
   if (cmd == "status") {
     // The agent sends its link counters at 1 Hz: wait for both (3 s at most).
+    // The agent sends its autopilot status (a vehicle with one) just before the counters.
     st.pumpUntil(
         after(3.0), [&] { return link.latestState().has_value() && link.stats().agent_link_stats; },
         /*abort_if_hopeless=*/true);
     if (!link.latestState()) return noState(st, cmd);
     const pp::GroundLinkStats stats = link.stats();
+    const auto& autopilot = link.latestAutopilot();
     if (opt.json) {
       std::string j = pp::stateToJson(*link.latestState());
-      j.pop_back();  // the closing brace: status adds the session and the link counters
+      j.pop_back();  // the closing brace: status adds the session, counters and autopilot
       j += ",\"session_id\":";
       j += stats.session_id ? "\"" + pp::sessionIdText(*stats.session_id) + "\""
                             : std::string("null");
       j += ",\"link\":";
       j += stats.agent_link_stats ? linkJson(*stats.agent_link_stats) : std::string("null");
+      j += ",\"autopilot\":";
+      j += autopilot ? pp::autopilotFieldsToJson(*autopilot) : std::string("null");
       std::cout << j << "}\n";
     } else {
       std::cout << summary(*link.latestState());
@@ -767,6 +773,8 @@ int main(int argc, char** argv) {
                 << (stats.session_id ? pp::sessionIdText(*stats.session_id) : "unknown") << "\n";
       std::cout << (stats.agent_link_stats ? linkText(*stats.agent_link_stats)
                                            : "link: no counters from the agent yet\n");
+      std::cout << (autopilot ? pp::describe(*autopilot) : std::string("autopilot: none reported"))
+                << "\n";
     }
     return kExitAccepted;
   }
@@ -784,6 +792,10 @@ int main(int argc, char** argv) {
     });
     link.onEvent([&](const pp::Event& e) {
       if (!opt.json) std::cout << "[" << pp::toString(e.severity) << "] " << e.text << "\n";
+    });
+    link.onAutopilotStatus([&](const pp::AutopilotStatus& a) {
+      std::cout << (opt.json ? pp::autopilotToJson(a) : pp::describe(a)) << "\n";
+      std::cout.flush();
     });
     st.reportChanges(true);
     st.pumpUntil(until, [] { return false; });
@@ -824,6 +836,7 @@ int main(int argc, char** argv) {
     });
     link.onConfig([&](const pp::ConfigText& c) { w.writeConfig(w.nowUs(), c); });
     link.onAnyAck([&](const pp::Ack& a) { w.writeMessage(w.nowUs(), a); });
+    link.onAutopilotStatus([&](const pp::AutopilotStatus& a) { w.writeMessage(w.nowUs(), a); });
     // The agent's configuration belongs to the session: ask for it once.
     const pp::CommandBody get_config = pp::GetConfigCmd{};
     const std::uint64_t sent_us = w.nowUs();

@@ -37,6 +37,12 @@ void writeSeeds(const std::string& dir) {
   state.flight_state = pp::FlightState::kHovering;
   state.position_m = {1.6, 0, 0.8};
   state.truth = pp::StateMessage::Truth{};
+  pp::AutopilotStatus autopilot;
+  autopilot.connected = true;
+  autopilot.autopilot = "PX4";
+  autopilot.mode = "OFFBOARD";
+  autopilot.phase = "engaged";
+  autopilot.link = "udp-listen:0.0.0.0:14540";
   const std::vector<pp::Message> messages = {
       pp::Heartbeat{},
       state,
@@ -50,6 +56,7 @@ void writeSeeds(const std::string& dir) {
       pp::Command{5, pp::SetColourThresholdsCmd{}},
       pp::Command{6, pp::EmergencyStopCmd{}},
       pp::Ack{1, pp::CommandKind::kTakeOff, pp::AckStatus::kInProgress, "climbing"},
+      autopilot,
   };
   int n = 0;
   pp::Signer signer(fuzzKey(), 77);

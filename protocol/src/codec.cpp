@@ -85,6 +85,15 @@ class FieldEncoder : public LeafWalk<FieldEncoder> {
       w_.u64(v);
   }
   void text(const Field& f, const std::string& s) {
+    if (f.wire.kind == Wire::kShortText) {
+      // The count goes in front; the text is cut to what fits after it.
+      const std::size_t at = w_.size();
+      w_.u8(0);
+      const std::size_t before = w_.size();
+      writeText(w_, s, std::min<std::size_t>(f.wire.limit, 255));
+      w_.patchU8(at, static_cast<std::uint8_t>(w_.size() - before));
+      return;
+    }
     writeText(w_, s, f.wire.limit ? f.wire.limit : w_.remaining());
   }
   void padding(std::size_t bytes) {
@@ -170,6 +179,16 @@ class FieldDecoder : public LeafWalk<FieldDecoder> {
       v = r_.u64();
   }
   void text(const Field& f, std::string& s) {
+    if (f.wire.kind == Wire::kShortText) {
+      const std::size_t n = r_.u8();
+      if (n > f.wire.limit || n > r_.remaining()) {
+        ok_ = false;
+        return;
+      }
+      const auto b = r_.bytes(n);
+      s.assign(reinterpret_cast<const char*>(b.data()), b.size());
+      return;
+    }
     if (f.wire.limit && r_.remaining() > f.wire.limit) {
       ok_ = false;
       return;
@@ -441,7 +460,8 @@ std::size_t encodeUnsigned(const Header& header, const Message& message,
             encodeFields(w, m);
           }
         } else if constexpr (std::is_same_v<T, StateMessage> || std::is_same_v<T, Event> ||
-                             std::is_same_v<T, Ack> || std::is_same_v<T, LinkStats>) {
+                             std::is_same_v<T, Ack> || std::is_same_v<T, LinkStats> ||
+                             std::is_same_v<T, AutopilotStatus>) {
           encodeFields(w, m);
         } else if constexpr (std::is_same_v<T, Fragment>) {
           w.u8(static_cast<std::uint8_t>(m.content));
@@ -584,6 +604,12 @@ std::optional<Datagram> decodeUnsigned(std::span<const std::uint8_t> bytes, Drop
       LinkStats l;
       ok = decodeFields(r, l);
       d.message = std::move(l);
+      break;
+    }
+    case MessageType::kAutopilotStatus: {
+      AutopilotStatus a;
+      ok = decodeFields(r, a);
+      d.message = std::move(a);
       break;
     }
     case MessageType::kAck: {

@@ -66,4 +66,23 @@ std::string ackToJson(const Ack& a) {
   return w.str();
 }
 
+std::string autopilotToJson(const AutopilotStatus& a) {
+  JsonWriter w;
+  w.beginObject();
+  w.key("type").value("autopilot");
+  CtlJson v(w);
+  visitFields(v, a);
+  w.endObject();
+  return w.str();
+}
+
+std::string autopilotFieldsToJson(const AutopilotStatus& a) {
+  JsonWriter w;
+  w.beginObject();
+  CtlJson v(w);
+  visitFields(v, a);
+  w.endObject();
+  return w.str();
+}
+
 }  // namespace pingpose::protocol

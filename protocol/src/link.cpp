@@ -328,6 +328,11 @@ void AgentLink::sendEvent(const Event& event) {
   broadcastLocked(event, clock_.steadyNow());
 }
 
+void AgentLink::sendAutopilotStatus(const AutopilotStatus& status) {
+  std::lock_guard lock(mutex_);
+  broadcastLocked(status, clock_.steadyNow());
+}
+
 void AgentLink::sendThumbnail(const Thumbnail& thumbnail) {
   const auto blob = encodeThumbnailBlob(thumbnail);
   std::lock_guard lock(mutex_);
@@ -614,6 +619,7 @@ void GroundLink::adoptSession(std::uint64_t session, SteadyTime now) {
     in_progress_.clear();
     for (auto id : ids) finish(id, std::nullopt);
     latest_state_.reset();
+    latest_autopilot_.reset();
     agent_link_stats_.reset();
   } else {
     for (auto& [id, p] : pending_) {
@@ -746,6 +752,9 @@ void GroundLink::onDatagram(std::size_t bytes) {
     if (on_state_) on_state_(*latest_state_);
   } else if (auto* e = std::get_if<Event>(&message)) {
     if (on_event_) on_event_(*e);
+  } else if (auto* ap = std::get_if<AutopilotStatus>(&message)) {
+    latest_autopilot_ = std::move(*ap);
+    if (on_autopilot_) on_autopilot_(*latest_autopilot_);
   } else if (auto* f = std::get_if<Fragment>(&message)) {
     auto blob = reassembler_.add(header.sender_id, *f, now);
     if (!blob) return;

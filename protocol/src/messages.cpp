@@ -1,5 +1,8 @@
 #include "pingpose/protocol/messages.hpp"
 
+#include <cmath>
+#include <cstdio>
+
 namespace pingpose::protocol {
 
 const char* toString(Axis axis) {
@@ -39,6 +42,72 @@ const char* toString(Severity severity) {
       return "critical";
   }
   return "unknown";
+}
+
+const char* toString(AutopilotSystemStatus status) {
+  switch (status) {
+    case AutopilotSystemStatus::kUninit:
+      return "uninit";
+    case AutopilotSystemStatus::kBoot:
+      return "boot";
+    case AutopilotSystemStatus::kCalibrating:
+      return "calibrating";
+    case AutopilotSystemStatus::kStandby:
+      return "standby";
+    case AutopilotSystemStatus::kActive:
+      return "active";
+    case AutopilotSystemStatus::kCritical:
+      return "critical";
+    case AutopilotSystemStatus::kEmergency:
+      return "emergency";
+    case AutopilotSystemStatus::kPoweroff:
+      return "poweroff";
+    case AutopilotSystemStatus::kFlightTermination:
+      return "flight_termination";
+  }
+  return "unknown";
+}
+
+const char* toString(LandedState state) {
+  switch (state) {
+    case LandedState::kUndefined:
+      return "undefined";
+    case LandedState::kOnGround:
+      return "on_ground";
+    case LandedState::kInAir:
+      return "in_air";
+    case LandedState::kTakeoff:
+      return "takeoff";
+    case LandedState::kLanding:
+      return "landing";
+  }
+  return "unknown";
+}
+
+std::string describe(const AutopilotStatus& a) {
+  std::string s = "autopilot ";
+  if (a.autopilot.empty()) {
+    s += a.connected ? "connected" : "no heartbeat yet";
+  } else {
+    s += a.autopilot + (a.connected ? " connected" : " LINK LOST");
+    s += ", mode " + (a.mode.empty() ? std::string("?") : a.mode) + " (custom_mode " +
+         std::to_string(a.custom_mode) + ")";
+    s += a.armed ? ", armed" : ", disarmed";
+    s += std::string(", system ") + toString(a.system_status);
+    s += std::string(", landed state ") + toString(a.landed_state);
+  }
+  char battery[64] = "unknown";
+  if (std::isfinite(a.battery_voltage_v) && std::isfinite(a.battery_remaining_pct))
+    std::snprintf(battery, sizeof battery, "%.2f V %.0f %%", a.battery_voltage_v,
+                  a.battery_remaining_pct);
+  else if (std::isfinite(a.battery_voltage_v))
+    std::snprintf(battery, sizeof battery, "%.2f V", a.battery_voltage_v);
+  else if (std::isfinite(a.battery_remaining_pct))
+    std::snprintf(battery, sizeof battery, "%.0f %%", a.battery_remaining_pct);
+  s += std::string(", battery ") + battery;
+  if (!a.phase.empty()) s += ", hand-over " + a.phase;
+  if (!a.link.empty()) s += ", link " + a.link;
+  return s;
 }
 
 const char* toString(CommandKind kind) {
@@ -101,8 +170,10 @@ MessageType messageType(const Message& message) {
       return MessageType::kAck;
     case 6:
       return MessageType::kNotice;
-    default:
+    case 7:
       return MessageType::kLinkStats;
+    default:
+      return MessageType::kAutopilotStatus;
   }
 }
 

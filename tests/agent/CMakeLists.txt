@@ -1,6 +1,6 @@
 if(TARGET pingpose_agent)
   pingpose_add_test(test_agent
-    SOURCES test_config.cpp test_stats.cpp test_closed_loop.cpp test_link_e2e.cpp test_link_safety.cpp test_replay_restart.cpp test_envelope_flight.cpp test_sources.cpp test_onboard_log.cpp
+    SOURCES test_config.cpp test_stats.cpp test_closed_loop.cpp test_link_e2e.cpp test_link_safety.cpp test_replay_restart.cpp test_envelope_flight.cpp test_sources.cpp test_onboard_log.cpp test_autopilot_link.cpp
     LIBS pingpose_scenarios)
   pingpose_runnable(agent_bin pingpose-agent)
   target_compile_definitions(test_agent PRIVATE PINGPOSE_AGENT_BIN="${agent_bin}")

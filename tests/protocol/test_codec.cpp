@@ -226,6 +226,94 @@ TEST(OtherCodecs, LongTextIsTruncatedToFitOneDatagramWithoutSplittingUtf8) {
   EXPECT_EQ(ack.reason.size() % 2, 0u);
 }
 
+TEST(AutopilotCodec, RoundTripWithinQuantisation) {
+  const AutopilotStatus a = test::sampleAutopilot();
+  const auto bytes = encode(a);
+  // 17 fixed bytes and four counted strings.
+  EXPECT_EQ(bytes.size(), kHeaderBytes + 17 + 4 + a.autopilot.size() + a.mode.size() +
+                              a.phase.size() + a.link.size());
+  EXPECT_EQ(bytes[2], 0x07);
+  const auto b = std::get<AutopilotStatus>(roundTrip(a));
+  EXPECT_EQ(b.time_us, a.time_us);
+  EXPECT_TRUE(b.connected);
+  EXPECT_TRUE(b.armed);
+  EXPECT_EQ(b.system_status, AutopilotSystemStatus::kActive);
+  EXPECT_EQ(b.landed_state, LandedState::kInAir);
+  EXPECT_EQ(b.custom_mode, 393216u);
+  EXPECT_NEAR(b.battery_voltage_v, 16.2, 0.005);  // 10 mV on the wire
+  EXPECT_EQ(b.battery_remaining_pct, 87);
+  EXPECT_EQ(b.autopilot, "PX4");
+  EXPECT_EQ(b.mode, "OFFBOARD");
+  EXPECT_EQ(b.phase, "engaged");
+  EXPECT_EQ(b.link, "udp-listen:0.0.0.0:14540");
+
+  // Before the autopilot's first heartbeat: empty strings, everything unknown.
+  AutopilotStatus none;
+  none.link = "serial:/dev/ttyAMA0:921600";
+  const auto n = std::get<AutopilotStatus>(roundTrip(none));
+  EXPECT_FALSE(n.connected);
+  EXPECT_FALSE(n.armed);
+  EXPECT_TRUE(n.autopilot.empty());
+  EXPECT_TRUE(n.mode.empty());
+  EXPECT_TRUE(std::isnan(n.battery_voltage_v));
+  EXPECT_TRUE(std::isnan(n.battery_remaining_pct));
+  EXPECT_EQ(n.link, none.link);
+}
+
+TEST(AutopilotCodec, EachStringIsCutToItsCountWithoutSplittingUtf8) {
+  std::string text;
+  while (text.size() < 3000) text += "\xc3\xa9";  // é
+  AutopilotStatus a = test::sampleAutopilot();
+  a.autopilot = a.mode = a.phase = a.link = text;
+  const auto bytes = encode(a);
+  EXPECT_LE(bytes.size() + kTagBytes, kMaxDatagramBytes);
+  const auto b = std::get<AutopilotStatus>(roundTrip(a));
+  for (const std::string* s : {&b.autopilot, &b.mode, &b.phase, &b.link}) {
+    EXPECT_EQ(s->size(), 254u);  // 255 would cut an é in half
+    EXPECT_EQ(*s, text.substr(0, 254));
+  }
+}
+
+TEST(AutopilotCodec, TruncatedPaddedOrOutOfRangePayloadsAreMalformed) {
+  const auto bytes = encode(test::sampleAutopilot());
+  DropReason why = DropReason::kNone;
+  for (std::size_t n = kHeaderBytes; n < bytes.size(); ++n) {
+    EXPECT_FALSE(decodeUnsigned(std::span(bytes).first(n), &why)) << "length " << n;
+    EXPECT_EQ(why, DropReason::kMalformed);
+  }
+  auto b = bytes;
+  b.push_back(0);  // a byte after the last string
+  EXPECT_FALSE(decodeUnsigned(b, &why));
+  EXPECT_EQ(why, DropReason::kMalformed);
+  b = bytes;
+  b[kHeaderBytes + 17] = 200;  // the first string's count beyond the payload
+  EXPECT_FALSE(decodeUnsigned(b, &why));
+  EXPECT_EQ(why, DropReason::kMalformed);
+  b = bytes;
+  b[kHeaderBytes + 7] = kAutopilotSystemStatusCount;  // no such MAV_STATE
+  EXPECT_FALSE(decodeUnsigned(b, &why));
+  EXPECT_EQ(why, DropReason::kMalformed);
+  b = bytes;
+  b[kHeaderBytes + 8] = kLandedStateCount;  // no such MAV_LANDED_STATE
+  EXPECT_FALSE(decodeUnsigned(b, &why));
+  EXPECT_EQ(why, DropReason::kMalformed);
+}
+
+TEST(AutopilotCodec, DescribeIsOneLineForTheOperator) {
+  EXPECT_EQ(describe(test::sampleAutopilot()),
+            "autopilot PX4 connected, mode OFFBOARD (custom_mode 393216), armed, system active, "
+            "landed state in_air, battery 16.20 V 87 %, hand-over engaged, link "
+            "udp-listen:0.0.0.0:14540");
+  AutopilotStatus lost = test::sampleAutopilot();
+  lost.connected = false;
+  lost.battery_voltage_v = NAN;
+  lost.battery_remaining_pct = NAN;
+  EXPECT_NE(describe(lost).find("autopilot PX4 LINK LOST, mode OFFBOARD"), std::string::npos);
+  EXPECT_NE(describe(lost).find("battery unknown"), std::string::npos);
+  AutopilotStatus none;
+  EXPECT_EQ(describe(none), "autopilot no heartbeat yet, battery unknown");
+}
+
 TEST(Decoder, EveryTruncationOfFixedLayoutsIsMalformed) {
   const std::vector<Message> messages = {test::sampleState(true), test::sampleState(false),
                                          Heartbeat{}, Command{5, SetGainsCmd{}},
@@ -318,6 +406,20 @@ TEST(CheckCommand, OutOfRangeValuesAreRejectedWithAReasonNamingTheArgument) {
   EXPECT_TRUE(reason(SetColourThresholdsCmd{6, 40, 1.5, 0.2}));
   EXPECT_FALSE(reason(SetColourThresholdsCmd{-10, 30, 0.6, 0.18}));
   EXPECT_FALSE(reason(EmergencyStopCmd{}));
+}
+
+TEST(Json, AutopilotHasItsTypeMavlinkNamesAndNullForUnknown) {
+  AutopilotStatus a = test::sampleAutopilot();
+  a.battery_remaining_pct = NAN;
+  const std::string j = autopilotToJson(a);
+  EXPECT_EQ(j.rfind("{\"type\":\"autopilot\",\"time_us\":12400000,\"connected\":true,", 0), 0u)
+      << j;
+  EXPECT_NE(j.find("\"system_status\":\"active\",\"landed_state\":\"in_air\""), std::string::npos)
+      << j;
+  EXPECT_NE(j.find("\"battery_voltage\":16.2"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"battery_remaining_pct\":null"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"mode\":\"OFFBOARD\",\"phase\":\"engaged\""), std::string::npos) << j;
+  EXPECT_EQ(autopilotFieldsToJson(a), "{" + j.substr(j.find("\"time_us\"")));
 }
 
 TEST(Json, StateHasLowerCaseStateNameAndSiKeys) {

@@ -185,6 +185,11 @@ class CtlTest : public ::testing::Test {
             Heartbeat hb;
             hb.flight_state = vehicle_.state;
             agent_->sendHeartbeat(hb);
+            if (with_autopilot_) {  // as the agent: just before the counters
+              AutopilotStatus a = test::sampleAutopilot();
+              a.time_us = t_us;
+              agent_->sendAutopilotStatus(a);
+            }
             agent_->sendLinkStats(t_us);
           }
           const bool now_alive = agent_->linkAlive();
@@ -237,6 +242,7 @@ class CtlTest : public ::testing::Test {
   std::thread thread_;
   std::atomic<bool> stop_{false};
   std::atomic<int> link_ups_{0};  // times the agent's linkAlive() went from false to true
+  std::atomic<bool> with_autopilot_{false};  // the vehicle has an autopilot (MAVLink)
 };
 
 TEST_F(CtlTest, AcceptedCommandsExitZeroAndRejectedOnesExitOneWithTheReason) {
@@ -462,6 +468,47 @@ TEST_F(CtlTest, StatusPrintsTheAgentsLinkCountersAndSession) {
     const std::string want = "\"" + name + "\":" + (k == 1 ? "1" : "0");
     EXPECT_NE(l[0].find(want), std::string::npos) << want << " in " << l[0];
   }
+}
+
+TEST_F(CtlTest, StatusPrintsTheAutopilotInOneLineAndAsItsFieldList) {
+  auto r = run("status");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("\nautopilot: none reported\n"), std::string::npos) << r.out;
+  r = run("status --json");
+  EXPECT_NE(r.out.find(",\"autopilot\":null}"), std::string::npos) << r.out;
+
+  with_autopilot_ = true;
+  r = run("status");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("\nautopilot PX4 connected, mode OFFBOARD (custom_mode 393216), armed, "
+                       "system active, landed state in_air, battery 16.20 V 87 %, hand-over "
+                       "engaged, link udp-listen:0.0.0.0:14540\n"),
+            std::string::npos)
+      << r.out;
+  r = run("status --json");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  const auto l = lines(r.out);
+  ASSERT_EQ(l.size(), 1u) << r.out;
+  EXPECT_NE(l[0].find(",\"autopilot\":{\"time_us\":"), std::string::npos) << l[0];
+  EXPECT_NE(l[0].find("\"connected\":true,\"armed\":true,\"system_status\":\"active\","
+                      "\"landed_state\":\"in_air\",\"custom_mode\":393216,"
+                      "\"battery_voltage\":16.2,\"battery_remaining_pct\":87,"
+                      "\"autopilot\":\"PX4\",\"mode\":\"OFFBOARD\",\"phase\":\"engaged\","
+                      "\"link\":\"udp-listen:0.0.0.0:14540\"}}"),
+            std::string::npos)
+      << l[0];
+}
+
+TEST_F(CtlTest, WatchPrintsTheAutopilotStatusAsItArrives) {
+  with_autopilot_ = true;
+  auto r = run("watch --json --seconds 1.5");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  int autopilot = 0;
+  for (const auto& line : lines(r.out))
+    if (line.rfind("{\"type\":\"autopilot\",\"time_us\":", 0) == 0) ++autopilot;
+  EXPECT_GE(autopilot, 1) << r.out;
+  r = run("watch --seconds 1.5");
+  EXPECT_NE(r.out.find("\nautopilot PX4 connected, mode OFFBOARD"), std::string::npos) << r.out;
 }
 
 TEST_F(CtlTest, StatusWithoutStateSaysWhy) {

@@ -41,6 +41,8 @@ std::vector<Example> examples() {
        Notice{static_cast<std::uint8_t>(DropReason::kBadTag),
               static_cast<std::uint8_t>(MessageType::kCommand), kSession},
        std::nullopt},
+      {"autopilot-status", kAgentId, 4, kExampleStamp + 1800, test::sampleAutopilot(),
+       std::nullopt},
   };
 }
 
@@ -145,6 +147,16 @@ TEST(ProtocolDoc, ExamplesDecodeFromTheDocumentWithTheExampleKey) {
   auto notice = open("notice", kExampleStamp);
   ASSERT_TRUE(notice.datagram);
   EXPECT_EQ(std::get<Notice>(notice.datagram->message).session_id, kSession);
+  auto ap = open("autopilot-status", kExampleStamp);
+  ASSERT_TRUE(ap.datagram);
+  const auto& ap_status = std::get<AutopilotStatus>(ap.datagram->message);
+  EXPECT_TRUE(ap_status.connected);
+  EXPECT_TRUE(ap_status.armed);
+  EXPECT_EQ(ap_status.landed_state, LandedState::kInAir);
+  EXPECT_EQ(ap_status.custom_mode, 393216u);
+  EXPECT_NEAR(ap_status.battery_voltage_v, 16.2, 1e-9);  // 1620 x 10 mV, as the document says
+  EXPECT_EQ(ap_status.mode, "OFFBOARD");
+  EXPECT_EQ(ap_status.link, "udp-listen:0.0.0.0:14540");
   // The document's replay example: the same state datagram again is refused.
   EXPECT_EQ(verifier.open(*docExample(doc, "state"), kExampleStamp).reason, DropReason::kReplayed);
 }

@@ -38,4 +38,22 @@ inline StateMessage sampleState(bool truth) {
   return s;
 }
 
+// A PX4 flying in offboard mode, handed over to the agent.
+inline AutopilotStatus sampleAutopilot() {
+  AutopilotStatus a;
+  a.time_us = 12400000;
+  a.connected = true;
+  a.armed = true;
+  a.system_status = AutopilotSystemStatus::kActive;
+  a.landed_state = LandedState::kInAir;
+  a.custom_mode = 393216;  // PX4: main mode 6 (offboard) << 16
+  a.battery_voltage_v = 16.2;
+  a.battery_remaining_pct = 87;
+  a.autopilot = "PX4";
+  a.mode = "OFFBOARD";
+  a.phase = "engaged";
+  a.link = "udp-listen:0.0.0.0:14540";
+  return a;
+}
+
 }  // namespace pingpose::protocol::test

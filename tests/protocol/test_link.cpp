@@ -282,6 +282,29 @@ TEST_F(LinkTest, TelemetryReachesEveryLiveGroundStationUntilItFallsSilent) {
   EXPECT_EQ(agent_->groundStationCount(clock_.steadyNow()), 1u);
 }
 
+TEST_F(LinkTest, AutopilotStatusReachesGroundStationsAndIsUnexpectedAtTheAgent) {
+  ASSERT_TRUE(pumpUntil(io_, [&] { return agent_->groundStationCount(clock_.steadyNow()) == 1; }));
+  std::vector<AutopilotStatus> got;
+  gs_->onAutopilotStatus([&](const AutopilotStatus& a) { got.push_back(a); });
+  EXPECT_FALSE(gs_->latestAutopilot());
+  agent_->sendAutopilotStatus(test::sampleAutopilot());
+  ASSERT_TRUE(pumpUntil(io_, [&] { return got.size() == 1; }));
+  EXPECT_EQ(got[0].mode, "OFFBOARD");
+  EXPECT_EQ(got[0].landed_state, LandedState::kInAir);
+  ASSERT_TRUE(gs_->latestAutopilot());
+  EXPECT_EQ(gs_->latestAutopilot()->link, "udp-listen:0.0.0.0:14540");
+
+  // The other way it is a well-formed message in the wrong direction: counted, not taken.
+  Signer signer(test::exampleKey(), 0x7777);
+  std::array<std::uint8_t, kMaxDatagramBytes> buf{};
+  const std::size_t n = signer.seal(test::sampleAutopilot(), clock_.stamp10us(), buf);
+  ASSERT_GT(n, 0u);
+  const auto before = agent_->counters().droppedBy(DropReason::kUnexpected);
+  sendRaw(std::span(buf.data(), n));
+  EXPECT_TRUE(pumpUntil(
+      io_, [&] { return agent_->counters().droppedBy(DropReason::kUnexpected) == before + 1; }));
+}
+
 TEST_F(LinkTest, ThumbnailsAreReassembledAndIncompleteOnesDropped) {
   ASSERT_TRUE(pumpUntil(io_, [&] { return agent_->linkAlive(); }));
   std::vector<Thumbnail> received;

@@ -79,6 +79,7 @@ TEST_P(ExportTest, CsvRoundTripsEveryStream) {
   SyntheticSessionConfig config;
   config.duration_s = 20;
   config.as_datagrams = GetParam();
+  config.with_autopilot = true;
   const auto counts = test::writeSynthetic(dir.file("s.ppsession"), config);
   auto r = SessionReader::open(dir.file("s.ppsession"));
   ASSERT_TRUE(r.ok()) << r.error();
@@ -146,6 +147,35 @@ TEST_P(ExportTest, CsvRoundTripsEveryStream) {
   std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(jpeg), {}};
   EXPECT_EQ(bytes, first.jpeg);
   EXPECT_EQ(stats.value().counts.at("state.csv"), counts.states);
+
+  // The autopilot's status, one row per message, its field list's columns.
+  const auto ap = readCsv(dir.file("csv/autopilot.csv"));
+  ASSERT_GT(counts.autopilot, 20u);  // 1 Hz and the hand-over's changes
+  ASSERT_EQ(ap.size(), counts.autopilot + 1);
+  EXPECT_EQ(ap[0], (std::vector<std::string>{"t_s", "agent_t_s", "connected", "armed",
+                                             "system_status", "landed_state", "custom_mode",
+                                             "battery_voltage_v", "battery_remaining_pct",
+                                             "autopilot", "mode", "phase", "link"}));
+  const auto& ap_ids = session.itemsOf(ItemKind::kAutopilot);
+  ASSERT_EQ(ap_ids.size(), counts.autopilot);
+  bool saw_engaged = false;
+  for (std::size_t k = 0; k < ap_ids.size(); ++k) {
+    const auto it = session.item(ap_ids[k]);
+    const auto& a = std::get<pp::AutopilotStatus>(it->value);
+    const auto& row = ap[k + 1];
+    ASSERT_EQ(row.size(), ap[0].size());
+    EXPECT_EQ(number(row[0]), static_cast<double>(it->time_us) * 1e-6);
+    EXPECT_EQ(number(row[1]), static_cast<double>(a.time_us) * 1e-6);
+    EXPECT_EQ(row[3], a.armed ? "1" : "0");
+    EXPECT_EQ(row[5], pp::toString(a.landed_state));
+    EXPECT_EQ(number(row[6]), a.custom_mode);
+    EXPECT_EQ(number(row[7]), a.battery_voltage_v);
+    EXPECT_EQ(row[10], a.mode);
+    EXPECT_EQ(row[12], "udp-listen:127.0.0.1:14540");
+    saw_engaged = saw_engaged || (row[11] == "engaged" && row[10] == "OFFBOARD" && row[3] == "1");
+  }
+  EXPECT_TRUE(saw_engaged);
+  EXPECT_EQ(stats.value().counts.at("autopilot.csv"), counts.autopilot);
 }
 
 TEST_P(ExportTest, McapOpensInTheOfficialReaderWithTheSessionsCounts) {
@@ -153,6 +183,7 @@ TEST_P(ExportTest, McapOpensInTheOfficialReaderWithTheSessionsCounts) {
   SyntheticSessionConfig config;
   config.duration_s = 30;
   config.as_datagrams = GetParam();
+  config.with_autopilot = true;
   const auto counts = test::writeSynthetic(dir.file("s.ppsession"), config);
   auto r = SessionReader::open(dir.file("s.ppsession"));
   ASSERT_TRUE(r.ok());
@@ -168,6 +199,8 @@ TEST_P(ExportTest, McapOpensInTheOfficialReaderWithTheSessionsCounts) {
   EXPECT_EQ(c.at("/pingpose/events"), counts.events);
   EXPECT_EQ(c.at("/pingpose/commands"), counts.commands);
   EXPECT_EQ(c.at("/pingpose/acks"), counts.acks + counts.timeouts);
+  ASSERT_GT(counts.autopilot, 0u);
+  EXPECT_EQ(c.at("/pingpose/autopilot"), counts.autopilot);
 
   const std::string check = PINGPOSE_MCAP_CHECK_DIR;
   int status = 0;
@@ -190,6 +223,8 @@ TEST_P(ExportTest, McapOpensInTheOfficialReaderWithTheSessionsCounts) {
   }
   EXPECT_NE(out.find("\"/pingpose/pose\":\"foxglove.PoseInFrame\""), std::string::npos);
   EXPECT_NE(out.find("\"/pingpose/camera\":\"foxglove.CompressedImage\""), std::string::npos);
+  EXPECT_NE(out.find("\"/pingpose/autopilot\":\"pingpose.AutopilotStatus\""), std::string::npos)
+      << out;
   EXPECT_NE(out.find("\"compression\":[\"zstd\"]"), std::string::npos);
   EXPECT_NE(out.find("\"jpeg_images\":" + std::to_string(counts.thumbnails)), std::string::npos);
   EXPECT_NE(out.find("\"out_of_order\":0"), std::string::npos);

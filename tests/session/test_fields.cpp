@@ -1,6 +1,7 @@
 // Every output of a message with a field list enumerates exactly the fields of its list
 // (visitFields in messages.hpp and codec.hpp): the codec, pingpose-ctl's JSON (state), the CSV,
-// the MCAP message and its JSON schema. StateMessage, Heartbeat, Event, LinkStats and Ack.
+// the MCAP message and its JSON schema. StateMessage, Heartbeat, Event, LinkStats, Ack and
+// AutopilotStatus.
 // Adding a field to one of them without listing it fails MembersAreAllListed; a
 // listed field is then carried by every output, which the other tests check by giving every
 // leaf a distinct value and finding each value, once and in list order, in each output.
@@ -108,6 +109,8 @@ TEST(Fields, MembersAreAllListed) {
   EXPECT_EQ(listedMembers<pp::Event>(), memberCount<pp::Event>());
   EXPECT_EQ(listedMembers<pp::LinkStats>(), memberCount<pp::LinkStats>());
   EXPECT_EQ(listedMembers<pp::Ack>(), memberCount<pp::Ack>());
+  EXPECT_EQ(listedMembers<pp::AutopilotStatus>(), memberCount<pp::AutopilotStatus>());
+  EXPECT_EQ(memberCount<pp::AutopilotStatus>(), 12u);
   EXPECT_EQ(memberCount<pp::Heartbeat>(), 6u);
   EXPECT_EQ(memberCount<pp::LinkStats>(), 6u);
   // The counter itself: 15 members of StateMessage today (setpoint is two).
@@ -520,10 +523,12 @@ TEST(Fields, McapMessageAndSchemaHaveEveryListedField) {
   }
 }
 
-// --- Heartbeat, Event, LinkStats and Ack: the same checks, one typed test per output ---
+// --- Heartbeat, Event, LinkStats, Ack and AutopilotStatus: the same checks, one typed test
+// per output ---
 template <class M>
 class MessageFields : public ::testing::Test {};
-using ListedMessages = ::testing::Types<pp::Heartbeat, pp::Event, pp::LinkStats, pp::Ack>;
+using ListedMessages =
+    ::testing::Types<pp::Heartbeat, pp::Event, pp::LinkStats, pp::Ack, pp::AutopilotStatus>;
 TYPED_TEST_SUITE(MessageFields, ListedMessages);
 
 TYPED_TEST(MessageFields, LeavesAreDistinct) {
@@ -567,6 +572,20 @@ TEST(Fields, CtlAckJsonHasEveryListedField) {
   expectCells(leavesOf(a), texts(scalars), 1.0, 0.0, "ctl ack");
 }
 
+TEST(Fields, CtlAutopilotJsonHasEveryListedField) {
+  const auto a = filledMessage<pp::AutopilotStatus>();
+  auto scalars = flatten(pp::autopilotToJson(a));
+  ASSERT_FALSE(scalars.empty());
+  EXPECT_EQ(scalars.front().path, "type");
+  EXPECT_EQ(scalars.front().text, "autopilot");
+  scalars.erase(scalars.begin());
+  expectUniquePaths(scalars, "ctl autopilot");
+  expectCells(leavesOf(a), texts(scalars), 1.0, 0.0, "ctl autopilot");
+  // pingpose-ctl status's "autopilot" object: the same fields without the type.
+  auto fields = flatten(pp::autopilotFieldsToJson(a));
+  expectCells(leavesOf(a), texts(fields), 1.0, 0.0, "ctl status autopilot");
+}
+
 // Events go out as foxglove.Log and acks share /pingpose/acks with command timeouts: their
 // MCAP shapes are fixed by those, not by the list.
 template <class M>
@@ -586,9 +605,10 @@ void expectMcapHasEveryListedField(const char* title) {
   expectCells(leavesOf(m), texts(scalars), 1e-6, 0.0, title);
 }
 
-TEST(Fields, McapHeartbeatAndLinkStatsHaveEveryListedField) {
+TEST(Fields, McapHeartbeatLinkStatsAndAutopilotHaveEveryListedField) {
   expectMcapHasEveryListedField<pp::Heartbeat>("pingpose.Heartbeat");
   expectMcapHasEveryListedField<pp::LinkStats>("pingpose.LinkStats");
+  expectMcapHasEveryListedField<pp::AutopilotStatus>("pingpose.AutopilotStatus");
 }
 
 }  // namespace

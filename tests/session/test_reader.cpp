@@ -118,6 +118,7 @@ struct Written {
   pp::Command command{9, pp::SetSetpointCmd{1.5, 0.1, 0.9, 3.0}};
   pp::Ack ack{9, pp::CommandKind::kSetSetpoint, pp::AckStatus::kAccepted, "on its way"};
   pp::LinkStats link_stats{40000, 2, 500, 480, 3, {1, 0, 0, 0, 16}};
+  pp::AutopilotStatus autopilot;
   std::uint32_t timeout_id = 10;
   GainChange gain_change;
   std::string note = "wind, \"gusty\"\nsecond line";
@@ -139,6 +140,14 @@ struct Written {
     from6.family = 6;
     from6.ip[15] = 1;
     from6.port = 5;
+    autopilot.time_us = 41000;
+    autopilot.connected = true;
+    autopilot.landed_state = pp::LandedState::kOnGround;
+    autopilot.battery_voltage_v = 12.6;
+    autopilot.autopilot = "ArduPilot";
+    autopilot.mode = "GUIDED_NOGPS";
+    autopilot.phase = "idle";
+    autopilot.link = "serial:/dev/ttyAMA0:921600";
   }
 };
 
@@ -167,6 +176,8 @@ Bytes writeAllKinds(const TempDir& dir, const Written& w) {
   EXPECT_TRUE(wr.writeGainChange(70, w.gain_change));
   EXPECT_TRUE(wr.writeNote(80, w.note));
   EXPECT_TRUE(wr.writeMessage(85, w.link_stats));
+  n = signer.seal(w.autopilot, pp::wallClockStamp10us(), buf);  // as a ground station records it
+  EXPECT_TRUE(wr.writeDatagram(87, std::span(buf.data(), n), w.from4));
   EXPECT_TRUE(wr.writeConfig(90, w.config));
   std::uint64_t t = 100;
   for (const auto& f : pp::splitBlob(pp::ContentType::kThumbnail, 3,
@@ -217,7 +228,8 @@ TEST(SessionReaderRoundTrip, EveryRecordKindReadsBackAsWritten) {
       {ItemKind::kMetadata, {0}}, {ItemKind::kState, {10, 20}},      {ItemKind::kHeartbeat, {25}},
       {ItemKind::kEvent, {30}},   {ItemKind::kThumbnail, {40}},      {ItemKind::kCommand, {50}},
       {ItemKind::kAck, {55}},     {ItemKind::kCommandTimeout, {60}}, {ItemKind::kGainChange, {70}},
-      {ItemKind::kNote, {80}},    {ItemKind::kLinkStats, {85}},      {ItemKind::kConfig, {90}}};
+      {ItemKind::kNote, {80}},    {ItemKind::kLinkStats, {85}},      {ItemKind::kAutopilot, {87}},
+      {ItemKind::kConfig, {90}}};
   for (const auto& [kind, ts] : times)
     for (std::size_t i = 0; i < ts.size(); ++i)
       EXPECT_EQ(s.itemTimeUs(s.itemsOf(kind)[i]), ts[i]) << toString(kind);
@@ -243,6 +255,8 @@ TEST(SessionReaderRoundTrip, EveryRecordKindReadsBackAsWritten) {
   EXPECT_EQ(only<pp::Ack>(s, ItemKind::kAck).reason, w.ack.reason);
   EXPECT_EQ(encoded(only<pp::LinkStats>(s, ItemKind::kLinkStats)), encoded(w.link_stats));
   EXPECT_EQ(only<pp::LinkStats>(s, ItemKind::kLinkStats).dropped, w.link_stats.dropped);
+  EXPECT_EQ(encoded(only<pp::AutopilotStatus>(s, ItemKind::kAutopilot)), encoded(w.autopilot));
+  EXPECT_EQ(only<pp::AutopilotStatus>(s, ItemKind::kAutopilot).link, w.autopilot.link);
 
   // Blobs and the session's own records: byte for byte.
   const auto thumbs = s.itemsOf(ItemKind::kThumbnail);
@@ -289,7 +303,8 @@ TEST(SessionReaderRoundTrip, EveryRecordKindReadsBackAsWritten) {
       << "a reassembled blob has the time of its last fragment";
   EXPECT_GE(config_fragments, 2);
   EXPECT_EQ(per_type[static_cast<int>(RecordType::kMetadata)], 1);
-  EXPECT_EQ(per_type[static_cast<int>(RecordType::kDatagram)], 3 + fragments);
+  // State, heartbeat (and its dropped copy), autopilot status and the thumbnail's fragments.
+  EXPECT_EQ(per_type[static_cast<int>(RecordType::kDatagram)], 4 + fragments);
   EXPECT_EQ(per_type[static_cast<int>(RecordType::kMessage)], 4 + config_fragments);
   EXPECT_EQ(per_type[static_cast<int>(RecordType::kThumbnail)], 1);
   EXPECT_EQ(per_type[static_cast<int>(RecordType::kCommand)], 1);

@@ -242,6 +242,7 @@ PINGPOSE_CSV(pp::Heartbeat)
 PINGPOSE_CSV(pp::Event)
 PINGPOSE_CSV(pp::LinkStats)
 PINGPOSE_CSV(pp::Ack)
+PINGPOSE_CSV(pp::AutopilotStatus)
 #undef PINGPOSE_CSV
 
 Result<ExportStats> exportCsv(const SessionReader& session, const std::string& dir,
@@ -266,8 +267,9 @@ Result<ExportStats> exportCsv(const SessionReader& session, const std::string& d
                 "t_s,command_id,axis,kp,ki,kd,limits_given,output_min,output_max,integral_limit");
   CsvFile notes(root / "notes.csv", "t_s,text");
   CsvFile link_stats(root / "link_stats.csv", csvHeader<pp::LinkStats>());
-  CsvFile* files[] = {&state,      &events, &heartbeats, &commands,  &acks,
-                      &thumbnails, &gains,  &notes,      &link_stats};
+  CsvFile autopilot(root / "autopilot.csv", csvHeader<pp::AutopilotStatus>());
+  CsvFile* files[] = {&state,      &events, &heartbeats, &commands,   &acks,
+                      &thumbnails, &gains,  &notes,      &link_stats, &autopilot};
   for (auto* f : files)
     if (!f->ok()) return R::failure("cannot create " + f->path().string());
 
@@ -427,6 +429,10 @@ Result<ExportStats> exportCsv(const SessionReader& session, const std::string& d
       case ItemKind::kLinkStats:
         appendCsvRow(link_stats.row(), t, std::get<pp::LinkStats>(item->value));
         link_stats.end();
+        break;
+      case ItemKind::kAutopilot:
+        appendCsvRow(autopilot.row(), t, std::get<pp::AutopilotStatus>(item->value));
+        autopilot.end();
         break;
       case ItemKind::kConfig:
       case ItemKind::kMetadata:

@@ -331,6 +331,7 @@ void appendJson(std::string& out, std::uint64_t ns, const M& m) {
 PINGPOSE_MCAP(pp::StateMessage)
 PINGPOSE_MCAP(pp::Heartbeat)
 PINGPOSE_MCAP(pp::LinkStats)
+PINGPOSE_MCAP(pp::AutopilotStatus)
 #undef PINGPOSE_MCAP
 
 Result<ExportStats> exportMcap(const SessionReader& session, const std::string& path,
@@ -375,6 +376,11 @@ Result<ExportStats> exportMcap(const SessionReader& session, const std::string& 
 
   const auto s_link = w.addSchema("pingpose.LinkStats", "jsonschema",
                                   jsonSchema<pp::LinkStats>("pingpose.LinkStats", nullptr));
+  const auto s_autopilot = w.addSchema(
+      "pingpose.AutopilotStatus", "jsonschema",
+      jsonSchema<pp::AutopilotStatus>(
+          "pingpose.AutopilotStatus",
+          "The vehicle's autopilot (MAVLink), see protocol/PROTOCOL.md \"Autopilot status\""));
 
   struct Topic {
     const char* name;
@@ -393,8 +399,10 @@ Result<ExportStats> exportMcap(const SessionReader& session, const std::string& 
   const Topic t_gains{"/pingpose/gains", w.addChannel(s_gains, "/pingpose/gains", "json")};
   const Topic t_notes{"/pingpose/notes", w.addChannel(s_note, "/pingpose/notes", "json")};
   const Topic t_link{"/pingpose/link_stats", w.addChannel(s_link, "/pingpose/link_stats", "json")};
+  const Topic t_autopilot{"/pingpose/autopilot",
+                          w.addChannel(s_autopilot, "/pingpose/autopilot", "json")};
   const Topic all[] = {t_state,    t_pose, t_truth, t_camera, t_events, t_heartbeats,
-                       t_commands, t_acks, t_gains, t_notes,  t_link};
+                       t_commands, t_acks, t_gains, t_notes,  t_link,   t_autopilot};
 
   const std::uint64_t base_ns =
       static_cast<std::uint64_t>(std::max<std::int64_t>(0, session.header().created_unix_us)) *
@@ -518,6 +526,10 @@ Result<ExportStats> exportMcap(const SessionReader& session, const std::string& 
       case ItemKind::kLinkStats:
         appendJson(json, ns, std::get<pp::LinkStats>(item->value));
         emit(t_link, ns);
+        break;
+      case ItemKind::kAutopilot:
+        appendJson(json, ns, std::get<pp::AutopilotStatus>(item->value));
+        emit(t_autopilot, ns);
         break;
       case ItemKind::kConfig:
       case ItemKind::kMetadata:

@@ -48,6 +48,8 @@ const char* toString(ItemKind kind) {
       return "metadata";
     case ItemKind::kLinkStats:
       return "link_stats";
+    case ItemKind::kAutopilot:
+      return "autopilot";
   }
   return "unknown";
 }
@@ -106,6 +108,8 @@ std::optional<ItemKind> kindOfMessage(const pp::Message& m) {
       return ItemKind::kAck;
     case pp::MessageType::kLinkStats:
       return ItemKind::kLinkStats;
+    case pp::MessageType::kAutopilotStatus:
+      return ItemKind::kAutopilot;
     case pp::MessageType::kFragment:
     case pp::MessageType::kNotice:
       return std::nullopt;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <random>
 
 #include "pingpose/protocol/auth.hpp"
@@ -174,6 +175,8 @@ Result<SyntheticSessionCounts> writeSyntheticSession(SessionWriter& writer,
       config.thumbnail_rate_hz > 0 ? config.state_rate_hz / config.thumbnail_rate_hz : 0;
   double next_thumb = 0;
   double next_heartbeat = 0;
+  double next_autopilot = 0;
+  std::optional<pp::AutopilotStatus> last_autopilot;
   std::vector<std::uint8_t> jpeg(config.thumbnail_bytes);
   for (std::uint64_t k = 0; k < n_states && out.ok; ++k) {
     const double t = static_cast<double>(k) * dt;
@@ -231,6 +234,40 @@ Result<SyntheticSessionCounts> writeSyntheticSession(SessionWriter& writer,
     out.message(us(t), s);
     ++counts.states;
 
+    if (config.with_autopilot) {
+      // The hand-over of a PX4 in offboard mode: streaming before the arm, armed in
+      // OFFBOARD until the landing ends, the battery draining while airborne.
+      pp::AutopilotStatus a;
+      a.time_us = s.time_us;
+      a.connected = true;
+      a.autopilot = "PX4";
+      a.link = "udp-listen:127.0.0.1:14540";
+      const bool engaged = t >= t_arm + 0.5 && t < t_landed;
+      a.armed = engaged;
+      a.mode = engaged ? "OFFBOARD" : "POSCTL";
+      a.custom_mode = engaged ? 393216u : 196608u;
+      a.phase = engaged ? "engaged" : t >= t_arm && t < t_landed ? "arming" : "idle";
+      a.system_status =
+          engaged ? pp::AutopilotSystemStatus::kActive : pp::AutopilotSystemStatus::kStandby;
+      a.landed_state = !airborne                                       ? pp::LandedState::kOnGround
+                       : s.flight_state == pp::FlightState::kTakingOff ? pp::LandedState::kTakeoff
+                       : s.flight_state == pp::FlightState::kLanding   ? pp::LandedState::kLanding
+                                                                       : pp::LandedState::kInAir;
+      a.battery_voltage_v = std::round((16.4 - 0.6 * t / duration) * 100) / 100;
+      a.battery_remaining_pct = std::round(95 - 20 * t / duration);
+      const bool changed = !last_autopilot || last_autopilot->armed != a.armed ||
+                           last_autopilot->mode != a.mode || last_autopilot->phase != a.phase ||
+                           last_autopilot->landed_state != a.landed_state;
+      if (changed || t >= next_autopilot) {
+        out.message(us(t) + 150, a);
+        ++counts.autopilot;
+        next_autopilot = t + 1.0;
+        if (changed && last_autopilot && last_autopilot->mode != a.mode) {
+          event(t + 0.001, pp::Severity::kInfo, "vehicle: autopilot: mode " + a.mode);
+        }
+        last_autopilot = a;
+      }
+    }
     if (t >= next_heartbeat) {
       out.message(us(t) + 100, pp::Heartbeat{pp::Role::kAgent, s.flight_state, config.with_truth,
                                              static_cast<std::uint32_t>(s.time_us / 1000)});

@@ -72,6 +72,7 @@ void OnboardLog::write(const TelemetryOutput& t) {
   const std::uint64_t now = writer_->nowUs();
   writer_->writeMessage(now, t.state);
   if (t.heartbeat) writer_->writeMessage(now, *t.heartbeat);
+  if (t.autopilot) writer_->writeMessage(now, *t.autopilot);
   if (t.thumbnail) writer_->writeThumbnail(now, *t.thumbnail);
   for (const auto& e : t.events) writer_->writeMessage(now, e);
 }

@@ -187,10 +187,11 @@ void LinkServer::afterTick(const TickRecord& r, const TelemetryOutput& t) {
   using namespace protocol;
   link_->sendState(t.state);
   sent_link_stats_.reset();
-  if (t.heartbeat) {
-    link_->sendHeartbeat(*t.heartbeat);
-    sent_link_stats_ = link_->sendLinkStats(r.time_us);
-  }
+  // The autopilot's status before the counters: a station that has the counters of a
+  // second has its autopilot status too.
+  if (t.heartbeat) link_->sendHeartbeat(*t.heartbeat);
+  if (t.autopilot) link_->sendAutopilotStatus(*t.autopilot);
+  if (t.heartbeat) sent_link_stats_ = link_->sendLinkStats(r.time_us);
   if (t.thumbnail) link_->sendThumbnail(*t.thumbnail);
   for (const auto& e : t.events) link_->sendEvent(e);
 

@@ -1,7 +1,9 @@
 #include "pingpose/agent/telemetry.hpp"
 
 #include "pingpose/common/image_cv.hpp"
+#include "pingpose/protocol/codec.hpp"
 
+#include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -16,7 +18,50 @@ protocol::PidTerms terms(const PidStatus& s) {
   return {s.p, s.i, s.d, s.output};
 }
 
+// The payload as the wire carries it, the time left out, and with the battery left out too.
+void wireBytes(protocol::AutopilotStatus status, std::vector<std::uint8_t>* all,
+               std::vector<std::uint8_t>* discrete) {
+  status.time_us = 0;
+  all->resize(protocol::kMaxDatagramBytes);
+  all->resize(protocol::encodeUnsigned({}, status, *all));
+  status.battery_voltage_v = status.battery_remaining_pct = 0;
+  discrete->resize(protocol::kMaxDatagramBytes);
+  discrete->resize(protocol::encodeUnsigned({}, status, *discrete));
+}
+
 }  // namespace
+
+protocol::AutopilotStatus toAutopilotStatus(const AutopilotReport& r, std::uint64_t time_us) {
+  using namespace protocol;
+  AutopilotStatus a;
+  a.time_us = time_us;
+  a.connected = r.connected;
+  a.armed = r.armed;
+  a.system_status = r.system_status < kAutopilotSystemStatusCount
+                        ? static_cast<AutopilotSystemStatus>(r.system_status)
+                        : AutopilotSystemStatus::kUninit;
+  a.landed_state = r.landed_state < kLandedStateCount ? static_cast<LandedState>(r.landed_state)
+                                                      : LandedState::kUndefined;
+  a.custom_mode = r.custom_mode;
+  a.battery_voltage_v = r.battery_v;
+  a.battery_remaining_pct = r.battery_remaining_pct >= 0
+                                ? static_cast<double>(r.battery_remaining_pct)
+                                : std::numeric_limits<double>::quiet_NaN();
+  a.autopilot = r.autopilot;
+  a.mode = r.mode;
+  a.phase = r.phase;
+  a.link = r.link;
+  return a;
+}
+
+protocol::Severity severityFromMavlink(int s) {
+  using protocol::Severity;
+  if (s <= 2) return Severity::kCritical;
+  if (s == 3) return Severity::kError;
+  if (s == 4) return Severity::kWarning;
+  if (s <= 6) return Severity::kInfo;
+  return Severity::kDebug;
+}
 
 TelemetryBuilder::TelemetryBuilder(const Agent* agent, const TruthSource* truth,
                                    double thumbnail_rate_hz, int thumbnail_width_px,
@@ -65,6 +110,7 @@ const TelemetryOutput& TelemetryBuilder::build(const TickRecord& r) {
   out_.heartbeat.reset();
   out_.thumbnail.reset();
   out_.events.clear();
+  out_.autopilot.reset();
   StateMessage& m = out_.state;
   m.time_us = r.time_us;
   m.flight_state = r.flight.state;
@@ -137,6 +183,25 @@ const TelemetryOutput& TelemetryBuilder::build(const TickRecord& r) {
                            : Severity::kInfo;
     event(s, "flight state " + toString(t));
   });
+  // The vehicle's own events (the autopilot's status texts, its link), marked as its.
+  agent_->forEachVehicleEventSince(&vehicle_events_seen_,
+                                   [&](std::uint64_t, const VehicleEvent& e) {
+                                     event(severityFromMavlink(e.severity), "vehicle: " + e.text);
+                                   });
+  if (r.autopilot) {
+    AutopilotStatus a = toAutopilotStatus(*r.autopilot, r.time_us);
+    wireBytes(a, &autopilot_now_, &autopilot_discrete_now_);
+    const bool changed = autopilot_now_ != autopilot_sent_;
+    const bool discrete_changed = autopilot_discrete_now_ != autopilot_discrete_sent_;
+    if (!have_autopilot_ || out_.heartbeat || discrete_changed ||
+        (changed && r.time_us >= autopilot_sent_us_ + kAutopilotMinPeriodUs)) {
+      out_.autopilot = std::move(a);
+      autopilot_sent_.swap(autopilot_now_);
+      autopilot_discrete_sent_.swap(autopilot_discrete_now_);
+      autopilot_sent_us_ = r.time_us;
+      have_autopilot_ = true;
+    }
+  }
   if (r.pose_found != last_found_) {
     event(r.pose_found ? Severity::kInfo : Severity::kWarning,
           r.pose_found ? std::string("pattern found")

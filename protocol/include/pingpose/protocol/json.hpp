@@ -10,6 +10,10 @@ namespace pingpose::protocol {
 
 std::string stateToJson(const StateMessage& state);
 std::string ackToJson(const Ack& ack);
+// {"type":"autopilot", then the fields of AutopilotStatus's list}.
+std::string autopilotToJson(const AutopilotStatus& status);
+// The fields alone, as one object (pingpose-ctl status's "autopilot" key).
+std::string autopilotFieldsToJson(const AutopilotStatus& status);
 
 // The nested kinds of a field list as JSON: a group or object field is an object of its
 // members, an indexed field an object keyed by its index names, an absent optional null.

@@ -178,6 +178,8 @@ class AgentLink {
   // The counters to every live ground station, call at about 1 Hz; returns what was sent.
   LinkStats sendLinkStats(std::uint64_t time_us);
   void sendEvent(const Event& event);
+  // The vehicle's autopilot (only a vehicle with one: PROTOCOL.md, "Autopilot status").
+  void sendAutopilotStatus(const AutopilotStatus& status);
   void sendThumbnail(const Thumbnail& thumbnail);
   // A later status of a command (in_progress -> done, or rejected): stored for repeats of
   // its id and sent to its sender.
@@ -316,6 +318,9 @@ class GroundLink {
 
   void onState(std::function<void(const StateMessage&)> fn) { on_state_ = std::move(fn); }
   void onEvent(std::function<void(const Event&)> fn) { on_event_ = std::move(fn); }
+  void onAutopilotStatus(std::function<void(const AutopilotStatus&)> fn) {
+    on_autopilot_ = std::move(fn);
+  }
   void onThumbnail(std::function<void(const Thumbnail&)> fn) { on_thumbnail_ = std::move(fn); }
   void onConfig(std::function<void(const ConfigText&)> fn) { on_config_ = std::move(fn); }
   // Every ack received, including repeats and later status updates (in_progress -> done).
@@ -327,6 +332,8 @@ class GroundLink {
   void onDatagram(DatagramFn fn) { on_datagram_ = std::move(fn); }
 
   const std::optional<StateMessage>& latestState() const { return latest_state_; }
+  // The agent's latest autopilot status; none from an agent without an autopilot.
+  const std::optional<AutopilotStatus>& latestAutopilot() const { return latest_autopilot_; }
   bool agentAlive() const;
   // Connected, or why not, within agent_timeout_s of open() (see AgentLinkStatus).
   AgentDiagnosis diagnose() const;
@@ -376,6 +383,8 @@ class GroundLink {
   std::optional<StateMessage> latest_state_;
   std::function<void(const StateMessage&)> on_state_;
   std::function<void(const Event&)> on_event_;
+  std::function<void(const AutopilotStatus&)> on_autopilot_;
+  std::optional<AutopilotStatus> latest_autopilot_;
   std::function<void(const Thumbnail&)> on_thumbnail_;
   std::function<void(const ConfigText&)> on_config_;
   std::function<void(const Ack&)> on_any_ack_;

@@ -3,6 +3,7 @@
 // codec (codec.hpp) quantises them to the wire format; nothing here depends on Asio or Qt.
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <type_traits>
@@ -29,6 +30,7 @@ enum class MessageType : std::uint8_t {
   kFragment = 0x04,
   kNotice = 0x05,
   kLinkStats = 0x06,
+  kAutopilotStatus = 0x07,
   kCommand = 0x10,
   kAck = 0x11,
 };
@@ -136,6 +138,54 @@ struct LinkStats {
   // Dropped datagrams per DropReason code 1..dropped.size() (index 0 is code 1).
   std::vector<std::uint32_t> dropped;
 };
+
+// MAVLink's MAV_STATE, the autopilot's system status (wire values 0..8, MAVLink's numbers).
+enum class AutopilotSystemStatus : std::uint8_t {
+  kUninit = 0,
+  kBoot = 1,
+  kCalibrating = 2,
+  kStandby = 3,
+  kActive = 4,
+  kCritical = 5,
+  kEmergency = 6,
+  kPoweroff = 7,
+  kFlightTermination = 8,
+};
+inline constexpr int kAutopilotSystemStatusCount = 9;
+const char* toString(AutopilotSystemStatus status);  // "uninit", ..., "flight_termination"
+
+// MAVLink's MAV_LANDED_STATE (wire values 0..4, MAVLink's numbers).
+enum class LandedState : std::uint8_t {
+  kUndefined = 0,
+  kOnGround = 1,
+  kInAir = 2,
+  kTakeoff = 3,
+  kLanding = 4,
+};
+inline constexpr int kLandedStateCount = 5;
+const char* toString(LandedState state);  // "undefined", "on_ground", "in_air", ...
+
+// Agent -> ground stations, only while the vehicle has an autopilot of its own (MAVLink; never
+// the simulator): what the autopilot reports, when it changes and at least at 1 Hz.
+struct AutopilotStatus {
+  std::uint64_t time_us = 0;  // agent time, as StateMessage::time_us
+  bool connected = false;     // the autopilot's heartbeat within the vehicle link's timeout
+  bool armed = false;
+  AutopilotSystemStatus system_status = AutopilotSystemStatus::kUninit;
+  LandedState landed_state = LandedState::kUndefined;
+  std::uint32_t custom_mode = 0;  // the autopilot's own mode number (HEARTBEAT.custom_mode)
+  double battery_voltage_v = std::numeric_limits<double>::quiet_NaN();      // NaN: unknown
+  double battery_remaining_pct = std::numeric_limits<double>::quiet_NaN();  // NaN: unknown
+  std::string autopilot;  // "PX4", "ArduPilot", "unknown"; empty before its first heartbeat
+  std::string mode;       // the mode's name ("OFFBOARD", "GUIDED_NOGPS", ...)
+  std::string phase;      // the agent's hand-over ("idle", "arming", "engaged", ...)
+  std::string link;       // the transport ("udp-listen:0.0.0.0:14540", "serial:/dev/ttyAMA0")
+};
+
+// One line for an operator, e.g. "autopilot PX4 connected, mode OFFBOARD (custom_mode
+// 393216), armed, system active, landed state in_air, battery 16.20 V 87 %, hand-over engaged,
+// link udp-listen:0.0.0.0:14540"; "LINK LOST" for a silent autopilot.
+std::string describe(const AutopilotStatus& status);
 
 // Content carried by fragments (generic fragmentation of payloads larger than a datagram).
 enum class ContentType : std::uint8_t { kThumbnail = 1, kConfig = 2 };
@@ -249,8 +299,8 @@ struct Ack {
   }
 };
 
-using Message =
-    std::variant<Heartbeat, StateMessage, Event, Fragment, Command, Ack, Notice, LinkStats>;
+using Message = std::variant<Heartbeat, StateMessage, Event, Fragment, Command, Ack, Notice,
+                             LinkStats, AutopilotStatus>;
 MessageType messageType(const Message& message);
 
 // --- Field lists -------------------------------------------------------------------------
@@ -272,7 +322,8 @@ MessageType messageType(const Message& message);
 //   v.indexed(field, std::array<T, N>&, Names<N> names, Names<N> units, fn(v, T&))
 //   v.optional(field, std::optional<T>&, fn(v, T&))  present when field.wire's flag bit is set
 //   v.integer(field, T&)                          an unsigned integer, sizeof(T) bytes on the wire
-//   v.text(field, std::string&)                   UTF-8, the rest of the payload (Wire::kText)
+//   v.text(field, std::string&)                   UTF-8: the rest of the payload (Wire::kText)
+//                                                 or a counted string (Wire::kShortText)
 //   v.padding(bytes)                              zero bytes on the wire, nothing elsewhere
 //   v.count(field, std::vector<T>&)               the u8 element count of a later counters
 //                                                 field, at its wire position; nothing elsewhere
@@ -283,17 +334,19 @@ MessageType messageType(const Message& message);
 // How a field is carried in a datagram (PROTOCOL.md, "State").
 struct Wire {
   enum Kind : std::uint8_t {
-    kNone,      // not on the wire by itself (groups, objects)
-    kU48,       // unsigned, low 48 bits
-    kFlagBits,  // `bits` bits at `bit` of the message's flags byte, which sits where the
-                // first flag field is visited
-    kUnitU8,    // [0, 1] as round(v * 255), clamped; non-finite -> 0
-    kFixedI16,  // round(v * scale) saturated to +-32767; NaN -> -32768
-    kFixedU16,  // round(v * scale) saturated to [0, 65535]; NaN and negatives -> 0
-    kHalf,      // IEEE 754 binary16
-    kU8,        // an enumeration as one byte, valid values first..count-1
-    kText,      // the rest of the payload, at most `limit` bytes (0: up to the datagram's
-                // end); the encoder cuts at a UTF-8 boundary, the decoder refuses longer text
+    kNone,       // not on the wire by itself (groups, objects)
+    kU48,        // unsigned, low 48 bits
+    kFlagBits,   // `bits` bits at `bit` of the message's flags byte, which sits where the
+                 // first flag field is visited
+    kUnitU8,     // [0, 1] as round(v * 255), clamped; non-finite -> 0
+    kFixedI16,   // round(v * scale) saturated to +-32767; NaN -> -32768
+    kFixedU16,   // round(v * scale) saturated to [0, 65535]; NaN and negatives -> 0
+    kHalf,       // IEEE 754 binary16
+    kU8,         // an enumeration as one byte, valid values first..count-1
+    kText,       // the rest of the payload, at most `limit` bytes (0: up to the datagram's
+                 // end); the encoder cuts at a UTF-8 boundary, the decoder refuses longer text
+    kShortText,  // a u8 byte count n, then n bytes of UTF-8, n <= `limit` (<= 255): for a
+                 // message with several strings; cut and refused as kText
   };
   Kind kind = kNone;
   double scale = 1;
@@ -306,6 +359,7 @@ inline constexpr Wire kWireAngle{Wire::kFixedI16, 10000.0};       // rad -> 1e-4
 inline constexpr Wire kWirePixels{Wire::kFixedU16, 16.0};         // px -> 1/16 px
 inline constexpr Wire kWireMicroseconds{Wire::kFixedU16, 1.0};    // us, saturating
 inline constexpr Wire kWireHalf{Wire::kHalf};
+inline constexpr Wire kWireShortText{.kind = Wire::kShortText, .limit = 255};
 constexpr Wire wireFlag(std::uint8_t bit, std::uint8_t bits = 1) {
   return {Wire::kFlagBits, 1.0, bit, bits};
 }
@@ -485,6 +539,28 @@ void visitFields(V& v, M& a) requires std::is_same_v<std::remove_const_t<M>, Ack
       256);
   v.enumeration({.key = "status", .wire = {.kind = Wire::kU8}}, a.status, kAckStatusCount);
   v.text({.key = "reason", .wire = {.kind = Wire::kText, .limit = 255}}, a.reason);
+}
+
+// PROTOCOL.md, "Autopilot status": the flags byte (bit 0 connected, bit 1 armed) after the
+// time, the MAVLink enumerations, the mode number, the battery, then four counted strings.
+template <class V, class M>
+void visitFields(V& v, M& a) requires std::is_same_v<std::remove_const_t<M>, AutopilotStatus> {
+  v.time(kAgentTimeField, a.time_us);
+  v.flag({.key = "connected", .wire = wireFlag(0)}, a.connected);
+  v.flag({.key = "armed", .wire = wireFlag(1)}, a.armed);
+  v.enumeration({.key = "system_status", .wire = {.kind = Wire::kU8}}, a.system_status,
+                kAutopilotSystemStatusCount);
+  v.enumeration({.key = "landed_state", .wire = {.kind = Wire::kU8}}, a.landed_state,
+                kLandedStateCount);
+  v.integer({.key = "custom_mode"}, a.custom_mode);
+  v.number({.key = "battery_voltage", .unit = "v", .wire = {Wire::kFixedI16, 100.0}},
+           a.battery_voltage_v);
+  v.number({.key = "battery_remaining_pct", .wire = {Wire::kFixedI16, 1.0}},
+           a.battery_remaining_pct);
+  v.text({.key = "autopilot", .wire = kWireShortText}, a.autopilot);
+  v.text({.key = "mode", .wire = kWireShortText}, a.mode);
+  v.text({.key = "phase", .wire = kWireShortText}, a.phase);
+  v.text({.key = "link", .wire = kWireShortText}, a.link);
 }
 
 // LinkStats' list is in codec.hpp, beside the DropReason names of its counters.

@@ -26,7 +26,8 @@ struct ExportStats {
 };
 
 // DIR/state.csv, events.csv, heartbeats.csv, commands.csv, acks.csv, thumbnails.csv (+ the
-// JPEGs in DIR/thumbnails/), gains.csv, notes.csv, metadata.yaml. Header rows carry units
+// JPEGs in DIR/thumbnails/), gains.csv, notes.csv, link_stats.csv, autopilot.csv,
+// metadata.yaml. Header rows carry units
 // (t_s, x_m, roll_rad, ...); t_s is session time in seconds; empty cells are missing values.
 // Creates DIR. counts are keyed by file name (rows without the header).
 Result<ExportStats> exportCsv(const SessionReader& session, const std::string& dir,
@@ -41,7 +42,8 @@ struct McapOptions {
 // channel. Topics (counts keyed by topic): /pingpose/state, /pingpose/pose and
 // /pingpose/truth/pose (foxglove.PoseInFrame), /pingpose/camera (foxglove.CompressedImage),
 // /pingpose/events (foxglove.Log), /pingpose/heartbeats, /pingpose/commands, /pingpose/acks,
-// /pingpose/gains, /pingpose/notes. log_time = header.created_unix_us + session time (ns).
+// /pingpose/gains, /pingpose/notes, /pingpose/link_stats, /pingpose/autopilot. log_time =
+// header.created_unix_us + session time (ns).
 Result<ExportStats> exportMcap(const SessionReader& session, const std::string& path,
                                const McapOptions& options = {}, const ExportControl& control = {});
 

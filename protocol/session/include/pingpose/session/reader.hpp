@@ -56,8 +56,9 @@ enum class ItemKind : std::uint8_t {
   kNote,
   kMetadata,
   kLinkStats,  // the agent's link counters (1 Hz)
+  kAutopilot,  // the vehicle's autopilot status (vehicles with one)
 };
-inline constexpr int kItemKindCount = 12;
+inline constexpr int kItemKindCount = 13;
 const char* toString(ItemKind kind);
 
 struct CommandTimeout {
@@ -70,7 +71,8 @@ struct Note {
 using ItemValue =
     std::variant<protocol::StateMessage, protocol::Event, protocol::Heartbeat, protocol::Thumbnail,
                  protocol::ConfigText, protocol::Command, protocol::Ack, CommandTimeout, GainChange,
-                 Note, Metadata, protocol::LinkStats>;  // order of ItemKind
+                 Note, Metadata, protocol::LinkStats,
+                 protocol::AutopilotStatus>;  // order of ItemKind
 
 struct Item {
   ItemKind kind = ItemKind::kState;

@@ -20,6 +20,9 @@ struct SyntheticSessionConfig {
   // as a ground station with a raw datagram hook records them; false: decoded messages
   // (writeMessage, writeThumbnail), as the onboard log does.
   bool as_datagrams = true;
+  // true: a vehicle with an autopilot (a simulated PX4 over MAVLink): its status at 1 Hz and
+  // at each change, and its events ("vehicle: ...").
+  bool with_autopilot = false;
   std::uint64_t seed = 1;
   std::optional<std::string> validate() const;
 };
@@ -27,7 +30,7 @@ struct SyntheticSessionConfig {
 // What was written, for tests to compare against.
 struct SyntheticSessionCounts {
   std::uint64_t states = 0, events = 0, heartbeats = 0, thumbnails = 0, commands = 0, acks = 0,
-                timeouts = 0, gains = 0, notes = 0, metadata = 0, config = 0;
+                timeouts = 0, gains = 0, notes = 0, metadata = 0, config = 0, autopilot = 0;
 };
 
 // Writes the session through writer with record times 0 .. duration (it does not sleep).

@@ -19,7 +19,21 @@ struct TelemetryOutput {
   std::optional<protocol::Heartbeat> heartbeat;  // at 1 Hz
   std::optional<protocol::Thumbnail> thumbnail;  // at the thumbnail rate
   std::vector<protocol::Event> events;           // what happened this tick (usually none)
+  // Only for a vehicle with an autopilot: at its first tick, with every heartbeat, in the
+  // tick anything but the battery changes on the wire, and for a battery change at most
+  // every kAutopilotMinPeriodUs.
+  std::optional<protocol::AutopilotStatus> autopilot;
 };
+
+// A changing battery reading alone goes out at most at 10 Hz.
+inline constexpr std::uint64_t kAutopilotMinPeriodUs = 100000;
+
+// The autopilot status message of a vehicle's report. MAVLink values this protocol does not
+// name (a newer MAV_STATE, MAV_LANDED_STATE) go out as 0 (uninit, undefined).
+protocol::AutopilotStatus toAutopilotStatus(const AutopilotReport& report, std::uint64_t time_us);
+// MAVLink's severity (0 emergency .. 7 debug) as an event severity: emergency, alert and
+// critical are critical, error error, warning warning, notice and info info, debug debug.
+protocol::Severity severityFromMavlink(int mavlink_severity);
 
 class TelemetryBuilder {
  public:
@@ -51,6 +65,13 @@ class TelemetryBuilder {
   std::uint64_t last_heartbeat_us_ = 0, last_thumbnail_us_ = 0;
   bool have_heartbeat_ = false, have_thumbnail_ = false;
   std::uint64_t transitions_seen_ = 0;
+  std::uint64_t vehicle_events_seen_ = 0;
+  // The autopilot status last sent, as wire bytes without its time (a change is what the
+  // wire can tell), also without the battery (discrete), and when.
+  std::vector<std::uint8_t> autopilot_sent_, autopilot_now_;
+  std::vector<std::uint8_t> autopilot_discrete_sent_, autopilot_discrete_now_;
+  std::uint64_t autopilot_sent_us_ = 0;
+  bool have_autopilot_ = false;
   bool last_found_ = false;
   cv::Mat bgr_, small_;
   std::vector<std::uint8_t> jpeg_;
