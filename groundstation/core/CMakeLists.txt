@@ -1,6 +1,7 @@
 # Qt-free: unit tests drive it directly, and other ground stations can reuse it.
 add_library(pingpose_gs_core STATIC
   src/address.cpp
+  src/autopilot_panel.cpp
   src/command_tracker.cpp
   src/config_sync.cpp
   src/gains.cpp

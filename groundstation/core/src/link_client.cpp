@@ -53,6 +53,7 @@ std::optional<std::string> LinkClient::start() {
   });
   link_->onState([this](const protocol::StateMessage& s) { queue_.push(s); });
   link_->onEvent([this](const protocol::Event& e) { queue_.push(e); });
+  link_->onAutopilotStatus([this](const protocol::AutopilotStatus& a) { queue_.push(a); });
   link_->onThumbnail([this](const protocol::Thumbnail& t) { queue_.push(t); });
   link_->onConfig([this](const protocol::ConfigText& c) { queue_.push(c); });
   link_->onAnyAck([this](const protocol::Ack& ack) {

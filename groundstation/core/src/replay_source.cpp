@@ -42,6 +42,9 @@ void ReplaySource::drain(std::vector<TelemetryItem>& out) {
       case K::kEvent:
         out.emplace_back(std::get<protocol::Event>(item->value));
         break;
+      case K::kAutopilot:
+        out.emplace_back(std::get<protocol::AutopilotStatus>(std::move(item->value)));
+        break;
       case K::kThumbnail:
         out.emplace_back(std::get<protocol::Thumbnail>(std::move(item->value)));
         break;

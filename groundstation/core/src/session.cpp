@@ -80,15 +80,19 @@ void GroundSession::ingest(const TelemetryItem& item) {
           store_.add(v);
           if (store_.restarts() != restarts) {
             recent_.clear();
+            forgetAutopilot();
             logLocal(protocol::Severity::kWarning,
                      "agent clock went back: agent restarted, plots cleared");
           }
           recent_.push_back(v);
           if (recent_.size() > config_.recent_states) recent_.pop_front();
         } else if constexpr (std::is_same_v<T, protocol::Event>) {
-          events_.push_back({v, false});
+          events_.push_back({v, false, v.text.rfind(kVehicleEventPrefix, 0) == 0});
           if (events_.size() > config_.max_events) events_.pop_front();
           ++events_version_;
+        } else if constexpr (std::is_same_v<T, protocol::AutopilotStatus>) {
+          autopilot_ = v;
+          ++autopilot_version_;
         } else if constexpr (std::is_same_v<T, protocol::Thumbnail>) {
           thumbnail_ = v;
           ++thumbnail_version_;
@@ -123,8 +127,10 @@ void GroundSession::ingest(const TelemetryItem& item) {
               v.diagnosis != D::kConnected && v.diagnosis != D::kLost &&
               v.state != LinkStatus::State::kDisconnected)
             logLocal(protocol::Severity::kError, v.diagnosis_text);
-          if (v.session_id && link_.session_id && *v.session_id != *link_.session_id)
+          if (v.session_id && link_.session_id && *v.session_id != *link_.session_id) {
             logLocal(protocol::Severity::kWarning, "the agent restarted (new session)");
+            forgetAutopilot();
+          }
           link_ = v;
         }
       },
@@ -142,6 +148,19 @@ const protocol::StateMessage* GroundSession::stateNear(std::uint64_t time_us) co
     }
   }
   return best;
+}
+
+void GroundSession::forgetAutopilot() {
+  if (!autopilot_) return;
+  autopilot_.reset();
+  ++autopilot_version_;
+}
+
+std::optional<double> GroundSession::autopilotAgeS() const {
+  if (!autopilot_ || !store_.latest()) return std::nullopt;
+  const std::uint64_t state_us = store_.latest()->time_us;
+  if (state_us <= autopilot_->time_us) return 0.0;
+  return static_cast<double>(state_us - autopilot_->time_us) * 1e-6;
 }
 
 std::optional<protocol::FlightState> GroundSession::flightState() const {

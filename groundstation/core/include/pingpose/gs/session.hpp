@@ -22,11 +22,18 @@ struct GroundSessionConfig {
 };
 
 // An event with the time it was logged; local events (ground-station side: link state
-// changes) are marked so.
+// changes) are marked so, and so are the ones the agent's vehicle reported ("vehicle: ").
 struct LoggedEvent {
   protocol::Event event;
   bool local = false;
+  bool vehicle = false;
 };
+
+// How long after its latest status the autopilot panel calls it stale (agent time, by the
+// state messages that keep coming): the agent sends one at least every second.
+inline constexpr double kAutopilotStaleS = 3.0;
+// The text the agent puts in front of what its vehicle reports (PROTOCOL.md, "Event").
+inline constexpr const char* kVehicleEventPrefix = "vehicle: ";
 
 class GroundSession {
  public:
@@ -50,9 +57,17 @@ class GroundSession {
   const protocol::StateMessage* stateNear(std::uint64_t time_us) const;
   // The flight state of the latest state message, else of the agent's heartbeat.
   std::optional<protocol::FlightState> flightState() const;
+  // The latest status of the vehicle's autopilot; none from an agent without one (the
+  // simulator), and none again after the agent restarts.
+  const std::optional<protocol::AutopilotStatus>& autopilot() const { return autopilot_; }
+  std::uint64_t autopilotVersion() const { return autopilot_version_; }
+  // Agent seconds from the latest autopilot status to the latest state message (0 when the
+  // status is the newer); nullopt without either.
+  std::optional<double> autopilotAgeS() const;
 
  private:
   void logLocal(protocol::Severity severity, const std::string& text);
+  void forgetAutopilot();
 
   GroundSessionConfig config_;
   TelemetryStore store_;
@@ -65,6 +80,8 @@ class GroundSession {
   std::optional<protocol::ConfigText> config_text_;
   std::uint64_t config_version_ = 0;
   std::deque<protocol::StateMessage> recent_;
+  std::optional<protocol::AutopilotStatus> autopilot_;
+  std::uint64_t autopilot_version_ = 0;
 };
 
 }  // namespace pingpose::gs

@@ -52,8 +52,9 @@ struct CommandUpdate {
   std::string description;  // phase == kSent: e.g. "take_off 0.80 m"
 };
 
-using TelemetryItem = std::variant<protocol::StateMessage, protocol::Event, protocol::Thumbnail,
-                                   protocol::ConfigText, CommandUpdate, LinkStatus>;
+using TelemetryItem =
+    std::variant<protocol::StateMessage, protocol::Event, protocol::Thumbnail, protocol::ConfigText,
+                 CommandUpdate, LinkStatus, protocol::AutopilotStatus>;
 
 // A producer of telemetry items. drain() is called from the GUI thread and never blocks
 // on the network: it only moves what has arrived.
