@@ -1,6 +1,7 @@
 # The GUI: a library (the QtTest and the benchmark drive the same widgets) and the program.
 set(CMAKE_AUTOMOC ON)
 add_library(pingpose_gs_gui STATIC
+  autopilot_view.cpp
   camera_view.cpp
   commands_panel.cpp
   export_runner.cpp

@@ -27,6 +27,7 @@
 #include <QToolBar>
 #include <QVBoxLayout>
 
+#include "autopilot_view.hpp"
 #include "camera_view.hpp"
 #include "gains_panel.hpp"
 #include "pingpose/common/transforms.hpp"
@@ -252,6 +253,16 @@ void MainWindow::buildUi() {
   addDockWidget(Qt::LeftDockWidgetArea, commands_dock);
   // The commands take the whole height on the left; the other docks go under the views.
   setCorner(Qt::BottomLeftCorner, Qt::LeftDockWidgetArea);
+  // Above the commands, once the vehicle turns out to have an autopilot.
+  autopilot_ = new AutopilotView;
+  autopilot_->setObjectName("autopilotView");
+  autopilot_dock_ = new QDockWidget(tr("Autopilot"), this);
+  autopilot_dock_->setObjectName("autopilotDock");
+  autopilot_dock_->setWidget(autopilot_);
+  autopilot_dock_->setFeatures(QDockWidget::DockWidgetMovable);
+  addDockWidget(Qt::LeftDockWidgetArea, autopilot_dock_);
+  splitDockWidget(autopilot_dock_, commands_dock, Qt::Vertical);
+  autopilot_dock_->hide();
 
   events_ = new QTableWidget(0, 3);
   events_->setObjectName("eventLog");
@@ -307,6 +318,8 @@ void MainWindow::buildUi() {
     return l;
   };
   link_label_ = add("linkStateLabel", 150);
+  autopilot_label_ = add("autopilotLabel", 0);
+  autopilot_label_->hide();
   drops_label_ = add("agentDropsLabel", 0);
   drops_label_->hide();
   rate_label_ = add("rateLabel", 80);
@@ -437,7 +450,27 @@ void MainWindow::onFrame() {
   commands_->refresh(*session_);
   gains_->refresh(*session_);
   updateEvents();
+  updateAutopilot();
   if (frames_ % 3 == 0) updateStatusBar();
+}
+
+void MainWindow::updateAutopilot() {
+  autopilot_->refresh(*session_);
+  // Shown from a session's first status on: a restarted agent without an autopilot leaves
+  // the panel saying so rather than vanishing under the operator's eyes.
+  const bool seen = session_->autopilotVersion() > 0;
+  if (autopilot_dock_->isHidden() == seen) autopilot_dock_->setVisible(seen);
+  const AutopilotPanel& p = autopilot_->panel();
+  if (p.present) {
+    autopilot_label_->setText(QString::fromStdString(p.headline));
+    autopilot_label_->setToolTip(
+        QString::fromStdString(protocol::describe(*session_->autopilot())));
+    setStyleIfChanged(autopilot_label_,
+                      QString("QLabel { font-size: 11pt; font-weight: bold; color: white; "
+                              "background: %1; padding: 2px 8px; border-radius: 3px; }")
+                          .arg(panelLevelBackground(p.headline_level)));
+  }
+  if (autopilot_label_->isHidden() == p.present) autopilot_label_->setVisible(p.present);
 }
 
 void MainWindow::applyConfig() {
@@ -521,9 +554,10 @@ void MainWindow::updateEvents() {
     events_->insertRow(row);
     auto* t =
         new QTableWidgetItem(QString::number(static_cast<double>(e.event.time_us) * 1e-6, 'f', 2));
-    auto* s =
-        new QTableWidgetItem(e.local ? QString("gs %1").arg(protocol::toString(e.event.severity))
-                                     : QString(protocol::toString(e.event.severity)));
+    const char* severity = protocol::toString(e.event.severity);
+    auto* s = new QTableWidgetItem(e.local     ? QString("gs %1").arg(severity)
+                                   : e.vehicle ? QString("vehicle %1").arg(severity)
+                                               : QString(severity));
     auto* x = new QTableWidgetItem(QString::fromStdString(e.event.text));
     x->setToolTip(x->text());
     for (auto* item : {t, s, x}) item->setForeground(severityColour(e.event.severity));

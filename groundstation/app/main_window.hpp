@@ -17,6 +17,7 @@
 
 class QAction;
 class QComboBox;
+class QDockWidget;
 class QElapsedTimer;
 class QLabel;
 class QSlider;
@@ -29,6 +30,7 @@ class QTimer;
 
 namespace pingpose::gs::ui {
 
+class AutopilotView;
 class PlotsView;
 class TrajectoryView;
 class CameraView;
@@ -66,6 +68,7 @@ class MainWindow : public QMainWindow {
   CameraView* camera() const { return camera_; }
   TrajectoryView* trajectory() const { return trajectory_; }
   CommandsPanel* commands() const { return commands_; }
+  AutopilotView* autopilot() const { return autopilot_; }
   std::uint64_t frames() const { return frames_; }
   // The visibility envelope from the agent's configuration (nullopt before get_config).
   const std::optional<EnvelopeModel>& envelope() const { return envelope_model_; }
@@ -117,6 +120,7 @@ class MainWindow : public QMainWindow {
   QString sessionFolder() const;
   void updateStatusBar();
   void updateEvents();
+  void updateAutopilot();
   void applyConfig();
   void checkTarget();
 
@@ -166,6 +170,11 @@ class MainWindow : public QMainWindow {
   GainsPanel* gains_ = nullptr;
   StatsPanel* stats_ = nullptr;
   QTableWidget* events_ = nullptr;
+  // The vehicle's autopilot: shown from the first status of a session on (a vehicle with
+  // one), with its headline in the status bar.
+  AutopilotView* autopilot_ = nullptr;
+  QDockWidget* autopilot_dock_ = nullptr;
+  QLabel* autopilot_label_ = nullptr;
   QLabel* link_label_ = nullptr;
   QLabel* rate_label_ = nullptr;
   QLabel* loss_label_ = nullptr;

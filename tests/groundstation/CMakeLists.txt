@@ -56,5 +56,14 @@ if(TARGET pingpose_gs_gui AND TARGET pingpose-agent)
     add_test(NAME test_gs_gui COMMAND test_gs_gui)
     set_tests_properties(test_gs_gui PROPERTIES TIMEOUT 120
       ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+    # The same with the simulated PX4 behind MAVLink: the autopilot panel and its events.
+    add_executable(test_gs_autopilot_gui test_autopilot_gui.cpp)
+    target_link_libraries(test_gs_autopilot_gui PRIVATE pingpose_gs_gui Qt6::Test)
+    target_compile_definitions(test_gs_autopilot_gui PRIVATE
+      PINGPOSE_AGENT_BIN="$<TARGET_FILE:pingpose-agent>")
+    add_dependencies(test_gs_autopilot_gui pingpose-agent)
+    add_test(NAME test_gs_autopilot_gui COMMAND test_gs_autopilot_gui)
+    set_tests_properties(test_gs_autopilot_gui PROPERTIES TIMEOUT 120
+      ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
   endif()
 endif()

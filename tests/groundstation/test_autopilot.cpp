@@ -119,10 +119,20 @@ TEST(AutopilotPanelModel, LostStaleWaitingAndLowBatteryAreCalledOut) {
   EXPECT_EQ(p.headline_level, PanelLevel::kBad);
   EXPECT_EQ(p.row("link")->value, "LOST: the autopilot's heartbeat stopped");
   EXPECT_EQ(p.row("link")->level, PanelLevel::kBad);
+  // The last known values stay, not vouched for.
+  EXPECT_EQ(p.row("armed")->value, "ARMED");
+  EXPECT_EQ(p.row("armed")->level, PanelLevel::kNeutral);
+  EXPECT_EQ(p.row("battery")->level, PanelLevel::kNeutral);
 
   p = autopilotPanel(px4Engaged(0), 4.25, kAutopilotStaleS);
   EXPECT_EQ(p.headline, "AUTOPILOT STALE");
   EXPECT_EQ(p.row("link")->value, "no status from the agent for 4.2 s");
+  EXPECT_EQ(p.row("link")->level, PanelLevel::kBad);
+  EXPECT_EQ(p.row("phase")->level, PanelLevel::kNeutral);
+
+  p = autopilotPanel(px4Engaged(0), 0.0, kAutopilotStaleS, /*agent_link_lost=*/true);
+  EXPECT_EQ(p.headline, "AUTOPILOT STALE");
+  EXPECT_EQ(p.row("link")->value, "unknown: the link to the agent is lost");
   EXPECT_EQ(p.row("link")->level, PanelLevel::kBad);
 
   AutopilotStatus waiting;

@@ -8,11 +8,13 @@
 #include <QSignalSpy>
 #include <QSlider>
 #include <QStandardPaths>
+#include <QTableWidget>
 #include <QTemporaryDir>
 #include <QToolBar>
 #include <QtTest>
 #include <filesystem>
 
+#include "autopilot_view.hpp"
 #include "camera_view.hpp"
 #include "commands_panel.hpp"
 #include "main_window.hpp"
@@ -32,6 +34,7 @@ class ReplayGuiTest : public QObject {
   void exportMcapFromTheWindow();
   void exportCanBeCancelled();
   void recordingWithoutALinkKeepsNotes();
+  void replayShowsTheAutopilotOnlyForAVehicleWithOne();
 
  private:
   QTemporaryDir dir_;
@@ -203,6 +206,65 @@ void ReplayGuiTest::recordingWithoutALinkKeepsNotes() {
   QCOMPARE(reader.value()->countOf(session::ItemKind::kNote), std::size_t{1});
   QCOMPARE(reader.value()->metadata().at("role"), std::string("ground_station"));
   QVERIFY(reader.value()->metadata().count("gs_version") == 1);
+}
+
+// A session of a PX4 behind MAVLink (synthetic, with_autopilot): the autopilot dock appears
+// with the status of the playback time, the status bar has its headline and the event log
+// marks the vehicle's events; a session without an autopilot shows none of it.
+void ReplayGuiTest::replayShowsTheAutopilotOnlyForAVehicleWithOne() {
+  const QString path = dir_.filePath("autopilot.ppsession");
+  {
+    session::SessionWriterConfig wc;
+    wc.background_flush = false;
+    wc.sync_on_close = false;
+    auto writer = session::SessionWriter::create(path.toStdString(), wc);
+    QVERIFY(writer.ok());
+    session::SyntheticSessionConfig sc;
+    sc.duration_s = 40;
+    sc.with_autopilot = true;
+    QVERIFY(session::writeSyntheticSession(*writer.value(), sc).ok());
+    writer.value()->close();
+  }
+  MainWindow w;
+  w.resize(1600, 1000);
+  w.show();
+  auto* dock = w.findChild<QWidget*>("autopilotDock");
+  auto* label = w.findChild<QLabel*>("autopilotLabel");
+  QVERIFY(dock && label);
+  QVERIFY(w.openSession(session_path_));
+  w.onFrame();
+  QVERIFY(!dock->isVisible());
+  QVERIFY(!label->isVisible());
+
+  QVERIFY(w.openSession(path));
+  auto* slider = w.findChild<QSlider*>("timelineSlider");
+  slider->setValue(20000);  // hovering
+  w.onFrame();
+  QVERIFY(dock->isVisible());
+  QVERIFY(label->isVisible());
+  QVERIFY2(label->text().startsWith("PX4 OFFBOARD ARMED"), qPrintable(label->text()));
+  AutopilotView* view = w.autopilot();
+  QCOMPARE(view->valueLabel("link")->text(), QString("up"));
+  QCOMPARE(view->valueLabel("phase")->text(), QString("engaged"));
+  QCOMPARE(view->valueLabel("landed")->text(), QString("in the air"));
+  QCOMPARE(view->valueLabel("transport")->text(), QString("udp-listen:127.0.0.1:14540"));
+  auto* events = w.findChild<QTableWidget*>("eventLog");
+  int vehicle_rows = 0;
+  for (int r = 0; r < events->rowCount(); ++r)
+    if (events->item(r, 1)->text().startsWith("vehicle ") &&
+        events->item(r, 2)->text().startsWith("vehicle: autopilot: mode OFFBOARD"))
+      ++vehicle_rows;
+  QCOMPARE(vehicle_rows, 1);
+
+  // Back before the hand-over: disarmed, idle.
+  slider->setValue(500);
+  w.onFrame();
+  QCOMPARE(view->valueLabel("armed")->text(), QString("disarmed"));
+  QCOMPARE(view->valueLabel("phase")->text(), QString("idle"));
+  QCOMPARE(view->valueLabel("landed")->text(), QString("on the ground"));
+  w.closeReplay();
+  w.onFrame();
+  QVERIFY(!dock->isVisible());
 }
 
 QTEST_MAIN(ReplayGuiTest)

@@ -1,11 +1,12 @@
 // The GUI's widgets without an agent (offscreen): plot windows and pause, gain editing and
-// presets, confirmations before commands.
+// presets, confirmations before commands, the autopilot panel.
 #include <QDoubleSpinBox>
 #include <QLabel>
 #include <QPushButton>
 #include <QTemporaryDir>
 #include <QtTest>
 
+#include "autopilot_view.hpp"
 #include "commands_panel.hpp"
 #include "gains_panel.hpp"
 #include "pingpose/gs/link_health.hpp"
@@ -35,6 +36,7 @@ class WidgetsTest : public QObject {
   void gainsKeepUnappliedEditsWhenTheAgentChanges();
   void resetFollowsTheFlightState();
   void trajectoryShadesTheVisibleRegion();
+  void autopilotPanelShowsTheStatusAndItsLevels();
 };
 
 void WidgetsTest::plotsFollowTheWindowAndPause() {
@@ -255,6 +257,70 @@ void WidgetsTest::trajectoryShadesTheVisibleRegion() {
     view.refresh(store, true);
     QVERIFY(view.grab().save(shot));
   }
+}
+
+void WidgetsTest::autopilotPanelShowsTheStatusAndItsLevels() {
+  GroundSession session;
+  ui::AutopilotView view;
+  view.resize(330, 260);
+  view.show();
+  view.refresh(session);
+  QVERIFY(!view.panel().present);
+  QVERIFY(view.findChild<QLabel*>("autopilotEmpty")->isVisible());
+  QVERIFY(!view.findChild<QLabel*>("autopilotHeadline")->isVisible());
+
+  protocol::AutopilotStatus a;
+  a.time_us = 1'000'000;
+  a.connected = true;
+  a.armed = true;
+  a.system_status = protocol::AutopilotSystemStatus::kActive;
+  a.landed_state = protocol::LandedState::kInAir;
+  a.custom_mode = 393216;
+  a.battery_voltage_v = 16.2;
+  a.battery_remaining_pct = 87;
+  a.autopilot = "PX4";
+  a.mode = "OFFBOARD";
+  a.phase = "engaged";
+  a.link = "udp-listen:0.0.0.0:14540";
+  session.ingest(sample(60));  // agent time 1.0 s
+  session.ingest(a);
+  view.refresh(session);
+  QVERIFY(view.panel().present);
+  QVERIFY(!view.findChild<QLabel*>("autopilotEmpty")->isVisible());
+  auto* headline = view.findChild<QLabel*>("autopilotHeadline");
+  QCOMPARE(headline->text(), QString("PX4 OFFBOARD ARMED 87 %"));
+  QVERIFY(headline->styleSheet().contains(ui::panelLevelBackground(PanelLevel::kGood)));
+  QCOMPARE(view.valueLabel("link")->text(), QString("up"));
+  QCOMPARE(view.valueLabel("mode")->text(), QString("OFFBOARD (custom_mode 393216)"));
+  QCOMPARE(view.valueLabel("armed")->text(), QString("ARMED"));
+  QCOMPARE(view.valueLabel("battery")->text(), QString("16.20 V, 87 %"));
+  QCOMPARE(view.valueLabel("landed")->text(), QString("in the air"));
+  QCOMPARE(view.valueLabel("phase")->text(), QString("engaged"));
+  QCOMPARE(view.valueLabel("transport")->text(), QString("udp-listen:0.0.0.0:14540"));
+  QVERIFY(view.valueLabel("link")->styleSheet().contains(ui::panelLevelColour(PanelLevel::kGood)));
+
+  // The autopilot's heartbeat stops: the link row and the headline say so, in red.
+  a.time_us = 1'500'000;
+  a.connected = false;
+  session.ingest(a);
+  view.refresh(session);
+  QCOMPARE(headline->text(), QString("AUTOPILOT LOST"));
+  QVERIFY(headline->styleSheet().contains(ui::panelLevelBackground(PanelLevel::kBad)));
+  QVERIFY(view.valueLabel("link")->text().startsWith("LOST"));
+  QVERIFY(view.valueLabel("link")->styleSheet().contains(ui::panelLevelColour(PanelLevel::kBad)));
+  // PINGPOSE_GS_AUTOPILOT_LOST_SCREENSHOT=FILE: the panel of a lost autopilot, to look at.
+  if (const QByteArray shot = qgetenv("PINGPOSE_GS_AUTOPILOT_LOST_SCREENSHOT"); !shot.isEmpty())
+    QVERIFY(view.grab().save(QString::fromUtf8(shot), "PNG"));
+
+  // No status for longer than kAutopilotStaleS while states keep coming: stale, and its age
+  // keeps counting.
+  session.ingest(sample(300));  // 5.0 s
+  view.refresh(session);
+  QCOMPARE(headline->text(), QString("AUTOPILOT STALE"));
+  QCOMPARE(view.valueLabel("link")->text(), QString("no status from the agent for 3.5 s"));
+  session.ingest(sample(360));  // 6.0 s
+  view.refresh(session);
+  QCOMPARE(view.valueLabel("link")->text(), QString("no status from the agent for 4.5 s"));
 }
 
 QTEST_MAIN(WidgetsTest)

@@ -80,18 +80,22 @@ std::string batteryText(const protocol::AutopilotStatus& a) {
 }  // namespace
 
 AutopilotPanel autopilotPanel(const std::optional<protocol::AutopilotStatus>& status,
-                              std::optional<double> age_s, double stale_after_s) {
+                              std::optional<double> age_s, double stale_after_s,
+                              bool agent_link_lost) {
   AutopilotPanel panel;
   if (!status) return panel;
   const protocol::AutopilotStatus& a = *status;
   panel.present = true;
   const bool heard = !a.autopilot.empty();  // a heartbeat has arrived at some time
-  const bool stale = age_s && *age_s > stale_after_s;
+  const bool old = age_s && *age_s > stale_after_s;
+  const bool stale = old || agent_link_lost;
   auto add = [&](const char* key, const char* label, std::string value, PanelLevel level) {
     panel.rows.push_back({key, label, std::move(value), level});
   };
 
-  if (stale) {
+  if (agent_link_lost) {
+    add("link", "Link", "unknown: the link to the agent is lost", PanelLevel::kBad);
+  } else if (old) {
     char buf[96];
     std::snprintf(buf, sizeof buf, "no status from the agent for %.1f s", *age_s);
     add("link", "Link", buf, PanelLevel::kBad);
@@ -127,6 +131,10 @@ AutopilotPanel autopilotPanel(const std::optional<protocol::AutopilotStatus>& st
                                              : PanelLevel::kWarning);
   add("transport", "Transport", a.link.empty() ? std::string("-") : a.link, PanelLevel::kNeutral);
 
+  // Without a current status the other rows are the last known values: not vouched for.
+  if (stale || (heard && !a.connected))
+    for (auto& r : panel.rows)
+      if (r.key != "link") r.level = PanelLevel::kNeutral;
   for (const auto& r : panel.rows) panel.headline_level = std::max(panel.headline_level, r.level);
   if (stale) {
     panel.headline = "AUTOPILOT STALE";

@@ -36,8 +36,11 @@ inline constexpr double kBatteryWarningPct = 30;
 inline constexpr double kBatteryBadPct = 15;
 
 // The panel for the latest status, age_s agent seconds old (GroundSession::autopilotAgeS());
-// older than stale_after_s it is reported stale: the link row says since when.
+// older than stale_after_s it is reported stale, and the link row says since when. With the
+// link to the agent lost (agent_link_lost) nothing new can arrive: stale as well. A stale or
+// lost autopilot's other rows keep their last values, uncoloured (kNeutral).
 AutopilotPanel autopilotPanel(const std::optional<protocol::AutopilotStatus>& status,
-                              std::optional<double> age_s, double stale_after_s);
+                              std::optional<double> age_s, double stale_after_s,
+                              bool agent_link_lost = false);
 
 }  // namespace pingpose::gs
