@@ -183,7 +183,7 @@ const TelemetryOutput& TelemetryBuilder::build(const TickRecord& r) {
                            : Severity::kInfo;
     event(s, "flight state " + toString(t));
   });
-  // The vehicle's own events (the autopilot's status texts, its link), marked as its.
+  // The vehicle's own events (the autopilot's status texts, its link), marked as the vehicle's.
   agent_->forEachVehicleEventSince(&vehicle_events_seen_,
                                    [&](std::uint64_t, const VehicleEvent& e) {
                                      event(severityFromMavlink(e.severity), "vehicle: " + e.text);
