@@ -15,6 +15,8 @@ if(TARGET pingpose_agent)
   pingpose_runnable(agent_bin pingpose-agent)
   target_compile_definitions(test_agent PRIVATE PINGPOSE_AGENT_BIN="${agent_bin}")
   add_dependencies(test_agent pingpose-agent)
+  # The autopilot status and the vehicle's events on the link and in the onboard log.
+  target_sources(test_agent PRIVATE test_autopilot_link.cpp)
   # The README's scripted flight: pingpose-ctl fly against the agent, both as processes.
   if(TARGET pingpose-ctl)
     target_sources(test_agent PRIVATE test_scripted_flight.cpp)
