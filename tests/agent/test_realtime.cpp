@@ -30,6 +30,11 @@ namespace pingpose::agent {
 namespace {
 
 constexpr int kCannotDrop = 77;  // the child could not give up its privileges
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kRealMlock = false;  // ASan intercepts mlockall() as a no-op that succeeds
+#else
+constexpr bool kRealMlock = true;
+#endif
 
 // Gives up what lets root (or a user with raised limits) have real-time scheduling and
 // locked memory: root becomes nobody (its capabilities go with it), both limits become 0.
@@ -142,7 +147,7 @@ TEST(AgentRealtime, UnprivilegedFallsBackWithOneMessagePerSetting) {
   const ChildResult r = runUnprivileged([] {
     RealtimeOptions o;
     o.priority = 50;
-    o.lock_memory = true;
+    o.lock_memory = kRealMlock;
     o.cpus = {1023};  // no such CPU here
     o.prefault_stack_kb = 64;
     RealtimeReport rep;
@@ -151,21 +156,23 @@ TEST(AgentRealtime, UnprivilegedFallsBackWithOneMessagePerSetting) {
     for (const auto& f : rep.failed) std::fprintf(stderr, "%s\n", f.c_str());
     if (rep.fifo || sched_getscheduler(0) != SCHED_OTHER) return 12;
     if (rep.applied != std::vector<std::string>{"stack 64 KiB pre-faulted"}) return 13;
-    return rep.failed.size() == 3 ? 0 : 14;
+    return rep.failed.size() == (kRealMlock ? 3u : 2u) ? 0 : 14;
   });
   if (r.exit_code == kCannotDrop) GTEST_SKIP() << "cannot drop privileges here";
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(countOf(r.err, "\n"), 3) << r.err;
+  EXPECT_EQ(countOf(r.err, "\n"), kRealMlock ? 3 : 2) << r.err;
   EXPECT_NE(r.err.find("agent.realtime.priority: cannot run the loop thread at SCHED_FIFO "
                        "priority 50: Operation not permitted; grant CAP_SYS_NICE or an "
                        "RLIMIT_RTPRIO of at least 50 (now 0;"),
             std::string::npos)
       << r.err;
   EXPECT_NE(r.err.find("continuing with normal scheduling"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("agent.realtime.lock_memory: mlockall(MCL_CURRENT | MCL_FUTURE): "),
-            std::string::npos)
-      << r.err;
-  EXPECT_NE(r.err.find("grant CAP_IPC_LOCK or an RLIMIT_MEMLOCK"), std::string::npos) << r.err;
+  if (kRealMlock) {
+    EXPECT_NE(r.err.find("agent.realtime.lock_memory: mlockall(MCL_CURRENT | MCL_FUTURE): "),
+              std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("grant CAP_IPC_LOCK or an RLIMIT_MEMLOCK"), std::string::npos) << r.err;
+  }
   EXPECT_NE(r.err.find("agent.realtime.cpus: cannot pin the loop thread to CPUs 1023: Invalid "
                        "argument"),
             std::string::npos)

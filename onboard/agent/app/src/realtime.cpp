@@ -32,7 +32,7 @@ std::string cpuListText(const std::vector<int>& cpus) {
   return s;
 }
 
-// The CPUs this process may run on, as "0-3,6".
+// The CPUs the calling thread may run on, as "0-3,6".
 std::string allowedCpusText() {
   cpu_set_t set;
   CPU_ZERO(&set);

@@ -42,7 +42,8 @@ struct RealtimeReport {
 // report->failed; with `required` that line is returned as the error.
 
 // lock_memory, for the whole process. Before the parts are built: locking faults in every
-// mapping (a few hundred ms), and MCL_FUTURE locks what the parts map later.
+// mapping, which takes long enough to delay the first ticks, and MCL_FUTURE locks what the
+// parts map later.
 std::optional<std::string> lockProcessMemory(const RealtimeOptions& options,
                                              RealtimeReport* report);
 // cpus, priority and prefault_stack_kb, for the calling thread: the loop's. Threads it creates
