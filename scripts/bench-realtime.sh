@@ -78,15 +78,18 @@ for c in "${case_list[@]}"; do
         ;;
     esac
     rc=0
+    steal_before="$(awk '/^cpu /{print $9}' /proc/stat)"
     "$agent" "${args[@]}" --report "$report" > "$out/$c-$i.log" 2>&1 || rc=$?
+    # Time the hypervisor ran something else on this VM's CPUs, in USER_HZ ticks (10 ms).
+    steal=$(($(awk '/^cpu /{print $9}' /proc/stat) - steal_before))
     if [ -n "$stress_pid" ]; then
       stop_load
       sleep 5  # the machine is shared: a pause between loads
     fi
     grep -h "agent.realtime" "$out/$c-$i.log" >&2 || true
-    python3 - "$report" "$c" "$i" "$load_before" "$rc" <<'EOF'
+    python3 - "$report" "$c" "$i" "$load_before" "$rc" "$steal" <<'EOF'
 import json, sys
-path, case, run, load, rc = sys.argv[1:]
+path, case, run, load, rc, steal = sys.argv[1:]
 def full_hover(r):  # landed by command after the whole hover (not by a failsafe)
     return all(any(e.endswith("land accepted") for e in f["events"]) for f in r["flights"])
 r = json.load(open(path))
@@ -94,7 +97,8 @@ t = r["timing_us"]
 print(f"  {case} #{run}: latency p99 {t['frame_to_command_latency']['p99']:.0f} us, jitter p99 "
       f"{t['loop_period_jitter']['p99']:.0f} us, worst tick {t['tick_lateness']['max'] / 1000:.1f} ms late, "
       f"{r['ticks_late_over_one_frame']} ticks >= 1 frame late; "
-      f"{'full hover' if full_hover(r) else 'hover CUT SHORT'}; load before {load}; exit {rc}")
+      f"{'full hover' if full_hover(r) else 'hover CUT SHORT'}; load before {load}; "
+      f"steal {int(steal) * 10} ms; exit {rc}")
 EOF
   done
 done
