@@ -157,10 +157,10 @@ bool Agent::tick(bool link_alive, std::optional<std::uint64_t> frame_time_us) {
       pending_colour_.reset();
     }
   }
-  vehicle_->poll(clock_->nowUs());
+  vehicle_->poll(r.time_us);
   if (!camera_->grab(&frame_)) {
     VehicleCommand off;
-    vehicle_->send(off, clock_->nowUs());
+    vehicle_->send(off, r.time_us);
     return false;
   }
   const auto frame_ready = SteadyClock::now();
@@ -214,8 +214,8 @@ bool Agent::tick(bool link_alive, std::optional<std::uint64_t> frame_time_us) {
   input.new_pose = state_.accepted();
   input.exposure_time_us = r.exposure_time_us;
   input.flight = &r.flight;
-  vehicle_->observe(input, clock_->nowUs());
-  vehicle_->send(r.flight.command, clock_->nowUs());
+  vehicle_->observe(input, r.time_us);
+  vehicle_->send(r.flight.command, r.time_us);
   const auto sent = SteadyClock::now();
   r.autopilot = vehicle_->autopilotReport();
   r.control_us = usBetween(control_start, sent);

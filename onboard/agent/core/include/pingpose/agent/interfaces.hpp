@@ -92,6 +92,9 @@ struct AutopilotReport {
   bool operator==(const AutopilotReport&) const = default;
 };
 
+// Every time_us a vehicle link is given is the tick's time (TickRecord::time_us): the agent
+// clock for live cameras, the source's own time for paced ones (the simulator), so a
+// simulated autopilot and its link keep one time base even when the loop runs late.
 class VehicleLink {
  public:
   virtual ~VehicleLink() = default;
