@@ -216,6 +216,30 @@ TEST(MavlinkVehicleLink, ArduPilotGuidedNoGpsHandOver) {
   EXPECT_EQ(rig.link().status().mode, "GUIDED_NOGPS");
 }
 
+TEST(MavlinkVehicleLink, LostCommandsAreSentAgainAndGivenUpOnWithAReason) {
+  Rig rig(mavlinkOverrides("px4"));
+  rig.run(1.0);  // past the start-up SET_MESSAGE_INTERVAL commands
+  // The mode request is lost twice: the third try gets through and the hand-over completes.
+  rig.autopilot().loseNextCommands(2);
+  ASSERT_TRUE(rig.agent().flight().arm().accepted);
+  ASSERT_TRUE(rig.runUntil([&] { return rig.link().status().phase == EngagePhase::kEngaged; }, 6.0))
+      << rig.logText();
+  EXPECT_EQ(rig.link().stats().command_retries, 2u);
+  EXPECT_EQ(rig.link().stats().commands_failed, 0u);
+  ASSERT_TRUE(rig.agent().flight().disarm().accepted);
+  ASSERT_TRUE(rig.runUntil([&] { return !rig.autopilot().armed(); }, 3.0)) << rig.logText();
+  rig.run(0.5);
+
+  // Every try lost (1 + command_retries): the hand-over ends with the reason.
+  rig.autopilot().loseNextCommands(100);
+  ASSERT_TRUE(rig.agent().flight().arm().accepted);
+  ASSERT_TRUE(rig.runUntil([&] { return rig.state() == FlightState::kIdle; }, 8.0))
+      << rig.logText();
+  const std::string why = rig.agent().flight().lastTransitionReason();
+  EXPECT_NE(why.find("no COMMAND_ACK after 4 tries"), std::string::npos) << why;
+  EXPECT_EQ(rig.link().status().phase, EngagePhase::kIdle);
+}
+
 TEST(MavlinkVehicleLink, ArmRefusedByTheAutopilotGivesItsReason) {
   auto o = mavlinkOverrides("px4");
   o.push_back("sim.autopilot.refuse_arm_reason='Preflight Fail: Accel uncalibrated'");

@@ -197,6 +197,10 @@ void SimAutopilot::onCommand(const mavlink::Packet& p, const mavlink::CommandLon
 
 void SimAutopilot::onPacket(const mavlink::Packet& p, double t) {
   if (auto c = mavlink::decode<mavlink::CommandLong>(p)) {
+    if (lose_commands_ > 0) {
+      --lose_commands_;
+      return;
+    }
     if (c->target_system == options_.system_id) onCommand(p, *c, t);
   } else if (auto a = mavlink::decode<mavlink::SetAttitudeTarget>(p)) {
     if (a->target_system != options_.system_id) return;

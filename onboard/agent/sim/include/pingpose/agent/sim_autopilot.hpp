@@ -51,6 +51,8 @@ class SimAutopilot {
   void pilotSelectsMode(std::uint32_t custom_mode);
   void setRefuseArm(std::string reason) { options_.refuse_arm_reason = std::move(reason); }
   void setMuted(bool muted) { muted_ = muted; }
+  // The next n COMMAND_LONGs are lost on the way (neither acted on nor answered).
+  void loseNextCommands(int n) { lose_commands_ = n; }
 
   std::uint32_t customMode() const { return custom_mode_; }
   bool armed() const { return armed_; }
@@ -88,6 +90,7 @@ class SimAutopilot {
   std::uint32_t custom_mode_;
   bool armed_ = false;
   bool muted_ = false;
+  int lose_commands_ = 0;
   // Set-point stream: when it started (without a gap over 0.5 s) and the last one.
   double stream_start_s_ = -1, last_setpoint_s_ = -1;
   std::uint64_t setpoints_in_ = 0, vision_in_ = 0;
