@@ -45,7 +45,7 @@ excluded+='|ClosedLoop\.(ShortPaperHover|PatternLoss|LinkLoss|ManualFlight|Simul
 excluded+='|OnboardLog\.SurvivesKillNineLosingAtMostTheLastSecond'
 excluded+='|ReplayAcrossRestart\.ACapturedArmFromTheLastRunIsRefused'
 excluded+='|mavlink_parser_fuzzer|mavlink_emulator_selftest'
-excluded+='|MavlinkVehicleLink\.(Px4HandOver|ArduPilot|PilotTakeOver|HeartbeatLoss|EmergencyStop|PoseLoss).*'
+excluded+='|MavlinkVehicleLink\.(Px4HandOver|ArduPilot|PilotTakeOver|HeartbeatLoss|EmergencyStop|PoseLoss|LostCommands).*'
 excluded+='|MavlinkVehicleLink\.(SignedLink|GarbageFlood).*'
 excluded+='|(EnvelopeFlight|LinkEndToEnd|LinkSafety|ScriptedFlight|ClosedLoopMavlink|MavlinkEmulator)\..*)$'
 ctest --test-dir "$asan" --output-on-failure -j"$(nproc)" --timeout 900 -E "$excluded"

@@ -295,17 +295,23 @@ TEST(AgentRealtime, OnlyTheLoopThreadGetsThePriority) {
     _exit(127);
   }
   ASSERT_GT(pid, 0);
+  const std::string said = "loop thread: SCHED_FIFO priority 10, OpenCV on this thread only";
+  auto output = [&] {
+    std::ifstream in(out);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
   std::map<int, int> policies;
-  for (int i = 0; i < 100; ++i) {  // until the loop runs, at most 5 s
+  // Until the loop runs and has said so (the line follows the setting; slower under a
+  // sanitizer), at most 10 s.
+  for (int i = 0; i < 200; ++i) {
     policies = threadPolicies(pid);
-    if (policies[pid] == SCHED_FIFO) break;
+    if (policies[pid] == SCHED_FIFO && output().find(said) != std::string::npos) break;
     usleep(50000);
   }
   kill(pid, SIGTERM);
   int status = 0;
   waitpid(pid, &status, 0);
-  std::ifstream in(out);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string text = output();
   EXPECT_EQ(policies[pid], SCHED_FIFO) << text;
   int others = 0;
   for (const auto& [tid, policy] : policies) {
@@ -314,9 +320,7 @@ TEST(AgentRealtime, OnlyTheLoopThreadGetsThePriority) {
     ++others;
   }
   EXPECT_GE(others, 2) << "the link's and the log's threads";
-  EXPECT_NE(text.find("loop thread: SCHED_FIFO priority 10, OpenCV on this thread only"),
-            std::string::npos)
-      << text;
+  EXPECT_NE(text.find(said), std::string::npos) << text;
 }
 
 // A wall clock that wakes when told: tick 5 a frame and a bit late, the others on time.
