@@ -118,10 +118,12 @@ void AutopilotGuiTest::handOverFlightAndLandingWithAPx4() {
   QCOMPARE(value(w, "autopilot"), QString("PX4"));
   QCOMPARE(value(w, "armed"), QString("disarmed"));
   QCOMPARE(value(w, "phase"), QString("idle"));
-  QCOMPARE(value(w, "landed"), QString("on the ground"));
   QVERIFY2(value(w, "transport").startsWith("udp-listen:127.0.0.1:"),
            qPrintable(value(w, "transport")));
-  QVERIFY2(value(w, "battery").endsWith("%"), qPrintable(value(w, "battery")));
+  // From the autopilot's EXTENDED_SYS_STATE and SYS_STATUS, which follow its HEARTBEAT.
+  QTRY_COMPARE_WITH_TIMEOUT(value(w, "landed"), QString("on the ground"), 3000);
+  QTRY_VERIFY2_WITH_TIMEOUT(value(w, "battery").endsWith("%"), qPrintable(value(w, "battery")),
+                            3000);
   QTRY_VERIFY_WITH_TIMEOUT(status_label->isVisible(), 2000);
   QVERIFY2(status_label->text().startsWith("PX4 "), qPrintable(status_label->text()));
 
@@ -138,7 +140,7 @@ void AutopilotGuiTest::handOverFlightAndLandingWithAPx4() {
   QTest::mouseClick(child<QPushButton>(w, "takeOffButton"), Qt::LeftButton);
   QTRY_COMPARE_WITH_TIMEOUT(flightState(w), QString("HOVERING"), 30000);
   QTRY_COMPARE_WITH_TIMEOUT(value(w, "landed"), QString("in the air"), 5000);
-  QCOMPARE(value(w, "system"), QString("active"));
+  QTRY_COMPARE_WITH_TIMEOUT(value(w, "system"), QString("active"), 3000);
 
   const QByteArray shot = qgetenv("PINGPOSE_GS_AUTOPILOT_SCREENSHOT");
   QTest::qWait(shot.isEmpty() ? 2000 : 12000);  // some hover in the plots
