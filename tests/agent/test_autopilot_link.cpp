@@ -136,7 +136,7 @@ class ScriptedAutopilot final : public VehicleLink {
   explicit ScriptedAutopilot(SimWorld* world) : sim_(world) {}
   void send(const VehicleCommand& c, std::uint64_t t) override { sim_.send(c, t); }
   std::string describe() const override { return "scripted autopilot"; }
-  std::optional<AutopilotReport> autopilotReport() const override { return report; }
+  const AutopilotReport* autopilotReport() const override { return &report; }
   AutopilotReport report;
 
  private:

@@ -116,12 +116,12 @@ void Agent::applyVehicleNotices() {
   vehicle_->takeEvents(&vehicle_events_in_);
   for (auto& e : vehicle_events_in_)
     vehicle_events_[vehicle_event_count_++ % kVehicleEventLog] = std::move(e);
-  std::string arm = vehicle_->armRefusal();
-  std::string takeoff = vehicle_->takeoffRefusal();
+  const std::string& arm = vehicle_->armRefusal();
+  const std::string& takeoff = vehicle_->takeoffRefusal();
   if (arm != vehicle_arm_refusal_ || takeoff != vehicle_takeoff_refusal_) {
     vehicle_arm_refusal_ = arm;
     vehicle_takeoff_refusal_ = takeoff;
-    flight_.setVehicleRefusals(std::move(arm), std::move(takeoff));
+    flight_.setVehicleRefusals(arm, takeoff);
   }
 }
 
@@ -217,7 +217,12 @@ bool Agent::tick(bool link_alive, std::optional<std::uint64_t> frame_time_us) {
   vehicle_->observe(input, r.time_us);
   vehicle_->send(r.flight.command, r.time_us);
   const auto sent = SteadyClock::now();
-  r.autopilot = vehicle_->autopilotReport();
+  // Copied only when it changed (its texts rarely do; no allocation per tick).
+  if (const AutopilotReport* a = vehicle_->autopilotReport()) {
+    if (!r.autopilot || !(*r.autopilot == *a)) r.autopilot = *a;
+  } else if (r.autopilot) {
+    r.autopilot.reset();
+  }
   r.control_us = usBetween(control_start, sent);
   r.latency_us = usBetween(frame_ready, sent);
 

@@ -180,6 +180,7 @@ void MavlinkVehicle::poll(std::uint64_t time_us) {
     if (transport_->datagrams()) parser_.discardPending();
   });
   checkLink(time_us);
+  refreshDerived();
 }
 
 void MavlinkVehicle::onPacket(const mavlink::Packet& p, std::uint64_t time_us) {
@@ -522,7 +523,10 @@ void MavlinkVehicle::send(const VehicleCommand& command, std::uint64_t time_us) 
   now_us_ = time_us;
   sendPeriodic(time_us);
   serviceCommands(time_us);
-  if (!status_.ever_connected) return;
+  if (!status_.ever_connected) {
+    refreshDerived();
+    return;
+  }
   advancePhase(command, time_us);
   if (options_.control == MavlinkControl::kPosition && vision_pending_) sendVision();
   vision_pending_ = false;
@@ -541,6 +545,7 @@ void MavlinkVehicle::send(const VehicleCommand& command, std::uint64_t time_us) 
     default:
       break;
   }
+  refreshDerived();
 }
 
 void MavlinkVehicle::sendPeriodic(std::uint64_t time_us) {
@@ -795,7 +800,7 @@ std::optional<Eigen::Vector3d> MavlinkVehicle::accelerationWorld_m_s2() const {
   return Eigen::AngleAxisd(yaw_offset_rad_, Eigen::Vector3d::UnitZ()) * nedToWorld(a_ned);
 }
 
-std::string MavlinkVehicle::armRefusal() const {
+std::string MavlinkVehicle::computeArmRefusal() const {
   if (!status_.ever_connected) return "no heartbeat from an autopilot on " + transport_->describe();
   if (!status_.connected) return "the autopilot link is lost (no heartbeat)";
   if (options_.autopilot != AutopilotKind::kAuto && status_.kind != options_.autopilot)
@@ -809,7 +814,7 @@ std::string MavlinkVehicle::armRefusal() const {
   return {};
 }
 
-std::string MavlinkVehicle::takeoffRefusal() const {
+std::string MavlinkVehicle::computeTakeoffRefusal() const {
   if (!status_.connected) return "the autopilot link is lost (no heartbeat)";
   if (status_.phase != EngagePhase::kEngaged)
     return std::string("waiting for the autopilot (") + toString(status_.phase) + ")";
@@ -824,23 +829,29 @@ std::optional<Eigen::Isometry3d> MavlinkVehicle::reportedPoseNed() const {
   return T;
 }
 
-std::optional<AutopilotReport> MavlinkVehicle::autopilotReport() const {
-  AutopilotReport r;
-  r.connected = status_.connected;
-  if (status_.ever_connected)
-    r.autopilot = status_.kind == AutopilotKind::kPx4         ? "PX4"
-                  : status_.kind == AutopilotKind::kArduPilot ? "ArduPilot"
-                                                              : "unknown";
-  r.mode = status_.ever_connected ? status_.mode : std::string();
-  r.custom_mode = status_.custom_mode;
-  r.armed = status_.armed;
-  r.system_status = status_.system_status;
-  r.landed_state = status_.landed_state;
-  r.battery_v = status_.battery_v;
-  r.battery_remaining_pct = status_.battery_remaining_pct;
-  r.link = transport_->describe();
-  r.phase = toString(status_.phase);
-  return r;
+void MavlinkVehicle::refreshDerived() {
+  // The numbers every time (no allocation); the texts only when what they say changed.
+  report_.connected = status_.connected;
+  report_.custom_mode = status_.custom_mode;
+  report_.armed = status_.armed;
+  report_.system_status = status_.system_status;
+  report_.landed_state = status_.landed_state;
+  report_.battery_v = status_.battery_v;
+  report_.battery_remaining_pct = status_.battery_remaining_pct;
+  const DerivedKey key{status_.ever_connected, status_.connected, status_.kind,
+                       status_.armed,          status_.phase,     status_.custom_mode};
+  if (have_derived_ && key == derived_key_) return;
+  derived_key_ = key;
+  have_derived_ = true;
+  arm_refusal_ = computeArmRefusal();
+  takeoff_refusal_ = computeTakeoffRefusal();
+  report_.autopilot = !status_.ever_connected                     ? ""
+                      : status_.kind == AutopilotKind::kPx4       ? "PX4"
+                      : status_.kind == AutopilotKind::kArduPilot ? "ArduPilot"
+                                                                  : "unknown";
+  report_.mode = status_.ever_connected ? status_.mode : std::string();
+  report_.link = transport_->describe();
+  report_.phase = toString(status_.phase);
 }
 
 std::optional<VehicleNotice> MavlinkVehicle::takeNotice() {

@@ -98,6 +98,10 @@ struct AutopilotReport {
 class VehicleLink {
  public:
   virtual ~VehicleLink() = default;
+  static const std::string& noRefusal() {
+    static const std::string empty;
+    return empty;
+  }
   // Takes in what the vehicle sent since the last call (non-blocking); at the start of each
   // tick, before accelerationWorld_m_s2() and notices are read.
   virtual void poll(std::uint64_t /*time_us*/) {}
@@ -107,14 +111,17 @@ class VehicleLink {
   virtual void send(const VehicleCommand& command, std::uint64_t time_us) = 0;
   // Why arming, or a take-off, is refused now (empty: allowed); the flight manager checks
   // them (setVehicleRefusals).
-  virtual std::string armRefusal() const { return {}; }
-  virtual std::string takeoffRefusal() const { return {}; }
+  // Read every tick: kept by the link, not built per call.
+  virtual const std::string& armRefusal() const { return noRefusal(); }
+  virtual const std::string& takeoffRefusal() const { return noRefusal(); }
   // The oldest notice not yet taken.
   virtual std::optional<VehicleNotice> takeNotice() { return std::nullopt; }
   // Appends the events since the last call.
   virtual void takeEvents(std::vector<VehicleEvent>* /*out*/) {}
   // The autopilot's state, for a vehicle that has one.
-  virtual std::optional<AutopilotReport> autopilotReport() const { return std::nullopt; }
+  // The autopilot's state, for a vehicle that has one (null: none), kept by the link and
+  // read every tick.
+  virtual const AutopilotReport* autopilotReport() const { return nullptr; }
   virtual std::string describe() const = 0;
   // The vehicle's inertial acceleration in the world frame (gravity removed), from its IMU
   // and attitude estimate, if the vehicle reports one (the AscTec low-level board does).

@@ -88,11 +88,11 @@ class MavlinkVehicle final : public VehicleLink {
   void send(const VehicleCommand& command, std::uint64_t time_us) override;
   std::string describe() const override;
   std::optional<Eigen::Vector3d> accelerationWorld_m_s2() const override;
-  std::string armRefusal() const override;
-  std::string takeoffRefusal() const override;
+  const std::string& armRefusal() const override { return arm_refusal_; }
+  const std::string& takeoffRefusal() const override { return takeoff_refusal_; }
   std::optional<VehicleNotice> takeNotice() override;
   void takeEvents(std::vector<VehicleEvent>* out) override;
-  std::optional<AutopilotReport> autopilotReport() const override;
+  const AutopilotReport* autopilotReport() const override { return &report_; }
 
   const AutopilotStatus& status() const { return status_; }
   // The autopilot's own pose estimate (LOCAL_POSITION_NED and ATTITUDE_QUATERNION): body FRD
@@ -116,6 +116,10 @@ class MavlinkVehicle final : public VehicleLink {
   void onHeartbeat(const mavlink::Packet& p, const mavlink::Heartbeat& hb, std::uint64_t time_us);
   void onCommandAck(const mavlink::CommandAck& ack, std::uint64_t time_us);
   void checkLink(std::uint64_t time_us);
+  // The refusals and the report, from status_: after poll() and send().
+  void refreshDerived();
+  std::string computeArmRefusal() const;
+  std::string computeTakeoffRefusal() const;
   void noteSpecificForce(const Eigen::Vector3d& f_frd, std::uint64_t time_us);
   void serviceCommands(std::uint64_t time_us);
   void queueCommand(std::uint16_t command, std::array<float, 7> params, std::string what,
@@ -149,6 +153,19 @@ class MavlinkVehicle final : public VehicleLink {
   std::vector<std::uint8_t> out_;
   AutopilotStatus status_;
   MavlinkLinkStats stats_;
+  // What the refusals' and the report's texts are made of, to rebuild them only on a change.
+  struct DerivedKey {
+    bool ever_connected, connected;
+    AutopilotKind kind;
+    bool armed;
+    EngagePhase phase;
+    std::uint32_t custom_mode;
+    bool operator==(const DerivedKey&) const = default;
+  };
+  DerivedKey derived_key_{};
+  bool have_derived_ = false;
+  std::string arm_refusal_, takeoff_refusal_;
+  AutopilotReport report_;
 
   std::deque<PendingCommand> commands_;
   std::deque<VehicleNotice> notices_;
