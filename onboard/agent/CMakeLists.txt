@@ -25,6 +25,7 @@ target_link_libraries(pingpose_camera
 find_package(Boost REQUIRED)  # Asio (header-only): serial and UDP
 add_library(pingpose_vehicle STATIC
   vehicle/src/autopilot_modes.cpp
+  vehicle/src/mavlink_convert.cpp
   vehicle/src/mavlink_options.cpp
   vehicle/src/mavlink_transport.cpp
   vehicle/src/mavlink_vehicle.cpp

@@ -149,6 +149,13 @@ TEST(NedFrames, HalfTurnAboutXBetweenWorldAndNed) {
   // A positive roll raises the left side: the right wing (+y FRD) goes down (+D).
   const Eigen::Matrix3d Rr = worldBodyToNedFrd(fromRollPitchYaw(0.2, 0, 0));
   EXPECT_GT((Rr * Eigen::Vector3d::UnitY()).z(), 0.1);
+  // A compass frame whose north lies at W yaw 0.3: its north is that direction in W, its
+  // down W's -Z; with north at 0 it is the half turn.
+  const Eigen::Matrix3d Rwn = worldFromNedWithNorthAt(0.3);
+  EXPECT_TRUE(
+      (Rwn * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d(std::cos(0.3), std::sin(0.3), 0)));
+  EXPECT_TRUE((Rwn * Eigen::Vector3d::UnitZ()).isApprox(-Eigen::Vector3d::UnitZ()));
+  EXPECT_TRUE(worldFromNedWithNorthAt(0.0).isApprox(flipYZ()));
   EXPECT_TRUE(nedFrdToWorldBody(worldBodyToNedFrd(fromRollPitchYaw(0.1, -0.2, 2.0)))
                   .isApprox(fromRollPitchYaw(0.1, -0.2, 2.0)));
 }

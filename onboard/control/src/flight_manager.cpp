@@ -130,11 +130,15 @@ CommandResult FlightManager::reset() {
   return accept(transition(FlightState::kIdle, "reset by command", "reset"));
 }
 
+const char* FlightManager::keepReason(const std::string& reason) {
+  std::string& kept = owned_reasons_[transition_count_ % kTransitionLog];  // the next one's slot
+  kept = reason;
+  return kept.c_str();
+}
+
 void FlightManager::vehicleCrashed(const std::string& reason) {
   if (state_ == FlightState::kCrashed) return;
-  std::string& kept = owned_reasons_[transition_count_ % kTransitionLog];  // this one's slot
-  kept = reason;
-  transition(FlightState::kCrashed, kept.c_str());
+  transition(FlightState::kCrashed, keepReason(reason));
   output_.command = VehicleCommand{};
   output_.mode = ControlMode::kMotorsOff;
   output_.state = state_;
@@ -142,9 +146,7 @@ void FlightManager::vehicleCrashed(const std::string& reason) {
 
 void FlightManager::vehicleDisengaged(const std::string& reason) {
   if (state_ == FlightState::kIdle || latched()) return;
-  std::string& kept = owned_reasons_[transition_count_ % kTransitionLog];  // this one's slot
-  kept = reason;
-  transition(FlightState::kIdle, kept.c_str());
+  transition(FlightState::kIdle, keepReason(reason));
   controller_.reset();
   have_control_time_ = false;
   output_.command = VehicleCommand{};
@@ -155,9 +157,7 @@ void FlightManager::vehicleDisengaged(const std::string& reason) {
 void FlightManager::vehicleRequestsLanding(const std::string& reason) {
   const bool holding = state_ == FlightState::kFailsafe && failsafe_ == FailsafeReason::kLinkLoss;
   if (state_ != FlightState::kTakingOff && state_ != FlightState::kHovering && !holding) return;
-  std::string& kept = owned_reasons_[transition_count_ % kTransitionLog];  // this one's slot
-  kept = reason;
-  startLanding(kept.c_str());
+  startLanding(keepReason(reason));
 }
 
 CommandResult FlightManager::takeOff(double height_m) {

@@ -26,6 +26,12 @@ inline Eigen::Matrix3d worldBodyToNedFrd(const Eigen::Matrix3d& R_world_body) {
 inline Eigen::Matrix3d nedFrdToWorldBody(const Eigen::Matrix3d& R_ned_frd) {
   return flipYZ() * R_ned_frd * flipYZ();
 }
+// R_world_ned of a local NED frame whose north lies at W yaw north_yaw_rad (an autopilot's
+// compass frame); north_yaw_rad 0 is the frame above.
+inline Eigen::Matrix3d worldFromNedWithNorthAt(double north_yaw_rad) {
+  return Eigen::AngleAxisd(north_yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix() * flipYZ();
+}
+
 // A yaw about W's +Z (counter-clockwise from above) is the negative NED yaw (about +D).
 inline double worldYawToNed(double yaw_world_rad) {
   return -yaw_world_rad;

@@ -44,9 +44,7 @@ Result<std::unique_ptr<AgentRuntime>> AgentRuntime::create(const AgentConfig& co
       // its north at sim.autopilot.heading_offset_rad in W.
       const Eigen::Vector3d origin = config.sim.start_position_world_m;
       const Eigen::Matrix3d R_world_ned =
-          Eigen::AngleAxisd(config.sim.autopilot.heading_offset_rad, Eigen::Vector3d::UnitZ())
-              .toRotationMatrix() *
-          flipYZ();
+          worldFromNedWithNorthAt(config.sim.autopilot.heading_offset_rad);
       rt->sim_->followPose([mav, origin, R_world_ned]() -> std::optional<Eigen::Isometry3d> {
         const auto T_ned = mav->reportedPoseNed();
         if (!T_ned) return std::nullopt;

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "pingpose/agent/autopilot_modes.hpp"
+#include "pingpose/agent/mavlink_convert.hpp"
 #include "pingpose/common/ned.hpp"
 #include "pingpose/common/transforms.hpp"
 #include "pingpose/mavlink/enums.hpp"
@@ -20,17 +21,6 @@ constexpr double kGuidedTimeout_s = 3.0;     // ArduCopter GUID_TIMEOUT
 constexpr double kVisionFresh_s = 0.5;       // PX4: a position estimate from vision
 constexpr double kDisarmAfterLanding_s = 2;  // PX4 COM_DISARM_LAND
 constexpr double kYawGain_1_s = 2.0;         // attitude target yaw -> yaw rate
-
-std::uint64_t unixUs() {
-  return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
-                                        std::chrono::system_clock::now().time_since_epoch())
-                                        .count());
-}
-
-Eigen::Quaterniond quatOf(const std::array<float, 4>& q) {
-  Eigen::Quaterniond r(q[0], q[1], q[2], q[3]);
-  return r.norm() > 0.5 ? r.normalized() : Eigen::Quaterniond::Identity();
-}
 
 }  // namespace
 
@@ -70,22 +60,16 @@ template <class Msg>
 void SimAutopilot::write(const Msg& m) {
   if (muted_) return;
   out_.clear();
-  encoder_.encode(m, unixUs(), &out_);
+  encoder_.encode(m, unixTimeUs(), &out_);
   transport_->send(out_);
 }
 
 Eigen::Matrix3d SimAutopilot::R_ned_world() const {
-  // Its north is W's +X turned by heading_offset_rad about +Z.
-  return flipYZ() * Eigen::AngleAxisd(-options_.heading_offset_rad, Eigen::Vector3d::UnitZ())
-                        .toRotationMatrix();
+  return worldFromNedWithNorthAt(options_.heading_offset_rad).transpose();
 }
 
 void SimAutopilot::statusText(std::uint8_t severity, const std::string& text) {
-  mavlink::Statustext s;
-  s.severity = severity;
-  s.text.fill('\0');
-  std::copy_n(text.begin(), std::min(text.size(), s.text.size()), s.text.begin());
-  write(s);
+  write(makeStatustext(severity, text));
 }
 
 void SimAutopilot::ack(const mavlink::Packet& p, std::uint16_t command, std::uint8_t result) {
@@ -206,7 +190,7 @@ void SimAutopilot::onPacket(const mavlink::Packet& p, double t) {
     if (a->target_system != options_.system_id) return;
     noteSetpoint(t);
     target_ = Target::kAttitude;
-    q_target_ned_ = quatOf(a->q);
+    q_target_ned_ = quatFromMavlink(a->q);
     yaw_rate_target_ned_ = (a->type_mask & 0x04) ? 0.0 : a->body_yaw_rate;
     thrust_target_ = std::clamp<double>(a->thrust, 0.0, 1.0);
   } else if (auto s = mavlink::decode<mavlink::SetPositionTargetLocalNed>(p)) {
@@ -220,7 +204,8 @@ void SimAutopilot::onPacket(const mavlink::Packet& p, double t) {
     ++vision_in_;
     const Eigen::Matrix3d Rnw = R_ned_world();
     vision_T_world_body_.translation() = Rnw.transpose() * Eigen::Vector3d(o->x, o->y, o->z);
-    vision_T_world_body_.linear() = Rnw.transpose() * quatOf(o->q).toRotationMatrix() * flipYZ();
+    vision_T_world_body_.linear() =
+        Rnw.transpose() * quatFromMavlink(o->q).toRotationMatrix() * flipYZ();
     last_vision_s_ = t;
   } else if (auto ts = mavlink::decode<mavlink::Timesync>(p)) {
     if (ts->tc1 == 0) {
@@ -236,7 +221,7 @@ void SimAutopilot::onPacket(const mavlink::Packet& p, double t) {
 
 void SimAutopilot::pump() {
   const double t = world_->time_s();
-  const std::uint64_t now = unixUs();
+  const std::uint64_t now = unixTimeUs();
   transport_->poll([&](std::span<const std::uint8_t> bytes) {
     parser_.feed(bytes, now, [&](const mavlink::Packet& p) { onPacket(p, t); });
     if (transport_->datagrams()) parser_.discardPending();

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "pingpose/agent/autopilot_modes.hpp"
+#include "pingpose/agent/mavlink_convert.hpp"
 #include "pingpose/common/ned.hpp"
 #include "pingpose/common/transforms.hpp"
 #include "pingpose/mavlink/enums.hpp"
@@ -64,33 +65,9 @@ const char* resultName(std::uint8_t r) {
   }
 }
 
-std::uint64_t systemUnixUs() {
-  return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
-                                        std::chrono::system_clock::now().time_since_epoch())
-                                        .count());
-}
-
 double yawOfNed(const Eigen::Quaterniond& q) {
   const Eigen::Matrix3d R = q.toRotationMatrix();
   return std::atan2(R(1, 0), R(0, 0));
-}
-
-Eigen::Quaterniond quatFromArray(const std::array<float, 4>& q) {
-  Eigen::Quaterniond r(q[0], q[1], q[2], q[3]);
-  if (!(r.norm() > 0.5)) return Eigen::Quaterniond::Identity();
-  return r.normalized();
-}
-
-std::array<float, 4> arrayFromQuat(const Eigen::Quaterniond& q) {
-  return {static_cast<float>(q.w()), static_cast<float>(q.x()), static_cast<float>(q.y()),
-          static_cast<float>(q.z())};
-}
-
-std::string textOf(const mavlink::Statustext& s) {
-  std::string t(s.text.data(), s.text.size());
-  const auto end = t.find('\0');
-  if (end != std::string::npos) t.resize(end);
-  return t;
 }
 
 }  // namespace
@@ -119,7 +96,7 @@ MavlinkVehicle::MavlinkVehicle(const MavlinkOptions& options, double mass_kg,
     : options_(options),
       weight_n_(mass_kg * kGravity),
       transport_(std::move(transport)),
-      unix_time_us_(unix_time_us ? std::move(unix_time_us) : std::function(systemUnixUs)),
+      unix_time_us_(unix_time_us ? std::move(unix_time_us) : std::function(unixTimeUs)),
       encoder_(static_cast<std::uint8_t>(options.system_id),
                static_cast<std::uint8_t>(options.component_id)) {
   if (!options_.signing_key.empty()) {
@@ -194,7 +171,7 @@ void MavlinkVehicle::onPacket(const mavlink::Packet& p, std::uint64_t time_us) {
   if (auto ack = mavlink::decode<mavlink::CommandAck>(p)) {
     onCommandAck(*ack, time_us);
   } else if (auto aq = mavlink::decode<mavlink::AttitudeQuaternion>(p)) {
-    q_ned_frd_ = quatFromArray({aq->q1, aq->q2, aq->q3, aq->q4});
+    q_ned_frd_ = quatFromMavlink({aq->q1, aq->q2, aq->q3, aq->q4});
     have_attitude_ = true;
     have_quaternion_ = true;
   } else if (auto att = mavlink::decode<mavlink::Attitude>(p)) {
@@ -218,7 +195,7 @@ void MavlinkVehicle::onPacket(const mavlink::Packet& p, std::uint64_t time_us) {
       have_position_ = true;
     }
   } else if (auto st = mavlink::decode<mavlink::Statustext>(p)) {
-    const std::string text = textOf(*st);
+    const std::string text = statusText(*st);
     if (st->severity <= MAV_SEVERITY_WARNING) {
       last_warning_ = text;
       last_warning_us_ = time_us;
@@ -706,7 +683,7 @@ void MavlinkVehicle::streamSetpoint(const VehicleCommand& command, std::uint64_t
     sp.target_system = targetSystem();
     sp.target_component = static_cast<std::uint8_t>(options_.target_component);
     sp.type_mask = kAttitudeIgnoreRollPitchRate;
-    sp.q = arrayFromQuat(Eigen::Quaterniond(R_ned_frd));
+    sp.q = quatToMavlink(Eigen::Quaterniond(R_ned_frd));
     sp.body_yaw_rate = static_cast<float>(worldYawToNed(command.yaw_rate_rad_s));
     const double thrust =
         command.motors_on ? options_.hover_thrust * command.thrust_n / weight_n_ : 0.0;
@@ -754,7 +731,7 @@ void MavlinkVehicle::sendVision() {
   o.x = static_cast<float>(p.x());
   o.y = static_cast<float>(p.y());
   o.z = static_cast<float>(p.z());
-  o.q = arrayFromQuat(Eigen::Quaterniond(worldBodyToNedFrd(estimate_.T_world_body.rotation())));
+  o.q = quatToMavlink(Eigen::Quaterniond(worldBodyToNedFrd(estimate_.T_world_body.rotation())));
   // Velocity in the child (body FRD) frame, as ODOMETRY defines it.
   if (estimate_.velocity_world_m_s) {
     const Eigen::Vector3d v_body =

@@ -216,6 +216,9 @@ class FlightManager {
   // Enters next and logs the change, made by command (nullptr: by the flight manager itself);
   // returns reason (for the command's acknowledgement).
   const char* transition(FlightState next, const char* reason, const char* command = nullptr);
+  // A reason made at run time, kept in the slot of the transition about to be logged; for
+  // that transition's reason.
+  const char* keepReason(const std::string& reason);
   // update()'s steps, in this order. Advances the clock to time_s and returns the step to
   // integrate over; none (the tick changes nothing) when time_s is not finite or not after
   // the last tick.
