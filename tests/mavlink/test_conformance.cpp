@@ -13,6 +13,7 @@
 #include <string>
 
 #include "pingpose/mavlink/codec.hpp"
+#include "temp_dir.hpp"
 #include "test_helpers.hpp"
 
 namespace pingpose::mavlink {
@@ -22,36 +23,10 @@ using test::exampleKey;
 using test::filled;
 using test::kTestNowUs;
 
-class TempDir {
- public:
-  TempDir() {
-    std::random_device rd;
-    path_ = std::filesystem::temp_directory_path() /
-            ("pingpose-mavlink-test-" + std::to_string(::getpid()) + "-" + std::to_string(rd()));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  std::filesystem::path path_;
-};
+using test_support::TempDir;
 
 std::string run(const std::string& command, int* status) {
-  std::string out;
-  std::FILE* p = ::popen(command.c_str(), "r");
-  if (!p) {
-    *status = -1;
-    return out;
-  }
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  *status = ::pclose(p);
-  return out;
+  return test_support::runCommand(command, status);
 }
 
 // A message's fields as a JSON object keyed by the MAVLink field names; 64-bit integers as

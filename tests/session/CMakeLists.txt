@@ -7,7 +7,7 @@ target_link_libraries(session_crash_writer PRIVATE pingpose_session)
 
 pingpose_add_test(test_session
   SOURCES test_format.cpp test_reader.cpp test_export.cpp test_kill.cpp test_fields.cpp
-  LIBS pingpose_session pingpose_protocol)
+  LIBS pingpose_session pingpose_protocol pingpose_test_support)
 add_dependencies(test_session session_crash_writer pingpose-export)
 pingpose_runnable(crash_writer_bin session_crash_writer)
 pingpose_runnable(export_bin pingpose-export)

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "pingpose/session/export.hpp"
+#include "temp_dir.hpp"
 #include "test_helpers.hpp"
 
 namespace pingpose::session {
@@ -59,17 +60,7 @@ double number(const std::string& s) {
 }
 
 std::string run(const std::string& command, int* status) {
-  std::string out;
-  std::FILE* p = ::popen(command.c_str(), "r");
-  if (!p) {
-    *status = -1;
-    return out;
-  }
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  *status = ::pclose(p);
-  return out;
+  return test_support::runCommand(command, status);
 }
 
 class ExportTest : public ::testing::TestWithParam<bool> {};

@@ -9,26 +9,13 @@
 #include "pingpose/session/reader.hpp"
 #include "pingpose/session/synthetic.hpp"
 #include "pingpose/session/writer.hpp"
+#include "temp_dir.hpp"
 
 namespace pingpose::session::test {
 
 // A fresh directory under the system temp dir, removed at destruction.
-class TempDir {
- public:
-  TempDir() {
-    std::random_device rd;
-    path_ = std::filesystem::temp_directory_path() /
-            ("pingpose-session-test-" + std::to_string(::getpid()) + "-" + std::to_string(rd()));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  std::filesystem::path path_;
+struct TempDir : test_support::TempDir {
+  TempDir() : test_support::TempDir("session-test") {}
 };
 
 inline SessionWriterConfig testWriterConfig() {

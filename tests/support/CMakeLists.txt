@@ -5,3 +5,7 @@
 # a test that calls them always pulls the replacement in.
 add_library(pingpose_test_alloc STATIC alloc_counter.cpp)
 target_include_directories(pingpose_test_alloc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+# Header-only helpers (temp_dir.hpp): a temporary directory and a command's output.
+add_library(pingpose_test_support INTERFACE)
+target_include_directories(pingpose_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
