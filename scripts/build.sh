@@ -5,7 +5,7 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$here/scripts/install-deps.sh"
 export CCACHE_DIR="${CCACHE_DIR:-$HOME/.cache/pingpose-ccache}"
-export CCACHE_MAXSIZE="${CCACHE_MAXSIZE:-2G}"
+export CCACHE_MAXSIZE="${CCACHE_MAXSIZE:-6G}"
 # Paths relative to the checkout, so a fresh clone in another folder (CI) hits the cache.
 export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$here}"
 build="${PINGPOSE_BUILD_DIR:-$here/build}"

@@ -80,7 +80,7 @@ if [ "$(cat "$stamp" 2>/dev/null)" != "${SYSROOT_PACKAGES[*]}" ]; then
 fi
 
 export CCACHE_DIR="${CCACHE_DIR:-$HOME/.cache/pingpose-ccache}"
-export CCACHE_MAXSIZE="${CCACHE_MAXSIZE:-2G}"
+export CCACHE_MAXSIZE="${CCACHE_MAXSIZE:-6G}"
 export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$here}"
 build="${PINGPOSE_ARM64_BUILD_DIR:-$here/build-arm64}"
 cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
