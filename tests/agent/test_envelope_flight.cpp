@@ -95,16 +95,17 @@ SweepResult sweep(const std::vector<std::string>& overrides) {
 
 TEST(EnvelopeFlight, AcceptedRandomSetpointsRarelyEndInAFailsafe) {
   // With a fixed heading few random set-points are in view from where the last one left the
-  // vehicle (5-13 of 200 over seeds 1-3 and 2026); the mode below flies many more. The goal is
-  // no failsafe at all; measured: 1 in 43 over those seeds (docs/envelope.md), so this bounds it.
+  // vehicle (5-15 of 200 per seed, docs/envelope.md); the mode below flies many more. No
+  // accepted set-point may end in a failsafe.
   const SweepResult r = sweep({});
   EXPECT_GE(r.accepted, 3);
-  EXPECT_LE(r.failed, 1);
+  EXPECT_EQ(r.failed, 0);
 }
 
 TEST(EnvelopeFlight, YawTowardsThePatternAcceptsMoreAndRarelyFailsSafe) {
-  // Worse than the fixed heading: about one failsafe in 100-200 accepted set-points is left
-  // (docs/envelope.md), so this bounds it rather than asserting none.
+  // Worse than the fixed heading: 2 failsafes in 199 accepted set-points over four seeds are
+  // left (docs/envelope.md: the height loop's overshoot after long climbs while turning), so
+  // this bounds it rather than asserting none.
   const SweepResult r = sweep({"flight.yaw_towards_pattern=true"});
   EXPECT_GE(r.accepted, 20);
   EXPECT_LE(r.failed, 1);

@@ -319,10 +319,10 @@ std::vector<std::pair<Eigen::Vector3d, double>> slewTicks(Eigen::Vector3d sp, do
   const double dt = 1.0 / 60, v = 0.5, up = 0.4, down = 0.3, w = 0.8;
   std::vector<std::pair<Eigen::Vector3d, double>> out;
   for (int k = 0; k < 6000; ++k) {
-    Eigen::Vector2d dxy = (target - sp).head<2>();
-    if (dxy.norm() > v * dt) dxy *= v * dt / dxy.norm();
-    sp.head<2>() += dxy;
-    sp.z() += std::clamp(target.z() - sp.z(), -down * dt, up * dt);
+    // Along the straight line; the fraction of the rest that neither xy nor z exceeds.
+    const Eigen::Vector3d rest = target - sp;
+    const double z_rate = rest.z() > 0 ? up : down;
+    sp += rest * std::min({1.0, v * dt / rest.head<2>().norm(), z_rate * dt / std::abs(rest.z())});
     yaw = wrapAngle(yaw + std::clamp(wrapAngle(target_yaw - yaw), -w * dt, w * dt));
     out.emplace_back(sp, yaw);
   }

@@ -134,6 +134,32 @@ TEST(FlightManager, TakeOffRampsTheSetpointAtTheConfiguredRate) {
   EXPECT_DOUBLE_EQ(f.fm.target().position_world_m.z(), 0.8);
 }
 
+// A move that climbs goes on the straight line, its horizontal part at the climb's pace: the
+// vehicle tilts less into it (docs/envelope.md, the 200 random set-points).
+TEST(FlightManager, AClimbingMoveSlewsOnTheStraightLineAndArrivesAtOnce) {
+  Flight f;
+  f.takeOffToHover();
+  const Eigen::Vector3d from = f.fm.setpoint().position_world_m;
+  const Eigen::Vector3d to(from.x() + 0.3, from.y() + 0.1, from.z() + 0.4);
+  ASSERT_TRUE(f.fm.setSetpoint(to.x(), to.y(), to.z(), kPi).accepted);
+  // xy alone would arrive after 0.63 s at 0.5 m/s; the 0.4 m climb takes 1.0 s at 0.4 m/s.
+  const double t_arrive = 0.4 / f.fm.config().takeoff_rate_m_s;
+  double worst_off_line = 0, last_fraction = 0;
+  const Eigen::Vector3d dir = (to - from).normalized();
+  int ticks = 0;
+  while ((f.fm.setpoint().position_world_m - to).norm() > 1e-9 && ticks < 600) {
+    f.tick();
+    ++ticks;
+    const Eigen::Vector3d d = f.fm.setpoint().position_world_m - from;
+    worst_off_line = std::max(worst_off_line, (d - d.dot(dir) * dir).norm());
+    const double fraction = d.norm() / (to - from).norm();
+    EXPECT_GE(fraction, last_fraction);
+    last_fraction = fraction;
+  }
+  EXPECT_LT(worst_off_line, 1e-9);
+  EXPECT_NEAR(ticks * kDt, t_arrive, 1.5 * kDt);
+}
+
 TEST(FlightManager, PoseLossWhileHoveringDescendsLevelAndLandsWithoutCrash) {
   Flight f(11);
   f.takeOffToHover();

@@ -383,28 +383,28 @@ std::string VisibilityEnvelope::suggestPose(const Eigen::Vector3d& p, double yaw
   return "no set-point in view found nearby in yaw, height or distance";
 }
 
-// The flight manager's slew from (from, from_yaw) to (to, to_yaw): piecewise linear in time,
-// with a break where each of xy, z and yaw arrives. Each piece is sampled so that consecutive
-// samples are at most path_step_m apart in position and 1 deg in yaw.
+// The flight manager's slew from (from, from_yaw) to (to, to_yaw): the position moves on the
+// straight line at constant speed and arrives at t_pos, yaw turns at its rate and arrives at
+// t_yaw; piecewise linear in time with a break at each arrival. Each piece is sampled so that
+// consecutive samples are at most path_step_m apart in position and 1 deg in yaw.
 struct VisibilityEnvelope::Slew {
   Slew(const Eigen::Vector3d& from, double from_yaw, const Eigen::Vector3d& to, double to_yaw,
        const SlewRates& rates, double path_step_m)
       : from(from), to(to), from_yaw(from_yaw), rates(rates) {
     dxy = (to - from).head<2>();
     len_xy = dxy.norm();
-    dz = to.z() - from.z();
-    rate_z = dz > 0 ? rates.climb_rate_m_s : rates.descent_rate_m_s;
+    const double dz = to.z() - from.z();
+    const double rate_z = dz > 0 ? rates.climb_rate_m_s : rates.descent_rate_m_s;
     dyaw = wrapAngle(to_yaw - from_yaw);  // the short way, as the flight manager turns
-    t_xy = len_xy / rates.speed_xy_m_s;
-    t_z = std::abs(dz) / rate_z;
+    t_pos = std::max(len_xy / rates.speed_xy_m_s, std::abs(dz) / rate_z);
     t_yaw = std::abs(dyaw) / rates.yaw_rate_rad_s;
-    t_end = std::max({t_xy, t_z, t_yaw});
-    breaks = {0.0, t_xy, t_z, t_yaw};
-    std::sort(breaks.begin(), breaks.end());
-    for (std::size_t j = 0; j < 3; ++j) {
+    t_end = std::max(t_pos, t_yaw);
+    breaks = {0.0, std::min(t_pos, t_yaw), t_end};
+    const double speed = t_pos > 0 ? (to - from).norm() / t_pos : 0.0;
+    for (std::size_t j = 0; j < counts.size(); ++j) {
       const double ta = breaks[j], tb = breaks[j + 1];
       if (!(tb > ta)) continue;
-      const double v = std::hypot(t_xy >= tb ? rates.speed_xy_m_s : 0.0, t_z >= tb ? rate_z : 0.0);
+      const double v = t_pos >= tb ? speed : 0.0;
       const double w = t_yaw >= tb ? rates.yaw_rate_rad_s : 0.0;
       double dt = 1e300;
       if (v > 0) dt = path_step_m / v;
@@ -416,11 +416,7 @@ struct VisibilityEnvelope::Slew {
     }
   }
   void at(double t, Eigen::Vector3d* p, double* yaw) const {
-    if (t >= t_xy)
-      p->head<2>() = to.head<2>();
-    else
-      p->head<2>() = from.head<2>() + dxy * (rates.speed_xy_m_s * t / len_xy);
-    p->z() = t >= t_z ? to.z() : from.z() + std::copysign(rate_z * t, dz);
+    *p = t >= t_pos ? to : Eigen::Vector3d(from + (to - from) * (t / t_pos));
     *yaw = from_yaw + (t >= t_yaw ? dyaw : std::copysign(rates.yaw_rate_rad_s * t, dyaw));
   }
 
@@ -428,9 +424,9 @@ struct VisibilityEnvelope::Slew {
   double from_yaw;
   SlewRates rates;
   Eigen::Vector2d dxy;
-  double len_xy, dz, rate_z, dyaw, t_xy, t_z, t_yaw, t_end;
-  std::array<double, 4> breaks{};
-  std::array<long, 3> counts{};
+  double len_xy, dyaw, t_pos, t_yaw, t_end;
+  std::array<double, 3> breaks{};
+  std::array<long, 2> counts{};
   long total = 0;
 };
 
@@ -452,7 +448,7 @@ bool VisibilityEnvelope::pathFails(const Slew& slew, Sample* fail) const {
     return true;
   };
   if (tiltFails(slew.from, slew.from_yaw)) return true;
-  for (std::size_t j = 0; j < 3; ++j) {
+  for (std::size_t j = 0; j < slew.counts.size(); ++j) {
     const double ta = slew.breaks[j], tb = slew.breaks[j + 1];
     const long n = slew.counts[j];
     for (long i = 1; i <= n; ++i) {
@@ -480,7 +476,7 @@ bool VisibilityEnvelope::pathFails(const Slew& slew, Sample* fail) const {
         *fail = s;
         return true;
       }
-      if (t <= slew.t_xy && tiltFails(s.position_world_m, s.yaw_rad)) return true;
+      if (t <= slew.t_pos && tiltFails(s.position_world_m, s.yaw_rad)) return true;
     }
   }
   return false;

@@ -289,13 +289,16 @@ double FlightManager::verticalSpeedThrust_n(double target_vz, double vz) const {
 
 void FlightManager::slewSetpoint(double dt) {
   Eigen::Vector3d& sp = setpoint_.position_world_m;
-  const Eigen::Vector3d& tg = target_.position_world_m;
-  Eigen::Vector2d dxy = (tg - sp).head<2>();
+  // On the straight line to the target, as fast as the slowest axis's limit allows: a climb
+  // or descent slows the horizontal part of the move to its pace, so the vehicle tilts less.
+  const Eigen::Vector3d d = target_.position_world_m - sp;
+  double step = 1.0;
+  const double len_xy = d.head<2>().norm();
   const double max_xy = config_.setpoint_speed_xy_m_s * dt;
-  if (dxy.norm() > max_xy) dxy *= max_xy / dxy.norm();
-  sp.head<2>() += dxy;
-  const double dz = tg.z() - sp.z();
-  sp.z() += std::clamp(dz, -config_.landing_rate_m_s * dt, config_.takeoff_rate_m_s * dt);
+  if (len_xy > max_xy) step = max_xy / len_xy;
+  const double max_z = (d.z() > 0 ? config_.takeoff_rate_m_s : config_.landing_rate_m_s) * dt;
+  if (std::abs(d.z()) * step > max_z) step = max_z / std::abs(d.z());
+  sp += step * d;
   // Facing the pattern from the hover on: a take-off climbs at the heading it started with.
   if (config_.yaw_towards_pattern && state_ != FlightState::kTakingOff)
     target_.yaw_rad = headingFor(sp, target_.yaw_rad);

@@ -43,9 +43,10 @@ struct EnvelopeConfig {
   std::optional<std::string> validate() const;
 };
 
-// How the flight manager slews its set-point towards a target: xy at speed_xy_m_s on the
-// straight line to the target, z at climb_rate_m_s up or descent_rate_m_s down, yaw at
-// yaw_rate_rad_s the short way round; each independently until it arrives. The defaults are
+// How the flight manager slews its set-point towards a target: the position on the straight
+// line to the target at the highest speed whose horizontal part is at most speed_xy_m_s and
+// whose vertical part is at most climb_rate_m_s up or descent_rate_m_s down; yaw at
+// yaw_rate_rad_s the short way round, independently. The defaults are
 // FlightManagerConfig's (setpoint_speed_xy_m_s, takeoff_rate_m_s, landing_rate_m_s,
 // setpoint_yaw_rate_rad_s).
 struct SlewRates {
