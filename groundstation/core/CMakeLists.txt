@@ -4,9 +4,13 @@ add_library(pingpose_gs_core STATIC
   src/autopilot_panel.cpp
   src/command_tracker.cpp
   src/config_sync.cpp
+  src/event_fold.cpp
   src/gains.cpp
   src/link_client.cpp
   src/link_health.cpp
+  src/log_catalog.cpp
+  src/plot_fields.cpp
+  src/plot_layout.cpp
   src/recording.cpp
   src/replay_source.cpp
   src/reprojection.cpp

@@ -92,6 +92,7 @@ void GroundSession::ingest(const TelemetryItem& item) {
           ++events_version_;
         } else if constexpr (std::is_same_v<T, protocol::AutopilotStatus>) {
           autopilot_ = v;
+          store_.setAutopilot(v);
           ++autopilot_version_;
         } else if constexpr (std::is_same_v<T, protocol::Thumbnail>) {
           thumbnail_ = v;
@@ -101,6 +102,11 @@ void GroundSession::ingest(const TelemetryItem& item) {
           ++config_version_;
         } else if constexpr (std::is_same_v<T, CommandUpdate>) {
           commands_.apply(v);
+          if (v.phase == CommandUpdate::Phase::kSent) {
+            command_marks_.push_back(
+                {store_.empty() ? 0.0 : store_.lastTime(), v.ticket, v.description});
+            if (command_marks_.size() > config_.max_events) command_marks_.pop_front();
+          }
           if (v.phase == CommandUpdate::Phase::kAck &&
               v.ack.status == protocol::AckStatus::kRejected) {
             const CommandRecord* r = commands_.find(v.ticket);

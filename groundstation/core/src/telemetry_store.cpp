@@ -1,5 +1,7 @@
 #include "pingpose/gs/telemetry_store.hpp"
 
+#include "pingpose/common/transforms.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -51,7 +53,36 @@ const char* const kSeriesNames[kSeriesCount] = {"x",
                                                 "truth_yaw",
                                                 "flight_state",
                                                 "pose_valid",
-                                                "total_time_us"};
+                                                "total_time_us",
+                                                "markers_valid",
+                                                "marker_L_u",
+                                                "marker_L_v",
+                                                "marker_M_u",
+                                                "marker_M_v",
+                                                "marker_R_u",
+                                                "marker_R_v",
+                                                "marker_S_u",
+                                                "marker_S_v",
+                                                "detect_us",
+                                                "pose_us",
+                                                "control_us",
+                                                "motors_on",
+                                                "yaw_unwrapped",
+                                                "setpoint_yaw_unwrapped",
+                                                "truth_yaw_unwrapped",
+                                                "yaw_error",
+                                                "error_x",
+                                                "error_y",
+                                                "error_z",
+                                                "error_norm",
+                                                "range_xy",
+                                                "autopilot_connected",
+                                                "autopilot_armed",
+                                                "autopilot_system_status",
+                                                "autopilot_landed_state",
+                                                "autopilot_custom_mode",
+                                                "autopilot_battery_v",
+                                                "autopilot_battery_pct"};
 
 }  // namespace
 
@@ -74,7 +105,13 @@ void TelemetryStore::clear() {
   size_ = 0;
   latest_.reset();
   has_truth_ = false;
+  autopilot_.reset();
+  yaw_unwrapped_ = yaw_last_ = std::numeric_limits<double>::quiet_NaN();
   ++version_;
+}
+
+void TelemetryStore::setAutopilot(const std::optional<protocol::AutopilotStatus>& status) {
+  autopilot_ = status;
 }
 
 void TelemetryStore::add(const protocol::StateMessage& state) {
@@ -127,10 +164,63 @@ void TelemetryStore::add(const protocol::StateMessage& state) {
   set(Series::kFlightState, static_cast<double>(state.flight_state));
   set(Series::kPoseValid, state.pose_valid ? 1.0 : 0.0);
   set(Series::kTotalTimeUs, state.timing.total_us);
+  set(Series::kMarkersValid, state.markers_valid ? 1.0 : 0.0);
+  for (int m = 0; m < 4; ++m)
+    for (int c = 0; c < 2; ++c)
+      set(markerSeries(m, c), state.markers_valid ? state.markers_px[m][c] : kNan);
+  set(Series::kDetectUs, state.timing.detect_us);
+  set(Series::kPoseUs, state.timing.pose_us);
+  set(Series::kControlUs, state.timing.control_us);
+  set(Series::kMotorsOn, state.command.motors_on ? 1.0 : 0.0);
+
+  // Yaw unwrapped: each step is the wrapped difference to the previous valid yaw, so a
+  // heading around +-pi is a line, not a band. The set-point and truth go on the branch
+  // nearest the estimate, so errors read as they are.
+  if (state.pose_valid) {
+    yaw_unwrapped_ = std::isnan(yaw_unwrapped_)
+                         ? state.rpy_rad[2]
+                         : yaw_unwrapped_ + wrapAngle(state.rpy_rad[2] - yaw_last_);
+    yaw_last_ = state.rpy_rad[2];
+  }
+  const double reference = std::isnan(yaw_unwrapped_) ? state.setpoint_yaw_rad : yaw_unwrapped_;
+  const double reference_wrapped = std::isnan(yaw_last_) ? state.setpoint_yaw_rad : yaw_last_;
+  set(Series::kYawUnwrapped, state.pose_valid ? yaw_unwrapped_ : kNan);
+  set(Series::kSetpointYawUnwrapped,
+      reference + wrapAngle(state.setpoint_yaw_rad - reference_wrapped));
+  set(Series::kTruthYawUnwrapped,
+      state.truth ? reference + wrapAngle(state.truth->rpy_rad[2] - reference_wrapped) : kNan);
+  set(Series::kYawError, wrapAngle(state.setpoint_yaw_rad - state.rpy_rad[2]));
+  const double ex = state.setpoint_position_m[0] - state.position_m[0];
+  const double ey = state.setpoint_position_m[1] - state.position_m[1];
+  const double ez = state.setpoint_position_m[2] - state.position_m[2];
+  set(Series::kErrorX, ex);
+  set(Series::kErrorY, ey);
+  set(Series::kErrorZ, ez);
+  set(Series::kErrorNorm, std::sqrt(ex * ex + ey * ey + ez * ez));
+  set(Series::kRangeXy, std::hypot(state.position_m[0], state.position_m[1]));
+
+  if (autopilot_) {
+    const protocol::AutopilotStatus& a = *autopilot_;
+    set(Series::kApConnected, a.connected ? 1.0 : 0.0);
+    set(Series::kApArmed, a.armed ? 1.0 : 0.0);
+    set(Series::kApSystemStatus, static_cast<double>(a.system_status));
+    set(Series::kApLandedState, static_cast<double>(a.landed_state));
+    set(Series::kApCustomMode, static_cast<double>(a.custom_mode));
+    set(Series::kApBatteryV, a.battery_voltage_v);
+    set(Series::kApBatteryPct, a.battery_remaining_pct);
+  } else {
+    for (Series s :
+         {Series::kApConnected, Series::kApArmed, Series::kApSystemStatus, Series::kApLandedState,
+          Series::kApCustomMode, Series::kApBatteryV, Series::kApBatteryPct})
+      row[static_cast<int>(s)] = kNan;
+  }
+
   // An invalid pose carries no position: show a gap, not a jump to the last value.
   if (!state.pose_valid) {
-    for (Series s : {Series::kX, Series::kY, Series::kZ, Series::kRoll, Series::kPitch,
-                     Series::kYaw, Series::kVx, Series::kVy, Series::kVz})
+    for (Series s :
+         {Series::kX, Series::kY, Series::kZ, Series::kRoll, Series::kPitch, Series::kYaw,
+          Series::kVx, Series::kVy, Series::kVz, Series::kYawError, Series::kErrorX,
+          Series::kErrorY, Series::kErrorZ, Series::kErrorNorm, Series::kRangeXy})
       row[static_cast<int>(s)] = kNan;
   }
 

@@ -1,6 +1,8 @@
 #include "pingpose/session/format.hpp"
 
 #include <array>
+#include <cstdlib>
+#include <filesystem>
 
 namespace pingpose::session {
 
@@ -60,6 +62,15 @@ const char* toString(RecordType type) {
       return "note";
   }
   return "unknown";
+}
+
+std::string defaultOnboardLogFolder() {
+  std::filesystem::path base(".");
+  if (const char* x = std::getenv("XDG_STATE_HOME"); x && *x)
+    base = x;
+  else if (const char* h = std::getenv("HOME"); h && *h)
+    base = std::filesystem::path(h) / ".local" / "state";
+  return (base / "pingpose" / "logs").string();
 }
 
 }  // namespace pingpose::session

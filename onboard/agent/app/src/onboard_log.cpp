@@ -6,6 +6,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "pingpose/session/format.hpp"
+
 namespace pingpose::agent {
 
 namespace {
@@ -18,17 +20,14 @@ std::string readFile(const std::string& path) {
 }  // namespace
 
 std::string defaultLogPath() {
-  std::filesystem::path base(".");
-  if (const char* x = std::getenv("XDG_STATE_HOME"); x && *x)
-    base = x;
-  else if (const char* h = std::getenv("HOME"); h && *h)
-    base = std::filesystem::path(h) / ".local" / "state";
   char stamp[32];
   const std::time_t now = std::time(nullptr);
   std::tm tm{};
   gmtime_r(&now, &tm);
   std::strftime(stamp, sizeof stamp, "%Y%m%dT%H%M%SZ", &tm);
-  return (base / "pingpose" / "logs" / (std::string("agent-") + stamp + ".ppsession")).string();
+  return (std::filesystem::path(session::defaultOnboardLogFolder()) /
+          (std::string("agent-") + stamp + ".ppsession"))
+      .string();
 }
 
 Result<std::unique_ptr<OnboardLog>> OnboardLog::create(const std::string& path,

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <deque>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "pingpose/gs/command_tracker.hpp"
@@ -29,6 +30,14 @@ struct LoggedEvent {
   bool vehicle = false;
 };
 
+// A command this ground station sent, at the agent time of the newest state then: the plots
+// mark it on their time axis.
+struct CommandMark {
+  double agent_time_s = 0;
+  std::uint64_t ticket = 0;
+  std::string text;  // the command's description, e.g. "take_off 0.80 m"
+};
+
 // How long after its latest status the autopilot panel calls it stale (agent time, by the
 // state messages that keep coming): the agent sends one at least every second.
 inline constexpr double kAutopilotStaleS = 3.0;
@@ -49,6 +58,8 @@ class GroundSession {
   const LinkStatus& link() const { return link_; }
   const std::deque<LoggedEvent>& events() const { return events_; }
   std::uint64_t eventsVersion() const { return events_version_; }
+  // Newest last; at most max_events.
+  const std::deque<CommandMark>& commandMarks() const { return command_marks_; }
   const std::optional<protocol::Thumbnail>& thumbnail() const { return thumbnail_; }
   std::uint64_t thumbnailVersion() const { return thumbnail_version_; }
   const std::optional<protocol::ConfigText>& config() const { return config_text_; }
@@ -75,6 +86,7 @@ class GroundSession {
   LinkStatus link_;
   std::deque<LoggedEvent> events_;
   std::uint64_t events_version_ = 0;
+  std::deque<CommandMark> command_marks_;
   std::optional<protocol::Thumbnail> thumbnail_;
   std::uint64_t thumbnail_version_ = 0;
   std::optional<protocol::ConfigText> config_text_;

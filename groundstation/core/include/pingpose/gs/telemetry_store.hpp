@@ -5,6 +5,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -37,10 +38,33 @@ enum class Series : int {
   kTruthZ,  // simulator truth, m (NaN when absent)
   kTruthRoll,
   kTruthPitch,
-  kTruthYaw,     // rad (NaN when absent)
-  kFlightState,  // protocol::FlightState as a number
-  kPoseValid,    // 0 / 1
-  kTotalTimeUs,  // agent's per-frame processing time
+  kTruthYaw,      // rad (NaN when absent)
+  kFlightState,   // protocol::FlightState as a number
+  kPoseValid,     // 0 / 1
+  kTotalTimeUs,   // agent's per-frame processing time
+  kMarkersValid,  // 0 / 1
+  kMarkerFirst,   // 8 series: markers L, M, R, S x (u, v), px (NaN without markers)
+  kDetectUs = kMarkerFirst + 8,
+  kPoseUs,
+  kControlUs,  // per-stage processing time, us
+  kMotorsOn,   // 0 / 1
+  // Derived at add(), for plots (docs/groundstation.md, "Plot workspace"):
+  kYawUnwrapped,          // rad, continuous across +-pi (no band at yaw 180 deg)
+  kSetpointYawUnwrapped,  // rad, on the branch nearest kYawUnwrapped
+  kTruthYawUnwrapped,     // rad, on the branch nearest kYawUnwrapped
+  kYawError,              // setpoint - yaw wrapped to (-pi, pi], rad
+  kErrorX,
+  kErrorY,
+  kErrorZ,       // setpoint - position, m
+  kErrorNorm,    // |setpoint - position|, m
+  kRangeXy,      // horizontal distance from W's origin (below the pattern), m
+  kApConnected,  // the vehicle's autopilot, held from its latest status (NaN without one):
+  kApArmed,      // 0 / 1
+  kApSystemStatus,
+  kApLandedState,  // MAVLink's numbers
+  kApCustomMode,
+  kApBatteryV,
+  kApBatteryPct,
   kCount
 };
 inline constexpr int kSeriesCount = static_cast<int>(Series::kCount);
@@ -50,6 +74,10 @@ inline Series pidSeries(protocol::Axis axis, int term) {
                              term);
 }
 const char* seriesName(Series series);
+// Marker m (0 L, 1 M, 2 R, 3 S), pixel coordinate c (0 u, 1 v).
+inline Series markerSeries(int marker, int coordinate) {
+  return static_cast<Series>(static_cast<int>(Series::kMarkerFirst) + 2 * marker + coordinate);
+}
 
 struct TelemetryStoreConfig {
   // Samples kept per series; the default holds 4 hours of 60 Hz telemetry (about 160 MB
@@ -66,6 +94,8 @@ class TelemetryStore {
   // restarted (its clock starts at 0): the store is cleared first and restarts() counts it.
   void add(const protocol::StateMessage& state);
   void clear();
+  // The autopilot status the following states carry in the kAp* series (none: NaN).
+  void setAutopilot(const std::optional<protocol::AutopilotStatus>& status);
 
   std::size_t size() const { return size_; }
   std::size_t capacity() const { return config_.capacity; }
@@ -105,6 +135,9 @@ class TelemetryStore {
   std::size_t size_ = 0;
   std::optional<protocol::StateMessage> latest_;
   bool has_truth_ = false;
+  std::optional<protocol::AutopilotStatus> autopilot_;
+  double yaw_unwrapped_ = std::numeric_limits<double>::quiet_NaN();  // of the latest state
+  double yaw_last_ = std::numeric_limits<double>::quiet_NaN();       // its wrapped value
   std::uint64_t restarts_ = 0;
   std::uint64_t version_ = 0;
 };

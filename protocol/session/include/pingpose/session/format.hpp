@@ -56,4 +56,9 @@ struct FileHeader {
   std::string writer_version;        // e.g. "0.1.0" (<= 255 bytes)
 };
 
+// Where the agent writes its onboard logs by default and the ground station's log browser
+// looks for them: $XDG_STATE_HOME/pingpose/logs, else ~/.local/state/pingpose/logs, else
+// ./pingpose/logs.
+std::string defaultOnboardLogFolder();
+
 }  // namespace pingpose::session
