@@ -6,7 +6,10 @@ add_library(pingpose_gs_gui STATIC
   commands_panel.cpp
   export_runner.cpp
   gains_panel.cpp
+  log_browser.cpp
   main_window.cpp
+  plot_style.cpp
+  plot_workspace.cpp
   plots_view.cpp
   stats_panel.cpp
   trajectory_view.cpp

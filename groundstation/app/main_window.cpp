@@ -22,6 +22,7 @@
 #include <QSplitter>
 #include <QStatusBar>
 #include <QStyle>
+#include <QTabWidget>
 #include <QTableWidget>
 #include <QTimer>
 #include <QToolBar>
@@ -30,12 +31,16 @@
 #include "autopilot_view.hpp"
 #include "camera_view.hpp"
 #include "gains_panel.hpp"
+#include "log_browser.hpp"
 #include "pingpose/common/transforms.hpp"
 #include "pingpose/gs/address.hpp"
 #include "pingpose/gs/gains.hpp"
 #include "pingpose/gs/link_health.hpp"
+#include "pingpose/gs/plot_layout.hpp"
 #include "pingpose/gs/recording.hpp"
 #include "pingpose/protocol/auth.hpp"
+#include "pingpose/session/format.hpp"
+#include "plot_workspace.hpp"
 #include "plots_view.hpp"
 #include "stats_panel.hpp"
 #include "trajectory_view.hpp"
@@ -214,7 +219,23 @@ void MainWindow::buildUi() {
   auto* splitter = new QSplitter(Qt::Horizontal);
   plots_ = new PlotsView;
   plots_->setObjectName("plotsView");
-  splitter->addWidget(plots_);
+  views_ = new QTabWidget;
+  views_->setObjectName("viewTabs");
+  views_->addTab(plots_, tr("Plots"));
+  workspace_ = new PlotWorkspace;
+  workspace_->setObjectName("plotWorkspace");
+  views_->addTab(workspace_, tr("Workspace"));
+  splitter->addWidget(views_);
+  // The workspace's layout of the last run is restored (QSettings, workspace/layout).
+  if (auto l = parsePlotLayout(QSettings().value("workspace/layout").toString().toStdString(),
+                               "settings workspace/layout");
+      l && QSettings().contains("workspace/layout"))
+    workspace_->setPlotLayout(l.value());
+  connect(workspace_, &PlotWorkspace::layoutChanged, this, [this] {
+    QSettings().setValue("workspace/layout",
+                         QString::fromStdString(serializePlotLayout(workspace_->plotLayout())));
+  });
+  connect(views_, &QTabWidget::currentChanged, this, [this](int) { force_redraw_ = true; });
   auto* right = new QSplitter(Qt::Vertical);
   camera_ = new CameraView;
   camera_->setObjectName("cameraView");
@@ -275,6 +296,11 @@ void MainWindow::buildUi() {
   events_->verticalHeader()->setDefaultSectionSize(22);
   events_->setWordWrap(false);
   events_->setTextElideMode(Qt::ElideRight);
+  events_->setToolTip(
+      tr("Repeats fold into one row with a count; in replay a double click "
+         "seeks to the event"));
+  connect(events_, &QTableWidget::cellDoubleClicked, this,
+          [this](int row, int) { seekToEventRow(row); });
   auto* events_dock = new QDockWidget(tr("Events"), this);
   events_dock->setObjectName("eventsDock");
   events_dock->setWidget(events_);
@@ -445,6 +471,7 @@ void MainWindow::onFrame() {
   const TelemetryStore& store = session_->store();
   const bool force = std::exchange(force_redraw_, false);
   plots_->refresh(store, force);
+  if (views_->currentWidget() == workspace_) workspace_->refresh(*session_, force);
   if (force || frames_ % 2 == 0) trajectory_->refresh(store, force);
   if (force || frames_ % 15 == 0) stats_->refresh(store);
   commands_->refresh(*session_);
@@ -549,23 +576,32 @@ void MainWindow::updateEvents() {
   const auto& events = session_->events();
   const std::size_t n = std::min<std::size_t>(events.size(), fresh);
   for (std::size_t i = events.size() - n; i < events.size(); ++i) {
-    const LoggedEvent& e = events[i];
-    const int row = events_->rowCount();
-    events_->insertRow(row);
-    auto* t =
-        new QTableWidgetItem(QString::number(static_cast<double>(e.event.time_us) * 1e-6, 'f', 2));
-    const char* severity = protocol::toString(e.event.severity);
-    auto* s = new QTableWidgetItem(e.local     ? QString("gs %1").arg(severity)
-                                   : e.vehicle ? QString("vehicle %1").arg(severity)
-                                               : QString(severity));
-    auto* x = new QTableWidgetItem(QString::fromStdString(e.event.text));
-    x->setToolTip(x->text());
-    for (auto* item : {t, s, x}) item->setForeground(severityColour(e.event.severity));
-    events_->setItem(row, 0, t);
-    events_->setItem(row, 1, s);
-    events_->setItem(row, 2, x);
+    const EventFolder::Change c = event_folder_.add(events[i]);
+    if (c.dropped_front) events_->removeRow(0);
+    const EventRow& r = event_folder_.rows()[c.row];
+    const int row = static_cast<int>(c.row);
+    if (c.added) {
+      const LoggedEvent& e = r.first;
+      events_->insertRow(row);
+      auto* t = new QTableWidgetItem(
+          QString::number(static_cast<double>(e.event.time_us) * 1e-6, 'f', 2));
+      const char* severity = protocol::toString(e.event.severity);
+      auto* s = new QTableWidgetItem(e.local     ? QString("gs %1").arg(severity)
+                                     : e.vehicle ? QString("vehicle %1").arg(severity)
+                                                 : QString(severity));
+      auto* x = new QTableWidgetItem(QString::fromStdString(e.event.text));
+      x->setToolTip(x->text());
+      for (auto* item : {t, s, x}) item->setForeground(severityColour(e.event.severity));
+      events_->setItem(row, 0, t);
+      events_->setItem(row, 1, s);
+      events_->setItem(row, 2, x);
+    } else if (QTableWidgetItem* x = events_->item(row, 2)) {
+      x->setText(QString("%1   x%2, last at %3 s")
+                     .arg(QString::fromStdString(r.first.event.text))
+                     .arg(r.count)
+                     .arg(static_cast<double>(r.last_time_us) * 1e-6, 0, 'f', 2));
+    }
   }
-  while (events_->rowCount() > 2000) events_->removeRow(0);
   events_->scrollToBottom();
 }
 
@@ -678,6 +714,16 @@ void MainWindow::buildMenus() {
     QSettings().setValue("session/folder", QFileInfo(f).absolutePath());
     openSession(f);
   });
+  auto* browse_logs = file->addAction(tr("&Browse logs..."));
+  browse_logs->setObjectName("browseLogsAction");
+  browse_logs->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_L));
+  browse_logs->setToolTip(tr("Sessions and onboard logs: open one, compare two"));
+  connect(browse_logs, &QAction::triggered, this, [this] {
+    LogBrowser* b = logBrowser();
+    b->rescan();
+    b->show();
+    b->raise();
+  });
   auto* close = file->addAction(tr("&Close replay"));
   close->setObjectName("closeReplayAction");
   connect(close, &QAction::triggered, this, &MainWindow::closeReplay);
@@ -778,14 +824,80 @@ void MainWindow::updateReplayBar() {
   const QSignalBlocker block(timeline_);
   timeline_->setValue(static_cast<int>((replay_->timeUs() - replay_->startUs()) / 1000));
   play_button_->setText(replay_->playing() ? tr("Pause") : tr("Play"));
-  replay_time_label_->setText(QString("%1 / %2").arg(
+  // Agent time first: the plots' time axis (one axis for the timeline and the plots).
+  const auto agent_s =
+      agent_timeline_ ? agent_timeline_->agentSecondsAt(replay_->timeUs()) : std::nullopt;
+  const QString session_text = QString("%1 / %2").arg(
       formatSeconds(static_cast<double>(replay_->timeUs() - replay_->startUs()) * 1e-6),
-      formatSeconds(static_cast<double>(replay_->endUs() - replay_->startUs()) * 1e-6)));
+      formatSeconds(static_cast<double>(replay_->endUs() - replay_->startUs()) * 1e-6));
+  replay_time_label_->setText(
+      agent_s ? tr("t = %1 s   (%2)").arg(*agent_s, 0, 'f', 1).arg(session_text) : session_text);
+  replay_time_label_->setToolTip(
+      tr("agent time of the playback position (the plots' axis), then the position in the "
+         "recording / its length"));
+}
+
+bool MainWindow::seekToEventRow(int row) {
+  if (!replay_ || !agent_timeline_ || row < 0 ||
+      row >= static_cast<int>(event_folder_.rows().size()))
+    return false;
+  const double t_s =
+      static_cast<double>(event_folder_.rows()[static_cast<std::size_t>(row)].first.event.time_us) *
+      1e-6;
+  const auto at = agent_timeline_->sessionUsAt(t_s, replay_->timeUs());
+  if (!at) return false;
+  replay_->seek(*at);
+  workspace_->setCursorTime(t_s);
+  force_redraw_ = true;
+  onFrame();
+  return true;
+}
+
+LogBrowser* MainWindow::logBrowser() {
+  if (!log_browser_) {
+    log_browser_ = new LogBrowser(this);
+    log_browser_->setFolders(sessionFolder(),
+                             QSettings()
+                                 .value("logs/onboard_folder",
+                                        QString::fromStdString(session::defaultOnboardLogFolder()))
+                                 .toString());
+    connect(log_browser_, &LogBrowser::openRequested, this,
+            [this](const QString& path) { openSession(path); });
+    connect(log_browser_, &LogBrowser::compareRequested, this,
+            [this](const QString& base, const QString& overlay) {
+              if (!base.isEmpty() && !openSession(base)) return;
+              compareWith(overlay);
+            });
+    connect(log_browser_, &QDialog::finished, this,
+            [this] { QSettings().setValue("logs/onboard_folder", log_browser_->onboardFolder()); });
+  }
+  return log_browser_;
+}
+
+bool MainWindow::compareWith(const QString& path) {
+  auto run = loadOverlay(path.toStdString());
+  if (!run) {
+    statusBar()->showMessage(tr("cannot compare: %1").arg(QString::fromStdString(run.error())),
+                             15000);
+    return false;
+  }
+  workspace_->setOverlay(run.value());
+  showWorkspace();
+  statusBar()->showMessage(tr("overlaying %1 (faint traces), aligned at the first take-off")
+                               .arg(QFileInfo(path).fileName()),
+                           10000);
+  return true;
+}
+
+void MainWindow::showWorkspace() {
+  views_->setCurrentWidget(workspace_);
+  force_redraw_ = true;
 }
 
 void MainWindow::resetView() {
   session_ = std::make_unique<GroundSession>();
   events_->setRowCount(0);
+  event_folder_.clear();
   events_seen_ = 0;
   thumbnail_drawn_ = 0;
   config_seen_ = 0;
@@ -861,6 +973,7 @@ bool MainWindow::openSession(const QString& path) {
   stopRecording();
   if (link_) disconnectFromAgent();
   replay_ = std::make_unique<ReplaySource>(reader.value());
+  agent_timeline_ = std::make_unique<AgentTimeline>(*reader.value());
   replay_->setSpeed(speed_combo_->currentData().toDouble());
   if (!replay_clock_) replay_clock_ = std::make_unique<QElapsedTimer>();
   replay_clock_->start();
@@ -894,6 +1007,7 @@ bool MainWindow::openSession(const QString& path) {
 void MainWindow::closeReplay() {
   if (!replay_) return;
   replay_.reset();
+  agent_timeline_.reset();
   replay_bar_->hide();
   commands_->setEnabled(true);
   gains_->setEnabled(true);

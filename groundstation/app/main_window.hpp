@@ -9,7 +9,9 @@
 #include "commands_panel.hpp"
 #include "export_runner.hpp"
 #include "pingpose/gs/config_sync.hpp"
+#include "pingpose/gs/event_fold.hpp"
 #include "pingpose/gs/link_client.hpp"
+#include "pingpose/gs/log_catalog.hpp"
 #include "pingpose/gs/replay_source.hpp"
 #include "pingpose/gs/reprojection.hpp"
 #include "pingpose/gs/session.hpp"
@@ -26,11 +28,14 @@ class QLineEdit;
 class QPushButton;
 class QScrollArea;
 class QTableWidget;
+class QTabWidget;
 class QTimer;
 
 namespace pingpose::gs::ui {
 
 class AutopilotView;
+class LogBrowser;
+class PlotWorkspace;
 class PlotsView;
 class TrajectoryView;
 class CameraView;
@@ -63,6 +68,9 @@ class MainWindow : public QMainWindow {
 
   const GroundSession& session() const { return *session_; }
   PlotsView* plots() const { return plots_; }
+  // The plot workspace (a tab beside the fixed plots).
+  PlotWorkspace* workspace() const { return workspace_; }
+  void showWorkspace();
   GainsPanel* gains() const { return gains_; }
   StatsPanel* stats() const { return stats_; }
   CameraView* camera() const { return camera_; }
@@ -90,6 +98,18 @@ class MainWindow : public QMainWindow {
   bool openSession(const QString& path);
   void closeReplay();
   ReplaySource* replay() const { return replay_.get(); }
+  // Replay: seeks to the first occurrence of the event log's row (what a double click does)
+  // and puts the workspace's cursor on it; false when not replaying or the row has no event.
+  bool seekToEventRow(int row);
+  // The event log's rows (repeats folded, with counts).
+  const EventFolder& eventRows() const { return event_folder_; }
+
+  // --- Logs (docs/groundstation.md, "Logs") ---
+  // The log browser (File > Browse logs...), made on first use.
+  LogBrowser* logBrowser();
+  // Overlays the run in path on the one shown (workspace); false with the reason in the
+  // status bar when it cannot be read.
+  bool compareWith(const QString& path);
 
   // --- Export of the open replay, else of the last recorded session ---
   // Starts the export on a worker thread behind a (non-blocking) progress dialog and
@@ -170,6 +190,11 @@ class MainWindow : public QMainWindow {
   GainsPanel* gains_ = nullptr;
   StatsPanel* stats_ = nullptr;
   QTableWidget* events_ = nullptr;
+  EventFolder event_folder_;
+  QTabWidget* views_ = nullptr;  // the fixed plots | the workspace
+  PlotWorkspace* workspace_ = nullptr;
+  LogBrowser* log_browser_ = nullptr;
+  std::unique_ptr<AgentTimeline> agent_timeline_;  // of the replayed session
   // The vehicle's autopilot: shown from the first status of a session on (a vehicle with
   // one), with its headline in the status bar.
   AutopilotView* autopilot_ = nullptr;

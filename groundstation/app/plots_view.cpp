@@ -1,9 +1,12 @@
 #include "plots_view.hpp"
 
+#include "plot_style.hpp"
+
 #include <qcustomplot.h>
 
 #include <QCheckBox>
 #include <QComboBox>
+#include <QFontMetrics>
 #include <QHBoxLayout>
 #include <QLabel>
 #include <QPushButton>
@@ -18,20 +21,11 @@ namespace pingpose::gs::ui {
 namespace {
 
 constexpr double kDeg = 180.0 / 3.14159265358979323846;
-constexpr int kLeftMargin = 72;
 
 const QColor kEstimate(31, 119, 180);
 const QColor kSetpoint(214, 39, 40);
 const QColor kTruth(0, 0, 0);
 const QColor kP(31, 119, 180), kI(44, 160, 44), kD(255, 127, 14), kOut(20, 20, 20);
-
-struct WindowChoice {
-  const char* label;
-  double seconds;
-};
-constexpr WindowChoice kWindows[] = {{"10 s", 10},     {"30 s", 30},        {"1 min", 60},
-                                     {"2 min", 120},   {"5 min", 300},      {"10 min", 600},
-                                     {"30 min", 1800}, {"whole session", 0}};
 
 }  // namespace
 
@@ -42,7 +36,7 @@ PlotsView::PlotsView(QWidget* parent) : QWidget(parent) {
   controls->addWidget(new QLabel(tr("Window:")));
   window_combo_ = new QComboBox;
   window_combo_->setObjectName("plotWindowCombo");
-  for (const auto& w : kWindows) window_combo_->addItem(tr(w.label), w.seconds);
+  for (const auto& w : kPlotWindows) window_combo_->addItem(tr(w.label), w.seconds);
   window_combo_->setCurrentIndex(1);
   controls->addWidget(window_combo_);
   pause_box_ = new QCheckBox(tr("Pause"));
@@ -108,10 +102,11 @@ PlotsView::PlotsView(QWidget* parent) : QWidget(parent) {
                           {{tr("estimate"), S::kPitch, kDeg, kEstimate, false, false},
                            {tr("command"), S::kCommandPitch, kDeg, kSetpoint, true, false},
                            {tr("truth"), S::kTruthPitch, kDeg, kTruth, false, true}});
+    // Unwrapped: at the default heading of 180 deg the wrapped yaw is a band between +-180.
     Plot yaw = makePlot(w, tr("yaw [deg]"),
-                        {{tr("estimate"), S::kYaw, kDeg, kEstimate, false, false},
-                         {tr("setpoint"), S::kSetpointYaw, kDeg, kSetpoint, true, false},
-                         {tr("truth"), S::kTruthYaw, kDeg, kTruth, false, true}});
+                        {{tr("estimate"), S::kYawUnwrapped, kDeg, kEstimate, false, false},
+                         {tr("setpoint"), S::kSetpointYawUnwrapped, kDeg, kSetpoint, true, false},
+                         {tr("truth"), S::kTruthYawUnwrapped, kDeg, kTruth, false, true}});
     Plot conf =
         makePlot(w, tr("confidence"),
                  {{tr("confidence"), S::kConfidence, 1.0, QColor(148, 103, 189), false, false}});
@@ -122,8 +117,8 @@ PlotsView::PlotsView(QWidget* parent) : QWidget(parent) {
   }
   {
     auto [w, v] = page(tr("PID terms"));
-    const char* names[] = {"roll loop [rad]", "pitch loop [rad]", "yaw loop [rad/s]",
-                           "thrust loop [N]"};
+    // Short titles: a rotated title longer than its plot is high is clipped.
+    const char* names[] = {"roll [rad]", "pitch [rad]", "yaw [rad/s]", "thrust [N]"};
     for (int a = 0; a < protocol::kAxisCount; ++a) {
       const auto axis = static_cast<protocol::Axis>(a);
       Plot p = makePlot(w, tr(names[a]),
@@ -133,6 +128,23 @@ PlotsView::PlotsView(QWidget* parent) : QWidget(parent) {
                          {tr("output"), pidSeries(axis, 3), 1.0, kOut, false, false}});
       v->addWidget(p.plot);
       pages_.back().push_back(p);
+    }
+  }
+
+  // The plots of a page share their time range: only the bottom one has the time axis'
+  // labels, which leaves the others room for their value axis' title. Each plot is at least
+  // as high as its title is long.
+  for (auto& page : pages_) {
+    for (std::size_t i = 0; i < page.size(); ++i) {
+      QCustomPlot* plot = page[i].plot;
+      const bool bottom = i + 1 == page.size();
+      if (!bottom) {
+        plot->xAxis->setLabel(QString());
+        plot->xAxis->setTickLabels(false);
+      }
+      const int title =
+          QFontMetrics(plot->yAxis->labelFont()).horizontalAdvance(plot->yAxis->label());
+      plot->setMinimumHeight(std::max(80, title + (bottom ? 48 : 14)));
     }
   }
 
@@ -158,25 +170,10 @@ PlotsView::Plot PlotsView::makePlot(
   Plot p;
   p.plot = new QCustomPlot(parent);
   p.plot->setMinimumHeight(80);  // four plots and the controls fit a 720-pixel window
-  QFont small = p.plot->font();
-  small.setPointSize(9);
+  stylePlot(p.plot);
   p.plot->xAxis->setLabel(tr("agent time [s]"));
-  p.plot->xAxis->setLabelFont(small);
-  p.plot->xAxis->setTickLabelFont(small);
   p.plot->yAxis->setLabel(y_label);
-  p.plot->yAxis->setLabelFont(small);
-  p.plot->yAxis->setTickLabelFont(small);
-  p.plot->axisRect()->setAutoMargins(QCP::msTop | QCP::msBottom | QCP::msRight);
-  p.plot->axisRect()->setMargins(QMargins(kLeftMargin, 0, 0, 0));
-  p.plot->legend->setVisible(true);
-  p.plot->legend->setFont(small);
-  p.plot->legend->setBrush(QColor(255, 255, 255, 170));
-  p.plot->legend->setRowSpacing(-3);
-  p.plot->axisRect()->insetLayout()->setInsetAlignment(0, Qt::AlignTop | Qt::AlignRight);
   p.plot->setInteractions(QCP::iRangeDrag | QCP::iRangeZoom);
-  p.plot->setPlottingHint(QCP::phFastPolylines, true);
-  // Up to two points per pixel column: antialiasing them costs more than it shows.
-  p.plot->setNotAntialiasedElements(QCP::aePlottables);
   for (const auto& [name, series, scale, colour, dashed, truth] : graphs) {
     QCPGraph* g = p.plot->addGraph();
     g->setName(name);

@@ -38,6 +38,11 @@ class PlotsView : public QWidget {
   // Points drawn in graph g of plot p of the visible tab (tests).
   int pointCount(int plot, int graph) const;
   int visiblePlotCount() const;
+  // Plot p of tab t (tests: titles, legends).
+  QCustomPlot* plotAt(int tab, int plot) const {
+    return pages_[static_cast<std::size_t>(tab)][static_cast<std::size_t>(plot)].plot;
+  }
+  int tabCount() const { return static_cast<int>(pages_.size()); }
 
  private:
   struct Trace {

@@ -32,6 +32,12 @@ if(TARGET pingpose_gs_gui)
     add_test(NAME test_gs_replay COMMAND test_gs_replay)
     set_tests_properties(test_gs_replay PROPERTIES TIMEOUT 60
       ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+    # The plot workspace and the log browser (issue 16, sections 1 and 5), no agent.
+    add_executable(test_gs_plots test_plots_gui.cpp)
+    target_link_libraries(test_gs_plots PRIVATE pingpose_gs_gui Qt6::Test)
+    add_test(NAME test_gs_plots COMMAND test_gs_plots)
+    set_tests_properties(test_gs_plots PROPERTIES TIMEOUT 60
+      ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
     # The window against a small agent link on loopback (test_agent.hpp): link diagnostics,
     # latched states and reset, two windows in sync, the visible region.
     add_executable(test_gs_link_gui test_link_gui.cpp)

@@ -177,8 +177,10 @@ void TelemetryStore::add(const protocol::StateMessage& state) {
   // heading around +-pi is a line, not a band. The set-point and truth go on the branch
   // nearest the estimate, so errors read as they are.
   if (state.pose_valid) {
+    // The first value in (-90, 270] deg: the default heading, 180 deg, reads 180 in every
+    // run (overlays line up), and a heading near 0 reads near 0.
     yaw_unwrapped_ = std::isnan(yaw_unwrapped_)
-                         ? state.rpy_rad[2]
+                         ? kPi / 2 + wrapAngle(state.rpy_rad[2] - kPi / 2)
                          : yaw_unwrapped_ + wrapAngle(state.rpy_rad[2] - yaw_last_);
     yaw_last_ = state.rpy_rad[2];
   }

@@ -49,7 +49,7 @@ enum class Series : int {
   kControlUs,  // per-stage processing time, us
   kMotorsOn,   // 0 / 1
   // Derived at add(), for plots (docs/groundstation.md, "Plot workspace"):
-  kYawUnwrapped,          // rad, continuous across +-pi (no band at yaw 180 deg)
+  kYawUnwrapped,          // rad, continuous across +-pi, starting in (-pi/2, 3pi/2]
   kSetpointYawUnwrapped,  // rad, on the branch nearest kYawUnwrapped
   kTruthYawUnwrapped,     // rad, on the branch nearest kYawUnwrapped
   kYawError,              // setpoint - yaw wrapped to (-pi, pi], rad
