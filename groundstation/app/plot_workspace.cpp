@@ -6,6 +6,7 @@
 #include <QDragEnterEvent>
 #include <QDropEvent>
 #include <QFileDialog>
+#include <QGridLayout>
 #include <QHBoxLayout>
 #include <QHeaderView>
 #include <QLabel>
@@ -119,11 +120,38 @@ PlotWorkspace::PlotWorkspace(QWidget* parent) : QWidget(parent) {
   filter_->setObjectName("fieldFilter");
   filter_->setPlaceholderText(tr("filter fields"));
   filter_->setClearButtonEnabled(true);
+  // The buttons in a grid above the tree, so that the workspace is no wider than the plots.
+  auto* bar = new QGridLayout;
+  bar->setSpacing(2);
+  int cell = 0;
+  auto button = [&bar, &cell](const QString& text, const char* name, const QString& tip) {
+    auto* b = new QPushButton(text);
+    b->setObjectName(name);
+    b->setToolTip(tip);
+    bar->addWidget(b, cell / 2, cell % 2);
+    ++cell;
+    return b;
+  };
+  auto* add_time = button(tr("+ Plot"), "addPlotButton", tr("A new time plot at the bottom"));
+  auto* add_xy = button(tr("+ XY"), "addXYPlotButton",
+                        tr("A new XY plot: the first field dropped on it is its x axis"));
+  split_right_ = button(tr("Split |"), "splitRightButton", tr("A new plot right of the selected"));
+  split_below_ = button(tr("Split -"), "splitBelowButton", tr("A new plot below the selected"));
+  remove_ = button(tr("Remove"), "removePlotButton", tr("Remove the selected plot"));
+  window_combo_ = new QComboBox;
+  window_combo_->setObjectName("workspaceWindowCombo");
+  window_combo_->setToolTip(tr("The time window of the plots"));
+  for (const auto& w : kPlotWindows) window_combo_->addItem(tr(w.label), w.seconds);
+  bar->addWidget(window_combo_, cell / 2, cell % 2);
+  ++cell;
+  auto* save = button(tr("Save..."), "saveLayoutButton", tr("Save this layout to a file"));
+  auto* load = button(tr("Load..."), "loadLayoutButton", tr("Load a layout file"));
+  lv->addLayout(bar);
   lv->addWidget(filter_);
   tree_ = new FieldTree;
   tree_->setObjectName("fieldTree");
   tree_->setColumnCount(2);
-  tree_->setHeaderLabels({tr("field (drag onto a plot)"), tr("unit")});
+  tree_->setHeaderLabels({tr("field (drag to a plot)"), tr("unit")});
   tree_->header()->setStretchLastSection(false);
   tree_->header()->setSectionResizeMode(0, QHeaderView::Stretch);
   tree_->header()->setSectionResizeMode(1, QHeaderView::ResizeToContents);
@@ -143,7 +171,7 @@ PlotWorkspace::PlotWorkspace(QWidget* parent) : QWidget(parent) {
   clear_overlay_->hide();
   overlay_row->addWidget(clear_overlay_);
   lv->addLayout(overlay_row);
-  left->setMinimumWidth(190);
+  left->setMinimumWidth(150);
   split->addWidget(left);
   buildTree();
 
@@ -151,29 +179,6 @@ PlotWorkspace::PlotWorkspace(QWidget* parent) : QWidget(parent) {
   auto* rv = new QVBoxLayout(right);
   rv->setContentsMargins(0, 0, 0, 0);
   rv->setSpacing(2);
-  auto* bar = new QHBoxLayout;
-  auto button = [&bar, this](const QString& text, const char* name, const QString& tip) {
-    auto* b = new QPushButton(text);
-    b->setObjectName(name);
-    b->setToolTip(tip);
-    bar->addWidget(b);
-    return b;
-  };
-  auto* add_time = button(tr("+ Plot"), "addPlotButton", tr("A new time plot at the bottom"));
-  auto* add_xy = button(tr("+ XY"), "addXYPlotButton",
-                        tr("A new XY plot: the first field dropped on it is its x axis"));
-  split_right_ = button(tr("Split |"), "splitRightButton", tr("A new plot right of the selected"));
-  split_below_ = button(tr("Split -"), "splitBelowButton", tr("A new plot below the selected"));
-  remove_ = button(tr("Remove"), "removePlotButton", tr("Remove the selected plot"));
-  bar->addWidget(new QLabel(tr("Window:")));
-  window_combo_ = new QComboBox;
-  window_combo_->setObjectName("workspaceWindowCombo");
-  for (const auto& w : kPlotWindows) window_combo_->addItem(tr(w.label), w.seconds);
-  bar->addWidget(window_combo_);
-  auto* save = button(tr("Save..."), "saveLayoutButton", tr("Save this layout to a file"));
-  auto* load = button(tr("Load..."), "loadLayoutButton", tr("Load a layout file"));
-  bar->addStretch(1);
-  rv->addLayout(bar);
   area_ = new QSplitter(Qt::Vertical);
   area_->setObjectName("plotArea");
   area_->setChildrenCollapsible(false);
@@ -181,7 +186,7 @@ PlotWorkspace::PlotWorkspace(QWidget* parent) : QWidget(parent) {
   split->addWidget(right);
   split->setStretchFactor(0, 0);
   split->setStretchFactor(1, 1);
-  split->setSizes({230, 900});
+  split->setSizes({160, 900});
 
   connect(add_time, &QPushButton::clicked, this, [this] { addPlot(PlotKind::kTime); });
   connect(add_xy, &QPushButton::clicked, this, [this] { addPlot(PlotKind::kXY); });
@@ -314,7 +319,7 @@ void PlotWorkspace::rebuild() {
       QCustomPlot* plot = new QCustomPlot;
       plot->setObjectName(QString("workspacePlot%1").arg(n));
       // A value axis' title fits beside its axis rect at this height ("confidence" did not).
-      plot->setMinimumSize(220, 130);
+      plot->setMinimumSize(100, 130);
       stylePlot(plot, LegendPlace::kTop);
       plot->setAcceptDrops(true);
       plot->installEventFilter(this);
@@ -522,6 +527,9 @@ bool PlotWorkspace::eventFilter(QObject* watched, QEvent* event) {
       if (!key.isEmpty() && dropField(n, key)) e->acceptProposedAction();
       return true;
     }
+    case QEvent::Resize:
+      dirty_ = true;  // the legend's entries per row follow the width
+      return false;
     case QEvent::MouseButtonPress:
     case QEvent::MouseMove: {
       auto* e = static_cast<QMouseEvent*>(event);
@@ -559,7 +567,12 @@ bool PlotWorkspace::refresh(const GroundSession& session, bool force) {
   for (auto& v : plots_) {
     // As many legend entries per row as the plot is wide for (the values make them long).
     const int wrap = std::max(1, v->plot->width() / 300);
-    if (v->plot->legend->wrap() != wrap) v->plot->legend->setWrap(wrap);
+    if (v->plot->legend->wrap() != wrap) {
+      v->plot->legend->setWrap(wrap);
+      v->plot->legend->setFillOrder(QCPLayoutGrid::foColumnsFirst, true);  // re-arranges
+    }
+    // Tick labels that do not run into each other on a narrow plot.
+    v->plot->xAxis->ticker()->setTickCount(std::clamp(v->plot->axisRect()->width() / 70, 2, 8));
     if (v->kind == PlotKind::kTime)
       drawTime(*v, session, t0, t1);
     else

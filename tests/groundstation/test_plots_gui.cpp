@@ -105,6 +105,7 @@ class PlotsGuiTest : public QObject {
   void fixedPlotsShowYawUnwrapped();
   void legendsBesideTheDataAndTitlesNotClipped();
   void logBrowserOpensAndComparesRuns();
+  void workspaceNeedsNoMoreRoomThanThePlots();
   void replayedEventsFoldAndDoubleClickSeeks();
 };
 
@@ -314,6 +315,21 @@ void PlotsGuiTest::legendsBesideTheDataAndTitlesNotClipped() {
     QVERIFY2(axisTitleClipping(w.plot(i)).isEmpty(), qPrintable(axisTitleClipping(w.plot(i))));
     QVERIFY(legendOutsideData(w.plot(i)));
   }
+}
+
+void PlotsGuiTest::workspaceNeedsNoMoreRoomThanThePlots() {
+  // The tab beside the fixed plots must not make the window wider or higher than they do.
+  MainWindow w;
+  w.show();
+  const QSize plots = w.plots()->minimumSizeHint(), ws = w.workspace()->minimumSizeHint();
+  const QString sizes = QString("workspace %1 x %2, plots %3 x %4, window %5 x %6")
+                            .arg(ws.width())
+                            .arg(ws.height())
+                            .arg(plots.width())
+                            .arg(plots.height())
+                            .arg(w.minimumSizeHint().width())
+                            .arg(w.minimumSizeHint().height());
+  QVERIFY2(ws.width() <= plots.width() && ws.height() <= plots.height(), qPrintable(sizes));
 }
 
 void PlotsGuiTest::logBrowserOpensAndComparesRuns() {

@@ -80,7 +80,7 @@ inline Series markerSeries(int marker, int coordinate) {
 }
 
 struct TelemetryStoreConfig {
-  // Samples kept per series; the default holds 4 hours of 60 Hz telemetry (about 160 MB
+  // Samples kept per series; the default holds 4 hours of 60 Hz telemetry (about 260 MB
   // when full; memory grows with the session).
   std::size_t capacity = 4 * 3600 * 60;
   std::optional<std::string> validate() const;
