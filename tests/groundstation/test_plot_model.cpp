@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <set>
 #include <string>
@@ -16,6 +17,7 @@
 #include "pingpose/gs/plot_fields.hpp"
 #include "pingpose/gs/plot_layout.hpp"
 #include "pingpose/gs/session.hpp"
+#include "pingpose/session/format.hpp"
 #include "pingpose/session/synthetic.hpp"
 #include "temp_dir.hpp"
 
@@ -371,6 +373,24 @@ TEST_F(LogFiles, BrowserListsDateDurationFlightsAndNotesNewestFirst) {
   EXPECT_EQ(bad.path, dir_.file("broken.ppsession"));
   EXPECT_FALSE(bad.error.empty());
   EXPECT_EQ(formatUtc(0), "1970-01-01 00:00:00 UTC");
+}
+
+// Where the agent writes its onboard logs and the browser looks for them.
+TEST(LogFolders, OnboardLogsFollowXdgStateHomeThenHome) {
+  const char* xdg = std::getenv("XDG_STATE_HOME");
+  const std::string saved_xdg = xdg ? xdg : "";
+  const char* home = std::getenv("HOME");
+  const std::string saved_home = home ? home : "";
+  ::setenv("XDG_STATE_HOME", "/srv/state", 1);
+  EXPECT_EQ(session::defaultOnboardLogFolder(), "/srv/state/pingpose/logs");
+  ::unsetenv("XDG_STATE_HOME");
+  ::setenv("HOME", "/home/pilot", 1);
+  EXPECT_EQ(session::defaultOnboardLogFolder(), "/home/pilot/.local/state/pingpose/logs");
+  if (xdg) ::setenv("XDG_STATE_HOME", saved_xdg.c_str(), 1);
+  if (home)
+    ::setenv("HOME", saved_home.c_str(), 1);
+  else
+    ::unsetenv("HOME");
 }
 
 TEST_F(LogFiles, OverlayIsAlignedAtTheFirstTakeOff) {
