@@ -5,8 +5,8 @@ endif()
 pingpose_add_test(test_gs_core
   SOURCES test_store.cpp test_statistics.cpp test_gains.cpp test_reprojection.cpp
           test_session.cpp test_link_client.cpp test_recording.cpp test_replay.cpp
-          test_sync.cpp test_visibility.cpp test_autopilot.cpp
-  LIBS pingpose_gs_core yaml-cpp)
+          test_sync.cpp test_visibility.cpp test_autopilot.cpp test_plot_model.cpp
+  LIBS pingpose_gs_core yaml-cpp pingpose_test_support)
 
 # The core against the agent's configuration code: presets load with --config, and the
 # envelope built from get_config is the agent's.
@@ -31,6 +31,12 @@ if(TARGET pingpose_gs_gui)
     target_link_libraries(test_gs_replay PRIVATE pingpose_gs_gui Qt6::Test)
     add_test(NAME test_gs_replay COMMAND test_gs_replay)
     set_tests_properties(test_gs_replay PROPERTIES TIMEOUT 60
+      ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+    # The plot workspace and the log browser (issue 16, sections 1 and 5), no agent.
+    add_executable(test_gs_plots test_plots_gui.cpp)
+    target_link_libraries(test_gs_plots PRIVATE pingpose_gs_gui Qt6::Test)
+    add_test(NAME test_gs_plots COMMAND test_gs_plots)
+    set_tests_properties(test_gs_plots PROPERTIES TIMEOUT 60
       ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
     # The window against a small agent link on loopback (test_agent.hpp): link diagnostics,
     # latched states and reset, two windows in sync, the visible region.
