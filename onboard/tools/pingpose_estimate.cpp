@@ -4,8 +4,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <map>
+#include <memory>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,8 +18,11 @@
 
 namespace {
 
+// The default rig's horizontal opening angle (docs/frames.md).
+const double kDefaultRigFovRad = pingpose::degToRad(48.0);
+
 constexpr const char* kUsage =
-    "usage: pingpose-estimate --camera FILE [--pattern FILE] [--bayer rggb|bggr|grbg|gbrg]\n"
+    "usage: pingpose-estimate [--camera FILE] [--pattern FILE] [--bayer rggb|bggr|grbg|gbrg]\n"
     "                         [--mode paper|robust] [--centre subpixel|bbox]\n"
     "                         [--min-confidence C] IMAGE...\n";
 
@@ -28,6 +35,9 @@ int usageError(const std::string& msg) {
 
 int main(int argc, char** argv) {
   using namespace pingpose;
+  // Every unreadable image gets our own one line naming it; OpenCV's own warnings (imread_'s
+  // "can't open/read file") would be a second, differently worded one.
+  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
   std::string camera_path, pattern_path = defaultPatternPath();
   PixelFormat bayer = PixelFormat::kRggb;
   EstimatorConfig config;
@@ -79,13 +89,16 @@ int main(int argc, char** argv) {
       images.push_back(a);
     }
   }
-  if (camera_path.empty()) return usageError("--camera is required");
   if (images.empty()) return usageError("no IMAGE given");
 
-  auto camera = loadCameraFile(camera_path);
-  if (!camera) {
-    std::cerr << "pingpose-estimate: " << camera.error() << "\n";
-    return 2;
+  std::optional<CameraModel> calibration;
+  if (!camera_path.empty()) {
+    auto camera = loadCameraFile(camera_path);
+    if (!camera) {
+      std::cerr << "pingpose-estimate: " << camera.error() << "\n";
+      return 2;
+    }
+    calibration = camera.value();
   }
   auto pattern = loadPatternFile(pattern_path);
   if (!pattern) {
@@ -96,7 +109,22 @@ int main(int argc, char** argv) {
     std::cerr << "pingpose-estimate: " << *err << "\n";
     return 2;
   }
-  Estimator estimator(camera.value(), pattern.value(), config);
+  // Without a calibration: the default rig's optics (48 deg horizontal opening angle, no
+  // distortion) at each image's size, one estimator per size, said once per size.
+  std::map<std::pair<int, int>, std::unique_ptr<Estimator>> estimators;
+  auto estimatorFor = [&](int width, int height) -> Estimator& {
+    auto& e = estimators[{width, height}];
+    if (!e) {
+      const CameraModel rig = CameraModel::withOpeningAngle(width, height, kDefaultRigFovRad);
+      if (!calibration) {
+        std::cerr << "pingpose-estimate: no --camera given: using the default rig (" << width << "x"
+                  << height << ", 48 deg horizontal opening angle, fx = fy = " << rig.fx_px
+                  << " px, no distortion); positions are only as right as that guess\n";
+      }
+      e = std::make_unique<Estimator>(calibration ? *calibration : rig, pattern.value(), config);
+    }
+    return *e;
+  };
 
   int failures = 0;
   JsonWriter w;
@@ -112,10 +140,11 @@ int main(int argc, char** argv) {
     } else if (img.channels() != 1 && img.channels() != 3) {
       problem = "unsupported channel count " + std::to_string(img.channels());
     }
-    if (problem.empty() && (img.cols != camera->width_px || img.rows != camera->height_px)) {
+    if (problem.empty() && calibration &&
+        (img.cols != calibration->width_px || img.rows != calibration->height_px)) {
       problem = "image is " + std::to_string(img.cols) + "x" + std::to_string(img.rows) +
-                " but the camera calibration is " + std::to_string(camera->width_px) + "x" +
-                std::to_string(camera->height_px);
+                " but the camera calibration is " + std::to_string(calibration->width_px) + "x" +
+                std::to_string(calibration->height_px);
     }
     if (!problem.empty()) {
       std::cerr << "pingpose-estimate: " << path << ": " << problem << "\n";
@@ -129,6 +158,7 @@ int main(int argc, char** argv) {
     view.stride_bytes = static_cast<int>(img.step[0]);
     view.format = img.channels() == 1 ? bayer : PixelFormat::kBgr;
 
+    Estimator& estimator = estimatorFor(img.cols, img.rows);
     const auto t0 = std::chrono::steady_clock::now();
     const Estimate& e = estimator.process(view);
     const double time_us =

@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -135,6 +136,33 @@ TEST_F(EstimateCli, InvalidCameraOrPatternFileExitsTwoNamingTheFile) {
   r = run("--camera " + camera_ + " --pattern " + pat + " " + raw_);
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find(pat), std::string::npos) << r.err;
+}
+
+TEST_F(EstimateCli, WithoutACameraTheDefaultRigIsUsedAndSaidOnStderr) {
+  const CliRun r = run(raw_);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("\"found\":true"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("no --camera given: using the default rig (640x480"), std::string::npos)
+      << r.err;
+  // The same pose as with the default rig's calibration file (which rounds fx to 0.1 mpx).
+  const CliRun with_file = run("--camera " + camera_ + " " + raw_);
+  const auto position = [](const std::string& out) {
+    std::array<double, 3> p{};
+    const char* at = out.c_str() + out.find("\"position\":[");
+    EXPECT_EQ(std::sscanf(at, "\"position\":[%lf,%lf,%lf]", &p[0], &p[1], &p[2]), 3) << out;
+    return p;
+  };
+  const auto a = position(r.out), b = position(with_file.out);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(a[i], b[i], 1e-6);
+}
+
+TEST_F(EstimateCli, AMissingImageGivesOurLineOnlyNotOpenCvsWarning) {
+  const std::string missing = (dir_ / "no_such_frame.png").string();
+  const CliRun r = run("--camera " + camera_ + " " + missing);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find(missing), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("imread_"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
 }
 
 TEST_F(EstimateCli, BadArgumentsExitTwo) {
