@@ -6,12 +6,13 @@ set -euo pipefail
 
 PACKAGES=(
   build-essential cmake ninja-build ccache pkg-config git clang clang-format
-  libopencv-dev opencv-doc libeigen3-dev libboost-dev libyaml-cpp-dev
+  libopencv-dev libopencv-contrib-dev opencv-doc libeigen3-dev libboost-dev libyaml-cpp-dev
   qt6-base-dev libqcustomplot-dev libgl-dev
   libgtest-dev libgmock-dev libbenchmark-dev libapriltag-dev libsodium-dev libssl-dev libzstd-dev
   libclang-rt-14-dev libhwy-dev
   xvfb xauth
   stress-ng  # the CPU load of scripts/bench-realtime.sh
+  gstreamer1.0-plugins-base  # videotestsrc, rawvideoparse, appsink: the GStreamer camera tests
 )
 
 # Node.js and npm run the MCAP conformance check; a machine may already have them from

@@ -13,3 +13,18 @@ if(TARGET pingpose_render)
   add_executable(pingpose-sequence-demo sequence_demo.cpp)
   target_link_libraries(pingpose-sequence-demo PRIVATE pingpose_estimator pingpose_render ${OpenCV_LIBS})
 endif()
+
+# Camera calibration on OpenCV's calib3d and aruco (docs/calibration.md).
+add_library(pingpose_calib calib/src/camera_calibration.cpp)
+target_include_directories(pingpose_calib PUBLIC calib/include)
+target_link_libraries(pingpose_calib PUBLIC pingpose_common ${OpenCV_LIBS} opencv_aruco)
+
+add_executable(pingpose-calibrate-camera calibrate_camera_main.cpp)
+target_link_libraries(pingpose-calibrate-camera PRIVATE pingpose_calib pingpose_camera)
+
+if(TARGET pingpose_render)
+  # Frames with truth for trying the estimator and the calibration without hardware
+  # (docs/render-tool.md).
+  add_executable(pingpose-render render_main.cpp)
+  target_link_libraries(pingpose-render PRIVATE pingpose_calib pingpose_render)
+endif()

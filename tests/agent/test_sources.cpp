@@ -2,12 +2,14 @@
 // estimate only (vehicle: none).
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "pingpose/agent/camera_sources.hpp"
 #include "pingpose/agent/runtime.hpp"
 
 namespace pingpose::agent {
@@ -72,6 +74,57 @@ TEST(CameraSources, VideoFile) {
   w.release();
   // Motion-JPEG halves the colour resolution, which costs some frames; most are found.
   EXPECT_GE(runFound("video:" + file.string(), 100), 4);
+}
+
+// OpenCV's GStreamer back end (Debian's OpenCV has it; videotestsrc, rawvideoparse and appsink
+// are in gstreamer1.0-plugins-base): single-channel frames are raw Bayer in the given order.
+TEST(CameraSources, GStreamerVideoTestSource) {
+  LockstepClock clock;
+  auto cam = makeCameraSource(
+      "gstreamer:videotestsrc num-buffers=6 ! video/x-raw,format=GRAY8,width=320,height=240 ! "
+      "appsink",
+      PixelFormat::kBggr, &clock, 60.0);
+  ASSERT_TRUE(cam.ok()) << cam.error();
+  CameraFrame f;
+  int n = 0;
+  while (cam.value()->grab(&f)) {
+    EXPECT_EQ(f.image.cols, 320);
+    EXPECT_EQ(f.image.rows, 240);
+    EXPECT_EQ(f.image.channels(), 1);
+    EXPECT_EQ(f.format, PixelFormat::kBggr);
+    EXPECT_EQ(f.sequence, static_cast<std::uint64_t>(n));
+    ++n;
+  }
+  EXPECT_EQ(n, 6);
+  EXPECT_NE(cam.value()->lastError().find("end of stream"), std::string::npos);
+}
+
+// The renderer's raw Bayer frames through a GStreamer pipeline into the agent: the estimator
+// finds the pattern in every one.
+TEST(CameraSources, RenderedBayerFramesThroughGStreamer) {
+  const fs::path raw =
+      fs::temp_directory_path() / ("pingpose_gst_" + std::to_string(::getpid()) + ".raw");
+  {
+    std::ofstream out(raw, std::ios::binary);
+    for (const auto& f : renderFrames(PixelFormat::kRggb, 5))
+      out.write(reinterpret_cast<const char*>(f.data), static_cast<std::streamsize>(f.total()));
+  }
+  const std::string source = "gstreamer:filesrc location=" + raw.string() +
+                             " ! rawvideoparse width=640 height=480 format=gray8 framerate=60/1 "
+                             "! appsink";
+  auto c = loadAgentConfig(defaultConfigPath(), {"camera.source=" + source, "camera.format=rggb",
+                                                 "vehicle=none", "agent.clock=lockstep"});
+  ASSERT_TRUE(c.ok()) << c.error();
+  auto rt = AgentRuntime::create(c.value());
+  ASSERT_TRUE(rt.ok()) << rt.error();
+  int ticks = 0, found = 0;
+  while (ticks < 20 && rt.value()->step(true)) {
+    ++ticks;
+    found += rt.value()->agent().last().pose_found;
+  }
+  fs::remove(raw);
+  EXPECT_EQ(ticks, 5);
+  EXPECT_EQ(found, 5);
 }
 
 TEST(CameraSources, MissingSourcesFailWithAMessage) {

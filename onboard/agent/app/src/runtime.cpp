@@ -22,11 +22,8 @@ Result<std::unique_ptr<AgentRuntime>> AgentRuntime::create(const AgentConfig& co
     rt->sim_ = std::make_unique<SimWorld>(config, config.sim);
     rt->camera_ = std::make_unique<SimCamera>(rt->sim_.get());
   } else {
-    auto camera =
-        config.camera.source.rfind("images:", 0) == 0
-            ? makeImageSequenceSource(config.camera.source.substr(7), config.camera.format,
-                                      config.camera.rate_hz)
-            : makeVideoCaptureSource(config.camera.source, rt->clock_.get(), config.camera.rate_hz);
+    auto camera = makeCameraSource(config.camera.source, config.camera.format, rt->clock_.get(),
+                                   config.camera.rate_hz);
     if (!camera) return R::failure(camera.error());
     rt->camera_ = std::move(camera).value();
   }

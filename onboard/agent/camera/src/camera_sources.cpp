@@ -15,8 +15,9 @@ namespace {
 
 class VideoCaptureSource final : public CameraSource {
  public:
-  VideoCaptureSource(std::string spec, const Clock* clock, double rate_hz)
+  VideoCaptureSource(std::string spec, PixelFormat bayer, const Clock* clock, double rate_hz)
       : spec_(std::move(spec)),
+        bayer_(bayer),
         clock_(clock),
         rate_hz_(rate_hz),
         file_(spec_.rfind("video:", 0) == 0) {}
@@ -42,11 +43,7 @@ class VideoCaptureSource final : public CameraSource {
       return false;
     }
     if (image_.channels() == 4) cv::cvtColor(image_, image_, cv::COLOR_BGRA2BGR);
-    if (image_.channels() == 1) {
-      frame->format = PixelFormat::kRggb;
-    } else {
-      frame->format = PixelFormat::kBgr;
-    }
+    frame->format = image_.channels() == 1 ? bayer_ : PixelFormat::kBgr;
     frame->image = image_;
     // VideoCapture gives no reliable exposure stamp across back ends: a live camera's frame
     // is stamped at arrival, a file's k-th frame at k / rate.
@@ -59,6 +56,7 @@ class VideoCaptureSource final : public CameraSource {
 
  private:
   std::string spec_;
+  PixelFormat bayer_;
   const Clock* clock_;
   double rate_hz_;
   bool file_;
@@ -111,11 +109,18 @@ class ImageSequenceSource final : public CameraSource {
 }  // namespace
 
 Result<std::unique_ptr<CameraSource>> makeVideoCaptureSource(const std::string& spec,
-                                                             const Clock* clock, double rate_hz) {
+                                                             PixelFormat bayer, const Clock* clock,
+                                                             double rate_hz) {
   using R = Result<std::unique_ptr<CameraSource>>;
-  auto s = std::make_unique<VideoCaptureSource>(spec, clock, rate_hz);
+  auto s = std::make_unique<VideoCaptureSource>(spec, bayer, clock, rate_hz);
   if (auto e = s->open()) return R::failure(*e);
   return R(std::move(s));
+}
+
+Result<std::unique_ptr<CameraSource>> makeCameraSource(const std::string& spec, PixelFormat bayer,
+                                                       const Clock* clock, double rate_hz) {
+  if (spec.rfind("images:", 0) == 0) return makeImageSequenceSource(spec.substr(7), bayer, rate_hz);
+  return makeVideoCaptureSource(spec, bayer, clock, rate_hz);
 }
 
 Result<std::unique_ptr<CameraSource>> makeImageSequenceSource(const std::string& dir,
