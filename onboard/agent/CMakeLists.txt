@@ -16,11 +16,11 @@ target_include_directories(pingpose_agent_core PUBLIC core/include)
 target_link_libraries(pingpose_agent_core
   PUBLIC pingpose_estimator pingpose_control pingpose_common opencv_core)
 
-add_library(pingpose_camera STATIC camera/src/camera_sources.cpp)
+add_library(pingpose_camera STATIC camera/src/camera_sources.cpp camera/src/threaded_camera.cpp)
 target_include_directories(pingpose_camera PUBLIC camera/include)
 target_link_libraries(pingpose_camera
   PUBLIC pingpose_agent_core
-  PRIVATE opencv_videoio opencv_imgcodecs opencv_imgproc)
+  PRIVATE opencv_videoio opencv_imgcodecs opencv_imgproc Threads::Threads)
 
 find_package(Boost REQUIRED)  # Asio (header-only): serial and UDP
 add_library(pingpose_vehicle STATIC

@@ -204,7 +204,11 @@ int main(int argc, char** argv) {
   };
   if (!source.empty()) {
     agent::RealtimeClock clock;
-    auto camera = agent::makeCameraSource(source, bayer, &clock, rate_hz);
+    agent::CameraSection section;
+    section.source = source;
+    section.format = bayer;
+    section.rate_hz = rate_hz;
+    auto camera = agent::makeCameraSource(section, &clock);
     if (!camera) {
       std::cerr << "pingpose-calibrate-camera: " << camera.error() << "\n";
       return 2;

@@ -10,6 +10,9 @@ camera:
   format: rggb                    # Bayer order of single-channel frames from real sources
   rate_hz: 60                     # camera frame rate = control rate
   spin_wait_us: 1000              # real time: wake this early and spin to the frame time (0: sleep)
+  exposure_us: 0                  # v4l2: manual exposure (e.g. 2000); 0 = the camera's own (auto)
+  gain: 0                         # v4l2: manual sensor gain, driver units; 0 = the camera's own
+  white_balance_k: 0              # v4l2: manual white balance, kelvin; 0 = the camera's own (auto)
 
 pattern:
   file: ""                        # pattern YAML; "" = resources/patterns/default.yaml

@@ -264,6 +264,14 @@ std::optional<std::string> AgentConfig::validate() const {
     return "camera.source: expected sim, v4l2:DEVICE, gstreamer:PIPELINE, video:FILE or "
            "images:DIR, not '" +
            camera.source + "'";
+  if (camera.source.rfind("v4l2:", 0) != 0) {
+    for (const auto& [key, value] :
+         {std::pair{"exposure_us", camera.exposure_us}, std::pair{"gain", camera.gain},
+          std::pair{"white_balance_k", camera.white_balance_k}})
+      if (value != 0.0)
+        return std::string("camera.") + key + ": only for v4l2 sources (0 for '" + camera.source +
+               "')";
+  }
   if (vehicle != "sim" && vehicle != "none" && vehicle != "mavlink")
     return "vehicle.type: expected sim, none or mavlink, not '" + vehicle + "'";
   if (vehicle == "sim" && camera.source != "sim")

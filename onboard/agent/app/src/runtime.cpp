@@ -3,6 +3,7 @@
 #include "pingpose/agent/camera_sources.hpp"
 #include "pingpose/agent/mavlink_vehicle.hpp"
 #include "pingpose/agent/null_vehicle.hpp"
+#include "pingpose/agent/threaded_camera.hpp"
 #include "pingpose/common/ned.hpp"
 
 namespace pingpose::agent {
@@ -22,10 +23,14 @@ Result<std::unique_ptr<AgentRuntime>> AgentRuntime::create(const AgentConfig& co
     rt->sim_ = std::make_unique<SimWorld>(config, config.sim);
     rt->camera_ = std::make_unique<SimCamera>(rt->sim_.get());
   } else {
-    auto camera = makeCameraSource(config.camera.source, config.camera.format, rt->clock_.get(),
-                                   config.camera.rate_hz);
+    auto camera = makeCameraSource(config.camera, rt->clock_.get());
     if (!camera) return R::failure(camera.error());
     rt->camera_ = std::move(camera).value();
+    // A live camera is read on its own thread: a stall costs the loop at most
+    // kStallTimeoutFrames periods per tick, and is counted.
+    if (!rt->camera_->pacedByClock())
+      rt->camera_ = std::make_unique<ThreadedCamera>(std::move(rt->camera_), config.camera.rate_hz,
+                                                     kStallTimeoutFrames / config.camera.rate_hz);
   }
   if (config.vehicle == "sim" && rt->sim_) {
     rt->vehicle_ = std::make_unique<SimVehicle>(rt->sim_.get());

@@ -23,8 +23,8 @@ class VideoCaptureSource final : public CameraSource {
         file_(spec_.rfind("video:", 0) == 0) {}
   // A video file is recorded footage like an image sequence: no clock of its own.
   bool pacedByClock() const override { return file_; }
-  // Empty when opened, else the error.
-  std::optional<std::string> open() {
+  // Empty when opened and every property was taken, else the error.
+  std::optional<std::string> open(const std::vector<CaptureProperty>& properties) {
     bool ok = false;
     if (spec_.rfind("v4l2:", 0) == 0) {
       const std::string dev = spec_.substr(5);
@@ -35,6 +35,10 @@ class VideoCaptureSource final : public CameraSource {
       ok = capture_.open(spec_.substr(6));
     }
     if (!ok) return "camera.source: cannot open '" + spec_ + "'";
+    for (const CaptureProperty& p : properties)
+      if (!capture_.set(p.id, p.value))
+        return std::string("camera.") + p.key + ": '" + spec_ + "' refused the setting " +
+               std::to_string(p.value) + " (0 leaves the camera's own)";
     return std::nullopt;
   }
   bool grab(CameraFrame* frame) override {
@@ -108,19 +112,35 @@ class ImageSequenceSource final : public CameraSource {
 
 }  // namespace
 
-Result<std::unique_ptr<CameraSource>> makeVideoCaptureSource(const std::string& spec,
-                                                             PixelFormat bayer, const Clock* clock,
-                                                             double rate_hz) {
+Result<std::unique_ptr<CameraSource>> makeVideoCaptureSource(
+    const std::string& spec, PixelFormat bayer, const Clock* clock, double rate_hz,
+    const std::vector<CaptureProperty>& properties) {
   using R = Result<std::unique_ptr<CameraSource>>;
   auto s = std::make_unique<VideoCaptureSource>(spec, bayer, clock, rate_hz);
-  if (auto e = s->open()) return R::failure(*e);
+  if (auto e = s->open(properties)) return R::failure(*e);
   return R(std::move(s));
 }
 
-Result<std::unique_ptr<CameraSource>> makeCameraSource(const std::string& spec, PixelFormat bayer,
-                                                       const Clock* clock, double rate_hz) {
-  if (spec.rfind("images:", 0) == 0) return makeImageSequenceSource(spec.substr(7), bayer, rate_hz);
-  return makeVideoCaptureSource(spec, bayer, clock, rate_hz);
+std::vector<CaptureProperty> v4l2Properties(const CameraSection& c) {
+  std::vector<CaptureProperty> p;
+  if (c.exposure_us > 0.0) {
+    p.push_back({cv::CAP_PROP_AUTO_EXPOSURE, 1.0, "exposure_us"});  // V4L2_EXPOSURE_MANUAL
+    p.push_back({cv::CAP_PROP_EXPOSURE, c.exposure_us / 100.0, "exposure_us"});
+  }
+  if (c.gain > 0.0) p.push_back({cv::CAP_PROP_GAIN, c.gain, "gain"});
+  if (c.white_balance_k > 0.0) {
+    p.push_back({cv::CAP_PROP_AUTO_WB, 0.0, "white_balance_k"});
+    p.push_back({cv::CAP_PROP_WB_TEMPERATURE, c.white_balance_k, "white_balance_k"});
+  }
+  return p;
+}
+
+Result<std::unique_ptr<CameraSource>> makeCameraSource(const CameraSection& c, const Clock* clock) {
+  if (c.source.rfind("images:", 0) == 0)
+    return makeImageSequenceSource(c.source.substr(7), c.format, c.rate_hz);
+  const bool v4l2 = c.source.rfind("v4l2:", 0) == 0;
+  return makeVideoCaptureSource(c.source, c.format, clock, c.rate_hz,
+                                v4l2 ? v4l2Properties(c) : std::vector<CaptureProperty>{});
 }
 
 Result<std::unique_ptr<CameraSource>> makeImageSequenceSource(const std::string& dir,

@@ -168,26 +168,37 @@ bool Agent::tick(bool link_alive, std::optional<std::uint64_t> frame_time_us) {
   r.exposure_time_us = frame_.exposure_time_us;
   r.frame_sequence = frame_.sequence;
 
-  const ImageView view{frame_.image.data, frame_.image.cols, frame_.image.rows,
-                       static_cast<int>(frame_.image.step[0]), frame_.format};
-  const Estimate& e = estimator_.process(view);
-  r.detect_us = e.detect_us;
-  r.pose_us = e.pose_us;
-  r.pose_found = e.found;
-  r.confidence = e.confidence;
-  r.estimator_reason = e.reason;
-  if (e.found) {
-    r.T_world_body_est = e.T_world_body;
-    r.markers_px = e.pose.image_px;
+  r.camera = camera_->health();
+
+  PoseMeasurement measurement;
+  measurement.exposure_time_s = static_cast<double>(r.exposure_time_us) * 1e-6;
+  if (frame_.stalled) {
+    // A stalled camera gives no measurement; the state estimate predicts and the flight
+    // manager's pose-loss failsafe takes over as it would for a lost pattern.
+    r.detect_us = r.pose_us = 0;
+    r.pose_found = false;
+    r.confidence = 0;
+    r.estimator_reason = kCameraStalledReason;
+  } else {
+    const ImageView view{frame_.image.data, frame_.image.cols, frame_.image.rows,
+                         static_cast<int>(frame_.image.step[0]), frame_.format};
+    const Estimate& e = estimator_.process(view);
+    r.detect_us = e.detect_us;
+    r.pose_us = e.pose_us;
+    r.pose_found = e.found;
+    r.confidence = e.confidence;
+    r.estimator_reason = e.reason;
+    if (e.found) {
+      r.T_world_body_est = e.T_world_body;
+      r.markers_px = e.pose.image_px;
+    }
+    measurement.found = e.found;
+    measurement.T_world_body = e.T_world_body;
+    measurement.confidence = e.confidence;
   }
 
   const auto control_start = SteadyClock::now();
   const double now_s = static_cast<double>(r.time_us) * 1e-6;
-  PoseMeasurement measurement;
-  measurement.found = e.found;
-  measurement.exposure_time_s = static_cast<double>(r.exposure_time_us) * 1e-6;
-  measurement.T_world_body = e.T_world_body;
-  measurement.confidence = e.confidence;
   const StateEstimate& state =
       state_.update(now_s, measurement, vehicle_->accelerationWorld_m_s2());
   r.filter_accepted = state_.accepted();

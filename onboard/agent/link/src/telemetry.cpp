@@ -202,6 +202,27 @@ const TelemetryOutput& TelemetryBuilder::build(const TickRecord& r) {
       have_autopilot_ = true;
     }
   }
+  // The camera's stalls and drops (live cameras, threaded_camera.hpp), with their counts;
+  // drops at most once a second.
+  if (r.camera.stalled && !camera_seen_.stalled) {
+    event(Severity::kWarning, "camera stalled: no frame (stall " + std::to_string(r.camera.stalls) +
+                                  ", " + std::to_string(r.camera.frames) + " frames so far)");
+  } else if (!r.camera.stalled && camera_seen_.stalled) {
+    event(Severity::kInfo, "camera resumed; longest gap " +
+                               std::to_string(static_cast<int>(r.camera.longest_gap_s * 1000)) +
+                               " ms");
+  }
+  camera_seen_.stalled = r.camera.stalled;
+  if (r.camera.dropped > camera_seen_.dropped &&
+      (!have_drop_event_ || r.time_us >= camera_drop_event_us_ + 1000000)) {
+    event(Severity::kWarning,
+          "camera dropped " + std::to_string(r.camera.dropped - camera_seen_.dropped) +
+              " frames (" + std::to_string(r.camera.dropped) + " of " +
+              std::to_string(r.camera.frames + r.camera.dropped) + " since start)");
+    camera_seen_.dropped = r.camera.dropped;
+    camera_drop_event_us_ = r.time_us;
+    have_drop_event_ = true;
+  }
   if (r.pose_found != last_found_) {
     event(r.pose_found ? Severity::kInfo : Severity::kWarning,
           r.pose_found ? std::string("pattern found")

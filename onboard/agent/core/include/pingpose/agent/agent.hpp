@@ -19,6 +19,9 @@
 
 namespace pingpose::agent {
 
+// TickRecord::estimator_reason of a tick whose camera stalled (no frame to estimate).
+inline constexpr const char* kCameraStalledReason = "camera stalled: no frame";
+
 // Everything one tick produced, for telemetry, logs and scenario reports.
 struct TickRecord {
   // The tick's time: the frame time for sources paced by the runtime (simulator, recorded
@@ -39,6 +42,7 @@ struct TickRecord {
   // The vehicle's autopilot after this tick (MAVLink vehicles; none for the simulator).
   std::optional<AutopilotReport> autopilot;
   PositionControlStatus control;  // each PID's P, I, D and output
+  CameraHealth camera;            // the source's counts after this tick's grab
   // Stage times of this tick, microseconds.
   double capture_us = 0, detect_us = 0, pose_us = 0, control_us = 0;
   double latency_us = 0;  // frame available -> command sent

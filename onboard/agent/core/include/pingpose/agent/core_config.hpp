@@ -25,6 +25,12 @@ struct CameraSection {
   // Real time: sleep until this long before each frame time, then spin to it, so the OS's
   // wake-up latency (ms on a VM) does not become loop jitter. 0: sleep only.
   double spin_wait_us = 1000.0;
+  // v4l2 sources only: manual exposure time, sensor gain (the driver's units) and white
+  // balance (kelvin); 0 leaves the camera's own, usually automatic, setting. The paper's
+  // balls need a short exposure (no motion blur at 60 Hz); docs/hardware.md.
+  double exposure_us = 0.0;
+  double gain = 0.0;
+  double white_balance_k = 0.0;
 };
 
 struct AgentCoreConfig {

@@ -14,6 +14,9 @@ void visitFields(V& v, CameraSection& c) {
   visitPixelFormat(v, "format", c.format);
   v.number("rate_hz", c.rate_hz, Range::openClosed(0.0, 1000.0));
   v.number("spin_wait_us", c.spin_wait_us, Range::closed(0.0, 10000.0));
+  v.number("exposure_us", c.exposure_us, Range::closed(0.0, 1e6));
+  v.number("gain", c.gain, Range::closed(0.0, 1e4));
+  v.number("white_balance_k", c.white_balance_k, Range::closed(0.0, 15000.0));
 }
 
 }  // namespace pingpose::agent

@@ -31,6 +31,20 @@ struct CameraFrame {
   // simulator's, the sequence's) for sources that pacedByClock().
   std::uint64_t exposure_time_us = 0;
   std::uint64_t sequence = 0;
+  // No new frame came within the source's stall timeout: image is the last one (or empty)
+  // and must not be estimated again; the tick runs on without a measurement.
+  bool stalled = false;
+};
+
+// What a live source counts of its camera since it was opened.
+struct CameraHealth {
+  std::uint64_t frames = 0;   // frames the camera delivered
+  std::uint64_t dropped = 0;  // lost: gaps of more than 1.5 frame periods between arrivals
+                              // (the camera or driver dropped them) plus frames replaced
+                              // before the loop took them (the loop was late)
+  std::uint64_t stalls = 0;   // times no frame came within the stall timeout
+  bool stalled = false;       // no frame now for longer than the stall timeout
+  double longest_gap_s = 0;   // longest time between two frames
 };
 
 class CameraSource {
@@ -46,6 +60,8 @@ class CameraSource {
   // does. false: a live camera, whose grab() blocks until the frame and whose time is the
   // agent's clock.
   virtual bool pacedByClock() const { return false; }
+  // A live source's counts (threaded_camera.hpp); sources that cannot stall count nothing.
+  virtual CameraHealth health() const { return {}; }
 };
 
 // What a tick gives the vehicle besides the command: a link to an autopilot feeds the pose

@@ -73,6 +73,9 @@ class TelemetryBuilder {
   std::uint64_t autopilot_sent_us_ = 0;
   bool have_autopilot_ = false;
   bool last_found_ = false;
+  CameraHealth camera_seen_;  // the camera's counts at the last camera event
+  std::uint64_t camera_drop_event_us_ = 0;
+  bool have_drop_event_ = false;
   cv::Mat bgr_, small_;
   std::vector<std::uint8_t> jpeg_;
 };
