@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <ctime>
 #include <limits>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -321,6 +322,77 @@ void BM_DetectAndPose(benchmark::State& state) {
   if (e && !e->found) state.SetLabel(e->reason);
 }
 BENCHMARK(BM_DetectAndPose)->Arg(640)->Arg(1920)->Unit(benchmark::kMicrosecond);
+
+// Marker selection (issue 14): detection + pose per VGA frame over 32 poses of the operating
+// range with n loose orange spheres in view (eval::placeDistractors), in the geometric search
+// (mode 0) or the paper's four largest regions (mode 1). Counters: per-frame thread CPU time,
+// median and 99th percentile over every frame processed, circular candidates and 4-subsets
+// solved per frame, and the fraction found.
+struct ClutterSet {
+  CameraModel camera = CameraModel::defaultVga();
+  std::vector<cv::Mat> frames;
+};
+const ClutterSet& clutterSet(int balls) {
+  static std::vector<std::pair<int, ClutterSet>> cache;
+  for (auto& [n, s] : cache)
+    if (n == balls) return s;
+  ClutterSet set;
+  std::mt19937_64 rng(14);
+  sim::RenderConfig rc;
+  sim::Renderer renderer(set.camera, Pattern{}, rc);
+  for (int i = 0; i < 32; ++i) {
+    Eigen::Isometry3d Twb, Tcp;
+    if (!eval::samplePose(eval::OperatingRange{}, set.camera, Pattern{}, CameraMount{},
+                          PatternPlacement{}, &rng, &Twb, &Tcp))
+      continue;
+    eval::placeDistractors(balls, set.camera, Tcp, renderer.truthFor(Tcp), 1000 + i,
+                           &rc.distractors);
+    renderer.setConfig(rc);
+    cv::Mat img;
+    renderer.render(Tcp, 77 + i, &img, nullptr);
+    set.frames.push_back(img);
+  }
+  cache.emplace_back(balls, std::move(set));
+  return cache.back().second;
+}
+
+double threadCpuUs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e6 * static_cast<double>(ts.tv_sec) + 1e-3 * static_cast<double>(ts.tv_nsec);
+}
+
+void BM_SelectInClutter(benchmark::State& state) {
+  const ClutterSet& set = clutterSet(static_cast<int>(state.range(1)));
+  EstimatorConfig config;
+  config.selection.mode = state.range(0) == 0 ? SelectionMode::kGeometry : SelectionMode::kPaper;
+  Estimator estimator(set.camera, Pattern{}, config);
+  std::vector<double> times;
+  double candidates = 0, subsets = 0, found = 0;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const cv::Mat& img = set.frames[k++ % set.frames.size()];
+    const double t0 = threadCpuUs();
+    const Estimate& e = estimator.process(viewOf(img, PixelFormat::kRggb));
+    times.push_back(threadCpuUs() - t0);
+    benchmark::DoNotOptimize(e.found);
+    candidates += e.detection.num_candidates;
+    subsets += e.subsets_solved;
+    found += e.found;
+  }
+  const double n = static_cast<double>(times.size());
+  std::sort(times.begin(), times.end());
+  state.counters["cpu_median_us"] = times[times.size() / 2];
+  state.counters["cpu_p99_us"] =
+      times[std::min(times.size() - 1, static_cast<std::size_t>(0.99 * n))];
+  state.counters["candidates"] = candidates / n;
+  state.counters["subsets"] = subsets / n;
+  state.counters["found"] = found / n;
+}
+BENCHMARK(BM_SelectInClutter)
+    ->ArgNames({"paper", "balls"})
+    ->ArgsProduct({{0, 1}, {0, 30, 100}})
+    ->Unit(benchmark::kMicrosecond);
 
 // AprilTag 3: one 0.16 m tag36h11 where the pattern hangs, seen from the same pose, pasted
 // into the same rendered frame (grey, which AprilTag takes; the conversion is not timed).

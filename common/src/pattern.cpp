@@ -59,10 +59,12 @@ std::optional<std::string> Pattern::validate() const {
   const Eigen::Vector3d normal = (R - L).cross(M - L);
   if (normal.norm() < 1e-6 * (R - L).squaredNorm())
     return std::string("markers.M: lies on the line through L and R");
+  // S may stand off the plane of L, M, R (a pattern without the planar ambiguity,
+  // docs/pattern-build.md), but not so far that it leaves the pattern's footprint's scale.
   const double off_plane = std::abs((S - L).dot(normal.normalized()));
-  if (off_plane > 1e-3)
-    return "markers.S: not coplanar with L, M, R (" + std::to_string(off_plane * 1000.0) +
-           " mm off their plane)";
+  if (off_plane > (R - L).norm())
+    return "markers.S: " + std::to_string(off_plane * 1000.0) +
+           " mm off the plane of L, M, R (at most |LR|)";
   const double asym = std::abs((M - L).norm() - (M - R).norm());
   if (asym > 5e-4)
     return "markers.M: not on the perpendicular bisector of LR (|ML| - |MR| = " +

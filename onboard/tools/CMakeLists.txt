@@ -1,3 +1,7 @@
+# Issue 14, 1b: gross-error rate of candidate pattern geometries (docs/pattern-build.md).
+add_executable(pingpose-pattern-study pattern_study.cpp)
+target_link_libraries(pingpose-pattern-study PRIVATE pingpose_pose pingpose_common)
+
 add_executable(pingpose-estimate pingpose_estimate.cpp)
 target_link_libraries(pingpose-estimate PRIVATE pingpose_estimator ${OpenCV_LIBS})
 

@@ -6,22 +6,74 @@
 
 #include "pingpose/eval/accuracy.hpp"
 
+namespace {
+
+// Issue 14's marker-selection table: the geometric search against the paper's four largest
+// regions, on clean frames and with loose orange balls in view.
+int selectionTable(const pingpose::CameraModel& camera, const pingpose::Pattern& pattern,
+                   const pingpose::eval::AccuracyOptions& opt) {
+  using namespace pingpose;
+  std::cout << "Marker selection: operating range as below, VGA rggb, nominal noise, loose "
+               "orange spheres (0.02-0.06 m, 0.4-5 m away) in view; "
+            << opt.frames << " frames, seed " << opt.seed << "\n\n"
+            << eval::AccuracyReport::selectionHeader();
+  for (int balls : {0, 10, 30, 60}) {
+    for (SelectionMode mode : {SelectionMode::kGeometry, SelectionMode::kPaper}) {
+      EstimatorConfig config;
+      config.selection.mode = mode;
+      eval::AccuracyOptions o = opt;
+      o.distractor_balls = balls;
+      const eval::AccuracyReport r = eval::measureAccuracy(camera, pattern, config, o);
+      const std::string label = std::string(mode == SelectionMode::kPaper ? "paper" : "geometry") +
+                                ", " + std::to_string(balls) + " loose balls";
+      std::cout << r.selectionRow(label) << std::flush;
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace pingpose;
   eval::AccuracyOptions opt;
-  for (int i = 1; i + 1 < argc; i += 2) {
+  bool selection = false;
+  std::string pattern_path;
+  const char* usage =
+      "usage: pingpose-accuracy [--frames N] [--seed S] [--pattern FILE] [--selection]\n";
+  for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
+    if (a == "--selection") {
+      selection = true;
+      continue;
+    }
+    if (i + 1 >= argc) {
+      std::cerr << usage;
+      return 2;
+    }
+    const std::string v = argv[++i];
     if (a == "--frames")
-      opt.frames = std::atoi(argv[i + 1]);
+      opt.frames = std::atoi(v.c_str());
     else if (a == "--seed")
-      opt.seed = std::strtoull(argv[i + 1], nullptr, 10);
+      opt.seed = std::strtoull(v.c_str(), nullptr, 10);
+    else if (a == "--pattern")
+      pattern_path = v;
     else {
-      std::cerr << "usage: pingpose-accuracy [--frames N] [--seed S]\n";
+      std::cerr << usage;
       return 2;
     }
   }
   const CameraModel camera = CameraModel::defaultVga();
-  const Pattern pattern;
+  Pattern pattern;
+  if (!pattern_path.empty()) {
+    auto p = loadPatternFile(pattern_path);
+    if (!p) {
+      std::cerr << "pingpose-accuracy: " << p.error() << "\n";
+      return 2;
+    }
+    pattern = p.value();
+  }
+  if (selection) return selectionTable(camera, pattern, opt);
 
   struct Variant {
     const char* label;

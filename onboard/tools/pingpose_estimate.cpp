@@ -16,7 +16,7 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: pingpose-estimate --camera FILE [--pattern FILE] [--bayer rggb|bggr|grbg|gbrg]\n"
-    "                         [--mode paper|robust] [--centre subpixel|bbox]\n"
+    "                         [--mode geometry|robust|paper] [--centre subpixel|bbox]\n"
     "                         [--min-confidence C] IMAGE...\n";
 
 int usageError(const std::string& msg) {
@@ -53,12 +53,17 @@ int main(int argc, char** argv) {
       if (!f || !isBayer(*f)) return usageError("--bayer: unknown order '" + v + "'");
       bayer = *f;
     } else if (a == "--mode") {
-      if (!next(&v)) return usageError("--mode needs paper or robust");
-      if (v == "paper")
-        config.pose.root_policy = RootPolicy::kPaper;
-      else if (v == "robust")
+      if (!next(&v)) return usageError("--mode needs geometry, robust or paper");
+      if (v == "geometry") {
+        config.selection.mode = SelectionMode::kGeometry;
         config.pose.root_policy = RootPolicy::kRobust;
-      else
+      } else if (v == "robust") {
+        config.selection.mode = SelectionMode::kPaper;
+        config.pose.root_policy = RootPolicy::kRobust;
+      } else if (v == "paper") {
+        config.selection.mode = SelectionMode::kPaper;
+        config.pose.root_policy = RootPolicy::kPaper;
+      } else
         return usageError("--mode: unknown mode '" + v + "'");
     } else if (a == "--centre" || a == "--center") {
       if (!next(&v)) return usageError("--centre needs subpixel or bbox");

@@ -40,7 +40,7 @@ estimator:
     max_disc_area_ratio: 1.25
     max_bbox_fill: 0.9            # a disc fills pi/4 of its bounding box, a square all of it
     centre_method: subpixel       # subpixel | bbox (the paper's bounding-box centre)
-    max_regions: 64
+    max_regions: 0                # colour regions per frame; 0: no limit
     seed: 1
   pose:
     root_policy: robust           # robust (every real root, S decides) | paper (largest root)
@@ -49,6 +49,13 @@ estimator:
     sigma_px: 14                  # confidence = exp(-eps^2 / sigma^2)
     try_other_assignments: true
     reassign_above_px: 8
+  selection:                      # which four of the circular candidates are the pattern
+    mode: geometry                # geometry (all 4-subsets scored by the pose) | paper (four largest)
+    centre_noise_px: 0.06         # centre noise of the confidence model (docs/estimator-math.md)
+    max_position_error_m: 0.05    # confidence ~ P(position within this), conditioning term
+    radius_noise: 0.03            # relative std dev of a ball's radius (+0.1 px); pruning: 4x + 0.25 px
+    prune_above_candidates: 8     # more candidates: subsets pruned by the balls' ranges
+    max_subsets: 1000             # 4-subsets solved per frame at most, most size-consistent first
 
 filter:                           # constant-velocity Kalman filter between estimator and controller
   enabled: true

@@ -52,11 +52,17 @@ TEST(Pattern, NotThreeNumbers) {
   EXPECT_NE(q.error().find("'L'"), std::string::npos) << q.error();
 }
 
-TEST(Pattern, NotCoplanar) {
+// Balls off the board are allowed (resources/patterns/post-m.yaml), up to |LR| off the plane
+// of L, M, R; beyond, the error names S.
+TEST(Pattern, BallsOffTheBoard) {
   auto p = loadPatternFile(writeTemp(
-      "p3.yaml", patternYaml("[0, -0.2, 0]", "[0.15, 0, 0]", "[0, 0.2, 0]", "[0.15, 0.3, 0.02]")));
+      "p3.yaml", patternYaml("[0, -0.2, 0]", "[0.15, 0, 0]", "[0, 0.2, 0]", "[0.15, 0.3, 0.45]")));
   ASSERT_FALSE(p.ok());
-  EXPECT_NE(p.error().find("coplanar"), std::string::npos) << p.error();
+  EXPECT_NE(p.error().find("markers.S"), std::string::npos) << p.error();
+  EXPECT_NE(p.error().find("off the plane"), std::string::npos) << p.error();
+  auto post = loadPatternFile(resourceDir() + "/patterns/post-m.yaml");
+  ASSERT_TRUE(post.ok()) << post.error();
+  EXPECT_DOUBLE_EQ(post.value().marker(MarkerId::M).z(), 0.20);
 }
 
 TEST(Pattern, MOffBisector) {

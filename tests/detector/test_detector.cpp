@@ -235,10 +235,10 @@ TEST(CircleTest, KeepsTheFourLargestLargestFirst) {
   for (int i = 0; i < 3; ++i) EXPECT_GT(r.markers[i].pixel_count, r.markers[i + 1].pixel_count);
 }
 
-TEST(CircleTest, CandidatesListEveryCircularRegionLargestFirstUpToTheLimit) {
+TEST(CircleTest, CandidatesListEveryCircularRegionLargestFirst) {
   MarkerDetector d(DetectorConfig{}, CameraModel::defaultVga());
   constexpr int kMax = DetectionResult::kMaxCandidates;
-  for (int discs : {3, 6, kMax, kMax + 3}) {
+  for (int discs : {3, 6, 8, 11}) {
     cv::Mat img = board();
     std::vector<Eigen::Vector3d> truth;  // x, y, r
     for (int i = 0; i < discs; ++i) {
@@ -497,6 +497,36 @@ TEST(Input, AllOrangeImageIsOneOversizedRegion) {
   }
 }
 
+// More circular regions than the list holds: the largest kMaxCandidates, in order.
+TEST(CircleTest, CandidatesStopAtTheListsLimitLargestFirst) {
+  MarkerDetector d(DetectorConfig{}, CameraModel::defaultVga());
+  constexpr int kMax = DetectionResult::kMaxCandidates;
+  cv::Mat img = board();
+  for (int i = 0; i < kMax + 4; ++i)
+    drawDisc(img, 20.5 + 39 * (i % 16), 30.2 + 52 * (i / 16), 6 + i % 5, kOrange);
+  const DetectionResult r = run(d, img);
+  EXPECT_EQ(r.circular_regions, kMax + 4);
+  ASSERT_EQ(r.num_candidates, kMax);
+  for (int i = 0; i + 1 < kMax; ++i)
+    EXPECT_GE(r.candidates[static_cast<std::size_t>(i)].pixel_count,
+              r.candidates[static_cast<std::size_t>(i) + 1].pixel_count);
+  // The four smallest discs (radius 6, pixel count about 125) are the ones left out.
+  EXPECT_GT(r.candidates[kMax - 1].radius_px, 5.5);
+}
+
+// The default has no region limit: a frame full of orange squares is scanned to its end.
+TEST(Input, NoRegionLimitByDefault) {
+  MarkerDetector d(DetectorConfig{}, CameraModel::defaultVga());
+  cv::Mat img = board();
+  for (int i = 0; i < 150; ++i)
+    cv::rectangle(img, cv::Rect(4 + 42 * (i % 15), 4 + 42 * (i / 15), 20, 20), cv::Scalar(kOrange),
+                  cv::FILLED);
+  for (int i = 0; i < 4; ++i) drawDisc(img, 100.3 + 120 * i, 452.7, 8 + i, kOrange);
+  const DetectionResult r = run(d, img);
+  EXPECT_EQ(r.regions, 154);
+  EXPECT_EQ(r.num_markers, 4);
+}
+
 TEST(Input, RegionLimitStopsTheScan) {
   DetectorConfig c;
   c.max_regions = 4;
@@ -528,7 +558,7 @@ TEST(Allocation, NoHeapAllocationAfterWarmUp) {
   // More circular regions than the candidate list holds.
   cv::Mat many = board();
   for (int i = 0; i < DetectionResult::kMaxCandidates + 4; ++i)
-    drawDisc(many, 30.5 + 50 * (i % 12), 300.2 + 60 * (i / 12), 6 + i % 5, kOrange);
+    drawDisc(many, 20.5 + 39 * (i % 16), 30.2 + 52 * (i / 16), 6 + i % 5, kOrange);
   const cv::Mat many_raw = mosaic(many, PixelFormat::kRggb);
   DetectionResult r;
   d.detect(viewOf(img, PixelFormat::kBgr), &r);  // warm-up at this size

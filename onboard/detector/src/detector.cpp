@@ -30,6 +30,8 @@ std::optional<std::string> ColourThresholds::validate() const {
 std::optional<std::string> DetectorConfig::validate() const {
   if (auto e = checkRanges(*this)) return e;
   if (auto e = colour.validate()) return "colour." + *e;
+  if (max_regions > 0 && max_regions < 4)
+    return std::string("max_regions: must be 0 (no limit) or at least 4");
   if (max_region_pixels < min_region_pixels)
     return std::string("max_region_pixels: must be >= min_region_pixels");
   return std::nullopt;
@@ -42,11 +44,9 @@ MarkerDetector::MarkerDetector(const DetectorConfig& config, const CameraModel& 
   config_.rht_iterations = std::clamp(config_.rht_iterations, 1, 10000);
   config_.max_regions = static_cast<int>(
       std::clamp<long long>(config_.max_regions, kMaxRegionsRange.lo, kMaxRegionsRange.hi));
+  if (config_.max_regions > 0) config_.max_regions = std::max(config_.max_regions, 4);
   if (!(config_.rht_tolerance_px > 0.0)) config_.rht_tolerance_px = 1.0;
   config_.min_bbox_px = std::max(1, config_.min_bbox_px);
-  regions_.resize(static_cast<std::size_t>(config_.max_regions));
-  candidates_.resize(static_cast<std::size_t>(config_.max_regions));
-  contour_begin_.resize(static_cast<std::size_t>(config_.max_regions) + 1);
   rht_acc_.resize(4 * static_cast<std::size_t>(config_.rht_iterations));
   setColourThresholds(config_.colour);
 }
@@ -69,12 +69,22 @@ void MarkerDetector::prepare(int width, int height) {
     // Edge points: at most two per row and two per column of one region.
     edge_x_.resize(4 * static_cast<std::size_t>(width + height));
     edge_y_.resize(edge_x_.size());
+    // Each region is filled from a grid point not in an earlier one: the grid's point count
+    // bounds their number, so without a configured limit none stops the scan.
+    const int step = config_.grid_step_px;
+    const std::size_t grid_points = static_cast<std::size_t>((width + step - 1) / step) *
+                                    static_cast<std::size_t>((height + step - 1) / step);
+    const std::size_t limit =
+        config_.max_regions > 0 ? static_cast<std::size_t>(config_.max_regions) : grid_points;
+    regions_.resize(limit);
+    candidates_.resize(limit);
+    contour_begin_.resize(limit + 1);
     frame_base_ = 0;
   }
   // Labels >= frame_base_ belong to this frame: frame_base_ itself marks "tested, not
   // marker colour", frame_base_ + 1 + k marks region k. Older labels read as unvisited,
   // so the image never needs clearing, except when the counter wraps.
-  const std::uint32_t per_frame = static_cast<std::uint32_t>(config_.max_regions) + 2;
+  const std::uint32_t per_frame = static_cast<std::uint32_t>(regions_.size()) + 2;
   if (frame_base_ == 0 || frame_base_ > std::numeric_limits<std::uint32_t>::max() - 2 * per_frame) {
     std::fill(labels_.begin(), labels_.end(), 0u);
     frame_base_ = 1;
@@ -273,9 +283,16 @@ void MarkerDetector::reportCandidates(const ColourSampler& sampler, int num_cand
   }
 }
 
+void MarkerDetector::reset(DetectionResult* out) const {
+  // The blob arrays are left as they are: only entries below the counts are read.
+  out->num_markers = out->num_candidates = out->circular_regions = 0;
+  out->regions = out->rejected_size = out->rejected_aspect = out->rejected_circle = 0;
+  out->reason = "";
+}
+
 void MarkerDetector::detect(const ImageView& image, DetectionResult* out) {
   if (out == nullptr) return;
-  *out = DetectionResult{};
+  reset(out);
   num_regions_ = 0;
   if (const char* error = inputError(image, camera_)) {
     out->reason = error;

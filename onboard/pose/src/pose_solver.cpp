@@ -109,8 +109,17 @@ struct PoseSolver::Candidate {
   bool refined = false;
   Eigen::Isometry3d T_camera_pattern;  // read only when found (no fill per candidate)
   double eps = kInf;
+  double sse = kInf;  // sum of squared reprojection errors, px^2
   std::array<Eigen::Vector2d, 4> reprojected;
 };
+
+bool distinctPoses(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  if ((a.translation() - b.translation()).squaredNorm() >= kDistinctPoseM * kDistinctPoseM)
+    return true;
+  // cos(angle) = (trace(Ra^T Rb) - 1) / 2.
+  const double c = 0.5 * ((a.linear().transpose() * b.linear()).trace() - 1.0);
+  return c <= std::cos(kDistinctPoseRad);
+}
 
 PoseSolver::PoseSolver(const CameraModel& camera, const Pattern& pattern, const PoseConfig& config)
     : camera_(camera), pattern_(pattern), config_(config) {
@@ -157,8 +166,9 @@ double PoseSolver::reprojectionError(const Eigen::Isometry3d& T_camera_pattern,
 }
 
 bool PoseSolver::evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_px,
-                                    const std::array<Eigen::Vector3d, 4>& bearings, Candidate* best,
-                                    int* num_exact) const {
+                                    const std::array<Eigen::Vector3d, 4>& bearings,
+                                    double give_up_s_px, Candidate* best, int* num_exact,
+                                    double* alternative_sse) const {
   const bool robust = config_.root_policy == RootPolicy::kRobust;
   std::array<P3PSolution, 4> solutions;
   const int n = solveP3P(bearings[0], bearings[1], bearings[2], half_base_m_, offset_m_, &solutions,
@@ -168,6 +178,7 @@ bool PoseSolver::evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_
   const int considered = robust ? n : std::min(exact, 1);
   best->found = false;
   *num_exact = exact;
+  *alternative_sse = kInf;
   // Every solution's pose and its reprojection; L, M and R reproject exactly for an exact
   // P3P solution, so S tells them apart.
   std::array<Candidate, 4> cands;
@@ -210,7 +221,7 @@ bool PoseSolver::evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_
     best_s2_px = std::min(best_s2_px, s2_px[num]);
     ++num;
   }
-  if (num == 0) return false;
+  if (num == 0 || !(best_s2_px <= give_up_s_px * give_up_s_px)) return false;
   const bool refining = config_.refine && config_.refine_iterations > 0;
   // Under pixel noise two solutions can reproject S almost equally well (a small planar
   // pattern seen from afar), and a near solution is no exact P3P solution at all: refine
@@ -229,6 +240,8 @@ bool PoseSolver::evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_
   int num_optima = 0;
   RefineOptions options;
   options.max_iterations = config_.refine_iterations;
+  std::array<int, 4> scored{};
+  int num_scored = 0;
   for (int o = 0; o < num; ++o) {
     const int k = order[o];
     Candidate& c = cands[k];
@@ -250,10 +263,19 @@ bool PoseSolver::evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_
       for (int i = 0; i < 4; ++i) sse += (c.reprojected[i] - image_px[i]).squaredNorm();
     }
     if (!std::isfinite(sse)) continue;
+    c.sse = sse;
+    scored[num_scored++] = k;
     if (sse < best_sse) {
       best_sse = sse;
       *best = c;
     }
+  }
+  // A candidate given up early reports the best squared error it visited, an upper bound of
+  // its basin's optimum.
+  for (int o = 0; o < num_scored; ++o) {
+    const Candidate& c = cands[scored[o]];
+    if (c.sse < *alternative_sse && distinctPoses(c.T_camera_pattern, best->T_camera_pattern))
+      *alternative_sse = c.sse;
   }
   return best->found;
 }
@@ -488,7 +510,8 @@ RefineStats PoseSolver::refine(const std::array<Eigen::Vector2d, 4>& image_px,
   return stats;
 }
 
-PoseEstimate PoseSolver::solve(const std::array<Eigen::Vector2d, 4>& points_px) const {
+PoseEstimate PoseSolver::solve(const std::array<Eigen::Vector2d, 4>& points_px,
+                               double give_up_s_px) const {
   PoseEstimate est;
   for (const auto& p : points_px) {
     if (!p.allFinite()) {
@@ -565,7 +588,7 @@ PoseEstimate PoseSolver::solve(const std::array<Eigen::Vector2d, 4>& points_px) 
 
   // sequence[k] = input index at sort position k; marker sort_order_[k] takes it.
   auto evaluate = [&](const std::array<int, 4>& sequence, std::array<int, 4>* assignment,
-                      Candidate* cand, int* num_exact) {
+                      Candidate* cand, int* num_exact, double* alternative_sse) {
     std::array<Eigen::Vector2d, 4> image;
     std::array<Eigen::Vector3d, 4> bearings;
     for (int k = 0; k < 4; ++k) {
@@ -574,13 +597,14 @@ PoseEstimate PoseSolver::solve(const std::array<Eigen::Vector2d, 4>& points_px) 
       image[marker] = points_px[sequence[k]];
       bearings[marker] = bearing_in[sequence[k]];
     }
-    return evaluateAssignment(image, bearings, cand, num_exact);
+    return evaluateAssignment(image, bearings, give_up_s_px, cand, num_exact, alternative_sse);
   };
 
   Candidate best;
   std::array<int, 4> best_assignment{};
-  int num_solutions = 0;  // exact P3P solutions of the assignment the pose comes from
-  const bool found = evaluate(sorted, &best_assignment, &best, &num_solutions);
+  int num_solutions = 0;          // exact P3P solutions of the assignment the pose comes from
+  double alternative_sse = kInf;  // of the optima distinct from best's pose
+  const bool found = evaluate(sorted, &best_assignment, &best, &num_solutions, &alternative_sse);
 
   if (config_.try_other_assignments && (!found || best.eps > config_.reassign_above_px)) {
     // A pair of sort neighbours whose separation is more across the sort axis than along it
@@ -600,17 +624,29 @@ PoseEstimate PoseSolver::solve(const std::array<Eigen::Vector2d, 4>& points_px) 
       Candidate cand;
       std::array<int, 4> assignment{};
       int num_exact = 0;
-      if (evaluate(seq, &assignment, &cand, &num_exact) && (!best.found || cand.eps < best.eps)) {
+      double cand_alternative = kInf;
+      if (!evaluate(seq, &assignment, &cand, &num_exact, &cand_alternative)) continue;
+      const bool wins = !best.found || cand.eps < best.eps;
+      // The loser's optimum and the winner's alternatives are alternatives when distinct.
+      const Candidate& loser = wins ? best : cand;
+      const Candidate& winner = wins ? cand : best;
+      double alt = wins ? cand_alternative : alternative_sse;
+      if (loser.found && loser.sse < alt &&
+          distinctPoses(loser.T_camera_pattern, winner.T_camera_pattern))
+        alt = loser.sse;
+      if (wins) {
         best = cand;
         best_assignment = assignment;
         num_solutions = num_exact;
         est.reassigned = true;
       }
+      alternative_sse = alt;
     }
   }
   if (!best.found) {
-    est.reason = num_solutions == 0
-                     ? "the P3P has no physical solution"
+    est.reason = num_solutions == 0 ? "the P3P has no physical solution"
+                 : std::isfinite(give_up_s_px)
+                     ? "no P3P solution puts the fourth marker near its image"
                      : "no P3P solution puts all four markers in front of the camera";
     return est;
   }
@@ -627,6 +663,8 @@ PoseEstimate PoseSolver::solve(const std::array<Eigen::Vector2d, 4>& points_px) 
   est.T_pattern_camera = T_pattern_camera;
   est.reprojection_error_px = best.eps;
   est.confidence = std::exp(-(best.eps * best.eps) / (config_.sigma_px * config_.sigma_px));
+  est.sse_px2 = best.sse;
+  est.alternative_sse_px2 = alternative_sse;
   est.reprojected_px = best.reprojected;
   est.assignment = best_assignment;
   est.num_p3p_solutions = num_solutions;

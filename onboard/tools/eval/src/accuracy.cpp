@@ -1,5 +1,6 @@
 #include "pingpose/eval/accuracy.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <opencv2/core.hpp>
@@ -24,7 +25,43 @@ void accumulate(std::vector<double>& v, AxisStats* s) {
   s->max = mx;
 }
 
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
 }  // namespace
+
+void placeDistractors(int n, const CameraModel& camera, const Eigen::Isometry3d& T_camera_pattern,
+                      const sim::RenderTruth& truth, std::uint64_t seed,
+                      std::vector<sim::Distractor>* out) {
+  out->clear();
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const Eigen::Isometry3d T_pattern_camera = T_camera_pattern.inverse(Eigen::Isometry);
+  const double diameters[] = {0.04, 0.04, 0.03, 0.05, 0.06, 0.02};
+  for (int tries = 0; tries < 50 * n && static_cast<int>(out->size()) < n; ++tries) {
+    const double u = u01(rng) * (camera.width_px - 1), v = u01(rng) * (camera.height_px - 1);
+    const double range = 0.4 + 4.6 * u01(rng);
+    const double diameter = diameters[static_cast<std::size_t>(u01(rng) * 6) % 6];
+    const Eigen::Vector2d xy = camera.normalizedOfPixel(Eigen::Vector2d(u, v));
+    const Eigen::Vector3d c = range * Eigen::Vector3d(xy.x(), xy.y(), 1.0).normalized();
+    const double r_px = camera.fx_px * 0.5 * diameter / c.z();
+    bool clear = true;
+    for (int m = 0; m < 4; ++m)
+      clear = clear && (Eigen::Vector2d(u, v) - truth.marker_px[m]).norm() >
+                           r_px + truth.marker_radius_px[m] + 2.0;
+    if (!clear) continue;
+    sim::Distractor d;
+    d.centre_pattern_m = T_pattern_camera * c;
+    d.diameter_m = diameter;
+    // Orange of slightly different hues and brightness, all inside the ball thresholds.
+    d.bgr = Eigen::Vector3d(0.02, 0.22 + 0.16 * u01(rng), 0.8 + 0.15 * u01(rng));
+    out->push_back(d);
+  }
+}
 
 bool samplePose(const OperatingRange& r, const CameraModel& camera, const Pattern& pattern,
                 const CameraMount& mount, const PatternPlacement& placement, std::mt19937_64* rng,
@@ -71,7 +108,10 @@ AccuracyReport measureAccuracy(const CameraModel& camera, const Pattern& pattern
                                const EstimatorConfig& config, const AccuracyOptions& options) {
   AccuracyReport rep;
   sim::Renderer renderer(camera, pattern, options.render);
+  sim::RenderConfig render_config = options.render;
   Estimator estimator(camera, pattern, config);
+  std::vector<double> times, position_errs;
+  double candidates_sum = 0, subsets_sum = 0;
   std::mt19937_64 rng(options.seed);
   std::array<std::vector<double>, 6> errs, errs_all;
   std::vector<double> centre_errs;
@@ -83,13 +123,22 @@ AccuracyReport measureAccuracy(const CameraModel& camera, const Pattern& pattern
     if (!samplePose(options.range, camera, pattern, config.mount, config.placement, &rng, &Twb,
                     &Tcp))
       continue;
-    renderer.render(Tcp, options.seed * 1000003ULL + i, &image, &truth);
+    const std::uint64_t frame_seed = options.seed * 1000003ULL + i;
+    if (options.distractor_balls > 0) {
+      placeDistractors(options.distractor_balls, camera, Tcp, renderer.truthFor(Tcp),
+                       frame_seed ^ 0xD1B54A32D192ED03ULL, &render_config.distractors);
+      renderer.setConfig(render_config);
+    }
+    renderer.render(Tcp, frame_seed, &image, &truth);
     ImageView view{image.data, image.cols, image.rows, static_cast<int>(image.step[0]),
                    options.render.format};
     const Estimate& e = estimator.process(view);
     ++rep.frames;
     detect_sum += e.detect_us;
     pose_sum += e.pose_us;
+    times.push_back(e.detect_us + e.pose_us);
+    candidates_sum += e.detection.num_candidates;
+    subsets_sum += e.subsets_solved;
     if (!e.found) continue;
     ++rep.found;
     const Eigen::Vector3d dp = e.T_world_body.translation() - Twb.translation();
@@ -99,6 +148,9 @@ AccuracyReport measureAccuracy(const CameraModel& camera, const Pattern& pattern
     for (int k = 0; k < 3; ++k) err[k] = std::abs(dp[k]);
     for (int k = 0; k < 3; ++k) err[3 + k] = std::abs(wrapAngle(rpy_est[k] - rpy_true[k]));
     for (int k = 0; k < 6; ++k) errs_all[k].push_back(err[k]);
+    position_errs.push_back(dp.norm());
+    const Eigen::AngleAxisd rotation_error(e.T_world_body.linear().transpose() * Twb.linear());
+    if (dp.norm() > 0.1 || std::abs(rotation_error.angle()) > degToRad(5.0)) ++rep.gross;
     if (dp.norm() > 0.1) {
       ++rep.wrong;
       continue;
@@ -113,7 +165,12 @@ AccuracyReport measureAccuracy(const CameraModel& camera, const Pattern& pattern
   if (rep.frames > 0) {
     rep.mean_detect_us = detect_sum / rep.frames;
     rep.mean_pose_us = pose_sum / rep.frames;
+    rep.mean_candidates = candidates_sum / rep.frames;
+    rep.mean_subsets = subsets_sum / rep.frames;
   }
+  rep.position_error_p99_m = percentile(position_errs, 0.99);
+  rep.time_median_us = percentile(times, 0.5);
+  rep.time_p99_us = percentile(times, 0.99);
   return rep;
 }
 
@@ -135,6 +192,26 @@ std::string AccuracyReport::markdownRow(const std::string& label) const {
       radToDeg(error[4].mean), radToDeg(error[4].stddev), radToDeg(error[5].mean),
       radToDeg(error[5].stddev), centre_error_px.mean, 100 * error_all[0].mean,
       100 * error_all[1].mean, 100 * error_all[2].mean);
+  return buf;
+}
+
+}  // namespace pingpose::eval
+
+namespace pingpose::eval {
+
+std::string AccuracyReport::selectionHeader() {
+  return "| configuration | frames | found | gross (> 10 cm or 5°) | p99 position error cm | "
+         "candidates | subsets | time median µs | time p99 µs |\n"
+         "|---|---|---|---|---|---|---|---|---|\n";
+}
+
+std::string AccuracyReport::selectionRow(const std::string& label) const {
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "| %s | %d | %.1f %% | %d (%.2f %%) | %.2f | %.1f | %.1f | %.0f | %.0f |\n",
+                label.c_str(), frames, frames ? 100.0 * found / frames : 0.0, gross,
+                found ? 100.0 * gross / found : 0.0, 100 * position_error_p99_m, mean_candidates,
+                mean_subsets, time_median_us, time_p99_us);
   return buf;
 }
 

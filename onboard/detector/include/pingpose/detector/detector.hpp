@@ -56,7 +56,9 @@ struct DetectorConfig {
   double max_disc_area_ratio = 1.25;
   double max_bbox_fill = 0.9;  // ...and pixel count / bbox area (a disc pi/4, a square 1)
   CentreMethod centre_method = CentreMethod::kSubpixel;
-  int max_regions = 64;    // colour regions examined per frame; the scan stops there
+  // Colour regions examined per frame; the scan stops there. 0: no limit (as many as the
+  // grid has points, each region being filled from one).
+  int max_regions = 0;
   std::uint64_t seed = 1;  // RHT sampling; reseeded per frame, so results repeat
   // Empty when valid; otherwise a message naming the key, e.g. "detector.grid_step".
   std::optional<std::string> validate() const;
@@ -75,12 +77,13 @@ struct MarkerBlob {
 };
 
 struct DetectionResult {
-  static constexpr int kMaxCandidates = 8;
+  static constexpr int kMaxCandidates = 128;
   int num_markers = 0;                // 0..4, the largest circular regions, largest first
   std::array<MarkerBlob, 4> markers;  // = candidates[0 .. num_markers - 1]
   // Every circular region (the pattern's balls, loose balls, other round orange things), up
   // to kMaxCandidates, largest first, each with its centres computed. When more than four
-  // are in view, the pattern need not be the four largest: a pose solver may try subsets.
+  // are in view, the pattern need not be the four largest: the estimator searches subsets.
+  // Entries from num_candidates on are stale (not cleared per frame).
   int num_candidates = 0;
   std::array<MarkerBlob, kMaxCandidates> candidates;
   int circular_regions = 0;  // all regions that passed the circle test (may exceed the list)
@@ -140,6 +143,7 @@ class MarkerDetector {
     bool vector = false;   // whole rows pre-tested by pretestRowSimd first
   };
   void prepare(int width, int height);
+  void reset(DetectionResult* out) const;
   Grid placeGrid(const detector_detail::ColourSampler& sampler) const;
   // Scans the grid, filling a region from every new marker-colour point; returns the
   // number of circular regions, *region_limit when the scan stopped at max_regions.

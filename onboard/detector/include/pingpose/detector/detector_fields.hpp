@@ -6,8 +6,8 @@
 
 namespace pingpose {
 
-// The detector keeps at least one region per marker; Detector's constructor clamps to this.
-inline constexpr IntRange kMaxRegionsRange{4, 100000};
+// 0 (no limit), or at least one region per marker; Detector's constructor clamps to this.
+inline constexpr IntRange kMaxRegionsRange{0, 100000};
 
 template <class V>
 void visitFields(V& v, ColourThresholds& c) {

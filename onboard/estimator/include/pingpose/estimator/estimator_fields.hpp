@@ -9,6 +9,17 @@
 
 namespace pingpose {
 
+template <class V>
+void visitFields(V& v, SelectionConfig& s) {
+  v.enumeration("mode", s.mode,
+                {{"geometry", SelectionMode::kGeometry}, {"paper", SelectionMode::kPaper}});
+  v.number("centre_noise_px", s.centre_noise_px, Range::above(0.0));
+  v.number("max_position_error_m", s.max_position_error_m, Range::above(0.0));
+  v.number("radius_noise", s.radius_noise, Range::closed(0.0, 1.0));
+  v.integer("prune_above_candidates", s.prune_above_candidates, IntRange{4, 1000});
+  v.integer("max_subsets", s.max_subsets, IntRange{1, 1000000});
+}
+
 // The estimator section; mount and placement are read from their own sections.
 template <class V>
 void visitFields(V& v, EstimatorConfig& c) {
@@ -17,6 +28,8 @@ void visitFields(V& v, EstimatorConfig& c) {
   visitFields(detector, c.detector);
   auto pose = v.child("pose");
   visitFields(pose, c.pose);
+  auto selection = v.child("selection");
+  visitFields(selection, c.selection);
 }
 
 template <class V>

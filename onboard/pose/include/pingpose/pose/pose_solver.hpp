@@ -15,6 +15,14 @@
 
 namespace pingpose {
 
+// Two poses closer than both of these are one hypothesis for the ambiguity measures
+// (PoseEstimate::alternative_sse_px2): well inside the 10 cm / 5 deg gross error.
+inline constexpr double kDistinctPoseM = 0.05;
+inline constexpr double kDistinctPoseRad = 0.05236;  // 3 deg
+
+// True when the two poses differ by at least kDistinctPoseM or kDistinctPoseRad.
+bool distinctPoses(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b);
+
 // kPaper: the largest real root only (right when the camera is on M's side of the LR line,
 // wrong in most poses on the far side); kRobust: every real root, the best reprojection of S
 // wins.
@@ -40,7 +48,13 @@ struct PoseEstimate {
   // Camera pose in the pattern frame P: X_pattern = T_pattern_camera * X_camera.
   Eigen::Isometry3d T_pattern_camera = Eigen::Isometry3d::Identity();
   double reprojection_error_px = 0;  // eps: sum over L, M, R, S of |detected - reprojected|
-  double confidence = 0;             // exp(-eps^2 / sigma^2)
+  double confidence = 0;             // exp(-eps^2 / sigma^2), the paper's
+  // Sum of squared reprojection errors of the four markers (px^2) of this pose, and the
+  // smallest of any other optimum the solver reached (other P3P roots, other assignments)
+  // whose pose is materially different (kDistinctPoseM or kDistinctPoseRad away); infinite
+  // when there was none. Their difference measures the planar pattern's two-fold ambiguity.
+  double sse_px2 = std::numeric_limits<double>::infinity();
+  double alternative_sse_px2 = std::numeric_limits<double>::infinity();
   std::array<Eigen::Vector2d, 4> image_px{};        // input points assigned to L, M, R, S
   std::array<Eigen::Vector2d, 4> reprojected_px{};  // L, M, R, S through the pose (distorted)
   std::array<int, 4> assignment{};                  // assignment[marker] = index into input
@@ -107,7 +121,12 @@ class PoseSolver {
   // exceeds config.reassign_above_px, the consistent alternatives are tried: swaps of
   // image neighbours along the sort axis whose separation is more across that axis than
   // along it (each of the three neighbour pairs alone, or the two outer pairs together).
-  PoseEstimate solve(const std::array<Eigen::Vector2d, 4>& points_px) const;
+  //
+  // give_up_s_px: an assignment whose best P3P solution reprojects S further than this is
+  // not refined (a cheap rejection of four points that are not the pattern, for a search
+  // over many subsets); infinite by default.
+  PoseEstimate solve(const std::array<Eigen::Vector2d, 4>& points_px,
+                     double give_up_s_px = std::numeric_limits<double>::infinity()) const;
 
   void setConfig(const PoseConfig& c);  // c must be valid (asserted)
   const PoseConfig& config() const { return config_; }
@@ -117,9 +136,11 @@ class PoseSolver {
  private:
   struct Candidate;
   // The best candidate of one assignment; *num_exact: the P3P's exact solutions.
+  // *alternative: the best squared error of the other optima that are distinct from *best
+  // (infinite when none).
   bool evaluateAssignment(const std::array<Eigen::Vector2d, 4>& image_px,
-                          const std::array<Eigen::Vector3d, 4>& bearings, Candidate* best,
-                          int* num_exact) const;
+                          const std::array<Eigen::Vector3d, 4>& bearings, double give_up_s_px,
+                          Candidate* best, int* num_exact, double* alternative_sse) const;
   // CameraModel::project() without its per-call distortion check (distorted_ is known).
   bool project(const Eigen::Vector3d& X_camera, Eigen::Vector2d* uv) const;
   double reprojectionError(const Eigen::Isometry3d& T_camera_pattern,

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "pingpose/estimator/estimator.hpp"
 #include "pingpose/sim/renderer.hpp"
@@ -29,6 +30,14 @@ bool samplePose(const OperatingRange& range, const CameraModel& camera, const Pa
                 const CameraMount& mount, const PatternPlacement& placement, std::mt19937_64* rng,
                 Eigen::Isometry3d* T_world_body, Eigen::Isometry3d* T_camera_pattern);
 
+// n loose orange spheres (0.02-0.06 m, 0.4-5 m from the camera, of orange hues inside the
+// default thresholds) at random in the camera's view, none covering a pattern ball's image
+// in truth (which is for T_camera_pattern); in P, for RenderConfig::distractors. Fewer when
+// 50 n draws do not find room. Deterministic for a seed.
+void placeDistractors(int n, const CameraModel& camera, const Eigen::Isometry3d& T_camera_pattern,
+                      const sim::RenderTruth& truth, std::uint64_t seed,
+                      std::vector<sim::Distractor>* out);
+
 struct AxisStats {
   double mean = 0, stddev = 0, max = 0;
 };
@@ -37,6 +46,12 @@ struct AccuracyReport {
   int frames = 0;
   int found = 0;
   int wrong = 0;  // found, but position error over 0.1 m (a wrong solution, not noise)
+  int gross = 0;  // found, but over 0.1 m or 5 deg off (issue 14's gross error)
+  double position_error_p99_m = 0;  // 99th percentile of |position error| over found frames
+  // Wall time per frame of detection + pose: median and 99th percentile (microseconds).
+  double time_median_us = 0, time_p99_us = 0;
+  double mean_candidates = 0;  // circular candidates per frame
+  double mean_subsets = 0;     // 4-subsets solved per frame
   // |estimate - truth| of the vehicle pose in W over the found frames that are not wrong:
   // x, y, z (m) and roll, pitch, yaw (rad).
   std::array<AxisStats, 6> error;
@@ -49,6 +64,9 @@ struct AccuracyReport {
 
   std::string markdownRow(const std::string& label) const;  // one row in cm / deg
   static std::string markdownHeader();
+  // Selection table: found, gross errors, p99 position error, candidates, subsets, time.
+  std::string selectionRow(const std::string& label) const;
+  static std::string selectionHeader();
 };
 
 struct AccuracyOptions {
@@ -56,6 +74,10 @@ struct AccuracyOptions {
   std::uint64_t seed = 7;
   OperatingRange range;
   sim::RenderConfig render;  // nominal noise by default
+  // Loose orange spheres per frame (table-tennis balls and other sizes), placed at random in
+  // the camera's view, 0.4-5 m away, none covering a pattern ball: clutter for the
+  // estimator's marker selection. Drawn from the frame's seed.
+  int distractor_balls = 0;
 };
 
 AccuracyReport measureAccuracy(const CameraModel& camera, const Pattern& pattern,
