@@ -81,16 +81,20 @@ int main(int argc, char** argv) {
     CentreMethod centre;
     bool refine;
     PixelFormat format = PixelFormat::kRggb;
+    // The bounding-box rows keep the paper's selection and confidence: the geometric
+    // confidence's noise model is the sub-pixel centres' (docs/estimator-math.md).
+    SelectionMode selection = SelectionMode::kGeometry;
   };
   const Variant variants[] = {
       {"default: robust roots, sub-pixel centre, refined", RootPolicy::kRobust,
        CentreMethod::kSubpixel, true},
       {"robust roots, sub-pixel centre, no refinement", RootPolicy::kRobust,
        CentreMethod::kSubpixel, false},
-      {"robust roots, bounding-box centre, refined", RootPolicy::kRobust,
-       CentreMethod::kBoundingBox, true},
-      {"paper: largest root, bounding-box centre, no refinement", RootPolicy::kPaper,
-       CentreMethod::kBoundingBox, false},
+      {"robust roots, bounding-box centre, refined (four largest, paper's confidence)",
+       RootPolicy::kRobust, CentreMethod::kBoundingBox, true, PixelFormat::kRggb,
+       SelectionMode::kPaper},
+      {"paper: four largest, largest root, bounding-box centre, no refinement", RootPolicy::kPaper,
+       CentreMethod::kBoundingBox, false, PixelFormat::kRggb, SelectionMode::kPaper},
       {"default on BGR frames (a demosaicing camera)", RootPolicy::kRobust, CentreMethod::kSubpixel,
        true, PixelFormat::kBgr},
   };
@@ -103,6 +107,7 @@ int main(int argc, char** argv) {
     config.pose.root_policy = v.policy;
     config.pose.refine = v.refine;
     config.detector.centre_method = v.centre;
+    config.selection.mode = v.selection;
     eval::AccuracyOptions o = opt;
     o.render.format = v.format;
     const eval::AccuracyReport r = eval::measureAccuracy(camera, pattern, config, o);
