@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
@@ -615,6 +616,69 @@ TEST(CameraFromVehicle, MatchesTheRigTransforms) {
   EXPECT_LT((T * Eigen::Vector3d::Zero() - expect).norm(), 1e-12);
   // Facing the pattern: it is in front of the camera.
   EXPECT_GT((T * Eigen::Vector3d::Zero()).z(), 1.0);
+}
+
+// A photograph of four flat quadrants on the wall, seen by the default rig facing the pattern
+// with the pattern hidden: each quadrant's colour where the photo puts it (upright, not
+// mirrored), and nothing of the pattern.
+TEST(RendererPhoto, WallShowsThePhotoUprightBehindTheOriginAndNoPattern) {
+  const cv::Vec3b tl(200, 40, 40), tr(40, 200, 40), bl(40, 40, 200), br(180, 180, 180);
+  cv::Mat photo(64, 96, CV_8UC3);
+  for (int y = 0; y < photo.rows; ++y)
+    for (int x = 0; x < photo.cols; ++x)
+      photo.at<cv::Vec3b>(y, x) = y < 32 ? (x < 48 ? tl : tr) : (x < 48 ? bl : br);
+  RenderConfig c;
+  c.format = PixelFormat::kBgr;
+  c.noise = false;
+  c.ambient = 1.0;
+  c.diffuse = 0.0;
+  c.show_pattern = false;
+  c.wall_photo = std::make_shared<const cv::Mat>(photo);
+  c.floor_photo = c.wall_photo;
+  const CameraModel cam = CameraModel::defaultVga();
+  Renderer r(cam, Pattern{}, c);
+  const Eigen::Isometry3d T =
+      cameraFromVehicle(makeT_world_body(Eigen::Vector3d(1.5, 0.0, 1.0), 0.0, 0.0, kPi));
+  cv::Mat img;
+  RenderTruth truth;
+  r.render(T, 1, &img, &truth);
+  // The wall origin's pixel, and 60 px off it diagonally (inside the 5.12 m tile's centre).
+  Eigen::Vector2d o;
+  ASSERT_TRUE(cam.project(T * Eigen::Vector3d(0, 0, -c.wall_distance_m), &o));
+  auto at = [&](double dx, double dy) {
+    return img.at<cv::Vec3b>(int(std::lround(o.y() + dy)), int(std::lround(o.x() + dx)));
+  };
+  auto near = [](const cv::Vec3b& a, const cv::Vec3b& b) {
+    for (int k = 0; k < 3; ++k)
+      if (std::abs(int(a[k]) - int(b[k])) > 2) return false;
+    return true;
+  };
+  EXPECT_TRUE(near(at(-60, -60), tl)) << at(-60, -60);
+  EXPECT_TRUE(near(at(60, -60), tr)) << at(60, -60);
+  EXPECT_TRUE(near(at(-60, 60), bl)) << at(-60, 60);
+  EXPECT_TRUE(near(at(60, 60), br)) << at(60, 60);
+  // No balls and no board: the pixels at the markers' truth are photo colours.
+  for (int i = 0; i < 4; ++i) {
+    const cv::Vec3b p = img.at<cv::Vec3b>(int(std::lround(truth.marker_px[i].y())),
+                                          int(std::lround(truth.marker_px[i].x())));
+    EXPECT_TRUE(near(p, tl) || near(p, tr) || near(p, bl) || near(p, br)) << i << " " << p;
+  }
+  // The pattern shown again: the board's dark grey covers the origin.
+  c.show_pattern = true;
+  r.setConfig(c);
+  r.render(T, 1, &img, nullptr);
+  EXPECT_LT(int(at(0, 0)[1]), 80);
+}
+
+TEST(RendererPhoto, ValidateNamesAPhotoThatIsNotBgr) {
+  RenderConfig c;
+  c.wall_photo = std::make_shared<const cv::Mat>(cv::Mat(8, 8, CV_8UC1, cv::Scalar(0)));
+  ASSERT_TRUE(c.validate());
+  EXPECT_NE(c.validate()->find("wall_photo"), std::string::npos) << *c.validate();
+  c.wall_photo.reset();
+  c.floor_photo = std::make_shared<const cv::Mat>();
+  ASSERT_TRUE(c.validate());
+  EXPECT_NE(c.validate()->find("floor_photo"), std::string::npos) << *c.validate();
 }
 
 }  // namespace

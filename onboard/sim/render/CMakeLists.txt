@@ -1,6 +1,7 @@
 add_library(pingpose_render STATIC
   src/renderer.cpp
   src/textures.cpp
+  src/camera_effects.cpp
 )
 target_include_directories(pingpose_render PUBLIC include PRIVATE src)
 target_link_libraries(pingpose_render PUBLIC pingpose_common Eigen3::Eigen ${OpenCV_LIBS})

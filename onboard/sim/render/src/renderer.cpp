@@ -6,6 +6,7 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <utility>
 
 #include "textures.hpp"
 
@@ -130,6 +131,11 @@ std::optional<std::string> RenderConfig::validate() const {
       return key + ".diameter_m: must be > 0";
     if (!finiteIn(d.bgr, 0.0, 1.0)) return key + ".bgr: each channel must be in [0, 1]";
   }
+  const std::pair<const char*, const cv::Mat*> photos[] = {{"wall_photo", wall_photo.get()},
+                                                           {"floor_photo", floor_photo.get()}};
+  for (const auto& [key, photo] : photos)
+    if (photo && (photo->empty() || photo->type() != CV_8UC3))
+      return std::string(key) + ": must be a non-empty 8-bit BGR image";
   for (std::size_t i = 0; i < clutter_patches.size(); ++i) {
     const ClutterPatch& c = clutter_patches[i];
     const std::string key = "clutter_patches[" + std::to_string(i) + "]";
@@ -210,6 +216,7 @@ void Renderer::setConfig(const RenderConfig& config) {
       old.light_dir_pattern == config_.light_dir_pattern && old.ambient == config_.ambient &&
       old.diffuse == config_.diffuse && old.exposure_scale == config_.exposure_scale &&
       old.background == config_.background && old.background_seed == config_.background_seed &&
+      old.wall_photo == config_.wall_photo && old.floor_photo == config_.floor_photo &&
       patchesEqual(old.clutter_patches, config_.clutter_patches);
   if (!same) bakeTextures();
 }
@@ -224,8 +231,32 @@ void Renderer::bakeTextures() {
     patches.push_back({c.centre_wall_m, c.size_m, c.bgr});
   // Without the room its tiles are never looked up; they stay zero.
   std::shared_ptr<const TextureSet> albedo;
-  if (config_.background)
+  if (config_.background && (!config_.wall_photo || !config_.floor_photo))
     albedo = sharedRoomTextures(config_.background_seed, patches, kWallTileSizeM);
+  // A photo's albedo levels, channel by channel, stretched over the tile: its rows along the
+  // texel index's second coordinate b (y_P on the wall, z_P on the floor).
+  std::array<std::vector<std::uint16_t>, 3> wall_photo, floor_photo;
+  auto photoAlbedo = [&](const cv::Mat& photo, std::array<std::vector<std::uint16_t>, 3>* levels) {
+    cv::Mat tile;
+    cv::resize(photo, tile, cv::Size(kTile, kTile), 0, 0, cv::INTER_AREA);
+    std::array<std::uint16_t, 256> lut;
+    for (int v = 0; v < 256; ++v)
+      lut[v] = static_cast<std::uint16_t>(std::lround(srgbDecode(v / 255.0) * (kAlbedoLevels - 1)));
+    // The photo's centre at texel (0, 0), i.e. behind the pattern's origin; its columns run
+    // along -a, which the default rig's camera sees as left to right.
+    constexpr int kHalf = kTile / 2;
+    for (int ch = 0; ch < 3; ++ch) {
+      (*levels)[ch].resize(kTile2);
+      for (int r = 0; r < kTile; ++r) {
+        const std::uint8_t* row = tile.ptr<std::uint8_t>(r);
+        const int b = (r - kHalf) & kTileMask;
+        for (int c = 0; c < kTile; ++c)
+          (*levels)[ch][b * kTile + ((kHalf - 1 - c) & kTileMask)] = lut[row[3 * c + ch]];
+      }
+    }
+  };
+  if (config_.background && config_.wall_photo) photoAlbedo(*config_.wall_photo, &wall_photo);
+  if (config_.background && config_.floor_photo) photoAlbedo(*config_.floor_photo, &floor_photo);
   const double e = config_.exposure_scale;
   for (int ch = 0; ch < 3; ++ch) {
     std::vector<std::uint8_t>& t = tex_[ch];
@@ -240,9 +271,11 @@ void Renderer::bakeTextures() {
       wall_lut[i] = dn(a * shade_front * e);
       floor_lut[i] = dn(a * shade_floor * e);
     }
-    if (albedo) {
-      const std::uint16_t* wall = albedo->wall[ch].data();
-      const std::uint16_t* floor = albedo->floor[ch].data();
+    if (config_.background) {
+      const std::uint16_t* wall =
+          config_.wall_photo ? wall_photo[ch].data() : albedo->wall[ch].data();
+      const std::uint16_t* floor =
+          config_.floor_photo ? floor_photo[ch].data() : albedo->floor[ch].data();
       for (std::int32_t i = 0; i < kTile2; ++i) {
         t[i] = wall_lut[wall[i]];
         t[kTile2 + i] = floor_lut[floor[i]];
@@ -340,6 +373,7 @@ void Renderer::preparePose(const Eigen::Isometry3d& T_camera_pattern, PoseState*
     Eigen::Vector3d centre_p;
     Eigen::Vector3d bgr;
     double r;
+    const bool hidden_pattern = i < 4 && !config_.show_pattern;
     if (i < 4) {
       centre_p = pattern_.markers_m[i];
       bgr = config_.ball_bgr;
@@ -363,7 +397,7 @@ void Renderer::preparePose(const Eigen::Isometry3d& T_camera_pattern, PoseState*
         config_.background && (centre_p.z() < -config_.wall_distance_m - r ||
                                centre_p.x() > config_.floor_distance_m + r);
     sphereBox(s.centre_camera_m, r, &s);
-    if (hidden_by_room) s.x1 = s.x0 - 1;
+    if (hidden_by_room || hidden_pattern) s.x1 = s.x0 - 1;
     // Pixels per radian at the silhouette: the mean image distance from the projected
     // centre to the silhouette over the cone's half angle.
     s.px_per_rad = camera_.fx_px;
@@ -527,6 +561,7 @@ void Renderer::renderRow(const PoseState& pose, int y, bool linear_out, float* o
   p.bx1 = static_cast<float>(bx1 + margin);
   p.by0 = static_cast<float>(by0 - margin);
   p.by1 = static_cast<float>(by1 + margin);
+  if (!config_.show_pattern) p.bx1 = p.bx0 - 1.0f;  // an empty board rectangle
   p.texels_per_m = static_cast<float>(kTile / kWallTileSizeM);
 
   std::int32_t* code = row_code_.data();
@@ -607,7 +642,7 @@ void Renderer::shadePixel(const PoseState& pose, const int* cand, int num_cand, 
     return (perp - s.radius_m) / std::max(s.tangent_m, 1e-12) * s.px_per_rad;
   };
   auto boardHides = [&](const SphereState& s, const Eigen::Vector3d& d) {
-    if (!s.board_can_occlude) return false;
+    if (!s.board_can_occlude || !config_.show_pattern) return false;
     const Eigen::Vector3d dp = pose.R_pattern_camera * d;
     const Eigen::Vector3d& o = pose.camera_pattern_m;
     const double t_board = (-r_board - o.z()) / dp.z();

@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -56,6 +57,16 @@ struct RenderConfig {
   Eigen::Vector3d void_bgr{0.04, 0.04, 0.04};
   std::vector<Distractor> distractors;
   std::vector<ClutterPatch> clutter_patches;
+  // Photographs as the back wall's and the floor's albedo instead of the procedural room
+  // (8-bit BGR, sRGB-encoded; null: procedural). Each is stretched over one texture tile,
+  // kWallTileSizeM square, which repeats, with the photo's centre behind the pattern's origin:
+  // on the wall its rows run along +y_P and its columns along -x_P, so the default rig's
+  // camera (image rows along +y_P) sees it upright and unmirrored; on the floor its rows run
+  // along +z_P and its columns along -y_P. Shared, not
+  // copied, so the renderers of a benchmark set hold one decoded photo each.
+  std::shared_ptr<const cv::Mat> wall_photo, floor_photo;
+  // false: no balls and no board, only the room and the distractors (scenes without a pattern).
+  bool show_pattern = true;
   // >= 1; poses interpolated between open and close. Used where the markers move by more
   // than kBlurSampleSpacingPx per exposure: one sample per that many pixels of motion.
   int motion_blur_samples = 1;
