@@ -1,6 +1,11 @@
 add_executable(pingpose-estimate pingpose_estimate.cpp)
 target_link_libraries(pingpose-estimate PRIVATE pingpose_estimator ${OpenCV_LIBS})
 
+# Colour calibration from frames that show the pattern (docs/colour-calibration.md).
+add_executable(pingpose-calibrate-colour calibrate_colour_main.cpp)
+target_link_libraries(pingpose-calibrate-colour
+  PRIVATE pingpose_colour_calib pingpose_agent_config ${OpenCV_LIBS})
+
 if(TARGET pingpose_render)
   # Accuracy over the operating range on rendered frames (tests, benchmarks, the CLI below).
   add_library(pingpose_eval eval/src/accuracy.cpp eval/src/benchset.cpp)

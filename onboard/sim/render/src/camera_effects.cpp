@@ -1,5 +1,6 @@
 #include "pingpose/sim/camera_effects.hpp"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
@@ -54,16 +55,26 @@ void applyCameraEffects(const cv::Mat& bgr, const CameraEffects& fx, std::uint64
   if (fx.defocus_sigma_px > 0.0)
     cv::GaussianBlur(lin, lin, cv::Size(), fx.defocus_sigma_px, fx.defocus_sigma_px,
                      cv::BORDER_REFLECT);
-  // Clip at full scale, encode to DN.
-  cv::min(cv::max(lin, 0.0), 1.0, lin);
-  cv::Mat dn(lin.size(), CV_32FC3);
-  lin.forEach<cv::Vec3f>([&dn](const cv::Vec3f& v, const int* pos) {
-    cv::Vec3f& o = dn.at<cv::Vec3f>(pos[0], pos[1]);
-    for (int c = 0; c < 3; ++c) {
-      const float l = v[c];
-      o[c] = 255.0f * (l <= 0.0031308f ? 12.92f * l : 1.055f * std::pow(l, 1.0f / 2.4f) - 0.055f);
+  // Clip at full scale, encode to DN through a table over linear light in 1/65535 steps
+  // (under 0.06 DN from the exact curve where it is steepest, at black).
+  static const std::vector<float> encode = [] {
+    std::vector<float> lut(65536);
+    for (int i = 0; i < 65536; ++i) {
+      const double l = i / 65535.0;
+      lut[i] = static_cast<float>(
+          255.0 * (l <= 0.0031308 ? 12.92 * l : 1.055 * std::pow(l, 1.0 / 2.4) - 0.055));
     }
-  });
+    return lut;
+  }();
+  cv::Mat dn(lin.size(), CV_32FC3);
+  for (int y = 0; y < lin.rows; ++y) {
+    const float* l = lin.ptr<float>(y);
+    float* d = dn.ptr<float>(y);
+    for (int i = 0; i < 3 * lin.cols; ++i) {
+      const float c = std::clamp(l[i], 0.0f, 1.0f);
+      d[i] = encode[static_cast<std::size_t>(c * 65535.0f + 0.5f)];
+    }
+  }
   if (fx.noise) {
     cv::Mat n(dn.size(), CV_32FC3);
     cv::RNG rng(seed ^ 0x9E3779B97F4A7C15ull);
