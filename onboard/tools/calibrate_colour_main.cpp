@@ -125,11 +125,11 @@ int main(int argc, char** argv) {
     }
   }
   std::printf(
-      "fitted: hue %.1f..%.1f deg, saturation >= %.3f, value >= %.3f (%d of %d frames found, "
-      "%d after fitting; %ld ball pixels; background accepted %.2f %% against %.2f %% by the "
-      "loose search)\n",
-      t.hue_min_deg, t.hue_max_deg, t.min_saturation, t.min_value, cal->frames_found,
-      static_cast<int>(images.size()), cal->frames_found_after, cal->ball_pixels,
+      "fitted: hue %.1f..%.1f deg, saturation >= %.3f, value >= %.3f (margins x%.2f; %d of %d "
+      "frames found, %d after fitting; %ld ball pixels; background accepted %.2f %% against "
+      "%.2f %% by the loose search)\n",
+      t.hue_min_deg, t.hue_max_deg, t.min_saturation, t.min_value, cal->margin_scale,
+      cal->frames_found, static_cast<int>(images.size()), cal->frames_found_after, cal->ball_pixels,
       100.0 * cal->background_acceptance, 100.0 * cal->loose_background_acceptance);
 
   // Into the configuration file: an existing one keeps its other keys.

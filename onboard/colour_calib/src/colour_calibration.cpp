@@ -130,15 +130,15 @@ Result<ColourCalibration> calibrateColour(const std::vector<ImageView>& frames,
   const double h_lo = quantile(rel, q), h_hi = quantile(rel, 1.0 - q);
   const double s_lo = quantile(sat, q), v_lo = quantile(val, q);
 
-  auto fit = [&](double widen) {
+  auto fit = [&](double scale) {
     ColourThresholds t;
     const double mid = 0.5 * (h_lo + h_hi);
-    const double half = std::max(0.5 * (h_hi - h_lo) + options.hue_margin_deg * widen,
+    const double half = std::max(0.5 * (h_hi - h_lo) + options.hue_margin_deg * scale,
                                  0.5 * options.min_hue_width_deg);
     t.hue_min_deg = std::clamp(mid - half, -180.0, 359.0);
     t.hue_max_deg = std::clamp(mid + half, t.hue_min_deg + 1.0, 360.0);
-    t.min_saturation = std::clamp(s_lo - options.saturation_margin * widen, 0.05, 1.0);
-    t.min_value = std::clamp(v_lo * (1.0 - std::min(0.9, options.value_margin * widen)), 0.02, 1.0);
+    t.min_saturation = std::clamp(s_lo - options.saturation_margin * scale, 0.05, 1.0);
+    t.min_value = std::clamp(v_lo * (1.0 - std::min(0.9, options.value_margin * scale)), 0.02, 1.0);
     return t;
   };
   auto accepts = [](const ColourThresholds& t, const Hsv& c) {
@@ -147,21 +147,27 @@ Result<ColourCalibration> calibrateColour(const std::vector<ImageView>& frames,
       if (c.h + k >= t.hue_min_deg && c.h + k <= t.hue_max_deg) return true;
     return false;
   };
-  double widen = 1.0;
-  for (int round = 0;; ++round) {
-    cal.thresholds = fit(widen);
+  // The margin scale that finds the pattern again in the most frames, the tightest of equals:
+  // wider is not always better (a wider box passes more clutter, which can hide the balls).
+  int best_found = -1;
+  for (double scale : options.margin_scales) {
+    const ColourThresholds t = fit(scale);
     EstimatorConfig tight = base;
-    tight.detector.colour = cal.thresholds;
+    tight.detector.colour = t;
     Estimator check(camera, pattern, tight);
-    cal.frames_found_after = 0;
+    std::vector<bool> again(frames.size(), false);
+    int found = 0;
     for (std::size_t i = 0; i < frames.size(); ++i) {
-      FrameFinding& ff = cal.frames[i];
-      ff.found_after = ff.found && check.process(frames[i]).found;
-      cal.frames_found_after += ff.found_after;
+      again[i] = cal.frames[i].found && check.process(frames[i]).found;
+      found += again[i];
     }
-    if (cal.frames_found_after == cal.frames_found || round >= options.widening_rounds) break;
-    widen *= 1.5;
-    ++cal.widenings;
+    if (found <= best_found) continue;
+    best_found = found;
+    cal.thresholds = t;
+    cal.margin_scale = scale;
+    cal.frames_found_after = found;
+    for (std::size_t i = 0; i < frames.size(); ++i) cal.frames[i].found_after = again[i];
+    if (found == cal.frames_found) break;
   }
   long bg_fit = 0, bg_loose = 0;
   for (const Hsv& c : background) {

@@ -23,14 +23,15 @@ namespace pingpose::colour_calib {
 struct ColourCalibrationOptions {
   // The search: any warm, somewhat saturated colour (red through yellow).
   ColourThresholds loose{-30.0, 75.0, 0.30, 0.08};
-  double inner_radius_fraction = 0.8;  // ball pixels: within this fraction of the radius
-  double quantile = 0.005;             // of the ball pixels left outside each fitted bound
+  double inner_radius_fraction = 0.7;  // ball pixels: within this fraction of the radius
+  double quantile = 0.01;              // of the ball pixels left outside each fitted bound
   // Margins beyond the quantiles: hue (degrees) either side, saturation (absolute) below,
-  // value (relative) below; each round that still misses a frame widens them by half.
+  // value (relative) below, each times a scale: the scales are tried in order, and the first
+  // that finds the pattern in the most frames wins.
   double hue_margin_deg = 4.0;
   double saturation_margin = 0.10;
   double value_margin = 0.30;
-  int widening_rounds = 4;
+  std::vector<double> margin_scales{1.0, 0.5, 1.5, 2.25, 3.4};
   // The fitted thresholds are never narrower than this in hue (degrees).
   double min_hue_width_deg = 12.0;
 };
@@ -54,7 +55,7 @@ struct ColourCalibration {
   // Fraction of the background's pixels (away from the balls) that the fitted thresholds
   // accept, and that the loose ones did: how much other colour passes.
   double background_acceptance = 0.0, loose_background_acceptance = 0.0;
-  int widenings = 0;  // rounds of wider margins needed
+  double margin_scale = 1.0;  // the scale of the margins chosen
 };
 
 // frames: raw Bayer or BGR views of the camera's size. base: the estimator configuration
