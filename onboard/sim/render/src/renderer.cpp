@@ -233,30 +233,16 @@ void Renderer::bakeTextures() {
   std::shared_ptr<const TextureSet> albedo;
   if (config_.background && (!config_.wall_photo || !config_.floor_photo))
     albedo = sharedRoomTextures(config_.background_seed, patches, kWallTileSizeM);
-  // A photo's albedo levels, channel by channel, stretched over the tile: its rows along the
-  // texel index's second coordinate b (y_P on the wall, z_P on the floor).
-  std::array<std::vector<std::uint16_t>, 3> wall_photo, floor_photo;
-  auto photoAlbedo = [&](const cv::Mat& photo, std::array<std::vector<std::uint16_t>, 3>* levels) {
-    cv::Mat tile;
-    cv::resize(photo, tile, cv::Size(kTile, kTile), 0, 0, cv::INTER_AREA);
-    std::array<std::uint16_t, 256> lut;
-    for (int v = 0; v < 256; ++v)
-      lut[v] = static_cast<std::uint16_t>(std::lround(srgbDecode(v / 255.0) * (kAlbedoLevels - 1)));
-    // The photo's centre at texel (0, 0), i.e. behind the pattern's origin; its columns run
-    // along -a, which the default rig's camera sees as left to right.
-    constexpr int kHalf = kTile / 2;
-    for (int ch = 0; ch < 3; ++ch) {
-      (*levels)[ch].resize(kTile2);
-      for (int r = 0; r < kTile; ++r) {
-        const std::uint8_t* row = tile.ptr<std::uint8_t>(r);
-        const int b = (r - kHalf) & kTileMask;
-        for (int c = 0; c < kTile; ++c)
-          (*levels)[ch][b * kTile + ((kHalf - 1 - c) & kTileMask)] = lut[row[3 * c + ch]];
-      }
-    }
-  };
-  if (config_.background && config_.wall_photo) photoAlbedo(*config_.wall_photo, &wall_photo);
-  if (config_.background && config_.floor_photo) photoAlbedo(*config_.floor_photo, &floor_photo);
+  // The photos stretched over a tile each (baked channel by channel below).
+  cv::Mat wall_tile, floor_tile;
+  if (config_.background && config_.wall_photo)
+    cv::resize(*config_.wall_photo, wall_tile, cv::Size(kTile, kTile), 0, 0, cv::INTER_AREA);
+  if (config_.background && config_.floor_photo)
+    cv::resize(*config_.floor_photo, floor_tile, cv::Size(kTile, kTile), 0, 0, cv::INTER_AREA);
+  std::array<std::uint16_t, 256> photo_level;  // photo DN -> albedo level
+  for (int v = 0; v < 256; ++v)
+    photo_level[v] =
+        static_cast<std::uint16_t>(std::lround(srgbDecode(v / 255.0) * (kAlbedoLevels - 1)));
   const double e = config_.exposure_scale;
   for (int ch = 0; ch < 3; ++ch) {
     std::vector<std::uint8_t>& t = tex_[ch];
@@ -271,14 +257,32 @@ void Renderer::bakeTextures() {
       wall_lut[i] = dn(a * shade_front * e);
       floor_lut[i] = dn(a * shade_floor * e);
     }
+    // A photo's rows along the texel index's second coordinate b (y_P on the wall, z_P on the
+    // floor), its columns along -a (the default rig's camera sees the wall's left to right),
+    // its centre at texel (0, 0), i.e. behind the pattern's origin.
+    auto bakePhoto = [&](const cv::Mat& tile, const std::array<std::uint8_t, kAlbedoLevels>& lut,
+                         std::uint8_t* out) {
+      std::array<std::uint8_t, 256> photo_dn;
+      for (int v = 0; v < 256; ++v) photo_dn[v] = lut[photo_level[v]];
+      constexpr int kHalf = kTile / 2;
+      for (int r = 0; r < kTile; ++r) {
+        const std::uint8_t* row = tile.ptr<std::uint8_t>(r) + ch;
+        std::uint8_t* dst = out + static_cast<std::size_t>((r - kHalf) & kTileMask) * kTile;
+        for (int c = 0; c < kTile; ++c) dst[(kHalf - 1 - c) & kTileMask] = photo_dn[row[3 * c]];
+      }
+    };
     if (config_.background) {
-      const std::uint16_t* wall =
-          config_.wall_photo ? wall_photo[ch].data() : albedo->wall[ch].data();
-      const std::uint16_t* floor =
-          config_.floor_photo ? floor_photo[ch].data() : albedo->floor[ch].data();
-      for (std::int32_t i = 0; i < kTile2; ++i) {
-        t[i] = wall_lut[wall[i]];
-        t[kTile2 + i] = floor_lut[floor[i]];
+      if (config_.wall_photo) {
+        bakePhoto(wall_tile, wall_lut, t.data());
+      } else {
+        const std::uint16_t* wall = albedo->wall[ch].data();
+        for (std::int32_t i = 0; i < kTile2; ++i) t[i] = wall_lut[wall[i]];
+      }
+      if (config_.floor_photo) {
+        bakePhoto(floor_tile, floor_lut, t.data() + kTile2);
+      } else {
+        const std::uint16_t* floor = albedo->floor[ch].data();
+        for (std::int32_t i = 0; i < kTile2; ++i) t[kTile2 + i] = floor_lut[floor[i]];
       }
     } else {
       std::fill(t.begin(), t.begin() + 2 * kTile2, std::uint8_t{0});
