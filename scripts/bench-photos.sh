@@ -4,13 +4,15 @@
 # it. Prints three tables: the estimator as configured by default; without the detector's
 # region limit; and, for the conditions whose colours differ from the renderer's, after a
 # per-condition colour calibration (pingpose-calibrate-colour on 5 frames of another seed).
-# Usage: bash scripts/bench-photos.sh [OUT_DIR]   (FRAMES=200 SEED=1 BUILD=build by default)
+# Usage: bash scripts/bench-photos.sh [OUT_DIR]   (FRAMES=200 SEED=1 BUILD=build by default;
+# PARTS=default,no-limit,calibrated chooses the tables, e.g. one per process on a busy machine)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$here"
 build="${BUILD:-build}"
 frames="${FRAMES:-200}"
 seed="${SEED:-1}"
+parts=",${PARTS:-default,no-limit,calibrated},"
 out="${1:-$build/bench-photos}"
 bin="$build/onboard/tools"
 for t in pingpose-benchset pingpose-calibrate-colour; do
@@ -21,13 +23,19 @@ for t in pingpose-benchset pingpose-calibrate-colour; do
 done
 mkdir -p "$out"
 
-echo "## Default configuration"
-"$bin/pingpose-benchset" --seed "$seed" --frames "$frames" 2> "$out/default.err" | tee "$out/default.md"
-echo
-echo "## No region limit (estimator.detector.max_regions=100000)"
-"$bin/pingpose-benchset" --seed "$seed" --frames "$frames" \
-  --set estimator.detector.max_regions=100000 2> "$out/no-limit.err" | tee "$out/no-limit.md"
-echo
+if [[ $parts == *,default,* ]]; then
+  echo "## Default configuration"
+  "$bin/pingpose-benchset" --seed "$seed" --frames "$frames" 2> "$out/default.err" |
+    tee "$out/default.md"
+  echo
+fi
+if [[ $parts == *,no-limit,* ]]; then
+  echo "## No region limit (estimator.detector.max_regions=100000)"
+  "$bin/pingpose-benchset" --seed "$seed" --frames "$frames" \
+    --set estimator.detector.max_regions=100000 2> "$out/no-limit.err" | tee "$out/no-limit.md"
+  echo
+fi
+[[ $parts == *,calibrated,* ]] || exit 0
 echo "## After a colour calibration per condition"
 echo
 first=1

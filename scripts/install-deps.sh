@@ -6,6 +6,7 @@ set -euo pipefail
 
 PACKAGES=(
   build-essential cmake ninja-build ccache pkg-config git clang clang-format
+  # opencv-doc: OpenCV's samples, and the photographs of pingpose-benchset (tests too)
   libopencv-dev opencv-doc libeigen3-dev libboost-dev libyaml-cpp-dev
   qt6-base-dev libqcustomplot-dev libgl-dev
   libgtest-dev libgmock-dev libbenchmark-dev libapriltag-dev libsodium-dev libssl-dev libzstd-dev
