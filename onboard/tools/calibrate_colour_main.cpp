@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "frame_file.hpp"
 #include "pingpose/agent/config.hpp"
 #include "pingpose/colour_calib/colour_calibration.hpp"
 #include "pingpose/common/yaml_io.hpp"
@@ -86,17 +87,10 @@ int main(int argc, char** argv) {
   std::vector<cv::Mat> mats;
   std::vector<ImageView> views;
   for (const std::string& path : images) {
-    cv::Mat img = cv::imread(path, cv::IMREAD_UNCHANGED);
-    if (img.empty()) return fail(path + ": cannot read image (missing file or unsupported format)");
-    if (img.depth() != CV_8U) return fail(path + ": unsupported pixel depth (8-bit images only)");
-    if (img.channels() == 4) cv::cvtColor(img, img, cv::COLOR_BGRA2BGR);
-    if (img.channels() != 1 && img.channels() != 3)
-      return fail(path + ": unsupported channel count " + std::to_string(img.channels()));
-    const CameraModel& cam = config->camera_model;
-    if (img.cols != cam.width_px || img.rows != cam.height_px)
-      return fail(path + ": image is " + std::to_string(img.cols) + "x" + std::to_string(img.rows) +
-                  " but the camera calibration is " + std::to_string(cam.width_px) + "x" +
-                  std::to_string(cam.height_px));
+    cv::Mat img;
+    if (const std::string problem = tools::readFrameFile(path, config->camera_model, &img);
+        !problem.empty())
+      return fail(path + ": " + problem);
     mats.push_back(img);
   }
   for (const cv::Mat& m : mats)

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "frame_file.hpp"
 #include "pingpose/common/json.hpp"
 #include "pingpose/estimator/estimator.hpp"
 
@@ -101,22 +102,8 @@ int main(int argc, char** argv) {
   int failures = 0;
   JsonWriter w;
   for (const std::string& path : images) {
-    cv::Mat img = cv::imread(path, cv::IMREAD_UNCHANGED);
-    std::string problem;
-    if (img.empty()) {
-      problem = "cannot read image (missing file or unsupported format)";
-    } else if (img.depth() != CV_8U) {
-      problem = "unsupported pixel depth (8-bit images only)";
-    } else if (img.channels() == 4) {
-      cv::cvtColor(img, img, cv::COLOR_BGRA2BGR);
-    } else if (img.channels() != 1 && img.channels() != 3) {
-      problem = "unsupported channel count " + std::to_string(img.channels());
-    }
-    if (problem.empty() && (img.cols != camera->width_px || img.rows != camera->height_px)) {
-      problem = "image is " + std::to_string(img.cols) + "x" + std::to_string(img.rows) +
-                " but the camera calibration is " + std::to_string(camera->width_px) + "x" +
-                std::to_string(camera->height_px);
-    }
+    cv::Mat img;
+    const std::string problem = tools::readFrameFile(path, camera.value(), &img);
     if (!problem.empty()) {
       std::cerr << "pingpose-estimate: " << path << ": " << problem << "\n";
       ++failures;
