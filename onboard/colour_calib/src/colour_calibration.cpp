@@ -82,48 +82,89 @@ Result<ColourCalibration> calibrateColour(const std::vector<ImageView>& frames,
     }
     cal.frames.push_back(ff);
   }
-  if (cal.frames_found == 0) {
+  auto noneFound = [&cal] {
     std::string why;
     for (std::size_t i = 0; i < cal.frames.size(); ++i)
       why += (i ? "; " : "") + std::string("frame ") + std::to_string(i + 1) + ": " +
              cal.frames[i].reason;
     return R::failure("the pattern was not found in any frame with the loose thresholds (" + why +
                       ")");
-  }
+  };
+  if (cal.frames_found == 0) return noneFound();
 
-  // Colours of the balls' inner discs and of the background away from them.
+  // Colours of the balls' inner discs and of the background away from them. A find whose
+  // four balls differ in colour (hue spread, or one unsaturated) is taken for a wrong one:
+  // the loose box passes other warm things, and the four balls are of one colour.
   std::vector<double> hue, sat, val;
   std::vector<Hsv> background;
+  auto circularMeanDeg = [](const std::vector<double>& h) {
+    double cs = 0, sn = 0;
+    for (double v : h) cs += std::cos(degToRad(v)), sn += std::sin(degToRad(v));
+    return radToDeg(std::atan2(sn, cs));
+  };
   for (std::size_t i = 0; i < frames.size(); ++i) {
-    const FrameFinding& ff = cal.frames[i];
+    FrameFinding& ff = cal.frames[i];
     if (!ff.found) continue;
     const cv::Mat bgr = toBgr(frames[i]);
+    std::array<std::vector<double>, 4> ball_h, ball_s, ball_v;
+    std::vector<Hsv> frame_background;
     for (int y = 0; y < bgr.rows; ++y)
       for (int x = 0; x < bgr.cols; ++x) {
-        bool inner = false, near = false;
+        int inner = -1;
+        bool near = false;
         for (int m = 0; m < 4; ++m) {
           const double d = (Eigen::Vector2d(x, y) - ff.centre_px[m]).norm();
-          inner |= d <= options.inner_radius_fraction * ff.radius_px[m];
+          if (d <= options.inner_radius_fraction * ff.radius_px[m]) inner = m;
           near |= d <= 2.0 * ff.radius_px[m] + 3.0;
         }
         Hsv c;
-        if (inner) {
-          if (!hsvOf(bgr.at<cv::Vec3b>(y, x), &c)) c = {0.0, 0.0, 0.0};
-          hue.push_back(c.h);
-          sat.push_back(c.s);
-          val.push_back(c.v);
+        const bool coloured = hsvOf(bgr.at<cv::Vec3b>(y, x), &c);
+        if (!coloured) c = {0.0, 0.0, 0.0};
+        if (inner >= 0) {
+          ball_h[inner].push_back(c.h);
+          ball_s[inner].push_back(c.s);
+          ball_v[inner].push_back(c.v);
         } else if (!near && ((x ^ y) & 1) == 0) {
-          background.push_back(hsvOf(bgr.at<cv::Vec3b>(y, x), &c) ? c : Hsv{0.0, 0.0, 0.0});
+          frame_background.push_back(c);
         }
       }
+    std::vector<double> ball_mean_h;
+    bool consistent = true;
+    for (int m = 0; m < 4; ++m) {
+      if (ball_h[m].empty()) {
+        consistent = false;
+        break;
+      }
+      ball_mean_h.push_back(circularMeanDeg(ball_h[m]));
+      std::vector<double> s_copy = ball_s[m];
+      consistent &= quantile(s_copy, 0.5) >= options.loose.min_saturation;
+    }
+    if (consistent) {
+      const double common = circularMeanDeg(ball_mean_h);
+      for (double h : ball_mean_h)
+        consistent &=
+            std::abs(wrapAngle(degToRad(h - common))) <= degToRad(options.max_ball_hue_spread_deg);
+    }
+    if (!consistent) {
+      ff.found = false;
+      ff.reason =
+          "found by the loose search, but its four balls differ in colour (not the pattern)";
+      --cal.frames_found;
+      continue;
+    }
+    for (int m = 0; m < 4; ++m) {
+      hue.insert(hue.end(), ball_h[m].begin(), ball_h[m].end());
+      sat.insert(sat.end(), ball_s[m].begin(), ball_s[m].end());
+      val.insert(val.end(), ball_v[m].begin(), ball_v[m].end());
+    }
+    background.insert(background.end(), frame_background.begin(), frame_background.end());
   }
+  if (cal.frames_found == 0) return noneFound();
   if (hue.size() < 20) return R::failure("the balls are too small to sample (under 20 pixels)");
   cal.ball_pixels = static_cast<long>(hue.size());
   cal.background_pixels = static_cast<long>(background.size());
   // Hue about its circular mean, so a red ball's hues on both sides of 0 stay together.
-  double cs = 0, sn = 0;
-  for (double h : hue) cs += std::cos(degToRad(h)), sn += std::sin(degToRad(h));
-  const double centre = radToDeg(std::atan2(sn, cs));
+  const double centre = circularMeanDeg(hue);
   std::vector<double> rel;
   for (double h : hue) rel.push_back(centre + wrapAngle(degToRad(h - centre)) * 180.0 / kPi);
   const double q = options.quantile;
@@ -139,6 +180,15 @@ Result<ColourCalibration> calibrateColour(const std::vector<ImageView>& frames,
     t.hue_max_deg = std::clamp(mid + half, t.hue_min_deg + 1.0, 360.0);
     t.min_saturation = std::clamp(s_lo - options.saturation_margin * scale, 0.05, 1.0);
     t.min_value = std::clamp(v_lo * (1.0 - std::min(0.9, options.value_margin * scale)), 0.02, 1.0);
+    // Never looser than the search that found the balls: its box held them.
+    const ColourThresholds& l = options.loose;
+    for (double k : {-360.0, 0.0, 360.0})
+      if (mid + k >= l.hue_min_deg && mid + k <= l.hue_max_deg) {
+        t.hue_min_deg = std::max(t.hue_min_deg, l.hue_min_deg - k);
+        t.hue_max_deg = std::min(t.hue_max_deg, l.hue_max_deg - k);
+      }
+    t.min_saturation = std::max(t.min_saturation, l.min_saturation);
+    t.min_value = std::max(t.min_value, l.min_value);
     return t;
   };
   auto accepts = [](const ColourThresholds& t, const Hsv& c) {

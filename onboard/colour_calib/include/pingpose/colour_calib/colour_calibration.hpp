@@ -24,7 +24,10 @@ struct ColourCalibrationOptions {
   // The search: any warm, somewhat saturated colour (red through yellow).
   ColourThresholds loose{-30.0, 75.0, 0.30, 0.08};
   double inner_radius_fraction = 0.7;  // ball pixels: within this fraction of the radius
-  double quantile = 0.01;              // of the ball pixels left outside each fitted bound
+  // A find counts only if its four balls' mean hues lie within this of their common mean
+  // (degrees) and each ball's median saturation passes the loose box: one colour, saturated.
+  double max_ball_hue_spread_deg = 15.0;
+  double quantile = 0.01;  // of the ball pixels left outside each fitted bound
   // Margins beyond the quantiles: hue (degrees) either side, saturation (absolute) below,
   // value (relative) below, each times a scale: the scales are tried in order, and the first
   // that finds the pattern in the most frames wins.
