@@ -5,7 +5,8 @@
 # region limit; and, for the conditions whose colours differ from the renderer's, after a
 # per-condition colour calibration (pingpose-calibrate-colour on 5 frames of another seed).
 # Usage: bash scripts/bench-photos.sh [OUT_DIR]   (FRAMES=200 SEED=1 BUILD=build by default;
-# PARTS=default,no-limit,calibrated chooses the tables, e.g. one per process on a busy machine)
+# PARTS=default,no-limit,calibrated chooses the tables, e.g. one per process on a busy machine;
+# CALIBRATE="COND..." the conditions of the third)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$here"
@@ -39,9 +40,9 @@ fi
 echo "## After a colour calibration per condition"
 echo
 first=1
-for c in raw-rggb raw-bggr raw-grbg raw-gbrg debayered phone-jpeg wb-warm wb-cool under over; do
+for c in ${CALIBRATE:-raw-rggb raw-bggr raw-grbg raw-gbrg debayered phone-jpeg wb-warm wb-cool under over}; do
   dir="$out/calib-$c"
-  rm -rf "$dir"
+  rm -rf "$dir" "$dir.yaml" "$dir.log"
   "$bin/pingpose-benchset" --seed $((seed + 1000)) --frames 5 --conditions "$c" --write "$dir" \
     > /dev/null 2>&1
   bayer=()
@@ -51,7 +52,7 @@ for c in raw-rggb raw-bggr raw-grbg raw-gbrg debayered phone-jpeg wb-warm wb-coo
     echo "bench-photos: $c: calibration: $(tail -1 "$dir.log")" >&2
     [ -f "$dir.yaml" ] || continue
   fi
-  grep '^fitted' "$dir.log" | sed "s/^/$c: /" >&2
+  grep '^fitted' "$dir.log" | sed "s/^/$c: /" >&2 || true
   if [ $first -eq 1 ]; then
     "$bin/pingpose-benchset" --seed "$seed" --frames "$frames" --conditions "$c" \
       --config "$dir.yaml" 2>> "$out/calibrated.err" | tail -n +3 | tee "$out/calibrated.md"

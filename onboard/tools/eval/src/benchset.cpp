@@ -378,6 +378,13 @@ std::string reportMarkdownRow(const ConditionReport& r) {
     return buf;
   }
   const int with = r.frames;
+  if (r.found == r.gross) {  // no frame to take errors over
+    std::snprintf(buf, sizeof buf,
+                  "| %s | %d | %.1f %% | %.1f %% | %.2f %% | | – | – | %.0f / %.0f |\n",
+                  r.name.c_str(), with, 100.0 * r.foundRate(), 100.0 * r.foundRateTo3m(),
+                  with ? 100.0 * r.gross / with : 0.0, r.median_us, r.p95_us);
+    return buf;
+  }
   std::snprintf(
       buf, sizeof buf,
       "| %s | %d | %.1f %% | %.1f %% | %.2f %% | | %.2f / %.2f / %.2f (%.2f / %.2f / %.2f) | "
