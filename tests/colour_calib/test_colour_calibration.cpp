@@ -5,7 +5,9 @@
 #include <sys/wait.h>
 
 #include <yaml-cpp/yaml.h>
+#include <cstdio>
 #include <fstream>
+#include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 
@@ -26,38 +28,46 @@ sim::RenderConfig yellowBalls() {
   c.ball_bgr = {0.03, 0.55, 0.80};
   return c;
 }
-sim::CameraEffects coolCast(PixelFormat format) {
+sim::CameraEffects coolCast() {
   sim::CameraEffects fx;
   fx.white_balance_bgr = {1.25, 1.0, 0.85};
-  fx.output = isBayer(format) ? sim::CameraOutput::kRaw : sim::CameraOutput::kBgr;
-  if (isBayer(format)) fx.bayer = format;
   return fx;
 }
 
-// Frames over the accuracy sweep's operating range, seeded.
+// Frames over the accuracy sweep's operating range, seeded: rendered and degraded once as
+// BGR per seed (shared by the formats' tests), then mosaiced for a Bayer order.
 struct Frames {
   std::vector<cv::Mat> mats;
   std::vector<ImageView> views;
 };
-Frames makeFrames(PixelFormat format, int n, std::uint64_t seed) {
+const std::vector<cv::Mat>& bgrFrames(int n, std::uint64_t seed) {
+  static std::map<std::pair<int, std::uint64_t>, std::vector<cv::Mat>> cache;
+  std::vector<cv::Mat>& out = cache[{n, seed}];
+  if (!out.empty()) return out;
   const CameraModel cam = CameraModel::defaultVga();
   const Pattern pattern;
   sim::Renderer renderer(cam, pattern, yellowBalls());
-  const sim::CameraEffects fx = coolCast(format);
   std::mt19937_64 rng(seed);
-  Frames f;
-  f.mats.reserve(n);
   for (int i = 0; i < n; ++i) {
     Eigen::Isometry3d T_wb, T_cp;
     EXPECT_TRUE(eval::samplePose(eval::OperatingRange{}, cam, pattern, CameraMount{},
                                  PatternPlacement{}, &rng, &T_wb, &T_cp));
-    cv::Mat clean, out;
+    cv::Mat clean, bgr;
     renderer.render(T_cp, seed * 1000 + i, &clean, nullptr);
-    sim::applyCameraEffects(clean, fx, seed * 1000 + i, &out);
-    f.mats.push_back(out);
+    sim::applyCameraEffects(clean, coolCast(), seed * 1000 + i, &bgr);
+    out.push_back(bgr);
+  }
+  return out;
+}
+Frames makeFrames(PixelFormat format, int n, std::uint64_t seed) {
+  Frames f;
+  for (const cv::Mat& bgr : bgrFrames(n, seed)) {
+    cv::Mat m = bgr;
+    if (isBayer(format)) sim::mosaic(bgr, format, &m);
+    f.mats.push_back(m);
   }
   for (const cv::Mat& m : f.mats)
-    f.views.push_back({m.data, m.cols, m.rows, static_cast<int>(m.step[0]), fx.outputFormat()});
+    f.views.push_back({m.data, m.cols, m.rows, static_cast<int>(m.step[0]), format});
   return f;
 }
 
@@ -68,40 +78,39 @@ int countFound(const Frames& f, const EstimatorConfig& config) {
   return found;
 }
 
-class ColourCalibrationPerFormat : public ::testing::TestWithParam<PixelFormat> {};
+// One test over the five formats: the frames are rendered once per process (ctest runs each
+// test in a process of its own) and mosaiced for each order.
+TEST(ColourCalibration, CastAndOtherHueCalibratedToNinetyNinePercentFoundInEachFormat) {
+  for (PixelFormat format : {PixelFormat::kRggb, PixelFormat::kBggr, PixelFormat::kGrbg,
+                             PixelFormat::kGbrg, PixelFormat::kBgr}) {
+    SCOPED_TRACE(std::string(pixelFormatName(format)));
+    const Frames calib = makeFrames(format, 4, 11);
+    const Frames test = makeFrames(format, 100, 12);
+    const EstimatorConfig defaults;
+    const int before = countFound(test, defaults);
+    EXPECT_LT(before, 50) << "the default thresholds should miss these balls";
 
-TEST_P(ColourCalibrationPerFormat, CastAndOtherHueCalibratedToNinetyNinePercentFound) {
-  const PixelFormat format = GetParam();
-  const Frames calib = makeFrames(format, 4, 11);
-  const Frames test = makeFrames(format, 100, 12);
-  const EstimatorConfig defaults;
-  const int before = countFound(test, defaults);
-  EXPECT_LT(before, 50) << "the default thresholds should miss these balls";
+    const auto cal = calibrateColour(calib.views, CameraModel::defaultVga(), Pattern{}, defaults);
+    ASSERT_TRUE(cal) << cal.error();
+    EXPECT_EQ(cal->frames_found, 4);
+    EXPECT_EQ(cal->frames_found_after, 4);
+    const ColourThresholds& t = cal->thresholds;
+    EXPECT_FALSE(t.validate());
+    // Tight: around the balls' hue, and passing far less of the room than the loose search.
+    EXPECT_GT(t.hue_max_deg, 40.0);
+    EXPECT_LT(t.hue_max_deg - t.hue_min_deg, 60.0);
+    EXPECT_LT(cal->background_acceptance, 0.5 * cal->loose_background_acceptance + 1e-3);
 
-  const auto cal = calibrateColour(calib.views, CameraModel::defaultVga(), Pattern{}, defaults);
-  ASSERT_TRUE(cal) << cal.error();
-  EXPECT_EQ(cal->frames_found, 4);
-  EXPECT_EQ(cal->frames_found_after, 4);
-  const ColourThresholds& t = cal->thresholds;
-  EXPECT_FALSE(t.validate());
-  // Tight: around the balls' hue, and passing far less of the room than the loose search.
-  EXPECT_GT(t.hue_max_deg, 40.0);
-  EXPECT_LT(t.hue_max_deg - t.hue_min_deg, 60.0);
-  EXPECT_LT(cal->background_acceptance, 0.5 * cal->loose_background_acceptance + 1e-3);
-
-  EstimatorConfig calibrated = defaults;
-  calibrated.detector.colour = t;
-  const int after = countFound(test, calibrated);
-  EXPECT_GE(after, 99) << "found " << after << " of 100 (before: " << before << "); hue "
-                       << t.hue_min_deg << ".." << t.hue_max_deg << " s " << t.min_saturation
-                       << " v " << t.min_value;
+    EstimatorConfig calibrated = defaults;
+    calibrated.detector.colour = t;
+    const int after = countFound(test, calibrated);
+    std::printf("%s: found %d of 100 with the default box, %d calibrated\n",
+                std::string(pixelFormatName(format)).c_str(), before, after);
+    EXPECT_GE(after, 99) << "found " << after << " of 100 (before: " << before << "); hue "
+                         << t.hue_min_deg << ".." << t.hue_max_deg << " s " << t.min_saturation
+                         << " v " << t.min_value;
+  }
 }
-
-INSTANTIATE_TEST_SUITE_P(AllFormats, ColourCalibrationPerFormat,
-                         ::testing::Values(PixelFormat::kRggb, PixelFormat::kBggr,
-                                           PixelFormat::kGrbg, PixelFormat::kGbrg,
-                                           PixelFormat::kBgr),
-                         [](const auto& info) { return std::string(pixelFormatName(info.param)); });
 
 TEST(ColourCalibration, NoPatternAndWrongSizeAreClearErrors) {
   cv::Mat grey(480, 640, CV_8UC3, cv::Scalar(90, 90, 90));
