@@ -17,7 +17,7 @@ namespace {
 // opencv-doc's sample data (installed by scripts/install-deps.sh).
 constexpr const char* kOpenCvDataDir = "/usr/share/doc/opencv-doc/examples/data";
 // Photographs only (no drawings, charts or text), chosen for what an indoor lab may have
-// behind the pattern: orange and red things, skin, wood, brick, foliage, yellow.
+// behind the pattern: orange and red things, skin, brick, foliage, yellow.
 constexpr const char* kDefaultPhotos[] = {
     "fruits.jpg",       "orange.jpg",    "apple.jpg",        "baboon.jpg",       "building.jpg",
     "home.jpg",         "messi5.jpg",    "starry_night.jpg", "aloeL.jpg",        "leuvenA.jpg",

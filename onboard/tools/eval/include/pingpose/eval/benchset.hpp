@@ -27,8 +27,8 @@ struct Photo {
   std::shared_ptr<const cv::Mat> bgr;
 };
 
-// The photographs of opencv-doc's sample data used by default (wood, brick, skin, fruit and
-// other orange objects, a yellow painting, foliage, a street...), as installed paths.
+// The photographs of opencv-doc's sample data used by default (brick, skin, fruit and other
+// orange objects, a yellow painting, foliage, a street...), as installed paths.
 std::vector<std::string> defaultPhotoPaths();
 
 // Loads each file as 8-bit BGR; a file that is missing, unreadable or smaller than 64 x 64
