@@ -24,3 +24,9 @@ if(TARGET pingpose-render)
     PINGPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(test_render_cli pingpose-render pingpose-estimate pingpose-calibrate-camera)
 endif()
+
+if(TARGET pingpose_eval)
+  pingpose_add_test(test_benchset
+    SOURCES test_benchset.cpp
+    LIBS pingpose_eval ${OpenCV_LIBS})
+endif()
