@@ -17,8 +17,12 @@ const char* toString(ExportKind kind) {
 }
 
 ExportRunner::ExportRunner(std::shared_ptr<const session::SessionReader> reader, ExportKind kind,
-                           QString path, QObject* parent)
-    : QObject(parent), reader_(std::move(reader)), kind_(kind), path_(std::move(path)) {}
+                           QString path, bool overwrite, QObject* parent)
+    : QObject(parent),
+      reader_(std::move(reader)),
+      kind_(kind),
+      path_(std::move(path)),
+      overwrite_(overwrite) {}
 
 ExportRunner::~ExportRunner() {
   cancel_ = true;
@@ -34,6 +38,7 @@ void ExportRunner::start() {
 void ExportRunner::run() {
   session::ExportControl control;
   control.cancel = &cancel_;
+  control.overwrite = overwrite_;
   control.on_progress = [this](double fraction) {
     const int percent = static_cast<int>(fraction * 100);
     if (reported_percent_.exchange(percent) == percent) return;

@@ -20,9 +20,10 @@ const char* toString(ExportKind kind);
 class ExportRunner : public QObject {
   Q_OBJECT
  public:
-  // path: a directory for CSV, a file otherwise.
+  // path: a directory for CSV, a file otherwise. overwrite: write over an existing output
+  // (the operator confirmed it); otherwise the export fails with "PATH exists".
   ExportRunner(std::shared_ptr<const session::SessionReader> reader, ExportKind kind, QString path,
-               QObject* parent = nullptr);
+               bool overwrite = false, QObject* parent = nullptr);
   ~ExportRunner() override;  // cancels and joins a running export
 
   // Starts the worker; once only.
@@ -46,6 +47,7 @@ class ExportRunner : public QObject {
   std::shared_ptr<const session::SessionReader> reader_;
   ExportKind kind_;
   QString path_;
+  bool overwrite_ = false;
   std::thread thread_;
   std::atomic<bool> cancel_{false};
   std::atomic<bool> running_{false};

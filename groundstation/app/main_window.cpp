@@ -905,7 +905,7 @@ void MainWindow::closeReplay() {
   updateStatusBar();
 }
 
-ExportRunner* MainWindow::exportSession(ExportKind kind, const QString& path) {
+ExportRunner* MainWindow::exportSession(ExportKind kind, const QString& path, bool overwrite) {
   std::shared_ptr<const session::SessionReader> reader;
   if (replay_) {
     reader = replay_->reader();
@@ -921,7 +921,7 @@ ExportRunner* MainWindow::exportSession(ExportKind kind, const QString& path) {
     statusBar()->showMessage(tr("nothing to export: record or open a session first"), 10000);
     return nullptr;
   }
-  auto* runner = new ExportRunner(reader, kind, path, this);
+  auto* runner = new ExportRunner(reader, kind, path, overwrite, this);
   auto* progress = new QProgressDialog(tr("Exporting %1 to %2").arg(toString(kind), path),
                                        tr("Cancel"), 0, 1000, this);
   progress->setObjectName("exportProgress");
@@ -963,7 +963,17 @@ void MainWindow::exportFromMenu(ExportKind kind) {
                                           tr("Markdown (*.md)"));
       break;
   }
-  if (!path.isEmpty()) exportSession(kind, path);
+  if (path.isEmpty()) return;
+  // The file dialog has asked before replacing a file; a CSV folder is asked for here.
+  bool overwrite = kind != ExportKind::kCsv;
+  if (kind == ExportKind::kCsv && session::refuseExisting(path.toStdString(), false)) {
+    if (!confirm_(tr("Export CSV"), tr("%1 exists and is not empty. Write the export over the "
+                                       "files in it?")
+                                        .arg(path)))
+      return;
+    overwrite = true;
+  }
+  exportSession(kind, path, overwrite);
 }
 
 }  // namespace pingpose::gs::ui

@@ -94,8 +94,9 @@ class MainWindow : public QMainWindow {
   // --- Export of the open replay, else of the last recorded session ---
   // Starts the export on a worker thread behind a (non-blocking) progress dialog and
   // returns its runner (owned by the window until it finishes), or nullptr when there is no
-  // session to export. The menu items ask for the path and call this.
-  ExportRunner* exportSession(ExportKind kind, const QString& path);
+  // session to export. The menu items ask for the path (and whether to write over an
+  // existing one) and call this; without overwrite an existing output is refused.
+  ExportRunner* exportSession(ExportKind kind, const QString& path, bool overwrite = false);
   // The outcome of the last export that finished (the runner itself is deleted later).
   struct ExportOutcome {
     ExportKind kind = ExportKind::kMcap;

@@ -280,6 +280,140 @@ TEST(Export, CancelStopsAndRemovesTheOutput) {
   EXPECT_FALSE(std::filesystem::exists(dir.file("csv/state.csv")));
 }
 
+// Commands cross the wire as float32: the CSV and the MCAP print them as typed (1.3), not as
+// the float's binary expansion (1.2999999523162842), and still read back to the same float.
+TEST(Export, CommandsPrintAsTypedNotAsTheirFloatExpansion) {
+  TempDir dir;
+  {
+    auto w = SessionWriter::create(dir.file("c.ppsession"), test::testWriterConfig());
+    ASSERT_TRUE(w.ok()) << w.error();
+    const auto f32 = [](double v) { return static_cast<double>(static_cast<float>(v)); };
+    w.value()->writeCommand(
+        1000, {7, pp::SetSetpointCmd{f32(1.3), f32(-0.1), f32(0.9), f32(3.14159265)}});
+    w.value()->writeCommand(2000, {8, pp::TakeOffCmd{f32(0.8)}});
+    w.value()->close();
+  }
+  auto r = SessionReader::open(dir.file("c.ppsession"));
+  ASSERT_TRUE(r.ok()) << r.error();
+  ASSERT_TRUE(exportCsv(*r.value(), dir.file("csv")).ok());
+  const auto rows = readCsv(dir.file("csv/commands.csv"));
+  ASSERT_EQ(rows.size(), 3u);
+  const auto& h = rows[0];
+  auto cell = [&](std::size_t row, const std::string& name) {
+    const auto it = std::find(h.begin(), h.end(), name);
+    EXPECT_NE(it, h.end()) << name;
+    return rows[row][static_cast<std::size_t>(it - h.begin())];
+  };
+  EXPECT_EQ(cell(1, "x_m"), "1.3");
+  EXPECT_EQ(cell(1, "y_m"), "-0.1");
+  EXPECT_EQ(cell(1, "z_m"), "0.9");
+  EXPECT_EQ(cell(1, "yaw_rad"), "3.1415927");
+  EXPECT_EQ(static_cast<float>(number(cell(1, "yaw_rad"))), static_cast<float>(3.14159265));
+  EXPECT_EQ(cell(2, "height_m"), "0.8");
+  // The same numbers in the MCAP's JSON.
+  ASSERT_TRUE(exportMcap(*r.value(), dir.file("c.mcap")).ok());
+  std::ifstream f(dir.file("c.mcap"), std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  EXPECT_EQ(ss.str().find("1.2999999523162842"), std::string::npos);
+}
+
+// An existing output is refused, named, and left as it was; overwrite (--force) writes it.
+TEST(Export, AnExistingOutputIsNotOverwrittenWithoutForce) {
+  TempDir dir;
+  SyntheticSessionConfig config;
+  config.duration_s = 3;
+  test::writeSynthetic(dir.file("s.ppsession"), config);
+  auto r = SessionReader::open(dir.file("s.ppsession"));
+  for (const char* name : {"s.mcap", "r.md"}) std::ofstream(dir.file(name)) << "keep me";
+  std::filesystem::create_directories(dir.file("csv"));
+  std::ofstream(dir.file("csv/state.csv")) << "keep me";
+  auto m = exportMcap(*r.value(), dir.file("s.mcap"));
+  ASSERT_FALSE(m.ok());
+  EXPECT_EQ(m.error(), dir.file("s.mcap") + " exists: not overwritten");
+  auto c = exportCsv(*r.value(), dir.file("csv"));
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.error().find(dir.file("csv")), std::string::npos) << c.error();
+  EXPECT_FALSE(exportReport(*r.value(), dir.file("r.md")).ok());
+  auto content = [&](const std::string& name) {
+    std::ifstream f(dir.file(name));
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+  };
+  EXPECT_EQ(content("s.mcap"), "keep me");
+  EXPECT_EQ(content("csv/state.csv"), "keep me");
+  EXPECT_EQ(content("r.md"), "keep me");
+  // An empty folder holds nothing to lose.
+  std::filesystem::create_directories(dir.file("empty"));
+  EXPECT_TRUE(exportCsv(*r.value(), dir.file("empty")).ok());
+
+  int status = 0;
+  const std::string tool = std::string(PINGPOSE_EXPORT_TOOL) + " '" + dir.file("s.ppsession") +
+                           "' --csv '" + dir.file("csv") + "' --mcap '" + dir.file("s.mcap") +
+                           "' --report '" + dir.file("r.md") + "'";
+  const std::string refused = run(tool + " 2>&1", &status);
+  EXPECT_EQ(WEXITSTATUS(status), 1) << refused;
+  EXPECT_NE(refused.find(dir.file("s.mcap") + " exists: not overwritten (--force writes over it)"),
+            std::string::npos)
+      << refused;
+  EXPECT_EQ(content("s.mcap"), "keep me");
+  const std::string forced = run(tool + " --force 2>&1", &status);
+  EXPECT_EQ(status, 0) << forced;
+  EXPECT_NE(content("s.mcap"), "keep me");
+  EXPECT_NE(content("csv/state.csv"), "keep me");
+  EXPECT_NE(content("r.md").find("# Session report"), std::string::npos);
+}
+
+// Into a pipe or a file the progress is not redrawn with carriage returns.
+TEST(PingposeExport, NoCarriageReturnsWhenTheOutputIsNotATerminal) {
+  TempDir dir;
+  SyntheticSessionConfig config;
+  config.duration_s = 5;
+  test::writeSynthetic(dir.file("s.ppsession"), config);
+  int status = 0;
+  const std::string out =
+      run(std::string(PINGPOSE_EXPORT_TOOL) + " '" + dir.file("s.ppsession") + "' --csv '" +
+              dir.file("csv") + "' --mcap '" + dir.file("s.mcap") + "' 2>&1 | cat",
+          &status);
+  EXPECT_EQ(status, 0) << out;
+  EXPECT_EQ(out.find('\r'), std::string::npos) << out;
+  EXPECT_NE(out.find("csv: "), std::string::npos) << out;  // the summary lines stay
+  EXPECT_NE(out.find("mcap: "), std::string::npos) << out;
+}
+
+// Table 3 never says "no landing" when the phase table lists one: a landing that did not
+// end landed is named with what followed it.
+TEST(Report, ALandingThatDidNotEndLandedIsNamedNotDenied) {
+  TempDir dir;
+  {
+    auto w = SessionWriter::create(dir.file("l.ppsession"), test::testWriterConfig());
+    ASSERT_TRUE(w.ok()) << w.error();
+    std::uint64_t t = 0;
+    auto states = [&](pp::FlightState f, int n) {
+      for (int i = 0; i < n; ++i, t += 16667) {
+        pp::StateMessage s;
+        s.time_us = t;
+        s.flight_state = f;
+        s.pose_valid = true;
+        w.value()->writeMessage(t, s);
+      }
+    };
+    states(pp::FlightState::kHovering, 30);
+    states(pp::FlightState::kLanding, 30);
+    states(pp::FlightState::kCrashed, 10);
+    states(pp::FlightState::kIdle, 10);
+    states(pp::FlightState::kLanding, 20);  // the recording stops during this one
+    w.value()->close();
+  }
+  const std::string report = makeReport(*SessionReader::open(dir.file("l.ppsession")).value());
+  EXPECT_NE(report.find("| landing |"), std::string::npos) << report;
+  EXPECT_EQ(report.find("no landing"), std::string::npos) << report;
+  EXPECT_NE(report.find("2 landing phase(s), none ended landed"), std::string::npos) << report;
+  EXPECT_NE(report.find("it ended crashed"), std::string::npos) << report;
+  EXPECT_NE(report.find("the recording ends during it"), std::string::npos) << report;
+}
+
 TEST(PingposeExport, CommandLineWritesAllThreeOutputs) {
   TempDir dir;
   SyntheticSessionConfig config;

@@ -245,9 +245,18 @@ PINGPOSE_CSV(pp::Ack)
 PINGPOSE_CSV(pp::AutopilotStatus)
 #undef PINGPOSE_CSV
 
+std::optional<std::string> refuseExisting(const std::string& path, bool overwrite) {
+  std::error_code ec;
+  const fs::path p(path);
+  if (overwrite || !fs::exists(p, ec)) return std::nullopt;
+  if (fs::is_directory(p, ec) && fs::is_empty(p, ec)) return std::nullopt;  // nothing to lose
+  return path + " exists: not overwritten";
+}
+
 Result<ExportStats> exportCsv(const SessionReader& session, const std::string& dir,
                               const ExportControl& control) {
   using R = Result<ExportStats>;
+  if (auto refused = refuseExisting(dir, control.overwrite)) return R::failure(*refused);
   std::error_code ec;
   const fs::path root(dir);
   fs::create_directories(root / "thumbnails", ec);
@@ -316,7 +325,7 @@ Result<ExportStats> exportCsv(const SessionReader& session, const std::string& d
         unum(r, c.id);
         text(r, pp::toString(c.kind()));
         std::string cells[19];  // height .. min_value, empty unless the kind has it
-        auto put = [](std::string& cell, double v) { appendShortest(cell, v); };
+        auto put = [](std::string& cell, double v) { appendShortest(cell, asTypedFloat(v)); };
         std::visit(
             [&](const auto& b) {
               using T = std::decay_t<decltype(b)>;

@@ -267,28 +267,39 @@ void commandJson(std::string& out, std::uint64_t ns, const pp::Command& c) {
       [&](const auto& b) {
         using T = std::decay_t<decltype(b)>;
         if constexpr (std::is_same_v<T, pp::TakeOffCmd>) {
-          o.key("height_m").value(b.height_m);
+          o.key("height_m").value(asTypedFloat(b.height_m));
         } else if constexpr (std::is_same_v<T, pp::SetSetpointCmd>) {
-          o.key("x_m").value(b.x_m).key("y_m").value(b.y_m).key("z_m").value(b.z_m);
-          o.key("yaw_rad").value(b.yaw_rad);
+          o.key("x_m")
+              .value(asTypedFloat(b.x_m))
+              .key("y_m")
+              .value(asTypedFloat(b.y_m))
+              .key("z_m")
+              .value(asTypedFloat(b.z_m));
+          o.key("yaw_rad").value(asTypedFloat(b.yaw_rad));
         } else if constexpr (std::is_same_v<T, pp::SetGainsCmd>) {
-          o.key("axis").value(pp::toString(b.axis)).key("kp").value(b.kp);
-          o.key("ki").value(b.ki).key("kd").value(b.kd);
+          o.key("axis").value(pp::toString(b.axis)).key("kp").value(asTypedFloat(b.kp));
+          o.key("ki").value(asTypedFloat(b.ki)).key("kd").value(asTypedFloat(b.kd));
           o.key("limits_given").value(b.limits_given);
           if (b.limits_given)
             o.key("output_min")
-                .value(b.output_min)
+                .value(asTypedFloat(b.output_min))
                 .key("output_max")
-                .value(b.output_max)
+                .value(asTypedFloat(b.output_max))
                 .key("integral_limit")
-                .value(b.integral_limit);
+                .value(asTypedFloat(b.integral_limit));
         } else if constexpr (std::is_same_v<T, pp::SetThumbnailsCmd>) {
-          o.key("rate_hz").value(b.rate_hz);
+          o.key("rate_hz").value(asTypedFloat(b.rate_hz));
           o.key("width_px").value(static_cast<unsigned long long>(b.width_px));
           o.key("height_px").value(static_cast<unsigned long long>(b.height_px));
         } else if constexpr (std::is_same_v<T, pp::SetColourThresholdsCmd>) {
-          o.key("hue_min_deg").value(b.hue_min_deg).key("hue_max_deg").value(b.hue_max_deg);
-          o.key("min_saturation").value(b.min_saturation).key("min_value").value(b.min_value);
+          o.key("hue_min_deg")
+              .value(asTypedFloat(b.hue_min_deg))
+              .key("hue_max_deg")
+              .value(asTypedFloat(b.hue_max_deg));
+          o.key("min_saturation")
+              .value(asTypedFloat(b.min_saturation))
+              .key("min_value")
+              .value(asTypedFloat(b.min_value));
         }
       },
       c.body);
@@ -337,6 +348,7 @@ PINGPOSE_MCAP(pp::AutopilotStatus)
 Result<ExportStats> exportMcap(const SessionReader& session, const std::string& path,
                                const McapOptions& options, const ExportControl& control) {
   using R = Result<ExportStats>;
+  if (auto refused = refuseExisting(path, control.overwrite)) return R::failure(*refused);
   McapWriter w(options.chunk_bytes, options.zstd_level);
   if (auto e = w.open(path, "pingpose-export 0.1.0")) return R::failure(*e);
   auto fail = [&](const std::string& message) {

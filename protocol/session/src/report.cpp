@@ -171,9 +171,27 @@ std::string makeReport(const SessionReader& session, const std::string& title) {
     std::vector<const Sample*> landed;
     bool after_landing = false;
     int landings = 0;
-    for (const auto& x : states) {
+    // Landing phases (as in the phase table) and what followed each one that did not end
+    // landed, so that "not available" never contradicts the phase table.
+    int landing_phases = 0;
+    std::string unfinished;
+    for (std::size_t i = 0; i < states.size(); ++i) {
+      const auto& x = states[i];
       const auto f = x.s.flight_state;
-      if (f == pp::FlightState::kLanding) after_landing = true;
+      if (f == pp::FlightState::kLanding) {
+        after_landing = true;
+        const bool starts = i == 0 || states[i - 1].s.flight_state != pp::FlightState::kLanding;
+        if (starts) ++landing_phases;
+        const bool ends =
+            i + 1 == states.size() || states[i + 1].s.flight_state != pp::FlightState::kLanding;
+        if (ends &&
+            (i + 1 == states.size() || states[i + 1].s.flight_state != pp::FlightState::kLanded))
+          unfinished += std::string(unfinished.empty() ? "" : "; ") + "at " +
+                        fmt(static_cast<double>(x.t_us) * 1e-6) + " s " +
+                        (i + 1 == states.size() ? std::string("the recording ends during it")
+                                                : std::string("it ended ") +
+                                                      pp::toString(states[i + 1].s.flight_state));
+      }
       if (f == pp::FlightState::kLanded && after_landing) {
         if (landed.empty() || landed.back()->s.flight_state != pp::FlightState::kLanded ||
             &x != landed.back() + 1)
@@ -184,17 +202,26 @@ std::string makeReport(const SessionReader& session, const std::string& title) {
       }
     }
     out += "\n## Table 3: error against the setpoint after landing\n\n";
-    if (landed.empty())
+    if (landed.empty() && landing_phases == 0)
       out += "Not available: the session has no landing.\n";
+    else if (landed.empty())
+      out += "Not available: " + std::to_string(landing_phases) +
+             " landing phase(s), none ended landed (" + unfinished + ").\n";
     else
-      out += "X and Y in cm, yaw in degrees; " + std::to_string(landings) + " landing(s). " +
-             phaseTable(landed, false);
+      out += "X and Y in cm, yaw in degrees; " + std::to_string(landings) + " landing(s)" +
+             (unfinished.empty()
+                  ? std::string()
+                  : " and " + std::to_string(landing_phases - landings) +
+                        " landing phase(s) that did not end landed (" + unfinished + ")") +
+             ". " + phaseTable(landed, false);
   }
   return out;
 }
 
 Result<ExportStats> exportReport(const SessionReader& session, const std::string& path,
                                  const ExportControl& control) {
+  if (auto refused = refuseExisting(path, control.overwrite))
+    return Result<ExportStats>::failure(*refused);
   if (control.on_progress) control.on_progress(0.0);
   const std::string text = makeReport(session);
   std::ofstream f(path, std::ios::binary);

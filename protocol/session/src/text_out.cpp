@@ -1,5 +1,8 @@
 #include "text_out.hpp"
 
+#include <charconv>
+#include <cmath>
+
 namespace pingpose::session {
 
 void appendCsvText(std::string& out, std::string_view s) {
@@ -13,6 +16,17 @@ void appendCsvText(std::string& out, std::string_view s) {
     out += c;
   }
   out += '"';
+}
+
+double asTypedFloat(double v) {
+  if (!std::isfinite(v)) return v;
+  const float f = static_cast<float>(v);
+  if (static_cast<double>(f) != v) return v;
+  char buf[32];
+  const auto written = std::to_chars(buf, buf + sizeof buf, f);
+  double typed = v;
+  std::from_chars(buf, written.ptr, typed);
+  return typed;
 }
 
 void appendBase64(std::string& out, std::span<const std::uint8_t> b) {

@@ -5,6 +5,8 @@
 #include <optional>
 #include <string>
 
+#include <unistd.h>
+
 #include "pingpose/session/export.hpp"
 #include "pingpose/session/reader.hpp"
 
@@ -14,15 +16,20 @@ namespace {
 
 const char* kUsage =
     "usage: pingpose-export SESSION [--csv DIR] [--mcap FILE] [--report FILE.md] [--info]\n"
-    "                       [--quiet]\n"
+    "                       [--force] [--quiet]\n"
     "  --csv DIR        one CSV per stream (units in the header row) and the thumbnails\n"
     "  --mcap FILE      MCAP (zstd chunks, indexed, JSON + JSON Schema) for Foxglove/PlotJuggler\n"
     "  --report FILE.md the paper's Tables 1-3 for the session's phases\n"
     "  --info           print record and item counts and any file damage (also the default)\n"
+    "  --force          write over an existing output (refused without it)\n"
+    "  --quiet          no progress and no summary lines\n"
     "exit status: 0 done, 1 failed, 2 bad arguments\n";
 
+// A percentage redrawn in place with \r on a terminal only: into a file or a pipe it would be
+// one line of carriage returns, and the summary line after each export says enough there.
 void progress(const char* what, double f, bool quiet) {
-  if (quiet) return;
+  static const bool terminal = isatty(STDERR_FILENO) == 1;
+  if (quiet || !terminal) return;
   std::fprintf(stderr, "\r%s %3d%%", what, static_cast<int>(f * 100));
   if (f >= 1.0) std::fprintf(stderr, "\n");
 }
@@ -31,7 +38,7 @@ void progress(const char* what, double f, bool quiet) {
 
 int main(int argc, char** argv) {
   std::optional<std::string> session_path, csv, mcap, report;
-  bool info = false, quiet = false;
+  bool info = false, quiet = false, force = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::optional<std::string> {
@@ -47,6 +54,8 @@ int main(int argc, char** argv) {
       (a == "--csv" ? csv : a == "--mcap" ? mcap : report) = *v;
     } else if (a == "--info") {
       info = true;
+    } else if (a == "--force" || a == "-f") {
+      force = true;
     } else if (a == "--quiet" || a == "-q") {
       quiet = true;
     } else if (a == "-h" || a == "--help") {
@@ -92,7 +101,9 @@ int main(int argc, char** argv) {
   int status = 0;
   auto report_result = [&](const char* what, const pingpose::Result<ps::ExportStats>& r) {
     if (!r) {
-      std::cerr << "pingpose-export: " << what << ": " << r.error() << "\n";
+      const bool exists = r.error().ends_with(" exists: not overwritten");
+      std::cerr << "pingpose-export: " << what << ": " << r.error()
+                << (exists ? " (--force writes over it)" : "") << "\n";
       status = 1;
       return;
     }
@@ -103,14 +114,20 @@ int main(int argc, char** argv) {
   };
   if (csv) {
     ps::ExportControl c;
+    c.overwrite = force;
     c.on_progress = [&](double f) { progress("csv", f, quiet); };
     report_result("csv", ps::exportCsv(session, *csv, c));
   }
   if (mcap) {
     ps::ExportControl c;
+    c.overwrite = force;
     c.on_progress = [&](double f) { progress("mcap", f, quiet); };
     report_result("mcap", ps::exportMcap(session, *mcap, {}, c));
   }
-  if (report) report_result("report", ps::exportReport(session, *report));
+  if (report) {
+    ps::ExportControl c;
+    c.overwrite = force;
+    report_result("report", ps::exportReport(session, *report, c));
+  }
   return status;
 }

@@ -71,12 +71,14 @@ int main(int argc, char** argv) {
     if (!r) return 1;
     std::printf("open + index 10 min: %.3f s (%llu bytes, %zu items)\n", wallSeconds() - t0,
                 static_cast<unsigned long long>(r.value()->fileBytes()), r.value()->itemCount());
+    ps::ExportControl again;  // the measurement writes over its previous run
+    again.overwrite = true;
     t0 = wallSeconds();
-    auto m = ps::exportMcap(*r.value(), dir + "/ten_minutes.mcap");
+    auto m = ps::exportMcap(*r.value(), dir + "/ten_minutes.mcap", {}, again);
     std::printf("mcap export 10 min: %.3f s (%llu bytes) %s\n", wallSeconds() - t0,
                 static_cast<unsigned long long>(m ? m->bytes : 0), m ? "" : m.error().c_str());
     t0 = wallSeconds();
-    auto c = ps::exportCsv(*r.value(), dir + "/csv");
+    auto c = ps::exportCsv(*r.value(), dir + "/csv", again);
     std::printf("csv export 10 min: %.3f s (%llu bytes) %s\n", wallSeconds() - t0,
                 static_cast<unsigned long long>(c ? c->bytes : 0), c ? "" : c.error().c_str());
   }

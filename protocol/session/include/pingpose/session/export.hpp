@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 
 #include "pingpose/common/result.hpp"
@@ -17,7 +18,13 @@ namespace pingpose::session {
 struct ExportControl {
   std::function<void(double fraction)> on_progress;  // 0..1, called often but cheaply
   const std::atomic<bool>* cancel = nullptr;         // set to abandon; output is removed
+  // false: an existing output (a file, or a CSV folder that is not empty) is refused with
+  // "PATH exists" and left alone; true: written over (CSV: the files of this export only).
+  bool overwrite = false;
 };
+
+// The refusal of an existing output when overwrite is false (nullopt: go ahead).
+std::optional<std::string> refuseExisting(const std::string& path, bool overwrite);
 
 // Per output: messages (MCAP topic) or rows (CSV file) written.
 struct ExportStats {
