@@ -7,6 +7,7 @@ add_library(pingpose_gs_core STATIC
   src/gains.cpp
   src/link_client.cpp
   src/link_health.cpp
+  src/operator_state.cpp
   src/recording.cpp
   src/replay_source.cpp
   src/reprojection.cpp

@@ -5,7 +5,7 @@ endif()
 pingpose_add_test(test_gs_core
   SOURCES test_store.cpp test_statistics.cpp test_gains.cpp test_reprojection.cpp
           test_session.cpp test_link_client.cpp test_recording.cpp test_replay.cpp
-          test_sync.cpp test_visibility.cpp test_autopilot.cpp
+          test_sync.cpp test_visibility.cpp test_autopilot.cpp test_operator_state.cpp
   LIBS pingpose_gs_core yaml-cpp)
 
 # The core against the agent's configuration code: presets load with --config, and the

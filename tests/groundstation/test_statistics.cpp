@@ -143,5 +143,34 @@ TEST(StepResponse, ARampIsOneStepAndNotSettledWhileOutside) {
   EXPECT_FALSE(r->settling_time_s);
 }
 
+// Take-off and landing ramps are no steps: after hover step x 1.6 -> 2.0, a landing (z
+// 0.8 -> -0.04 while landing) leaves the table at the x step and without a z step.
+TEST(StepResponse, TakeOffAndLandingAreNoSteps) {
+  TelemetryStore store;
+  const double dt = 1.0 / 60;
+  auto at = [&](double t, protocol::FlightState fs, double sp_x, double sp_z) {
+    auto s = hover(t, 0, 0, 0, 0, fs);
+    s.setpoint_position_m[0] = sp_x;
+    s.setpoint_position_m[2] = sp_z;
+    s.position_m[0] = sp_x;
+    s.position_m[2] = sp_z;
+    store.add(s);
+  };
+  double t = 0;
+  for (; t < 1; t += dt) at(t, protocol::FlightState::kArmed, 1.6, 0.0);
+  for (; t < 3; t += dt)  // take-off: the set-point climbs 0 -> 0.8 m
+    at(t, protocol::FlightState::kTakingOff, 1.6, std::min(0.8, 0.4 * (t - 1)));
+  for (; t < 5; t += dt) at(t, protocol::FlightState::kHovering, 1.6, 0.8);
+  for (; t < 9; t += dt) at(t, protocol::FlightState::kHovering, 2.0, 0.8);  // the x step
+  for (; t < 12; t += dt)  // landing: the set-point sinks to 4 cm below the ground
+    at(t, protocol::FlightState::kLanding, 2.0, std::max(-0.04, 0.8 - 0.4 * (t - 9)));
+  for (; t < 13; t += dt) at(t, protocol::FlightState::kLanded, 2.0, -0.04);
+  EXPECT_FALSE(latestStepResponse(store, ErrorAxis::kZ));
+  const auto x = latestStepResponse(store, ErrorAxis::kX);
+  ASSERT_TRUE(x);
+  EXPECT_NEAR(x->step_time_s, 5.0, 2 * dt);
+  EXPECT_NEAR(x->to, 2.0, 1e-6);
+}
+
 }  // namespace
 }  // namespace pingpose::gs

@@ -101,14 +101,14 @@ std::optional<StepResponse> latestStepResponse(const TelemetryStore& store, Erro
     }
     const double from = sp(ramp_start - 1), to = sp(ramp_end);
     const double step = is_yaw ? wrapAngle(to - from) : to - from;
-    // On the ground the agent re-initialises its setpoint (idle, armed): a jump there is no
-    // commanded step. A step starts from a setpoint held in flight.
-    const auto state_before =
-        static_cast<protocol::FlightState>(store.value(Series::kFlightState, ramp_start - 1));
-    const bool flying = state_before == protocol::FlightState::kTakingOff ||
-                        state_before == protocol::FlightState::kHovering ||
-                        state_before == protocol::FlightState::kLanding;
-    if (std::abs(step) < min_step || !flying) {
+    // A step is a set-point the operator moved while hovering: on the ground the agent
+    // re-initialises its set-point (idle, armed), and take-off and landing ramps are
+    // manoeuvres, not steps (a landing would read "Z 80.0 -> -4.0 cm, not reached").
+    auto hovering = [&](std::size_t k) {
+      return static_cast<protocol::FlightState>(store.value(Series::kFlightState, k)) ==
+             protocol::FlightState::kHovering;
+    };
+    if (std::abs(step) < min_step || !hovering(ramp_start - 1) || !hovering(ramp_end)) {
       i = ramp_start - 1;
       continue;
     }

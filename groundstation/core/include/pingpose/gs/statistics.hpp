@@ -58,9 +58,9 @@ struct StepResponse {
   std::optional<double> settling_time_s;    // from step_time_s until it stays in the band
 };
 
-// The latest setpoint step of the axis in the store, if any. Only changes from a setpoint
-// held in flight (taking off, hovering, landing) count: the jump when the agent initialises
-// its setpoint on the ground is not a step.
+// The latest setpoint step of the axis in the store, if any. Only changes made while
+// hovering count (hovering before the ramp and at its end): the jump when the agent
+// initialises its setpoint on the ground is not a step, nor are take-off and landing ramps.
 std::optional<StepResponse> latestStepResponse(const TelemetryStore& store, ErrorAxis axis,
                                                const StepResponseOptions& options = {});
 
