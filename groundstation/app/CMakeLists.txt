@@ -6,8 +6,12 @@ add_library(pingpose_gs_gui STATIC
   commands_panel.cpp
   export_runner.cpp
   gains_panel.cpp
+  help.cpp
   main_window.cpp
   plots_view.cpp
+  prearm_view.cpp
+  result_label.cpp
+  stale_overlay.cpp
   stats_panel.cpp
   trajectory_view.cpp
 )

@@ -1,5 +1,6 @@
 #include "autopilot_view.hpp"
 
+#include <QApplication>
 #include <QGridLayout>
 #include <QLabel>
 #include <QVBoxLayout>
@@ -8,8 +9,8 @@ namespace pingpose::gs::ui {
 
 QString panelLevelColour(PanelLevel level) {
   switch (level) {
-    case PanelLevel::kNeutral:
-      return "#212529";
+    case PanelLevel::kNeutral:  // the palette's text: readable on dark and light palettes
+      return QApplication::palette().color(QPalette::WindowText).name();
     case PanelLevel::kGood:
       return "#1a7f3c";
     case PanelLevel::kWarning:

@@ -10,6 +10,7 @@
 #include <QVBoxLayout>
 
 #include "pingpose/gs/link_health.hpp"
+#include "result_label.hpp"
 
 namespace pingpose::gs::ui {
 
@@ -97,17 +98,23 @@ CommandsPanel::CommandsPanel(SendFn send_fn, ConfirmFn* confirm, QWidget* parent
   }
   auto* sp_send = new QPushButton(tr("Send setpoint"));
   sp_send->setObjectName("setpointButton");
-  auto* sp_current = new QPushButton(tr("From current"));
+  // Two sources, each named for what it copies.
+  auto* sp_current = new QPushButton(tr("From set-point"));
   sp_current->setObjectName("setpointFromCurrentButton");
-  sp_current->setToolTip(tr("Fill in the agent's current setpoint"));
-  form->addWidget(sp_send, 2, 0, 1, 2);
-  form->addWidget(sp_current, 2, 2, 1, 2);
-  form->addWidget(statusLabel(protocol::CommandKind::kSetSetpoint), 3, 0, 1, 4);
+  sp_current->setToolTip(tr("Fill in the agent's current set-point (where it holds the vehicle)"));
+  auto* sp_pose = new QPushButton(tr("From pose"));
+  sp_pose->setObjectName("setpointFromPoseButton");
+  sp_pose->setToolTip(
+      tr("Fill in the vehicle's current pose (the agent's estimate): position and yaw"));
+  form->addWidget(sp_send, 2, 0, 1, 4);
+  form->addWidget(sp_current, 3, 0, 1, 2);
+  form->addWidget(sp_pose, 3, 2, 1, 2);
+  form->addWidget(statusLabel(protocol::CommandKind::kSetSetpoint), 4, 0, 1, 4);
   verdict_ = new QLabel;
   verdict_->setObjectName("setpointEnvelopeWarning");
   verdict_->setWordWrap(true);
   verdict_->hide();
-  form->addWidget(verdict_, 4, 0, 1, 4);
+  form->addWidget(verdict_, 5, 0, 1, 4);
   layout->addWidget(sp_box);
 
   auto* log_box = new QGroupBox(tr("Command log"));
@@ -119,7 +126,12 @@ CommandsPanel::CommandsPanel(SendFn send_fn, ConfirmFn* confirm, QWidget* parent
   layout->addWidget(log_box, 1);
 
   connect(arm, &QPushButton::clicked, this, [this] {
-    if (!(*confirm_)(tr("Arm"), tr("Arm the vehicle? The motors will start at idle."))) return;
+    QString text = tr("Arm the vehicle? The motors will start at idle.");
+    const std::string problems = prearm_.problems();
+    if (!problems.empty())
+      text += tr("\n\nThe pre-arm checklist is not all green:\n%1")
+                  .arg(QString::fromStdString(problems));
+    if (!(*confirm_)(tr("Arm"), text)) return;
     send(protocol::ArmCmd{});
   });
   connect(disarm, &QPushButton::clicked, this, [this] { send(protocol::DisarmCmd{}); });
@@ -134,17 +146,22 @@ CommandsPanel::CommandsPanel(SendFn send_fn, ConfirmFn* confirm, QWidget* parent
   connect(sp_send, &QPushButton::clicked, this, [this] {
     const std::uint64_t ticket = send_(protocol::SetSetpointCmd{
         sp_[0]->value(), sp_[1]->value(), sp_[2]->value(), sp_[3]->value() / kDeg});
-    if (ticket == 0) {
-      QLabel* l = status_[protocol::CommandKind::kSetSetpoint];
-      l->setText(tr("not connected"));
-      l->setStyleSheet("color: rgb(200,30,30);");
-    }
+    if (ticket == 0) showNotConnected(protocol::CommandKind::kSetSetpoint);
     setpoint_ticket_ = ticket;
   });
   connect(sp_current, &QPushButton::clicked, this, [this] {
     if (!last_session_ || !last_session_->store().latest()) return;
     setEditor(setpointOf(*last_session_->store().latest()));
     target_typed_ = false;
+  });
+  connect(sp_pose, &QPushButton::clicked, this, [this] {
+    if (!last_session_ || !last_session_->store().latest()) return;
+    const protocol::StateMessage& s = *last_session_->store().latest();
+    if (!s.pose_valid) return;  // no pose to copy
+    setEditor({Eigen::Vector3d(s.position_m[0], s.position_m[1], s.position_m[2]), s.rpy_rad[2]});
+    // A typed target: differs from the set-point, so it is checked and drawn like one.
+    target_typed_ = true;
+    setpoint_ticket_ = 0;
   });
 }
 
@@ -173,30 +190,54 @@ QWidget* CommandsPanel::verdictLabel() const {
   return verdict_;
 }
 
-QLabel* CommandsPanel::statusLabel(protocol::CommandKind kind) {
-  auto* l = new QLabel;
+QWidget* CommandsPanel::statusLabel(protocol::CommandKind kind) {
+  auto* l = new ResultLabel;
   l->setObjectName(QString("status_%1").arg(protocol::toString(kind)));
-  l->setWordWrap(true);
   l->setMinimumWidth(120);
   status_[kind] = l;
   return l;
 }
 
+void CommandsPanel::showNotConnected(protocol::CommandKind kind) {
+  if (auto it = status_.find(kind); it != status_.end())
+    it->second->setResult(tr("not connected"), phaseColour(CommandPhase::kRejected));
+}
+
 void CommandsPanel::send(const protocol::CommandBody& body) {
-  if (send_(body) == 0) {
-    const auto kind = protocol::Command{0, body}.kind();
-    if (auto it = status_.find(kind); it != status_.end()) {
-      it->second->setText(tr("not connected"));
-      it->second->setStyleSheet("color: rgb(200,30,30);");
-    }
-  }
+  if (send_(body) == 0) showNotConnected(protocol::Command{0, body}.kind());
+}
+
+void CommandsPanel::clearResults() {
+  for (auto& [kind, label] : status_) label->setResult({});
+  final_seen_.clear();
+  hidden_.clear();
+  shown_state_.reset();
+  setpoint_ticket_ = 0;
+  drawn_version_ = ~std::uint64_t{0};
+  log_->clear();
+  last_session_ = nullptr;
 }
 
 void CommandsPanel::refresh(const GroundSession& session) {
   last_session_ = &session;
-  reset_->setEnabled(resetAllowed(session.flightState()));
+  const auto state = session.flightState();
+  reset_->setEnabled(resetAllowed(state));
   const CommandTracker& t = session.commands();
-  if (t.version() == drawn_version_) return;
+  const std::uint64_t now_us = session.store().latest() ? session.store().latest()->time_us : 0;
+  bool moved_on = false;
+  if (state != shown_state_) {
+    // The state moved on: answers that were final well before the change are history.
+    for (const auto& [kind, seen] : final_seen_) {
+      if (now_us < seen.time_us + static_cast<std::uint64_t>(kResultKeptAfterChangeS * 1e6))
+        continue;
+      if (hidden_[kind] != seen.ticket) {
+        hidden_[kind] = seen.ticket;
+        moved_on = true;
+      }
+    }
+    shown_state_ = state;
+  }
+  if (t.version() == drawn_version_ && !moved_on) return;
   drawn_version_ = t.version();
   if (setpoint_ticket_ != 0) {
     // The agent took the typed target as its set-point: nothing typed any more.
@@ -208,16 +249,22 @@ void CommandsPanel::refresh(const GroundSession& session) {
   }
   for (auto& [kind, label] : status_) {
     const CommandRecord* r = t.latest(kind);
-    if (!r) continue;
+    if (!r) {
+      // None in this session (a replay, a restarted view): nothing carried over.
+      if (!label->fullText().isEmpty() && label->fullText() != tr("not connected"))
+        label->setResult({});
+      continue;
+    }
+    if (isFinal(r->phase) && final_seen_[kind].ticket != r->ticket)
+      final_seen_[kind] = {r->ticket, now_us};
+    if (hidden_.count(kind) && hidden_[kind] == r->ticket) {
+      label->setResult({});
+      continue;
+    }
     QString text = QString::fromUtf8(toString(r->phase));
     if (!r->reason.empty()) text += ": " + QString::fromStdString(r->reason);
-    label->setText(text);
+    label->setResult(text, phaseColour(r->phase));
     label->setToolTip(QString::fromStdString(describe(*r)));
-    const QColor c = phaseColour(r->phase);
-    label->setStyleSheet(QString("color: rgb(%1,%2,%3); font-weight: bold;")
-                             .arg(c.red())
-                             .arg(c.green())
-                             .arg(c.blue()));
   }
   log_->clear();
   const auto& records = t.records();

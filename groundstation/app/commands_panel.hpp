@@ -7,10 +7,12 @@
 #include <functional>
 #include <optional>
 
+#include "pingpose/gs/operator_state.hpp"
 #include "pingpose/gs/session.hpp"
 #include "pingpose/gs/visibility.hpp"
 
 class QPushButton;
+class QColor;
 class QDoubleSpinBox;
 class QLabel;
 class QListWidget;
@@ -29,7 +31,13 @@ class CommandsPanel : public QWidget {
   CommandsPanel(SendFn send, ConfirmFn* confirm, QWidget* parent = nullptr);
   // Updates the answer labels and the log from the session's command tracker, and enables
   // Reset in the states the agent accepts it in (emergency_stopped, crashed, idle, landed).
+  // A final answer is cleared when the flight state changes more than
+  // kResultKeptAfterChangeS after it (the state has moved on: "take_off: done" goes when
+  // landing starts; "reset: accepted" stays through the change to idle it caused).
   void refresh(const GroundSession& session);
+  // Forgets every answer and the log's content (a new session: a replay, an agent restart).
+  void clearResults();
+  static constexpr double kResultKeptAfterChangeS = 1.0;
 
   // The target typed into the setpoint editor: set once the operator edits a field, until
   // "From current" or until the agent accepts it as its set-point.
@@ -38,10 +46,13 @@ class CommandsPanel : public QWidget {
   // hides it; refused shows it as a warning.
   void setEnvelopeVerdict(const QString& text, bool refused);
   QWidget* verdictLabel() const;
+  // The pre-arm checklist the Arm confirmation names the problems of.
+  void setPreArm(PreArmChecklist list) { prearm_ = std::move(list); }
 
  private:
   void send(const protocol::CommandBody& body);
-  QLabel* statusLabel(protocol::CommandKind kind);
+  QWidget* statusLabel(protocol::CommandKind kind);
+  void showNotConnected(protocol::CommandKind kind);
   void setEditor(const SetpointPose& pose);
 
   SendFn send_;
@@ -50,10 +61,20 @@ class CommandsPanel : public QWidget {
   QDoubleSpinBox* sp_[4] = {};
   QPushButton* reset_ = nullptr;
   QLabel* verdict_ = nullptr;
+  PreArmChecklist prearm_;
   bool target_typed_ = false;
   bool filling_ = false;               // the editor is being set by the program, not typed
   std::uint64_t setpoint_ticket_ = 0;  // the last set_setpoint sent from the editor
-  std::map<protocol::CommandKind, QLabel*> status_;
+  std::map<protocol::CommandKind, class ResultLabel*> status_;
+  // Per kind: the ticket of the final answer and the agent time it was first seen final;
+  // answers hidden because the state moved on after them.
+  struct FinalSeen {
+    std::uint64_t ticket = 0;
+    std::uint64_t time_us = 0;
+  };
+  std::map<protocol::CommandKind, FinalSeen> final_seen_;
+  std::map<protocol::CommandKind, std::uint64_t> hidden_;
+  std::optional<protocol::FlightState> shown_state_;
   QListWidget* log_ = nullptr;
   std::uint64_t drawn_version_ = ~std::uint64_t{0};
   const GroundSession* last_session_ = nullptr;

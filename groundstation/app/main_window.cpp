@@ -3,6 +3,8 @@
 #include <algorithm>
 
 #include <QAction>
+#include <QApplication>
+#include <QCloseEvent>
 #include <QComboBox>
 #include <QDir>
 #include <QDockWidget>
@@ -16,6 +18,7 @@
 #include <QMessageBox>
 #include <QProgressDialog>
 #include <QPushButton>
+#include <QScreen>
 #include <QScrollArea>
 #include <QSettings>
 #include <QSlider>
@@ -30,13 +33,17 @@
 #include "autopilot_view.hpp"
 #include "camera_view.hpp"
 #include "gains_panel.hpp"
+#include "help.hpp"
 #include "pingpose/common/transforms.hpp"
 #include "pingpose/gs/address.hpp"
 #include "pingpose/gs/gains.hpp"
 #include "pingpose/gs/link_health.hpp"
+#include "pingpose/gs/operator_state.hpp"
 #include "pingpose/gs/recording.hpp"
 #include "pingpose/protocol/auth.hpp"
 #include "plots_view.hpp"
+#include "prearm_view.hpp"
+#include "stale_overlay.hpp"
 #include "stats_panel.hpp"
 #include "trajectory_view.hpp"
 
@@ -49,9 +56,13 @@ void setStyleIfChanged(QWidget* w, const QString& sheet) {
   if (w->styleSheet() != sheet) w->setStyleSheet(sheet);
 }
 
-QString flightStateText(std::optional<protocol::FlightState> s) {
+QString flightStateText(std::optional<protocol::FlightState> s, bool stale) {
   if (!s) return QObject::tr("NO STATE");
   const QString name = QString::fromUtf8(protocol::toString(*s)).toUpper().replace('_', ' ');
+  // The last state received, not the vehicle's now.
+  if (stale)
+    return QString("%1 <span style=\"font-size: 11pt; font-weight: normal;\">%2</span>")
+        .arg(name, QObject::tr("(stale: LINK LOST)"));
   // Latched: nothing but a reset leaves the state, so say so where the operator looks.
   if (isLatched(*s))
     return QString("%1 <span style=\"font-size: 11pt; font-weight: normal;\">%2</span>")
@@ -59,9 +70,9 @@ QString flightStateText(std::optional<protocol::FlightState> s) {
   return name;
 }
 
-QString flightStateStyle(std::optional<protocol::FlightState> s) {
+QString flightStateStyle(std::optional<protocol::FlightState> s, bool stale) {
   QString bg = "#888888";
-  if (s) {
+  if (s && !stale) {
     switch (*s) {
       case protocol::FlightState::kIdle:
         bg = "#6c757d";
@@ -89,9 +100,9 @@ QString flightStateStyle(std::optional<protocol::FlightState> s) {
     }
   }
   return QString(
-             "QLabel { background: %1; color: white; font-size: 20pt; font-weight: bold; "
-             "padding: 2px 14px; border-radius: 4px; }")
-      .arg(bg);
+             "QLabel { background: %1; color: %2; font-size: 18pt; font-weight: bold; "
+             "padding: 1px 12px; border-radius: 4px; }")
+      .arg(bg, stale ? "#dddddd" : "white");
 }
 
 // A panel in a scroll area, so that its height does not set the window's minimum (the
@@ -105,19 +116,21 @@ QScrollArea* scrollable(QWidget* panel, bool horizontal = true) {
   return area;
 }
 
-QColor severityColour(protocol::Severity s) {
+// Info in the palette's text colour (readable on a dark or light palette); the others in
+// colours that read on both.
+QColor severityColour(protocol::Severity s, const QPalette& palette) {
   switch (s) {
     case protocol::Severity::kDebug:
       return QColor(130, 130, 130);
     case protocol::Severity::kInfo:
-      return QColor(30, 30, 30);
+      return palette.color(QPalette::Text);
     case protocol::Severity::kWarning:
-      return QColor(190, 110, 0);
+      return QColor(215, 125, 0);
     case protocol::Severity::kError:
     case protocol::Severity::kCritical:
       return QColor(200, 20, 20);
   }
-  return Qt::black;
+  return palette.color(QPalette::Text);
 }
 
 }  // namespace
@@ -160,6 +173,7 @@ void MainWindow::buildUi() {
   resize(1600, 1000);
 
   // --- Connection and emergency stop ---
+  // One row that fits 1280 px: connection, recording, E-STOP (nothing in an overflow menu).
   auto* bar = addToolBar(tr("Connection"));
   bar->setObjectName("connectionToolBar");
   bar->setMovable(false);
@@ -167,24 +181,49 @@ void MainWindow::buildUi() {
   address_edit_ = new QLineEdit;
   address_edit_->setObjectName("agentAddress");
   address_edit_->setPlaceholderText("HOST:PORT");
-  address_edit_->setFixedWidth(170);
+  address_edit_->setFixedWidth(150);
   bar->addWidget(address_edit_);
-  bar->addWidget(new QLabel(tr("  Key file ")));
+  bar->addWidget(new QLabel(tr("  Key ")));
   key_edit_ = new QLineEdit;
   key_edit_->setObjectName("keyPath");
-  key_edit_->setFixedWidth(280);
+  key_edit_->setFixedWidth(190);
   bar->addWidget(key_edit_);
   auto* browse = new QPushButton(tr("..."));
   browse->setFixedWidth(30);
   bar->addWidget(browse);
   connect_button_ = new QPushButton(tr("Connect"));
   connect_button_->setObjectName("connectButton");
-  connect_button_->setMinimumWidth(100);
+  connect_button_->setMinimumWidth(90);
   bar->addWidget(connect_button_);
+  bar->addSeparator();
+  record_action_ = new QAction(tr("&Record"), this);
+  record_action_->setObjectName("recordAction");
+  record_action_->setCheckable(true);
+  record_action_->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_R));
+  record_action_->setToolTip(
+      tr("Record everything the link receives and sends to a session file (Ctrl+R)"));
+  connect(record_action_, &QAction::triggered, this, [this](bool on) {
+    if (on)
+      startRecording();
+    else
+      stopRecording();
+  });
+  bar->addAction(record_action_);
+  bar->widgetForAction(record_action_)->setObjectName("recordButton");
+  note_edit_ = new QLineEdit;
+  note_edit_->setObjectName("noteEdit");
+  note_edit_->setPlaceholderText(tr("note for the recording (Enter)"));
+  note_edit_->setMinimumWidth(120);
+  note_edit_->setMaximumWidth(260);
+  note_edit_->setEnabled(false);
+  bar->addWidget(note_edit_);
+  connect(note_edit_, &QLineEdit::returnPressed, this, [this] {
+    if (addNote(note_edit_->text())) note_edit_->clear();
+  });
   auto* spacer = new QWidget;
   spacer->setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Preferred);
   bar->addWidget(spacer);
-  estop_button_ = new QPushButton(tr("EMERGENCY STOP  (F12)"));
+  estop_button_ = new QPushButton(tr("E-STOP  (F12)"));
   estop_button_->setObjectName("estopButton");
   estop_button_->setToolTip(tr("Motors off now, in any state. Shortcut: F12 or Ctrl+Space"));
   estop_button_->setStyleSheet(
@@ -209,6 +248,27 @@ void MainWindow::buildUi() {
     else
       connectToAgent(address_edit_->text(), key_edit_->text());
   });
+
+  // --- The state strip: what the operator must not miss, under the toolbar at full width ---
+  addToolBarBreak();
+  auto* state_bar = addToolBar(tr("State"));
+  state_bar->setObjectName("stateToolBar");
+  state_bar->setMovable(false);
+  flight_label_ = new QLabel;
+  flight_label_->setObjectName("flightStateLabel");
+  flight_label_->setMinimumWidth(220);
+  flight_label_->setAlignment(Qt::AlignCenter);
+  state_bar->addWidget(flight_label_);
+  state_reason_label_ = new QLabel;
+  state_reason_label_->setObjectName("stateReasonLabel");
+  state_reason_label_->setTextFormat(Qt::PlainText);
+  state_reason_label_->setMaximumWidth(360);
+  state_reason_label_->hide();
+  state_bar->addWidget(state_reason_label_);
+  state_bar->addSeparator();
+  prearm_ = new PreArmView;
+  prearm_->setObjectName("prearmView");
+  state_bar->addWidget(prearm_);
 
   // --- Centre: plots | camera + trajectory ---
   auto* splitter = new QSplitter(Qt::Horizontal);
@@ -238,6 +298,11 @@ void MainWindow::buildUi() {
   central_layout->addWidget(diagnosis_label_);
   central_layout->addWidget(splitter, 1);
   setCentralWidget(central);
+  // During LINK LOST the views keep the last data, veiled.
+  const QString stale = tr("LINK LOST: stale data");
+  for (QWidget* v : {static_cast<QWidget*>(plots_), static_cast<QWidget*>(camera_),
+                     static_cast<QWidget*>(trajectory_)})
+    stale_overlays_.push_back(new StaleOverlay(v, stale));
 
   // --- Docks ---
   SendFn send = [this](const protocol::CommandBody& b) { return sendCommand(b); };
@@ -275,10 +340,13 @@ void MainWindow::buildUi() {
   events_->verticalHeader()->setDefaultSectionSize(22);
   events_->setWordWrap(false);
   events_->setTextElideMode(Qt::ElideRight);
+  // The panels under the views: Events beside a tab group (Statistics, Gains and the
+  // panels added with addPanel), so one more panel costs a tab, not screen height.
   auto* events_dock = new QDockWidget(tr("Events"), this);
   events_dock->setObjectName("eventsDock");
   events_dock->setWidget(events_);
   events_dock->setFeatures(QDockWidget::DockWidgetMovable);
+  events_dock->setMinimumHeight(90);
   addDockWidget(Qt::BottomDockWidgetArea, events_dock);
 
   stats_ = new StatsPanel;
@@ -289,19 +357,20 @@ void MainWindow::buildUi() {
   stats_dock->setFeatures(QDockWidget::DockWidgetMovable);
   addDockWidget(Qt::BottomDockWidgetArea, stats_dock);
   splitDockWidget(events_dock, stats_dock, Qt::Horizontal);
+  panel_anchor_ = stats_dock;
 
   gains_ = new GainsPanel(send);
   gains_->setObjectName("gainsPanel");
   auto* gains_dock = new QDockWidget(tr("Gains"), this);
   gains_dock->setObjectName("gainsDock");
   gains_dock->setWidget(scrollable(gains_));
-  gains_dock->setFeatures(QDockWidget::DockWidgetMovable);
-  addDockWidget(Qt::BottomDockWidgetArea, gains_dock);
-  tabifyDockWidget(stats_dock, gains_dock);
+  addPanel(gains_dock);
   stats_dock->raise();
-  resizeDocks({events_dock}, {330}, Qt::Vertical);
-  resizeDocks({events_dock, stats_dock}, {700, 900}, Qt::Horizontal);
-  resizeDocks({commands_dock}, {345}, Qt::Horizontal);
+  // Heights and widths for 1280 x 720 (the smallest supported); larger windows give the
+  // extra to the views.
+  resizeDocks({events_dock}, {210}, Qt::Vertical);
+  resizeDocks({events_dock, stats_dock}, {520, 700}, Qt::Horizontal);
+  resizeDocks({commands_dock}, {330}, Qt::Horizontal);
   connect(gains_, &GainsPanel::fetchRequested, this, [this] {
     config_reason_ = tr("read from the agent");
     sendCommand(protocol::GetConfigCmd{});
@@ -317,20 +386,15 @@ void MainWindow::buildUi() {
     sb->addPermanentWidget(l);
     return l;
   };
-  link_label_ = add("linkStateLabel", 150);
+  link_label_ = add("linkStateLabel", 130);
   autopilot_label_ = add("autopilotLabel", 0);
   autopilot_label_->hide();
   drops_label_ = add("agentDropsLabel", 0);
   drops_label_->hide();
-  rate_label_ = add("rateLabel", 80);
-  loss_label_ = add("lossLabel", 80);
-  rtt_label_ = add("rttLabel", 100);
-  heartbeat_label_ = add("heartbeatLabel", 140);
-  flight_label_ = new QLabel;
-  flight_label_->setObjectName("flightStateLabel");
-  flight_label_->setMinimumWidth(220);
-  flight_label_->setAlignment(Qt::AlignCenter);
-  sb->addPermanentWidget(flight_label_);
+  rate_label_ = add("rateLabel", 70);
+  loss_label_ = add("lossLabel", 70);
+  rtt_label_ = add("rttLabel", 90);
+  heartbeat_label_ = add("heartbeatLabel", 130);
   rec_label_ = new QLabel;
   rec_label_->setObjectName("recLabel");
   rec_label_->setStyleSheet(
@@ -348,7 +412,7 @@ bool MainWindow::connectToAgent(const QString& address, const QString& key_path)
   if (replay_) closeReplay();
   const auto hp = parseHostPort(address.toStdString(), protocol::kDefaultPort);
   if (!hp) {
-    statusBar()->showMessage(tr("agent address '%1' is not HOST:PORT").arg(address), 10000);
+    setConnectionError(tr("agent address '%1' is not HOST:PORT").arg(address));
     link_label_->setText(tr("bad address"));
     return false;
   }
@@ -359,12 +423,13 @@ bool MainWindow::connectToAgent(const QString& address, const QString& key_path)
   auto link = std::make_unique<LinkClient>(c);
   link->setRecorder(recorder_);  // before start(): a recording misses no datagram
   if (auto e = link->start()) {
-    statusBar()->showMessage(QString::fromStdString(*e), 15000);
+    setConnectionError(QString::fromStdString(*e));
     link_label_->setText(tr("not connected"));
     link_label_->setToolTip(QString::fromStdString(*e));
     return false;
   }
   link_ = std::move(link);
+  setConnectionError({});  // fixed: the link runs (why it may not come up is diagnosed)
   config_sync_.reset();
   QSettings settings;
   settings.setValue("agent/address", QString::fromStdString(formatHostPort(*hp)));
@@ -375,6 +440,50 @@ bool MainWindow::connectToAgent(const QString& address, const QString& key_path)
   key_edit_->setEnabled(false);
   setWindowTitle(QString("pingpose-gs  %1").arg(address_edit_->text()));
   return true;
+}
+
+void MainWindow::setConnectionError(const QString& text) {
+  connection_error_ = text;
+  updateStatusBar();
+}
+
+void MainWindow::closeEvent(QCloseEvent* event) {
+  // Leaving a vehicle with running motors to the link-loss failsafe is a decision, not a
+  // stray Ctrl+Q.
+  const auto state = session_->flightState();
+  if (connected() && !replay_ && vehicleActive(state)) {
+    const QString name = QString::fromUtf8(protocol::toString(*state)).toUpper().replace('_', ' ');
+    if (!confirm_(tr("Quit"),
+                  tr("The vehicle is %1. Quit the ground station anyway?\n\nThe agent will see "
+                     "the link go silent and run its link-loss failsafe (hold, then land).")
+                      .arg(name))) {
+      event->ignore();
+      return;
+    }
+  }
+  QMainWindow::closeEvent(event);
+}
+
+void MainWindow::changeEvent(QEvent* event) {
+  QMainWindow::changeEvent(event);
+  // A new palette (the system switched between dark and light): recolour what carries
+  // colours of its own.
+  if ((event->type() == QEvent::PaletteChange ||
+       event->type() == QEvent::ApplicationPaletteChange) &&
+      events_) {
+    events_->setRowCount(0);
+    events_seen_ = 0;
+    updateEvents();
+  }
+}
+
+void MainWindow::fitToScreen() {
+  const QScreen* s = screen();
+  if (!s) return;
+  const QRect avail = s->availableGeometry();
+  const int frame_extra = frameGeometry().height() - height();
+  const int max_height = avail.height() - frame_extra;
+  if (height() > max_height) resize(width(), std::max(minimumSizeHint().height(), max_height));
 }
 
 void MainWindow::disconnectFromAgent() {
@@ -560,7 +669,8 @@ void MainWindow::updateEvents() {
                                                : QString(severity));
     auto* x = new QTableWidgetItem(QString::fromStdString(e.event.text));
     x->setToolTip(x->text());
-    for (auto* item : {t, s, x}) item->setForeground(severityColour(e.event.severity));
+    const QColor colour = severityColour(e.event.severity, palette());
+    for (auto* item : {t, s, x}) item->setForeground(colour);
     events_->setItem(row, 0, t);
     events_->setItem(row, 1, s);
     events_->setItem(row, 2, x);
@@ -604,7 +714,15 @@ void MainWindow::updateStatusBar() {
   // Why the link is not up (no agent there, another key, stamps, silence), persistently
   // above the views while it is not.
   const bool diagnose = live && !replay_ && l.diagnosis != protocol::AgentLinkStatus::kConnected;
-  if (diagnose) {
+  // A bad address or key file stops the link before it starts: said here until it is fixed
+  // (a connection that starts), not as a passing status-bar message.
+  const bool error = !connection_error_.isEmpty() && !link_ && !replay_;
+  if (error) {
+    diagnosis_label_->setText(connection_error_);
+    setStyleIfChanged(diagnosis_label_,
+                      "QLabel { background: #b3261e; color: white; font-size: 12pt; "
+                      "font-weight: bold; padding: 5px 10px; border-radius: 3px; }");
+  } else if (diagnose) {
     const bool connecting = l.diagnosis == protocol::AgentLinkStatus::kConnecting;
     diagnosis_label_->setText(l.diagnosis_text.empty() ? tr("connecting...")
                                                        : QString::fromStdString(l.diagnosis_text));
@@ -613,7 +731,7 @@ void MainWindow::updateStatusBar() {
                               "font-weight: bold; padding: 5px 10px; border-radius: 3px; }")
                           .arg(connecting ? "#d9822b" : "#b3261e"));
   }
-  diagnosis_label_->setVisible(diagnose);
+  diagnosis_label_->setVisible(diagnose || error);
   // The agent's counters: what it dropped, by reason.
   if (live && l.agent_link_stats) {
     const std::string drops = describeDrops(*l.agent_link_stats);
@@ -640,8 +758,27 @@ void MainWindow::updateStatusBar() {
   }
   rec_label_->setVisible(recorder_ != nullptr);
   const auto fs = session_->flightState();
-  flight_label_->setText(flightStateText(fs));
-  setStyleIfChanged(flight_label_, flightStateStyle(fs));
+  const bool stale = link_ && !replay_ && dataStale(*session_);
+  const QString flight_text = flightStateText(fs, stale);
+  if (flight_label_->text() != flight_text) flight_label_->setText(flight_text);
+  setStyleIfChanged(flight_label_, flightStateStyle(fs, stale));
+  for (StaleOverlay* o : stale_overlays_) o->setStale(stale);
+  // Why a failsafe, crash or emergency stop happened, in the agent's words.
+  const auto reason = stateReason(*session_);
+  if (reason) {
+    const QString text = QString::fromStdString(*reason);
+    state_reason_label_->setText(
+        state_reason_label_->fontMetrics().elidedText(text, Qt::ElideRight, 350));
+    state_reason_label_->setToolTip(text);
+    setStyleIfChanged(state_reason_label_,
+                      "QLabel { color: white; background: #b3261e; font-weight: bold; "
+                      "padding: 2px 8px; border-radius: 3px; }");
+  }
+  if (state_reason_label_->isHidden() == reason.has_value())
+    state_reason_label_->setVisible(reason.has_value());
+  const PreArmChecklist checklist = preArmChecklist(*session_, link_ != nullptr && !replay_);
+  prearm_->setChecklist(checklist);
+  commands_->setPreArm(checklist);
 }
 
 namespace {
@@ -657,17 +794,7 @@ constexpr double kSpeeds[] = {0.25, 0.5, 1, 2, 4, 8};
 
 void MainWindow::buildMenus() {
   QMenu* file = menuBar()->addMenu(tr("&File"));
-  record_action_ = file->addAction(tr("&Record"));
-  record_action_->setObjectName("recordAction");
-  record_action_->setCheckable(true);
-  record_action_->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_R));
-  record_action_->setToolTip(tr("Record everything the link receives and sends to a session file"));
-  connect(record_action_, &QAction::triggered, this, [this](bool on) {
-    if (on)
-      startRecording();
-    else
-      stopRecording();
-  });
+  file->addAction(record_action_);
   auto* open = file->addAction(tr("&Open session..."));
   open->setObjectName("openSessionAction");
   open->setShortcut(QKeySequence::Open);
@@ -691,22 +818,43 @@ void MainWindow::buildMenus() {
   add_export(tr("Export r&eport..."), ExportKind::kReport);
   file->addSeparator();
   auto* quit = file->addAction(tr("&Quit"));
-  quit->setShortcut(QKeySequence::Quit);
+  quit->setObjectName("quitAction");
+  quit->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_Q));
   connect(quit, &QAction::triggered, this, &QWidget::close);
 
-  auto* rec_bar = addToolBar(tr("Recording"));
-  rec_bar->setObjectName("recordingToolBar");
-  rec_bar->setMovable(false);
-  rec_bar->addAction(record_action_);
-  note_edit_ = new QLineEdit;
-  note_edit_->setObjectName("noteEdit");
-  note_edit_->setPlaceholderText(tr("note for the recording (Enter)"));
-  note_edit_->setFixedWidth(260);
-  note_edit_->setEnabled(false);
-  rec_bar->addWidget(note_edit_);
-  connect(note_edit_, &QLineEdit::returnPressed, this, [this] {
-    if (addNote(note_edit_->text())) note_edit_->clear();
-  });
+  // View: every dock, to bring back one that was closed or hidden.
+  view_menu_ = menuBar()->addMenu(tr("&View"));
+  view_menu_->setObjectName("viewMenu");
+  for (QDockWidget* d : findChildren<QDockWidget*>()) view_menu_->addAction(d->toggleViewAction());
+
+  QMenu* help = menuBar()->addMenu(tr("&Help"));
+  auto* shortcuts = help->addAction(tr("&Keyboard shortcuts"));
+  shortcuts->setObjectName("shortcutsAction");
+  shortcuts->setShortcut(QKeySequence::HelpContents);
+  connect(shortcuts, &QAction::triggered, this, [this] { showHelp(false); });
+  auto* about = help->addAction(tr("&About pingpose-gs"));
+  about->setObjectName("aboutAction");
+  connect(about, &QAction::triggered, this, [this] { showHelp(true); });
+}
+
+void MainWindow::showHelp(bool about) {
+  // Not modal: the window keeps updating (and E-STOP keeps working) behind it.
+  auto* box = new QMessageBox(this);
+  box->setObjectName(about ? "aboutDialog" : "shortcutsDialog");
+  box->setAttribute(Qt::WA_DeleteOnClose);
+  box->setWindowTitle(about ? tr("About pingpose-gs") : tr("Keyboard shortcuts"));
+  box->setTextFormat(Qt::RichText);
+  box->setText(about ? aboutText(session_->link(), link_ != nullptr) : shortcutsText(*this));
+  box->setStandardButtons(QMessageBox::Close);
+  box->setModal(false);
+  box->show();
+}
+
+void MainWindow::addPanel(QDockWidget* dock) {
+  dock->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetClosable);
+  addDockWidget(Qt::BottomDockWidgetArea, dock);
+  tabifyDockWidget(panel_anchor_, dock);
+  if (view_menu_) view_menu_->addAction(dock->toggleViewAction());
 }
 
 void MainWindow::buildReplayBar() {
@@ -785,6 +933,7 @@ void MainWindow::updateReplayBar() {
 
 void MainWindow::resetView() {
   session_ = std::make_unique<GroundSession>();
+  commands_->clearResults();  // answers of another session are not this one's
   events_->setRowCount(0);
   events_seen_ = 0;
   thumbnail_drawn_ = 0;
@@ -873,6 +1022,8 @@ bool MainWindow::openSession(const QString& path) {
     timeline_->setSingleStep(1000);
   }
   replay_bar_->show();
+  // The bar adds a row: the window must not grow past the screen's bottom.
+  QTimer::singleShot(0, this, &MainWindow::fitToScreen);
   commands_->setEnabled(false);
   gains_->setEnabled(false);
   record_action_->setEnabled(false);

@@ -16,6 +16,7 @@
 #include "pingpose/gs/visibility.hpp"
 
 class QAction;
+class QMenu;
 class QComboBox;
 class QDockWidget;
 class QElapsedTimer;
@@ -36,6 +37,8 @@ class TrajectoryView;
 class CameraView;
 class GainsPanel;
 class StatsPanel;
+class PreArmView;
+class StaleOverlay;
 
 struct MainWindowOptions {
   QString address;             // empty: the remembered one (QSettings), else 127.0.0.1:14650
@@ -69,6 +72,13 @@ class MainWindow : public QMainWindow {
   TrajectoryView* trajectory() const { return trajectory_; }
   CommandsPanel* commands() const { return commands_; }
   AutopilotView* autopilot() const { return autopilot_; }
+  PreArmView* prearm() const { return prearm_; }
+  // A panel (dock) of another view: tabbed with Statistics and Gains under the views, and
+  // listed in the View menu; it can be moved, split off or closed.
+  void addPanel(QDockWidget* dock);
+  // The error that stopped the last connection attempt (bad address, unreadable key file),
+  // shown above the views until a connection starts; empty when none.
+  const QString& connectionError() const { return connection_error_; }
   std::uint64_t frames() const { return frames_; }
   // The visibility envelope from the agent's configuration (nullopt before get_config).
   const std::optional<EnvelopeModel>& envelope() const { return envelope_model_; }
@@ -110,8 +120,17 @@ class MainWindow : public QMainWindow {
  public slots:
   // One frame: drain the source into the session, redraw what changed.
   void onFrame();
+  // Shrinks the window to the screen's available height when it has grown past it.
+  void fitToScreen();
+
+ protected:
+  // Asks before closing while the vehicle is armed or in the air (vehicleActive).
+  void closeEvent(QCloseEvent* event) override;
+  void changeEvent(QEvent* event) override;
 
  private:
+  void showHelp(bool about);
+  void setConnectionError(const QString& text);
   void buildUi();
   void buildMenus();
   void buildReplayBar();
@@ -182,6 +201,12 @@ class MainWindow : public QMainWindow {
   QLabel* rtt_label_ = nullptr;
   QLabel* heartbeat_label_ = nullptr;
   QLabel* flight_label_ = nullptr;
+  QLabel* state_reason_label_ = nullptr;
+  PreArmView* prearm_ = nullptr;
+  std::vector<StaleOverlay*> stale_overlays_;
+  QDockWidget* panel_anchor_ = nullptr;  // the tab group addPanel adds to
+  QMenu* view_menu_ = nullptr;
+  QString connection_error_;
   QLabel* drops_label_ = nullptr;
   // Why the link is not up (GroundLink::diagnose()), above the views while it is not.
   QLabel* diagnosis_label_ = nullptr;

@@ -39,6 +39,13 @@ if(TARGET pingpose_gs_gui)
     add_test(NAME test_gs_link_gui COMMAND test_gs_link_gui)
     set_tests_properties(test_gs_link_gui PROPERTIES TIMEOUT 120
       ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+    # The layout at 1280 x 720 and 1920 x 1080 and the states an operator must not miss,
+    # against the same agent link and a synthetic session.
+    add_executable(test_gs_layout test_layout_gui.cpp)
+    target_link_libraries(test_gs_layout PRIVATE pingpose_gs_gui pingpose_session Qt6::Test)
+    add_test(NAME test_gs_layout COMMAND test_gs_layout)
+    set_tests_properties(test_gs_layout PROPERTIES TIMEOUT 120
+      ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
   endif()
 endif()
 

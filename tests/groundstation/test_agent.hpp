@@ -7,6 +7,7 @@
 #include <boost/asio/io_context.hpp>
 
 #include <atomic>
+#include <map>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -20,6 +21,8 @@ class TestHandler final : public protocol::CommandHandler {
   protocol::Ack handle(const protocol::Command& command, const protocol::Sender&) override {
     std::lock_guard<std::mutex> lock(mutex_);
     using FS = protocol::FlightState;
+    if (auto it = rejections_.find(command.kind()); it != rejections_.end())
+      return protocol::Ack::rejected(it->second);
     switch (command.kind()) {
       case protocol::CommandKind::kArm:
         if (state_ != FS::kIdle && state_ != FS::kLanded)
@@ -85,6 +88,14 @@ class TestHandler final : public protocol::CommandHandler {
     std::lock_guard<std::mutex> lock(mutex_);
     return config_version_;
   }
+  // Every command of that kind is rejected with reason (empty: handled as above again).
+  void setRejection(protocol::CommandKind kind, std::string reason) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (reason.empty())
+      rejections_.erase(kind);
+    else
+      rejections_[kind] = std::move(reason);
+  }
   // Appended to the configuration (e.g. a resolved: section).
   void setExtraYaml(std::string yaml) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -103,6 +114,7 @@ class TestHandler final : public protocol::CommandHandler {
       {0.75, 0.25, 0.55, 0.1}, {0.75, 0.25, 0.55, 0.1}, {2.0, 0.3, 0.0, 0.3}, {6.0, 3.0, 3.5, 2.0}};
   std::uint32_t config_version_ = 0;
   std::string extra_yaml_;
+  std::map<protocol::CommandKind, std::string> rejections_;
 };
 
 class TestAgent {

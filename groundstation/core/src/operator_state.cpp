@@ -83,7 +83,7 @@ PreArmChecklist preArmChecklist(const GroundSession& session, bool live) {
 
   PreArmCheck ap{"autopilot", "Autopilot", "", PanelLevel::kNeutral};
   if (!session.autopilot()) {
-    ap.value = "none (the agent drives the vehicle itself)";
+    ap.value = "none";  // the simulator, or a vehicle the agent drives itself
   } else {
     const AutopilotPanel p =
         autopilotPanel(session.autopilot(), session.autopilotAgeS(), kAutopilotStaleS, !up);
