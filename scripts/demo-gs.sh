@@ -3,23 +3,27 @@
 # connected to it. Without a display the GUI runs under Xvfb (xvfb-run) or, with
 # --screenshot, offscreen and saves a PNG of a simulated hover.
 #
-#   scripts/demo-gs.sh [--build DIR] [--port P] [--screenshot FILE [--after S]]
+#   scripts/demo-gs.sh [--build DIR] [--port P] [--screenshot FILE [--after S] [--size WxH]]
 #
 # --screenshot: arms, takes off (with pingpose-ctl), waits S seconds (default 25) of flight
-# and saves the window as FILE, then stops everything (used for docs/img/groundstation.png).
+# and saves the window as FILE, then stops everything (used for docs/img/groundstation.png);
+# --size sets the window size (default 1600x1000; docs/img/groundstation-1280x720.png and
+# -1920x1080.png are made with it).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="$root/build"
 port=14650
 shot=""
 after=25
+size=1600x1000
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --build) build="$2"; shift 2 ;;
     --port) port="$2"; shift 2 ;;
     --screenshot) shot="$2"; shift 2 ;;
     --after) after="$2"; shift 2 ;;
-    *) echo "usage: $0 [--build DIR] [--port P] [--screenshot FILE [--after S]]" >&2; exit 2 ;;
+    --size) size="$2"; shift 2 ;;
+    *) echo "usage: $0 [--build DIR] [--port P] [--screenshot FILE [--after S] [--size WxH]]" >&2; exit 2 ;;
   esac
 done
 agent="$build/onboard/agent/pingpose-agent"
@@ -43,7 +47,7 @@ for _ in $(seq 50); do [[ -f "$key" ]] && break; sleep 0.1; done
 if [[ -n "$shot" ]]; then
   # Offscreen needs no X server; the GUI saves the PNG and quits by itself.
   QT_QPA_PLATFORM=offscreen "$gs" --connect "127.0.0.1:$port" --key "$key" \
-    --screenshot "$shot" --screenshot-after "$after" &
+    --screenshot "$shot" --screenshot-after "$after" --window-size "$size" &
   gs_pid=$!
   sleep 3
   "$ctl" --agent "127.0.0.1:$port" --key "$key" arm

@@ -44,7 +44,12 @@ void PreArmView::setChecklist(const PreArmChecklist& list) {
                               .arg(panelLevelBackground(c.level));
     if (chip->styleSheet() != sheet) chip->setStyleSheet(sheet);
   }
-  title_->setText(list.ready ? tr("Pre-arm: ready") : tr("Pre-arm: not ready"));
+  // Once armed or flying the checklist is history: no verdict, the chips still inform.
+  const PreArmCheck* state = list.check("state");
+  const bool before_arming = state && state->level != PanelLevel::kNeutral;
+  title_->setText(!before_arming ? tr("Pre-arm:")
+                  : list.ready   ? tr("Pre-arm: ready")
+                                 : tr("Pre-arm: not ready"));
 }
 
 }  // namespace pingpose::gs::ui

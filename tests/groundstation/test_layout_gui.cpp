@@ -23,9 +23,9 @@
 #include <memory>
 
 #include "commands_panel.hpp"
+#include "gui_support.hpp"
 #include "main_window.hpp"
 #include "pingpose/protocol/auth.hpp"
-#include "pingpose/session/synthetic.hpp"
 #include "prearm_view.hpp"
 #include "result_label.hpp"
 #include "stale_overlay.hpp"
@@ -57,9 +57,7 @@ class LayoutGuiTest : public QObject {
  private:
   template <class T>
   static T* child(QObject& w, const char* name) {
-    T* c = w.findChild<T*>(name);
-    if (!c) qFatal("no widget %s", name);
-    return c;
+    return test::child<T>(w, name);
   }
   std::unique_ptr<MainWindow> window(int width = 1280, int height = 720) {
     MainWindowOptions o;
@@ -120,15 +118,7 @@ void LayoutGuiTest::initTestCase() {
     if (agent_) sendState();
   });
   session_path_ = dir_.filePath("synthetic.ppsession");
-  session::SessionWriterConfig wc;
-  wc.background_flush = false;
-  wc.sync_on_close = false;
-  auto writer = session::SessionWriter::create(session_path_.toStdString(), wc);
-  QVERIFY(writer.ok());
-  session::SyntheticSessionConfig sc;
-  sc.duration_s = 20;
-  QVERIFY(session::writeSyntheticSession(*writer.value(), sc).ok());
-  writer.value()->close();
+  QVERIFY(test::writeSyntheticSessionFile(session_path_, 20));
 }
 
 void LayoutGuiTest::init() {

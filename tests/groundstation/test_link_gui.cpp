@@ -18,6 +18,7 @@
 
 #include "commands_panel.hpp"
 #include "gains_panel.hpp"
+#include "gui_support.hpp"
 #include "main_window.hpp"
 #include "pingpose/common/pattern.hpp"
 #include "pingpose/protocol/auth.hpp"
@@ -78,9 +79,7 @@ class LinkGuiTest : public QObject {
  private:
   template <class T>
   static T* child(QObject& w, const char* name) {
-    T* c = w.findChild<T*>(name);
-    if (!c) qFatal("no widget %s", name);
-    return c;
+    return test::child<T>(w, name);
   }
   static QString flightState(MainWindow& w) { return child<QLabel>(w, "flightStateLabel")->text(); }
   std::unique_ptr<MainWindow> window(const QString& key_path, std::uint16_t port) {
