@@ -11,6 +11,7 @@ add_library(pingpose_gs_gui STATIC
   plots_view.cpp
   prearm_view.cpp
   result_label.cpp
+  sim_panel.cpp
   stale_overlay.cpp
   stats_panel.cpp
   trajectory_view.cpp

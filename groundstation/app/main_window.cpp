@@ -43,6 +43,7 @@
 #include "pingpose/protocol/auth.hpp"
 #include "plots_view.hpp"
 #include "prearm_view.hpp"
+#include "sim_panel.hpp"
 #include "stale_overlay.hpp"
 #include "stats_panel.hpp"
 #include "trajectory_view.hpp"
@@ -365,6 +366,12 @@ void MainWindow::buildUi() {
   gains_dock->setObjectName("gainsDock");
   gains_dock->setWidget(scrollable(gains_));
   addPanel(gains_dock);
+  sim_panel_ = new SimPanel(send);
+  sim_panel_->setObjectName("simPanel");
+  auto* sim_dock = new QDockWidget(tr("Simulator"), this);
+  sim_dock->setObjectName("simDock");
+  sim_dock->setWidget(scrollable(sim_panel_));
+  addPanel(sim_dock);
   stats_dock->raise();
   // Heights and widths for 1280 x 720 (the smallest supported); larger windows give the
   // extra to the views.
@@ -558,6 +565,7 @@ void MainWindow::onFrame() {
   if (force || frames_ % 15 == 0) stats_->refresh(store);
   commands_->refresh(*session_);
   gains_->refresh(*session_);
+  sim_panel_->refresh(*session_, link_ != nullptr && !replay_);
   updateEvents();
   updateAutopilot();
   if (frames_ % 3 == 0) updateStatusBar();
@@ -934,6 +942,7 @@ void MainWindow::updateReplayBar() {
 void MainWindow::resetView() {
   session_ = std::make_unique<GroundSession>();
   commands_->clearResults();  // answers of another session are not this one's
+  sim_panel_->clearResults();
   events_->setRowCount(0);
   events_seen_ = 0;
   thumbnail_drawn_ = 0;

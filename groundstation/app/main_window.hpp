@@ -38,6 +38,7 @@ class CameraView;
 class GainsPanel;
 class StatsPanel;
 class PreArmView;
+class SimPanel;
 class StaleOverlay;
 
 struct MainWindowOptions {
@@ -203,6 +204,7 @@ class MainWindow : public QMainWindow {
   QLabel* flight_label_ = nullptr;
   QLabel* state_reason_label_ = nullptr;
   PreArmView* prearm_ = nullptr;
+  SimPanel* sim_panel_ = nullptr;
   std::vector<StaleOverlay*> stale_overlays_;
   QDockWidget* panel_anchor_ = nullptr;  // the tab group addPanel adds to
   QMenu* view_menu_ = nullptr;

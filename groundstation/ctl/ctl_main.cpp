@@ -60,6 +60,9 @@ const char* kUsage =
     "  take-off H                  height in metres\n"
     "  setpoint X Y Z YAW_DEG      world frame; X Y Z in metres, yaw in degrees\n"
     "  gains AXIS KP KI KD [MIN MAX INTEGRAL_LIMIT]   AXIS: roll pitch yaw thrust\n"
+    "  sim place X Y YAW_DEG       the simulated vehicle on the floor there (a reset)\n"
+    "  sim wind on|off             the configured wind, or still air\n"
+    "  sim gust SPEED DIR_DEG S    one gust, m/s, blowing towards DIR_DEG in W, S seconds\n"
     "  thumbnails RATE_HZ W H      camera thumbnails (rate 0 = off)\n"
     "  colour HMIN HMAX SMIN VMIN  marker colour thresholds (degrees, [0,1])\n"
     "  get-config                  print the agent's configuration (YAML)\n"
@@ -711,6 +714,28 @@ int main(int argc, char** argv) {
       g.integral_limit = nums[5];
     }
     body = g;
+  } else if (cmd == "sim") {
+    // The simulator's operator controls (PROTOCOL.md 5.7); yaw and direction in degrees.
+    const std::string what = opt.words.size() > 1 ? opt.words[1] : "";
+    pp::SimulatorCmd c;
+    if (what == "place" && wantArgs(4)) {
+      if (auto e = numbers(2)) return badArgs(*e);
+      c.action = pp::SimAction::kPlace;
+      c.x_m = nums[0];
+      c.y_m = nums[1];
+      c.yaw_rad = yawDegToRad(nums[2]);
+    } else if (what == "wind" && wantArgs(2) && (opt.words[2] == "on" || opt.words[2] == "off")) {
+      c.action = opt.words[2] == "on" ? pp::SimAction::kWindOn : pp::SimAction::kWindOff;
+    } else if (what == "gust" && wantArgs(4)) {
+      if (auto e = numbers(2)) return badArgs(*e);
+      c.action = pp::SimAction::kGust;
+      c.speed_m_s = nums[0];
+      c.direction_rad = yawDegToRad(nums[1]);
+      c.duration_s = nums[2];
+    } else {
+      return badArgs("sim takes place X Y YAW_DEG | wind on|off | gust SPEED DIR_DEG SECONDS");
+    }
+    body = c;
   } else if (cmd == "thumbnails") {
     if (!wantArgs(3)) return badArgs("thumbnails takes RATE_HZ W H");
     if (auto e = numbers(1)) return badArgs(*e);

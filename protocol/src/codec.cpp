@@ -304,6 +304,13 @@ void encodeCommand(Writer& w, const Command& c) {
           w.f32(b.hue_max_deg);
           w.f32(b.min_saturation);
           w.f32(b.min_value);
+        } else if constexpr (std::is_same_v<T, SimulatorCmd>) {
+          // Three numbers whose meaning the action gives (PROTOCOL.md 5.7).
+          w.u8(static_cast<std::uint8_t>(b.action));
+          const bool gust = b.action == SimAction::kGust;
+          w.f32(gust ? b.speed_m_s : b.x_m);
+          w.f32(gust ? b.direction_rad : b.y_m);
+          w.f32(gust ? b.duration_s : b.yaw_rad);
         }
       },
       c.body);
@@ -387,6 +394,27 @@ std::optional<std::string> decodeCommandBody(Reader& r, std::uint8_t kind, Comma
       t.width_px = r.u16();
       t.height_px = r.u16();
       c.body = t;
+      return std::nullopt;
+    }
+    case CommandKind::kSimulator: {
+      if (auto e = length(13)) return e;
+      SimulatorCmd m;
+      const std::uint8_t action = r.u8();
+      if (action < 1 || action > kMaxSimAction)
+        return "simulator: action = " + std::to_string(action) + " outside [1, " +
+               std::to_string(kMaxSimAction) + "]";
+      m.action = static_cast<SimAction>(action);
+      const double a = r.f32(), b = r.f32(), c3 = r.f32();
+      if (m.action == SimAction::kGust) {
+        m.speed_m_s = a;
+        m.direction_rad = b;
+        m.duration_s = c3;
+      } else {
+        m.x_m = a;
+        m.y_m = b;
+        m.yaw_rad = c3;
+      }
+      c.body = m;
       return std::nullopt;
     }
     case CommandKind::kSetColourThresholds: {

@@ -136,6 +136,22 @@ const char* toString(CommandKind kind) {
       return "emergency_stop";
     case CommandKind::kReset:
       return "reset";
+    case CommandKind::kSimulator:
+      return "simulator";
+  }
+  return "unknown";
+}
+
+const char* toString(SimAction action) {
+  switch (action) {
+    case SimAction::kPlace:
+      return "place";
+    case SimAction::kWindOn:
+      return "wind_on";
+    case SimAction::kWindOff:
+      return "wind_off";
+    case SimAction::kGust:
+      return "gust";
   }
   return "unknown";
 }

@@ -68,6 +68,79 @@ TEST(LinkSafety, EmergencyStopLatchesUntilResetAndThenAFlightCompletes) {
   EXPECT_FALSE(rig.rt->sim()->vehicle().state().crashed);
 }
 
+// The simulator's operator controls through the link, in lockstep: place (a reset at another
+// pose, refused in flight), wind off (still air at once) and on again, a gust that pushes
+// the hovering vehicle and is over after its duration; ranges are refused naming the argument.
+TEST(LinkSafety, SimulatorControlsPlaceWindAndGust) {
+  Rig rig(false);
+  ticks(rig, 30);
+  protocol::SimulatorCmd place{protocol::SimAction::kPlace, 2.0, 0.4, 3.0};
+  auto placed = command(rig, place, 300, false);
+  ASSERT_TRUE(placed);
+  ASSERT_EQ(placed->status, AckStatus::kAccepted) << placed->reason;
+  ticks(rig, 5);
+  const auto& v = rig.rt->sim()->vehicle().state();
+  EXPECT_NEAR(v.position_world_m.x(), 2.0, 1e-6);
+  EXPECT_NEAR(v.position_world_m.y(), 0.4, 1e-6);
+  EXPECT_EQ(rig.state(), FlightState::kIdle);
+  protocol::SimulatorCmd far{protocol::SimAction::kPlace, 25.0, 0.0, 0.0};
+  auto refused = command(rig, far, 300, false);
+  ASSERT_TRUE(refused);
+  EXPECT_EQ(refused->status, AckStatus::kRejected);
+  EXPECT_EQ(refused->reason, "simulator place x_m: 25 outside [-20, 20]");
+  // Back at the start for the flight (the pattern is in view from there).
+  ASSERT_EQ(command(rig, protocol::ResetCmd{}, 300, false)->status, AckStatus::kAccepted);
+  ticks(rig, 5);
+
+  // Wind off: still air from the next tick on.
+  protocol::SimulatorCmd off{protocol::SimAction::kWindOff};
+  ASSERT_EQ(command(rig, off, 300, false)->status, AckStatus::kAccepted);
+  ticks(rig, 2);
+  EXPECT_EQ(rig.rt->sim()->vehicle().state().wind_world_m_s.norm(), 0.0);
+  EXPECT_FALSE(rig.rt->sim()->windOn());
+
+  armAndTakeOff(rig);
+  ticks(rig, 60);
+  // In flight a place is refused like a reset.
+  auto in_air = command(rig, place, 300, false);
+  ASSERT_TRUE(in_air);
+  EXPECT_EQ(in_air->status, AckStatus::kRejected);
+  EXPECT_NE(in_air->reason.find("simulator place: reset refused"), std::string::npos)
+      << in_air->reason;
+  // A 3 m/s gust towards +Y for 1 s: the wind blows, the vehicle is pushed, then still air.
+  protocol::SimulatorCmd gust;
+  gust.action = protocol::SimAction::kGust;
+  gust.speed_m_s = 3.0;
+  gust.direction_rad = M_PI / 2;
+  gust.duration_s = 1.0;
+  const double y0 = rig.rt->sim()->vehicle().state().position_world_m.y();
+  ASSERT_EQ(command(rig, gust, 300, false)->status, AckStatus::kAccepted);
+  double peak_wind = 0, peak_dy = 0;
+  for (int i = 0; i < 60; ++i) {
+    rig.tick();
+    const auto& s = rig.rt->sim()->vehicle().state();
+    peak_wind = std::max(peak_wind, s.wind_world_m_s.y());
+    peak_dy = std::max(peak_dy, s.position_world_m.y() - y0);
+  }
+  EXPECT_GT(peak_wind, 2.5);
+  EXPECT_LE(peak_wind, 3.0 + 1e-9);
+  EXPECT_GT(peak_dy, 0.01);
+  ticks(rig, 10);
+  EXPECT_EQ(rig.rt->sim()->vehicle().state().wind_world_m_s.norm(), 0.0);  // over
+  protocol::SimulatorCmd too_strong = gust;
+  too_strong.speed_m_s = 12;
+  auto strong = command(rig, too_strong, 300, false);
+  ASSERT_TRUE(strong);
+  EXPECT_EQ(strong->reason, "simulator gust speed_m_s: 12 outside [0, 10]");
+  // Wind on: the configured turbulence again.
+  protocol::SimulatorCmd on{protocol::SimAction::kWindOn};
+  ASSERT_EQ(command(rig, on, 300, false)->status, AckStatus::kAccepted);
+  ticks(rig, 30);
+  EXPECT_TRUE(rig.rt->sim()->windOn());
+  EXPECT_GT(rig.rt->sim()->vehicle().state().wind_world_m_s.norm(), 0.0);
+  EXPECT_EQ(rig.state(), FlightState::kHovering);
+}
+
 TEST(LinkSafety, LandInterruptedByHoldGetsItsFinalAckWithinOneSecond) {
   Rig rig(false);
   armAndTakeOff(rig);
@@ -178,7 +251,9 @@ TEST(LinkSafety, EveryMalformedButSignedCommandIsRejectedNamingTheField) {
   std::vector<std::uint8_t> flags(26, 0);
   flags[1] = 0x06;  // flag bits 1 and 2
   const std::vector<Case> cases = {
-      {42, {}, "unknown command kind 42 (known: 1..12)"},
+      {42, {}, "unknown command kind 42 (known: 1..13)"},
+      {13, std::vector<std::uint8_t>(13, 0), "simulator: action = 0 outside [1, 4]"},
+      {13, {2}, "simulator: arguments are 1 bytes, expected 13"},
       {3, {0, 0, 0}, "take_off: arguments are 3 bytes, expected 4"},
       {1, {9}, "arm: arguments are 1 bytes, expected 0"},
       {7, gains, "set_gains: axis = 7 outside [0, 3]"},

@@ -139,8 +139,11 @@ class TestAgent {
     hb.role = protocol::Role::kAgent;
     hb.flight_state = handler_.state();
     hb.config_version = handler_.configVersion();
+    hb.simulating = simulating_;
     link_.sendHeartbeat(hb);
   }
+  // Whether the heartbeats say the agent flies the simulator (sent with the next one).
+  void setSimulating(bool on) { simulating_ = on; }
   protocol::AgentLink& link() { return link_; }
   TestHandler& handler() { return handler_; }
 
@@ -154,6 +157,7 @@ class TestAgent {
   boost::asio::io_context io_;
   boost::asio::executor_work_guard<boost::asio::io_context::executor_type> work_;
   TestHandler handler_;
+  bool simulating_ = false;
   protocol::AgentLink link_;
   std::thread thread_;
 };

@@ -53,6 +53,7 @@ class LayoutGuiTest : public QObject {
   void replayWindowFitsTheScreen();
   void helpAboutAndShortcuts();
   void followsADarkPalette();
+  void simulatorControlsOnlyForASimulatingAgent();
 
  private:
   template <class T>
@@ -256,7 +257,8 @@ void LayoutGuiTest::addressAndKeyErrorsStayUntilFixed() {
   for (int i = 0; i < 100; ++i) w.onFrame();
   QVERIFY(banner->isVisible());
   QVERIFY2(banner->text().contains(dir_.path()), qPrintable(banner->text()));
-  QCOMPARE(w.connectionError(), banner->text());
+  const QString error = w.connectionError(), shown = banner->text();
+  QCOMPARE(shown, error);
   // Fixed: the link starts and comes up; the banner goes.
   QVERIFY(w.connectToAgent(QString("127.0.0.1:%1").arg(agent_->port()), key_path_));
   QVERIFY(w.connectionError().isEmpty());
@@ -425,6 +427,40 @@ void LayoutGuiTest::followsADarkPalette() {
   QCoreApplication::processEvents();
   w->onFrame();
   QCOMPARE(log->item(0, 2)->foreground().color(), light.color(QPalette::Text));
+}
+
+void LayoutGuiTest::simulatorControlsOnlyForASimulatingAgent() {
+  auto w = window();
+  QTRY_VERIFY_WITH_TIMEOUT(w->session().link().state == LinkStatus::State::kConnected, 3000);
+  w->onFrame();
+  auto* place = child<QPushButton>(*w, "sim_place");
+  QVERIFY(!place->isEnabled());  // a real vehicle: nothing to place
+  QCOMPARE(child<QLabel>(*w, "simNote")->text(),
+           QString("The agent flies a real vehicle: no simulator."));
+  agent_->setSimulating(true);
+  agent_->heartbeat();
+  QTRY_VERIFY_WITH_TIMEOUT(place->isEnabled(), 3000);
+  child<QDoubleSpinBox>(*w, "simPlaceX")->setValue(2.0);
+  child<QDoubleSpinBox>(*w, "simPlaceYaw")->setValue(90);
+  QTest::mouseClick(place, Qt::LeftButton);
+  auto* status = child<ResultLabel>(*w, "simStatus_place");
+  QTRY_VERIFY_WITH_TIMEOUT(status->fullText().startsWith("accepted"), 3000);
+  const CommandRecord* r = w->session().commands().latest(protocol::CommandKind::kSimulator);
+  QVERIFY(r);
+  QCOMPARE(QString::fromStdString(r->description),
+           QString("simulator place (2.00, 0.00) m, yaw 90.0 deg"));
+  QTest::mouseClick(child<QPushButton>(*w, "sim_gust"), Qt::LeftButton);
+  QTRY_VERIFY_WITH_TIMEOUT(
+      child<ResultLabel>(*w, "simStatus_gust")->fullText().startsWith("accepted"), 3000);
+  QCOMPARE(QString::fromStdString(
+               w->session().commands().latest(protocol::CommandKind::kSimulator)->description),
+           QString("simulator gust 2.0 m/s towards 90 deg, 1.5 s"));
+  agent_->handler().setRejection(protocol::CommandKind::kSimulator,
+                                 "simulator: no simulator behind this agent (vehicle.type none)");
+  QTest::mouseClick(child<QPushButton>(*w, "sim_wind_off"), Qt::LeftButton);
+  QTRY_VERIFY_WITH_TIMEOUT(
+      child<ResultLabel>(*w, "simStatus_wind_off")->fullText().contains("no simulator behind"),
+      3000);
 }
 
 QTEST_MAIN(LayoutGuiTest)

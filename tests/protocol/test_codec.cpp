@@ -184,6 +184,35 @@ TEST(CommandCodec, EveryKindRoundTrips) {
   EXPECT_EQ(th.height_px, 240);
 }
 
+// The simulator command: its action picks the meaning of the three numbers; an action out
+// of range is refused naming it.
+TEST(CommandCodec, SimulatorCommandRoundTripsAndRefusesAnUnknownAction) {
+  SimulatorCmd place{SimAction::kPlace, 2.5, -0.5, 1.5};
+  const auto p = std::get<SimulatorCmd>(std::get<Command>(roundTrip(Command{7, place})).body);
+  EXPECT_EQ(p.action, SimAction::kPlace);
+  EXPECT_DOUBLE_EQ(p.x_m, 2.5);
+  EXPECT_DOUBLE_EQ(p.y_m, -0.5);
+  EXPECT_DOUBLE_EQ(p.yaw_rad, 1.5);
+  SimulatorCmd gust;
+  gust.action = SimAction::kGust;
+  gust.speed_m_s = 2.0;
+  gust.direction_rad = 0.5;
+  gust.duration_s = 1.25;
+  const auto g = std::get<SimulatorCmd>(std::get<Command>(roundTrip(Command{8, gust})).body);
+  EXPECT_EQ(g.action, SimAction::kGust);
+  EXPECT_DOUBLE_EQ(g.speed_m_s, 2.0);
+  EXPECT_DOUBLE_EQ(g.direction_rad, 0.5);
+  EXPECT_DOUBLE_EQ(g.duration_s, 1.25);
+  for (SimAction a : {SimAction::kWindOn, SimAction::kWindOff}) {
+    const auto w =
+        std::get<SimulatorCmd>(std::get<Command>(roundTrip(Command{9, SimulatorCmd{a}})).body);
+    EXPECT_EQ(w.action, a);
+  }
+  EXPECT_EQ((Command{1, place}.kind()), CommandKind::kSimulator);
+  EXPECT_STREQ(toString(CommandKind::kSimulator), "simulator");
+  EXPECT_STREQ(toString(SimAction::kWindOff), "wind_off");
+}
+
 TEST(OtherCodecs, HeartbeatEventAckFragmentRoundTrip) {
   const auto hb =
       std::get<Heartbeat>(roundTrip(Heartbeat{Role::kAgent, FlightState::kLanding, true, 987654}));

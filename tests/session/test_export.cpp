@@ -291,13 +291,19 @@ TEST(Export, CommandsPrintAsTypedNotAsTheirFloatExpansion) {
     w.value()->writeCommand(
         1000, {7, pp::SetSetpointCmd{f32(1.3), f32(-0.1), f32(0.9), f32(3.14159265)}});
     w.value()->writeCommand(2000, {8, pp::TakeOffCmd{f32(0.8)}});
+    pp::SimulatorCmd gust;
+    gust.action = pp::SimAction::kGust;
+    gust.speed_m_s = f32(1.3);
+    gust.direction_rad = f32(1.5707963);
+    gust.duration_s = f32(1.5);
+    w.value()->writeCommand(3000, {9, gust});
     w.value()->close();
   }
   auto r = SessionReader::open(dir.file("c.ppsession"));
   ASSERT_TRUE(r.ok()) << r.error();
   ASSERT_TRUE(exportCsv(*r.value(), dir.file("csv")).ok());
   const auto rows = readCsv(dir.file("csv/commands.csv"));
-  ASSERT_EQ(rows.size(), 3u);
+  ASSERT_EQ(rows.size(), 4u);
   const auto& h = rows[0];
   auto cell = [&](std::size_t row, const std::string& name) {
     const auto it = std::find(h.begin(), h.end(), name);
@@ -310,6 +316,11 @@ TEST(Export, CommandsPrintAsTypedNotAsTheirFloatExpansion) {
   EXPECT_EQ(cell(1, "yaw_rad"), "3.1415927");
   EXPECT_EQ(static_cast<float>(number(cell(1, "yaw_rad"))), static_cast<float>(3.14159265));
   EXPECT_EQ(cell(2, "height_m"), "0.8");
+  EXPECT_EQ(cell(3, "kind"), "simulator");
+  EXPECT_EQ(cell(3, "sim_action"), "gust");
+  EXPECT_EQ(cell(3, "speed_m_s"), "1.3");
+  EXPECT_EQ(cell(3, "duration_s"), "1.5");
+  EXPECT_EQ(cell(3, "x_m"), "");
   // The same numbers in the MCAP's JSON.
   ASSERT_TRUE(exportMcap(*r.value(), dir.file("c.mcap")).ok());
   std::ifstream f(dir.file("c.mcap"), std::ios::binary);

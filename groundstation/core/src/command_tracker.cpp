@@ -121,6 +121,16 @@ std::string describe(const protocol::CommandBody& body) {
         } else if constexpr (std::is_same_v<T, protocol::SetThumbnailsCmd>) {
           std::snprintf(buf, sizeof buf, "set_thumbnails %.1f Hz %ux%u", c.rate_hz,
                         static_cast<unsigned>(c.width_px), static_cast<unsigned>(c.height_px));
+        } else if constexpr (std::is_same_v<T, protocol::SimulatorCmd>) {
+          constexpr double kDeg = 180.0 / 3.14159265358979323846;
+          if (c.action == protocol::SimAction::kPlace)
+            std::snprintf(buf, sizeof buf, "simulator place (%.2f, %.2f) m, yaw %.1f deg", c.x_m,
+                          c.y_m, c.yaw_rad * kDeg);
+          else if (c.action == protocol::SimAction::kGust)
+            std::snprintf(buf, sizeof buf, "simulator gust %.1f m/s towards %.0f deg, %.1f s",
+                          c.speed_m_s, c.direction_rad * kDeg, c.duration_s);
+          else
+            std::snprintf(buf, sizeof buf, "simulator %s", protocol::toString(c.action));
         } else {
           std::snprintf(buf, sizeof buf, "%s",
                         protocol::toString(protocol::Command{0, protocol::CommandBody{c}}.kind()));

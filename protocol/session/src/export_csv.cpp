@@ -269,7 +269,8 @@ Result<ExportStats> exportCsv(const SessionReader& session, const std::string& d
   CsvFile commands(root / "commands.csv",
                    "t_s,command_id,kind,height_m,x_m,y_m,z_m,yaw_rad,axis,kp,ki,kd,output_min,"
                    "output_max,integral_limit,rate_hz,width_px,height_px,hue_min_deg,"
-                   "hue_max_deg,min_saturation,min_value");
+                   "hue_max_deg,min_saturation,min_value,sim_action,speed_m_s,direction_rad,"
+                   "duration_s");
   CsvFile acks(root / "acks.csv", csvHeader<pp::Ack>() + ",since_command_s");
   CsvFile thumbnails(root / "thumbnails.csv", "t_s,agent_t_s,width_px,height_px,size_bytes,file");
   CsvFile gains(root / "gains.csv",
@@ -324,7 +325,7 @@ Result<ExportStats> exportCsv(const SessionReader& session, const std::string& d
         time(r, t);
         unum(r, c.id);
         text(r, pp::toString(c.kind()));
-        std::string cells[19];  // height .. min_value, empty unless the kind has it
+        std::string cells[23];  // height .. duration_s, empty unless the kind has it
         auto put = [](std::string& cell, double v) { appendShortest(cell, asTypedFloat(v)); };
         std::visit(
             [&](const auto& b) {
@@ -355,6 +356,17 @@ Result<ExportStats> exportCsv(const SessionReader& session, const std::string& d
                 put(cells[16], b.hue_max_deg);
                 put(cells[17], b.min_saturation);
                 put(cells[18], b.min_value);
+              } else if constexpr (std::is_same_v<T, pp::SimulatorCmd>) {
+                cells[19] = pp::toString(b.action);
+                if (b.action == pp::SimAction::kPlace) {
+                  put(cells[1], b.x_m);
+                  put(cells[2], b.y_m);
+                  put(cells[4], b.yaw_rad);
+                } else if (b.action == pp::SimAction::kGust) {
+                  put(cells[20], b.speed_m_s);
+                  put(cells[21], b.direction_rad);
+                  put(cells[22], b.duration_s);
+                }
               }
             },
             c.body);

@@ -300,6 +300,22 @@ void commandJson(std::string& out, std::uint64_t ns, const pp::Command& c) {
               .value(asTypedFloat(b.min_saturation))
               .key("min_value")
               .value(asTypedFloat(b.min_value));
+        } else if constexpr (std::is_same_v<T, pp::SimulatorCmd>) {
+          o.key("action").value(pp::toString(b.action));
+          if (b.action == pp::SimAction::kPlace)
+            o.key("x_m")
+                .value(asTypedFloat(b.x_m))
+                .key("y_m")
+                .value(asTypedFloat(b.y_m))
+                .key("yaw_rad")
+                .value(asTypedFloat(b.yaw_rad));
+          if (b.action == pp::SimAction::kGust)
+            o.key("speed_m_s")
+                .value(asTypedFloat(b.speed_m_s))
+                .key("direction_rad")
+                .value(asTypedFloat(b.direction_rad))
+                .key("duration_s")
+                .value(asTypedFloat(b.duration_s));
         }
       },
       c.body);

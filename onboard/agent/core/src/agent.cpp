@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <thread>
+#include <utility>
 
 namespace pingpose::agent {
 
@@ -105,6 +107,32 @@ std::optional<std::string> Agent::resetLocked() {
   return std::nullopt;
 }
 
+std::optional<std::string> Agent::simulatorLocked(const SimulatorRequest& q) {
+  using K = SimulatorRequest::Kind;
+  char buf[160];
+  auto outside = [&](const char* what, double v, double lo, double hi) {
+    std::snprintf(buf, sizeof buf, "simulator %s: %g outside [%g, %g]", what, v, lo, hi);
+    return std::optional<std::string>(buf);
+  };
+  if (q.kind == K::kPlace) {
+    for (auto [name, v] : {std::pair{"x_m", q.x_m}, std::pair{"y_m", q.y_m}})
+      if (!(std::abs(v) <= kSimulatorPlaceMaxM))
+        return outside((std::string("place ") + name).c_str(), v, -kSimulatorPlaceMaxM,
+                       kSimulatorPlaceMaxM);
+    if (!std::isfinite(q.yaw_rad)) return "simulator place: yaw_rad is not a number";
+    const CommandResult r = flight_.reset();
+    if (!r.accepted) return "simulator place: " + r.reason;
+  } else if (q.kind == K::kGust) {
+    if (!(q.speed_m_s > 0 && q.speed_m_s <= kSimulatorGustMaxMS))
+      return outside("gust speed_m_s", q.speed_m_s, 0, kSimulatorGustMaxMS);
+    if (!(q.duration_s >= kSimulatorGustMinS && q.duration_s <= kSimulatorGustMaxS))
+      return outside("gust duration_s", q.duration_s, kSimulatorGustMinS, kSimulatorGustMaxS);
+    if (!std::isfinite(q.direction_rad)) return "simulator gust: direction_rad is not a number";
+  }
+  pending_simulator_.push_back(q);
+  return std::nullopt;
+}
+
 void Agent::applyVehicleNotices() {
   while (auto notice = vehicle_->takeNotice()) {
     if (notice->kind == VehicleNotice::Kind::kDisengaged)
@@ -152,6 +180,18 @@ bool Agent::tick(bool link_alive, std::optional<std::uint64_t> frame_time_us) {
       state_.reset();
       pending_reset_ = false;
     }
+    for (const SimulatorRequest& q : pending_simulator_) {
+      using K = SimulatorRequest::Kind;
+      if (q.kind == K::kPlace) {
+        vehicle_->place(q.x_m, q.y_m, q.yaw_rad);
+        state_.reset();  // the pose jumps: the filter starts again, as after a reset
+      } else if (q.kind == K::kGust) {
+        vehicle_->gust(q.speed_m_s, q.direction_rad, q.duration_s);
+      } else {
+        vehicle_->setWind(q.kind == K::kWindOn);
+      }
+    }
+    pending_simulator_.clear();
     if (pending_colour_) {
       estimator_.setColourThresholds(*pending_colour_);
       pending_colour_.reset();

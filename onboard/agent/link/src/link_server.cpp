@@ -150,6 +150,27 @@ protocol::Ack LinkServer::execute(const protocol::Command& command,
           telemetry_->addEvent(Severity::kInfo, "colour thresholds set by " + sender.address + ":" +
                                                     std::to_string(sender.port));
           return Ack::accepted();
+        } else if constexpr (std::is_same_v<T, SimulatorCmd>) {
+          if (config_.vehicle != "sim")
+            return Ack::rejected("simulator: no simulator behind this agent (vehicle.type " +
+                                 config_.vehicle + ")");
+          SimulatorRequest q;
+          using K = SimulatorRequest::Kind;
+          q.kind = c.action == SimAction::kPlace    ? K::kPlace
+                   : c.action == SimAction::kWindOn ? K::kWindOn
+                   : c.action == SimAction::kGust   ? K::kGust
+                                                    : K::kWindOff;
+          q.x_m = c.x_m;
+          q.y_m = c.y_m;
+          q.yaw_rad = c.yaw_rad;
+          q.speed_m_s = c.speed_m_s;
+          q.direction_rad = c.direction_rad;
+          q.duration_s = c.duration_s;
+          if (auto why = agent_->simulatorLocked(q)) return Ack::rejected(*why);
+          const std::string what = "simulator " + std::string(toString(c.action)) + " by " +
+                                   sender.address + ":" + std::to_string(sender.port);
+          telemetry_->addEvent(Severity::kInfo, what);
+          return Ack::accepted(toString(c.action));
         } else if constexpr (std::is_same_v<T, EmergencyStopCmd>) {
           fm.emergencyStop();
           return Ack::accepted("motors off");

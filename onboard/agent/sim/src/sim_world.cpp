@@ -27,6 +27,24 @@ void SimWorld::resetVehicle() {
   command_ = VehicleCommand{};
 }
 
+void SimWorld::placeVehicle(double x_m, double y_m, double yaw_rad) {
+  quad_.reset(Eigen::Vector3d(x_m, y_m, sim_.start_position_world_m.z()), yaw_rad,
+              quad_.state().time_s);
+  command_ = VehicleCommand{};
+}
+
+void SimWorld::setWindOn(bool on) {
+  sim::WindParams still = sim::WindParams::calm();
+  still.mean_world_m_s.setZero();
+  quad_.wind().setParams(on ? sim_.wind : still);
+  wind_on_ = on;
+}
+
+bool SimWorld::gust(double peak_m_s, double direction_rad, double duration_s) {
+  return quad_.wind().startGust(
+      Eigen::Vector3d(std::cos(direction_rad), std::sin(direction_rad), 0.0), peak_m_s, duration_s);
+}
+
 Eigen::Vector3d SimWorld::imuAcceleration_world_m_s2() {
   std::normal_distribution<double> noise(0.0, 0.05);
   // z, y, x: see the bias in the constructor.

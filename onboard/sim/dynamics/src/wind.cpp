@@ -64,6 +64,31 @@ void Wind::step(double dt_s) {
   updateVelocity();
 }
 
+void Wind::setParams(const WindParams& params) {
+  assert(!params.validate());
+  params_ = params;
+  for (int k = 0; k < 3; ++k)
+    if (params_.turbulence_sigma_m_s[k] == 0) turbulence_world_m_s_[k] = 0;
+  if (params_.gust_rate_hz == 0 && params_.turbulence_sigma_m_s.isZero())
+    for (Gust& g : gusts_) g.active = false;
+  updateVelocity();
+}
+
+bool Wind::startGust(const Eigen::Vector3d& direction_world, double peak_m_s, double duration_s) {
+  if (!(peak_m_s > 0) || !(duration_s > 0) || !(direction_world.norm() > 0)) return false;
+  for (Gust& g : gusts_) {
+    if (g.active) continue;
+    g.active = true;
+    g.start_s = time_s_;
+    g.peak_m_s = peak_m_s;
+    g.duration_s = duration_s;
+    g.direction_world = direction_world.normalized();
+    updateVelocity();
+    return true;
+  }
+  return false;
+}
+
 void Wind::updateVelocity() {
   Eigen::Vector3d v = params_.mean_world_m_s + turbulence_world_m_s_;
   for (Gust& g : gusts_) {

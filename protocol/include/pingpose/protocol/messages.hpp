@@ -229,8 +229,9 @@ enum class CommandKind : std::uint8_t {
   kSetColourThresholds = 10,
   kEmergencyStop = 11,
   kReset = 12,
+  kSimulator = 13,
 };
-inline constexpr std::uint8_t kMaxCommandKind = 12;
+inline constexpr std::uint8_t kMaxCommandKind = 13;
 const char* toString(CommandKind kind);  // e.g. "take_off"; "unknown" for other values
 
 struct ArmCmd {};
@@ -263,11 +264,25 @@ struct EmergencyStopCmd {};
 // Leaves emergency_stopped or crashed (or idle, landed) for idle; the simulator puts the
 // vehicle back at its start pose.
 struct ResetCmd {};
+// The simulator's operator controls (an agent flying the simulator only).
+enum class SimAction : std::uint8_t { kPlace = 1, kWindOn = 2, kWindOff = 3, kGust = 4 };
+inline constexpr std::uint8_t kMaxSimAction = 4;
+const char* toString(SimAction action);  // "place", "wind_on", "wind_off", "gust"
+struct SimulatorCmd {
+  SimAction action = SimAction::kPlace;
+  // kPlace: a reset that puts the vehicle on the floor at (x_m, y_m) in W facing yaw_rad
+  // instead of the start pose (also clears a crash).
+  double x_m = 0, y_m = 0, yaw_rad = 0;
+  // kGust: one gust of peak speed_m_s blowing towards direction_rad (W, from +X towards +Y),
+  // a 1 - cos profile over duration_s. kWindOn: the configured sim.wind again; kWindOff:
+  // still air (no mean wind, turbulence or gusts).
+  double speed_m_s = 0, direction_rad = 0, duration_s = 0;
+};
 
 // Alternative order matches CommandKind - 1.
 using CommandBody = std::variant<ArmCmd, DisarmCmd, TakeOffCmd, LandCmd, HoldCmd, SetSetpointCmd,
                                  SetGainsCmd, GetConfigCmd, SetThumbnailsCmd,
-                                 SetColourThresholdsCmd, EmergencyStopCmd, ResetCmd>;
+                                 SetColourThresholdsCmd, EmergencyStopCmd, ResetCmd, SimulatorCmd>;
 
 struct Command {
   std::uint32_t id = 0;  // chosen by the sender; a repeat of (sender, id) is not re-executed

@@ -128,6 +128,10 @@ class Agent {
   // now; the vehicle (the simulator: back to its start pose) and the pose filter are reset at
   // the start of the next tick. Empty when taken, else why not.
   std::optional<std::string> resetLocked();
+  // The simulator command, with commandMutex() held: checks the ranges (a place also as
+  // resetLocked(): only with the motors off) and queues it for the next tick. Empty when
+  // taken, else why not, naming the argument. The caller knows the vehicle is simulated.
+  std::optional<std::string> simulatorLocked(const SimulatorRequest& request);
   // +1 on each configuration change taken from the link (gains, colour thresholds,
   // thumbnails): heartbeats carry it so ground stations refetch the configuration. Any thread.
   std::uint32_t configVersion() const { return config_version_.load(); }
@@ -165,6 +169,7 @@ class Agent {
   mutable std::mutex command_mutex_;
   std::optional<ColourThresholds> pending_colour_;
   bool pending_reset_ = false;
+  std::vector<SimulatorRequest> pending_simulator_;            // in arrival order
   std::string vehicle_arm_refusal_, vehicle_takeoff_refusal_;  // as last given to flight_
   std::array<VehicleEvent, kVehicleEventLog> vehicle_events_{};
   std::uint64_t vehicle_event_count_ = 0;

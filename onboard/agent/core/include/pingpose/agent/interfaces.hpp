@@ -132,7 +132,29 @@ class VehicleLink {
   // Puts the vehicle back in its start state where that is possible (the simulator: on the
   // floor at its start pose, crash cleared). false: there is nothing this link can reset.
   virtual bool reset() { return false; }
+  // The simulator's operator controls, on the loop thread; false: no simulator behind this
+  // link. place: as reset(), on the floor at (x, y) in W facing yaw_rad.
+  virtual bool place(double /*x_m*/, double /*y_m*/, double /*yaw_rad*/) { return false; }
+  // on: the configured wind; off: still air (no mean wind, turbulence or gusts).
+  virtual bool setWind(bool /*on*/) { return false; }
+  // One gust of peak_m_s towards direction_rad (W, horizontal) over duration_s.
+  virtual bool gust(double /*peak_m_s*/, double /*direction_rad*/, double /*duration_s*/) {
+    return false;
+  }
 };
+
+// A simulator control asked for by the link (the simulator command), validated; applied by
+// the next tick.
+struct SimulatorRequest {
+  enum class Kind { kPlace, kWindOn, kWindOff, kGust } kind = Kind::kPlace;
+  double x_m = 0, y_m = 0, yaw_rad = 0;                     // kPlace
+  double speed_m_s = 0, direction_rad = 0, duration_s = 0;  // kGust
+};
+// Ranges of a request: the place within this of W's origin, a gust up to this speed and
+// within these durations.
+inline constexpr double kSimulatorPlaceMaxM = 20.0;
+inline constexpr double kSimulatorGustMaxMS = 10.0;
+inline constexpr double kSimulatorGustMinS = 0.1, kSimulatorGustMaxS = 10.0;
 
 // Microseconds since the agent's start.
 class Clock {

@@ -54,6 +54,14 @@ class SimWorld final : public TruthSource {
   // Back to the start: on the floor at sim.start_position_world_m / start_yaw_rad, motors
   // off, crash cleared (the reset command). Frames already in the latency queue still arrive.
   void resetVehicle();
+  // The same at (x_m, y_m) in W facing yaw_rad, on the floor (the start pose's height).
+  void placeVehicle(double x_m, double y_m, double yaw_rad);
+  // on: sim.wind as configured; off: still air (WindParams::calm() without the mean wind).
+  void setWindOn(bool on);
+  bool windOn() const { return wind_on_; }
+  // One horizontal gust towards direction_rad in W; false when the wind model has no free
+  // gust slot.
+  bool gust(double peak_m_s, double direction_rad, double duration_s);
   bool patternHidden() const { return pattern_hidden_; }
 
  private:
@@ -77,6 +85,7 @@ class SimWorld final : public TruthSource {
   cv::Mat delivered_image_;
   std::uint64_t sequence_ = 0;
   bool pattern_hidden_ = false;
+  bool wind_on_ = true;
   std::function<std::optional<Eigen::Isometry3d>()> follow_;
   std::optional<Eigen::Isometry3d> followed_;  // the last pose follow_ gave
   double follow_time_s_ = 0;
@@ -113,6 +122,17 @@ class SimVehicle final : public VehicleLink {
   bool reset() override {
     world_->resetVehicle();
     return true;
+  }
+  bool place(double x_m, double y_m, double yaw_rad) override {
+    world_->placeVehicle(x_m, y_m, yaw_rad);
+    return true;
+  }
+  bool setWind(bool on) override {
+    world_->setWindOn(on);
+    return true;
+  }
+  bool gust(double peak_m_s, double direction_rad, double duration_s) override {
+    return world_->gust(peak_m_s, direction_rad, duration_s);
   }
 
  private:

@@ -98,6 +98,8 @@ class Quadrotor {
   const VehicleState& state() const { return state_; }
   const QuadrotorParams& params() const { return params_; }
   const Wind& wind() const { return wind_; }
+  // The wind, to change its parameters or start a gust (the simulator's operator controls).
+  Wind& wind() { return wind_; }
   // Collective thrust that balances gravity, N.
   double hoverThrust_n() const { return params_.mass_kg * params_.gravity_m_s2; }
 

@@ -49,6 +49,13 @@ class Wind {
   void step(double dt_s);
 
   const WindParams& params() const { return params_; }
+  // New parameters (must validate()) from now on, the clock and the random sequence kept.
+  // An axis whose turbulence sigma becomes 0 is still at once; with gust_rate_hz 0 and no
+  // turbulence (calm) the gusts under way end too: still air now, not after they decay.
+  void setParams(const WindParams& params);
+  // A gust now: peak_m_s (> 0) along direction_world (normalised here), the 1 - cos profile
+  // over duration_s (> 0). false when kMaxGusts are already blowing.
+  bool startGust(const Eigen::Vector3d& direction_world, double peak_m_s, double duration_s);
   double time_s() const { return time_s_; }
 
  private:
