@@ -786,6 +786,8 @@ void MainWindow::updateStatusBar() {
     state_reason_label_->setVisible(reason.has_value());
   const PreArmChecklist checklist = preArmChecklist(*session_, link_ != nullptr && !replay_);
   prearm_->setChecklist(checklist);
+  // Nothing to arm in a replay: the checklist would only say "no link".
+  if (prearm_->isHidden() != (replay_ != nullptr)) prearm_->setVisible(replay_ == nullptr);
   commands_->setPreArm(checklist);
 }
 
