@@ -7,10 +7,15 @@ add_library(pingpose_gs_gui STATIC
   export_runner.cpp
   gains_panel.cpp
   log_browser.cpp
+  help.cpp
   main_window.cpp
   plot_style.cpp
   plot_workspace.cpp
   plots_view.cpp
+  prearm_view.cpp
+  result_label.cpp
+  sim_panel.cpp
+  stale_overlay.cpp
   stats_panel.cpp
   trajectory_view.cpp
 )

@@ -11,6 +11,7 @@ add_library(pingpose_gs_core STATIC
   src/log_catalog.cpp
   src/plot_fields.cpp
   src/plot_layout.cpp
+  src/operator_state.cpp
   src/recording.cpp
   src/replay_source.cpp
   src/reprojection.cpp

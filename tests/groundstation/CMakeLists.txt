@@ -6,6 +6,7 @@ pingpose_add_test(test_gs_core
   SOURCES test_store.cpp test_statistics.cpp test_gains.cpp test_reprojection.cpp
           test_session.cpp test_link_client.cpp test_recording.cpp test_replay.cpp
           test_sync.cpp test_visibility.cpp test_autopilot.cpp test_plot_model.cpp
+          test_operator_state.cpp
   LIBS pingpose_gs_core yaml-cpp pingpose_test_support)
 
 # The core against the agent's configuration code: presets load with --config, and the
@@ -44,6 +45,13 @@ if(TARGET pingpose_gs_gui)
     target_link_libraries(test_gs_link_gui PRIVATE pingpose_gs_gui Qt6::Test)
     add_test(NAME test_gs_link_gui COMMAND test_gs_link_gui)
     set_tests_properties(test_gs_link_gui PROPERTIES TIMEOUT 120
+      ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+    # The layout at 1280 x 720 and 1920 x 1080 and the states an operator must not miss,
+    # against the same agent link and a synthetic session.
+    add_executable(test_gs_layout test_layout_gui.cpp)
+    target_link_libraries(test_gs_layout PRIVATE pingpose_gs_gui pingpose_session Qt6::Test)
+    add_test(NAME test_gs_layout COMMAND test_gs_layout)
+    set_tests_properties(test_gs_layout PROPERTIES TIMEOUT 120
       ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
   endif()
 endif()
