@@ -7,8 +7,10 @@ add_library(pingpose_gs_gui STATIC
   export_runner.cpp
   gains_panel.cpp
   main_window.cpp
+  params_panel.cpp
   plots_view.cpp
   stats_panel.cpp
+  step_overlay_view.cpp
   trajectory_view.cpp
 )
 target_include_directories(pingpose_gs_gui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -9,11 +9,25 @@
 #include <QPushButton>
 #include <QVBoxLayout>
 
+#include "pingpose/gs/parameters.hpp"
+
 namespace pingpose::gs::ui {
 
 namespace {
 const char* kColumns[6] = {"kp", "ki", "kd", "out min", "out max", "I limit"};
-const char* kUnits[protocol::kAxisCount] = {"rad per m", "rad per m", "rad/s per rad", "N per m"};
+const char* kKeys[6] = {"kp", "ki", "kd", "output_min", "output_max", "integral_limit"};
+// Which axis each loop drives and its units (PROTOCOL.md 5.7; the agent's schema has the
+// same units for control.AXIS.*): kp, ki, kd, then the output (limits and I limit).
+struct LoopText {
+  const char* drives;
+  const char* units[4];
+};
+const LoopText kLoops[protocol::kAxisCount] = {
+    {"lateral y -> roll angle", {"rad/m", "rad/(m s)", "rad s/m", "rad"}},
+    {"forward x -> pitch angle", {"rad/m", "rad/(m s)", "rad s/m", "rad"}},
+    {"heading -> yaw rate", {"1/s", "1/s^2", "-", "rad/s"}},
+    {"height z -> thrust", {"N/m", "N/(m s)", "N s/m", "N"}},
+};
 
 double get(const AxisGains& g, int k) {
   const double v[6] = {g.kp, g.ki, g.kd, g.output_min, g.output_max, g.integral_limit};
@@ -25,7 +39,18 @@ void set(AxisGains& g, int k, double v) {
 }
 }  // namespace
 
-GainsPanel::GainsPanel(SendFn send, QWidget* parent) : QWidget(parent), send_(std::move(send)) {
+bool confirmLargeGainSteps(ConfirmFn* confirm, const std::vector<std::string>& steps) {
+  if (steps.empty()) return true;
+  QString list;
+  for (const auto& s : steps) list += QString::fromStdString(s) + "\n";
+  return confirm && *confirm &&
+         (*confirm)(QObject::tr("Large gain change"),
+                    QObject::tr("These gains change by more than a factor of 2:\n%1\nSend them?")
+                        .arg(list));
+}
+
+GainsPanel::GainsPanel(SendFn send, ConfirmFn* confirm, QWidget* parent)
+    : QWidget(parent), send_(std::move(send)), confirm_(confirm) {
   auto* layout = new QVBoxLayout(this);
   auto* grid = new QGridLayout;
   grid->addWidget(new QLabel(tr("<b>loop</b>")), 0, 0);
@@ -36,14 +61,22 @@ GainsPanel::GainsPanel(SendFn send, QWidget* parent) : QWidget(parent), send_(st
   }
   for (int a = 0; a < protocol::kAxisCount; ++a) {
     const auto axis = static_cast<protocol::Axis>(a);
-    auto* name = new QLabel(QString("%1").arg(protocol::toString(axis)));
-    name->setToolTip(tr("gain units: %1 (limits in output units)").arg(kUnits[a]));
+    const LoopText& lt = kLoops[a];
+    auto* name = new QLabel(QString("<b>%1</b> <small>%2</small><br><small>kp %3, ki %4, kd %5; "
+                                    "out %6</small>")
+                                .arg(protocol::toString(axis), lt.drives, lt.units[0], lt.units[1],
+                                     lt.units[2], lt.units[3]));
+    name->setObjectName(QString("gainLoop_%1").arg(protocol::toString(axis)));
+    name->setToolTip(tr("the %1 loop: %2; kp in %3, ki in %4, kd in %5, limits in %6")
+                         .arg(protocol::toString(axis), lt.drives, lt.units[0], lt.units[1],
+                              lt.units[2], lt.units[3]));
     grid->addWidget(name, a + 1, 0);
     for (int k = 0; k < 6; ++k) {
       auto* f = new QDoubleSpinBox;
       f->setObjectName(QString("gain_%1_%2").arg(protocol::toString(axis)).arg(k));
       f->setDecimals(4);
-      f->setRange(k >= 3 && k <= 4 ? -1e4 : 0.0, 1e4);
+      // Wider than what is valid, so that a typed "-5" shows as an error, not nothing.
+      f->setRange(-1e6, 1e6);
       f->setSingleStep(k < 3 ? 0.05 : 0.1);
       f->setMinimumWidth(80);
       grid->addWidget(f, a + 1, k + 1);
@@ -143,14 +176,48 @@ double GainsPanel::shown(int axis, int field, double v) const {
   return f->valueFromText(f->textFromValue(v));
 }
 
+QString GainsPanel::fieldError(protocol::Axis axis, int k) const {
+  const int a = static_cast<int>(axis);
+  const double v = fields_[a][k]->value();
+  const QString name = QString("%1.%2").arg(protocol::toString(axis), kKeys[k]);
+  const QString typed = QString::number(v, 'g', 6);
+  if ((k < 3 || k == 5) && v < 0) return tr("%1: must be >= 0, not %2").arg(name, typed);
+  if (k < 3 && v > gain_max_)
+    return tr("%1: must be <= %2 (link.gain_max), not %3")
+        .arg(name, QString::number(gain_max_, 'g', 6), typed);
+  if (k == 3 && !(v < fields_[a][4]->value())) return tr("%1: must be below output_max").arg(name);
+  return {};
+}
+
+void GainsPanel::setGainMax(double gain_max) {
+  gain_max_ = gain_max;
+  for (int a = 0; a < protocol::kAxisCount; ++a)
+    for (int k = 0; k < 6; ++k) updateMark(a, k);
+}
+
 void GainsPanel::updateMark(int a, int k) {
   const double agent = get(applied_.axes[static_cast<std::size_t>(a)], k);
   const bool marked = have_applied_ && fields_[a][k]->value() != shown(a, k, agent);
-  if (marked == marked_[a][k] && !marked) return;
+  const QString error = fieldError(static_cast<protocol::Axis>(a), k);
   marked_[a][k] = marked;
-  fields_[a][k]->setStyleSheet(marked ? "QDoubleSpinBox { background: #ffe08a; }" : QString());
-  fields_[a][k]->setToolTip(
-      marked ? tr("edited, not applied (the agent has %1)").arg(agent, 0, 'g', 6) : QString());
+  // Red: not a value the agent takes; yellow: edited, not applied.
+  fields_[a][k]->setStyleSheet(!error.isEmpty() ? "QDoubleSpinBox { background: #ff9c9c; }"
+                               : marked         ? "QDoubleSpinBox { background: #ffe08a; }"
+                                                : QString());
+  QString tip = error;
+  if (marked)
+    tip += (tip.isEmpty() ? "" : "\n") +
+           tr("edited, not applied (the agent has %1)").arg(agent, 0, 'g', 6);
+  fields_[a][k]->setToolTip(tip);
+  if (k == 4) updateMark(a, 3);  // output_min is checked against output_max
+  if (!status_[a]) return;       // still being built
+  if (!error.isEmpty()) {
+    status_[a]->setText(error);
+    status_[a]->setStyleSheet("color: rgb(200,30,30);");
+  } else if (status_[a]->text().contains(
+                 QString(protocol::toString(static_cast<protocol::Axis>(a))) + ".")) {
+    status_[a]->clear();  // the error shown there is fixed
+  }
 }
 
 bool GainsPanel::isMarked(protocol::Axis axis, int field) const {
@@ -191,10 +258,24 @@ void GainsPanel::setAgentGains(const GainSet& gains, const QString& reason) {
 bool GainsPanel::applyAxis(protocol::Axis axis) {
   const int a = static_cast<int>(axis);
   const AxisGains g = editorGains().axes[static_cast<std::size_t>(a)];
-  if (auto e = g.validate()) {
-    status_[a]->setText(tr("not sent: %1").arg(QString::fromStdString(*e)));
+  QString error;
+  for (int k = 0; k < 6 && error.isEmpty(); ++k) error = fieldError(axis, k);
+  if (error.isEmpty())
+    if (auto e = g.validate()) error = QString::fromStdString(*e);
+  if (!error.isEmpty()) {
+    status_[a]->setText(tr("not sent: %1").arg(error));
     status_[a]->setStyleSheet("color: rgb(200,30,30);");
     return false;
+  }
+  // A large step of a gain (kp 6 -> 500) is asked about first: a typo must not fly.
+  if (have_applied_) {
+    GainSet after = applied_;
+    after.axes[static_cast<std::size_t>(a)] = g;
+    if (!confirmLargeGainSteps(confirm_, largeGainChanges(applied_, after))) {
+      status_[a]->setText(tr("not sent: a change of more than x2 was not confirmed"));
+      status_[a]->setStyleSheet("color: rgb(200,30,30);");
+      return false;
+    }
   }
   const std::uint64_t ticket = send_(toCommand(axis, g));
   if (ticket == 0) {

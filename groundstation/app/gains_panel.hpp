@@ -15,10 +15,17 @@ class QComboBox;
 
 namespace pingpose::gs::ui {
 
+// Asks before large gain steps (largeGainChanges / ParameterModel::largeGainEdits); true
+// when there are none or the operator confirms. No confirm function: never confirmed.
+bool confirmLargeGainSteps(ConfirmFn* confirm, const std::vector<std::string>& steps);
+
 class GainsPanel : public QWidget {
   Q_OBJECT
  public:
-  GainsPanel(SendFn send, QWidget* parent = nullptr);
+  // confirm (may be null: no question) is asked before a large change is sent.
+  GainsPanel(SendFn send, ConfirmFn* confirm = nullptr, QWidget* parent = nullptr);
+  // The agent's bound on kp, ki and kd (link.gain_max): larger values are errors here.
+  void setGainMax(double gain_max);
   // Takes the agent's gains (from its configuration) as the applied values and into the
   // editor, except fields the operator edited and has not applied: those keep the edit and
   // stay marked. reason says why they came (e.g. "configuration version 3 -> 4").
@@ -27,8 +34,9 @@ class GainsPanel : public QWidget {
   GainSet editorGains() const;
   void setEditorGains(const GainSet& gains);
   const GainSet& appliedGains() const { return applied_; }
-  // Sends set_gains for one axis / every axis; false when not connected or invalid (the
-  // reason shows in the axis's status label).
+  // Sends set_gains for one axis / every axis; false when not connected, invalid (the
+  // reason shows in the axis's status label and the field is red) or a large change
+  // (largeGainChanges: more than x2 or below /2) the operator did not confirm.
   bool applyAxis(protocol::Axis axis);
   void applyAll();
   void revert();
@@ -40,6 +48,8 @@ class GainsPanel : public QWidget {
   void refresh(const GroundSession& session);
   // Fields edited and not applied (editor value != the agent's), marked in the panel.
   bool isMarked(protocol::Axis axis, int field) const;
+  // The field's range error ("kp: must be >= 0, not -5"), shown red; empty when valid.
+  QString fieldError(protocol::Axis axis, int field) const;
   int markedCount() const;
 
  signals:
@@ -52,6 +62,8 @@ class GainsPanel : public QWidget {
   double shown(int axis, int field, double v) const;
 
   SendFn send_;
+  ConfirmFn* confirm_ = nullptr;
+  double gain_max_ = 1000;  // PROTOCOL.md 4.4's default until the agent's arrives
   QDoubleSpinBox* fields_[protocol::kAxisCount][6] = {};
   QLabel* status_[protocol::kAxisCount] = {};
   QComboBox* step_axis_ = nullptr;

@@ -30,6 +30,7 @@
 #include "autopilot_view.hpp"
 #include "camera_view.hpp"
 #include "gains_panel.hpp"
+#include "params_panel.hpp"
 #include "pingpose/common/transforms.hpp"
 #include "pingpose/gs/address.hpp"
 #include "pingpose/gs/gains.hpp"
@@ -38,6 +39,7 @@
 #include "pingpose/protocol/auth.hpp"
 #include "plots_view.hpp"
 #include "stats_panel.hpp"
+#include "step_overlay_view.hpp"
 #include "trajectory_view.hpp"
 
 namespace pingpose::gs::ui {
@@ -290,15 +292,36 @@ void MainWindow::buildUi() {
   addDockWidget(Qt::BottomDockWidgetArea, stats_dock);
   splitDockWidget(events_dock, stats_dock, Qt::Horizontal);
 
-  gains_ = new GainsPanel(send);
+  gains_ = new GainsPanel(send, &confirm_);
   gains_->setObjectName("gainsPanel");
   auto* gains_dock = new QDockWidget(tr("Gains"), this);
   gains_dock->setObjectName("gainsDock");
   gains_dock->setWidget(scrollable(gains_));
   gains_dock->setFeatures(QDockWidget::DockWidgetMovable);
   addDockWidget(Qt::BottomDockWidgetArea, gains_dock);
-  tabifyDockWidget(stats_dock, gains_dock);
-  stats_dock->raise();
+  // Statistics and Gains side by side: a step's readout while its gains are tuned.
+  splitDockWidget(stats_dock, gains_dock, Qt::Horizontal);
+  params_ = new ParamsPanel(send, &confirm_);
+  params_->setObjectName("paramsPanel");
+  auto* params_dock = new QDockWidget(tr("Parameters"), this);
+  params_dock->setObjectName("paramsDock");
+  params_dock->setWidget(params_);
+  params_dock->setFeatures(QDockWidget::DockWidgetMovable);
+  addDockWidget(Qt::BottomDockWidgetArea, params_dock);
+  tabifyDockWidget(events_dock, params_dock);
+  overlay_ = new StepOverlayView;
+  overlay_->setObjectName("stepOverlay");
+  auto* overlay_dock = new QDockWidget(tr("Step overlay"), this);
+  overlay_dock->setObjectName("stepOverlayDock");
+  overlay_dock->setWidget(overlay_);
+  overlay_dock->setFeatures(QDockWidget::DockWidgetMovable);
+  addDockWidget(Qt::BottomDockWidgetArea, overlay_dock);
+  tabifyDockWidget(params_dock, overlay_dock);
+  events_dock->raise();
+  connect(params_, &ParamsPanel::fetchRequested, this, [this] {
+    config_reason_ = tr("read from the agent");
+    sendCommand(protocol::GetConfigCmd{});
+  });
   resizeDocks({events_dock}, {330}, Qt::Vertical);
   resizeDocks({events_dock, stats_dock}, {700, 900}, Qt::Horizontal);
   resizeDocks({commands_dock}, {345}, Qt::Horizontal);
@@ -425,6 +448,14 @@ void MainWindow::onFrame() {
       config_reason_ = QString::fromStdString(*reason);
       config_sync_.sent(sendCommand(protocol::GetConfigCmd{}));
     }
+    if (auto page =
+            config_sync_.schemaDue(session_->link(), session_->commands(), session_->schemaPages()))
+      config_sync_.schemaSent(sendCommand(protocol::GetSchemaCmd{*page}));
+  }
+  if (session_->schemaVersion() != schema_seen_ && session_->schemaPages().complete()) {
+    schema_seen_ = session_->schemaVersion();
+    params_->setSchema(session_->schemaPages().specs());
+    if (session_->config()) params_->setAgentConfig(session_->config()->yaml);
   }
   if (session_->configVersion() != config_seen_ && session_->config()) {
     config_seen_ = session_->configVersion();
@@ -446,10 +477,27 @@ void MainWindow::onFrame() {
   const bool force = std::exchange(force_redraw_, false);
   plots_->refresh(store, force);
   if (force || frames_ % 2 == 0) trajectory_->refresh(store, force);
-  if (force || frames_ % 15 == 0) stats_->refresh(store);
+  if (force || frames_ % 15 == 0) {
+    stats_->refresh(store);
+    overlay_->refresh(*session_);
+  }
   commands_->refresh(*session_);
   gains_->refresh(*session_);
   updateEvents();
+  // Gain changes (from any station) as marks on the plots' time axis.
+  const auto& changes = session_->gainChanges();
+  const std::uint64_t newest = changes.empty() ? 0 : changes.back().time_us + changes.size();
+  if (newest != gain_marks_time_) {
+    gain_marks_time_ = newest;
+    std::vector<std::pair<double, QString>> marks;
+    for (const auto& e : changes) {
+      // "gains roll set by 127.0.0.1:5000: kp 1 ki ..." -> "roll gains"
+      const QString text = QString::fromStdString(e.text);
+      marks.emplace_back(static_cast<double>(e.time_us) * 1e-6,
+                         text.section(' ', 1, 1) + tr(" gains"));
+    }
+    plots_->setMarkers(marks);
+  }
   updateAutopilot();
   if (frames_ % 3 == 0) updateStatusBar();
 }
@@ -480,6 +528,9 @@ void MainWindow::applyConfig() {
     trajectory_->setRig(rig_);
   }
   if (auto g = gainsFromAgentConfig(yaml)) gains_->setAgentGains(g.value(), config_reason_);
+  params_->setAgentConfig(yaml);
+  if (auto flat = flattenConfig(yaml); flat && flat.value().count("link.gain_max"))
+    gains_->setGainMax(std::strtod(flat.value().at("link.gain_max").c_str(), nullptr));
   if (auto m = envelopeFromAgentConfig(yaml)) {
     envelope_model_ = m.value();
     envelope_.emplace(envelope_model_->envelope());
@@ -789,6 +840,8 @@ void MainWindow::resetView() {
   events_seen_ = 0;
   thumbnail_drawn_ = 0;
   config_seen_ = 0;
+  schema_seen_ = 0;
+  gain_marks_time_ = ~std::uint64_t{0};
   force_redraw_ = true;
 }
 
@@ -875,6 +928,7 @@ bool MainWindow::openSession(const QString& path) {
   replay_bar_->show();
   commands_->setEnabled(false);
   gains_->setEnabled(false);
+  params_->setEnabled(false);
   record_action_->setEnabled(false);
   address_edit_->setEnabled(false);
   key_edit_->setEnabled(false);
@@ -897,6 +951,7 @@ void MainWindow::closeReplay() {
   replay_bar_->hide();
   commands_->setEnabled(true);
   gains_->setEnabled(true);
+  params_->setEnabled(true);
   record_action_->setEnabled(true);
   address_edit_->setEnabled(true);
   key_edit_->setEnabled(true);

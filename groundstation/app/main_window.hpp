@@ -35,6 +35,8 @@ class PlotsView;
 class TrajectoryView;
 class CameraView;
 class GainsPanel;
+class ParamsPanel;
+class StepOverlayView;
 class StatsPanel;
 
 struct MainWindowOptions {
@@ -64,6 +66,8 @@ class MainWindow : public QMainWindow {
   const GroundSession& session() const { return *session_; }
   PlotsView* plots() const { return plots_; }
   GainsPanel* gains() const { return gains_; }
+  ParamsPanel* params() const { return params_; }
+  StepOverlayView* stepOverlay() const { return overlay_; }
   StatsPanel* stats() const { return stats_; }
   CameraView* camera() const { return camera_; }
   TrajectoryView* trajectory() const { return trajectory_; }
@@ -168,6 +172,10 @@ class MainWindow : public QMainWindow {
   CommandsPanel* commands_ = nullptr;
   QScrollArea* commands_scroll_ = nullptr;
   GainsPanel* gains_ = nullptr;
+  ParamsPanel* params_ = nullptr;
+  StepOverlayView* overlay_ = nullptr;
+  std::uint64_t schema_seen_ = 0;
+  std::uint64_t gain_marks_time_ = ~std::uint64_t{0};  // the newest gain change marked
   StatsPanel* stats_ = nullptr;
   QTableWidget* events_ = nullptr;
   // The vehicle's autopilot: shown from the first status of a session on (a vehicle with

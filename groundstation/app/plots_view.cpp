@@ -343,6 +343,35 @@ bool PlotsView::refresh(const TelemetryStore& store, bool force) {
   return true;
 }
 
+void PlotsView::setMarkers(const std::vector<std::pair<double, QString>>& marks) {
+  for (auto& [plot, item] : mark_items_) plot->removeItem(item);
+  mark_items_.clear();
+  marks_ = marks;
+  const QColor colour(148, 52, 170);
+  for (auto& page : pages_)
+    for (auto& p : page)
+      for (const auto& [t, text] : marks_) {
+        auto* line = new QCPItemStraightLine(p.plot);
+        line->point1->setCoords(t, 0);
+        line->point2->setCoords(t, 1);
+        line->setPen(QPen(colour, 1, Qt::DashDotLine));
+        auto* label = new QCPItemText(p.plot);
+        label->position->setTypeX(QCPItemPosition::ptPlotCoords);
+        label->position->setTypeY(QCPItemPosition::ptAxisRectRatio);
+        label->position->setCoords(t, 0.0);
+        label->setPositionAlignment(Qt::AlignLeft | Qt::AlignTop);
+        label->setColor(colour);
+        QFont f = p.plot->font();
+        f.setPointSize(7);
+        label->setFont(f);
+        label->setText(text);
+        label->setClipToAxisRect(true);
+        mark_items_.emplace_back(p.plot, line);
+        mark_items_.emplace_back(p.plot, label);
+      }
+  dirty_ = true;
+}
+
 void PlotsView::replotNow() {
   for (auto& p : pages_[static_cast<std::size_t>(tabs_->currentIndex())])
     p.plot->replot(QCustomPlot::rpImmediateRefresh);

@@ -8,6 +8,7 @@
 #include "pingpose/gs/telemetry_store.hpp"
 
 class QCustomPlot;
+class QCPAbstractItem;
 class QComboBox;
 class QCheckBox;
 class QPushButton;
@@ -37,6 +38,10 @@ class PlotsView : public QWidget {
   void showTab(int index);
   // Points drawn in graph g of plot p of the visible tab (tests).
   int pointCount(int plot, int graph) const;
+  // Vertical marks on every plot's time axis at agent time t (seconds), labelled (gain
+  // changes). Replaces the previous marks.
+  void setMarkers(const std::vector<std::pair<double, QString>>& marks);
+  int markerCount() const { return static_cast<int>(marks_.size()); }
   int visiblePlotCount() const;
 
  private:
@@ -54,6 +59,8 @@ class PlotsView : public QWidget {
   void onUserRange(QCustomPlot* source);
   void updateScrollBar(const TelemetryStore& store);
 
+  std::vector<std::pair<double, QString>> marks_;
+  std::vector<std::pair<QCustomPlot*, QCPAbstractItem*>> mark_items_;
   QTabWidget* tabs_ = nullptr;
   std::vector<std::vector<Plot>> pages_;
   QComboBox* window_combo_ = nullptr;

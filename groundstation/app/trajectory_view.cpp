@@ -3,10 +3,13 @@
 #include <qcustomplot.h>
 
 #include <QHBoxLayout>
+#include <QLabel>
+#include <QVBoxLayout>
 #include <algorithm>
 #include <cmath>
 
 #include "pingpose/common/transforms.hpp"
+#include "pingpose/gs/scene.hpp"
 
 namespace pingpose::gs::ui {
 
@@ -15,6 +18,7 @@ constexpr int kTrailSegments = 6;
 const QColor kTrail(31, 119, 180);
 const QColor kTarget(148, 52, 170);
 const QColor kRefused(200, 20, 20);
+const QColor kFov(110, 90, 200);
 
 // Degrees in (-180, 180], as the editor shows a heading towards the pattern: 180, not -180.
 double yawDegrees(double yaw_rad) {
@@ -24,13 +28,36 @@ double yawDegrees(double yaw_rad) {
 }  // namespace
 
 TrajectoryView::TrajectoryView(QWidget* parent) : QWidget(parent) {
-  auto* layout = new QHBoxLayout(this);
-  layout->setContentsMargins(0, 0, 0, 0);
+  auto* outer = new QVBoxLayout(this);
+  outer->setContentsMargins(0, 0, 0, 0);
+  outer->setSpacing(1);
+  auto* layout = new QHBoxLayout;
   layout->setSpacing(2);
   top_ = makeView(tr("top view (x-y)"), 1);
   side_ = makeView(tr("side view (x-z)"), 2);
   layout->addWidget(top_.plot);
   layout->addWidget(side_.plot);
+  outer->addLayout(layout, 1);
+  // docs/frames.md in one line: what W is, what yaw 180 deg means, the units.
+  legend_ = new QLabel(
+      tr("<small><b>World W</b>: origin on the floor below the pattern, <b>+X</b> from the "
+         "pattern into the room, <b>+Z</b> up, <b>+Y</b> = Z&times;X (left as seen from the "
+         "pattern). <b>Yaw</b>: heading of the body's x about +Z from +X; <b>180&deg;</b> faces "
+         "the pattern. Metres, degrees. <span style='color:#6e5ac8'>Camera view</span> out to "
+         "the estimator's range.</small>"));
+  legend_->setObjectName("sceneLegend");
+  legend_->setWordWrap(true);
+  outer->addWidget(legend_);
+  attitude_ = new QCPItemText(side_.plot);
+  attitude_->position->setType(QCPItemPosition::ptAxisRectRatio);
+  attitude_->position->setCoords(0.98, 0.02);
+  attitude_->setPositionAlignment(Qt::AlignRight | Qt::AlignTop);
+  QFont att = side_.plot->font();
+  att.setPointSize(8);
+  attitude_->setFont(att);
+  attitude_->setBrush(QBrush(QColor(255, 255, 255, 200)));
+  attitude_->setPadding(QMargins(3, 1, 3, 1));
+  attitude_->setText({});
   warning_ = new QCPItemText(top_.plot);
   warning_->position->setType(QCPItemPosition::ptAxisRectRatio);
   warning_->position->setCoords(0.02, 0.02);
@@ -45,6 +72,18 @@ TrajectoryView::TrajectoryView(QWidget* parent) : QWidget(parent) {
   warning_->setText(tr("target out of view"));
   warning_->setVisible(false);
   setRig(rig_);
+}
+
+int TrajectoryView::fovPoints(bool top) const {
+  return (top ? top_ : side_).fov->dataCount();
+}
+
+QString TrajectoryView::attitudeText() const {
+  return attitude_->text();
+}
+
+QString TrajectoryView::legendText() const {
+  return legend_->text();
 }
 
 QString TrajectoryView::title(bool top) const {
@@ -214,6 +253,11 @@ TrajectoryView::View TrajectoryView::makeView(const QString& title, int axis_b) 
   v.vehicle->setLineStyle(QCPGraph::lsNone);
   v.vehicle->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssCircle, QPen(QColor(20, 20, 20), 2),
                                              QColor(31, 119, 180), 10));
+  v.fov = new QCPCurve(v.plot->xAxis, v.plot->yAxis);
+  v.fov->setPen(QPen(kFov, 1.2, Qt::DashLine));
+  v.fov->setBrush(QColor(kFov.red(), kFov.green(), kFov.blue(), 25));
+  v.arms = new QCPCurve(v.plot->xAxis, v.plot->yAxis);
+  v.arms->setPen(QPen(QColor(20, 20, 20), 2.5));
   v.heading = new QCPCurve(v.plot->xAxis, v.plot->yAxis);
   v.heading->setPen(QPen(QColor(20, 20, 20), 2));
   v.target_line = new QCPCurve(v.plot->xAxis, v.plot->yAxis);
@@ -280,7 +324,10 @@ bool TrajectoryView::refresh(const TelemetryStore& store, bool force) {
     v->setpoint->data()->clear();
     v->vehicle->data()->clear();
     v->heading->data()->clear();
+    v->fov->data()->clear();
+    v->arms->data()->clear();
   }
+  attitude_->setText({});
   if (!store.empty()) {
     const std::size_t begin = store.lowerBound(store.lastTime() - trail_s_);
     const std::size_t n = store.size() - begin;
@@ -315,6 +362,30 @@ bool TrajectoryView::refresh(const TelemetryStore& store, bool force) {
         top_.heading->addData(0, s->position_m[0], s->position_m[1]);
         top_.heading->addData(1, s->position_m[0] + 0.25 * std::cos(yaw),
                               s->position_m[1] + 0.25 * std::sin(yaw));
+        // Attitude: the rotor arms as the vehicle is tilted; the camera's view out to the
+        // estimator's range (flight.envelope.max_distance_m).
+        const SceneVehicle sv =
+            sceneVehicle(rig_, {s->position_m[0], s->position_m[1], s->position_m[2]},
+                         s->rpy_rad[0], s->rpy_rad[1], s->rpy_rad[2]);
+        const double range = model_ ? model_->config.max_distance_m : 2.5;
+        for (View* v : {&top_, &side_}) {
+          const auto b = static_cast<std::size_t>(v->axis_b);
+          for (int k : {0, 2, 1, 3}) {
+            const Eigen::Vector3d& p = sv.arm_ends_m[static_cast<std::size_t>(k)];
+            v->arms->addData(v->arms->dataCount(), p.x(), p[b]);
+            if (k == 2) v->arms->addData(v->arms->dataCount(), qQNaN(), qQNaN());
+          }
+          const auto& edges = fovEdgesIn(sv, v->axis_b);
+          const Eigen::Vector3d a = sv.camera_m + range * edges[0];
+          const Eigen::Vector3d c = sv.camera_m + range * edges[1];
+          v->fov->addData(0, a.x(), a[b]);
+          v->fov->addData(1, sv.camera_m.x(), sv.camera_m[b]);
+          v->fov->addData(2, c.x(), c[b]);
+        }
+        attitude_->setText(tr("roll %1°  pitch %2°  yaw %3°")
+                               .arg(s->rpy_rad[0] * 180 / kPi, 0, 'f', 1)
+                               .arg(s->rpy_rad[1] * 180 / kPi, 0, 'f', 1)
+                               .arg(yawDegrees(yaw), 0, 'f', 0));
       }
     }
   }

@@ -2,8 +2,10 @@
 // Top (x-y) and side (x-z) views of the flight in the world frame W: the pattern's balls,
 // the setpoint, the vehicle (with its heading in the top view) and its trail, fading with
 // age; shaded, the region where the pattern stays in view (the visibility envelope) at the
-// set-point's height (top) or lateral y (side) and its yaw; and a target typed into the
-// set-point editor, red when the envelope would refuse it.
+// set-point's height (top) or lateral y (side) and its yaw; a target typed into the
+// set-point editor, red when the envelope would refuse it; the vehicle's attitude (its rotor
+// arms, and roll, pitch, yaw in degrees) and the camera's field of view out to the
+// estimator's range; under the views, a legend of the world frame and its units.
 #include <QElapsedTimer>
 #include <QWidget>
 #include <optional>
@@ -14,6 +16,7 @@
 #include "pingpose/gs/visibility.hpp"
 
 class QCustomPlot;
+class QLabel;
 class QCPColorMap;
 class QCPCurve;
 class QCPGraph;
@@ -43,6 +46,11 @@ class TrajectoryView : public QWidget {
   QString title(bool top) const;
   bool targetShown() const;
   bool targetRefused() const { return target_refused_; }
+  // The field of view drawn in a view (3 points: edge, camera, edge; 0 without a pose), the
+  // attitude readout and the legend.
+  int fovPoints(bool top) const;
+  QString attitudeText() const;
+  QString legendText() const;
 
  private:
   struct View {
@@ -58,7 +66,9 @@ class TrajectoryView : public QWidget {
     QCPGraph* setpoint = nullptr;
     QCPGraph* vehicle = nullptr;
     QCPCurve* heading = nullptr;
-    int axis_b = 1;  // W axis on the plot's vertical: 1 (y) or 2 (z)
+    QCPCurve* fov = nullptr;   // edge ray, camera, edge ray
+    QCPCurve* arms = nullptr;  // front-back and left-right arms
+    int axis_b = 1;            // W axis on the plot's vertical: 1 (y) or 2 (z)
   };
   View makeView(const QString& title, int axis_b);
   void fitAspect(View& v);
@@ -73,6 +83,8 @@ class TrajectoryView : public QWidget {
   std::optional<SetpointPose> target_;
   bool target_refused_ = false;
   QCPItemText* warning_ = nullptr;
+  QCPItemText* attitude_ = nullptr;
+  QLabel* legend_ = nullptr;
   QElapsedTimer shaded_at_;
   bool shading_pending_ = false;  // the set-point moved but the shading waits its turn
   RigModel rig_;

@@ -7,11 +7,14 @@ add_library(pingpose_gs_core STATIC
   src/gains.cpp
   src/link_client.cpp
   src/link_health.cpp
+  src/parameters.cpp
   src/recording.cpp
   src/replay_source.cpp
   src/reprojection.cpp
+  src/scene.cpp
   src/session.cpp
   src/statistics.cpp
+  src/step_overlay.cpp
   src/telemetry_store.cpp
   src/visibility.cpp
 )

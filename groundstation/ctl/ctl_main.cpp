@@ -63,6 +63,8 @@ const char* kUsage =
     "  thumbnails RATE_HZ W H      camera thumbnails (rate 0 = off)\n"
     "  colour HMIN HMAX SMIN VMIN  marker colour thresholds (degrees, [0,1])\n"
     "  get-config                  print the agent's configuration (YAML)\n"
+    "  get-schema                  print the configuration schema: every key's type, unit,\n"
+    "                              range, default, live or after restart, description (YAML)\n"
     "  watch [--seconds N]         print state messages, events and the autopilot's status\n"
     "                              (N seconds, or until Ctrl-C)\n"
     "  record FILE [--seconds N]   record telemetry to a session file (docs/session-format.md)\n"
@@ -675,7 +677,7 @@ int main(int argc, char** argv) {
       return kExitTimeout;
     }
   } else if (cmd == "arm" || cmd == "disarm" || cmd == "land" || cmd == "hold" || cmd == "estop" ||
-             cmd == "reset" || cmd == "get-config") {
+             cmd == "reset" || cmd == "get-config" || cmd == "get-schema") {
     if (!wantArgs(0)) return badArgs(cmd + " takes no arguments");
     if (cmd == "arm") body = pp::ArmCmd{};
     if (cmd == "disarm") body = pp::DisarmCmd{};
@@ -684,6 +686,7 @@ int main(int argc, char** argv) {
     if (cmd == "estop") body = pp::EmergencyStopCmd{};
     if (cmd == "reset") body = pp::ResetCmd{};
     if (cmd == "get-config") body = pp::GetConfigCmd{};
+    if (cmd == "get-schema") body = pp::GetSchemaCmd{};
   } else if (cmd == "take-off") {
     if (!wantArgs(1)) return badArgs("take-off takes the height H in metres");
     if (auto e = numbers(1)) return badArgs(*e);
@@ -862,6 +865,37 @@ int main(int argc, char** argv) {
 
   std::string config_yaml;
   link.onConfig([&](const pp::ConfigText& c) { config_yaml = c.yaml; });
+  link.onSchema([&](const pp::ConfigText& c) { config_yaml = c.yaml; });
+  if (cmd == "get-schema") {
+    // Page by page (PROTOCOL.md 4.2): page 0 says how many; printed as one document.
+    std::string keys;
+    std::size_t pages = 1;
+    for (std::size_t page = 0; page < pages; ++page) {
+      config_yaml.clear();
+      const CommandOutcome p =
+          runCommand(st, pp::GetSchemaCmd{static_cast<std::uint16_t>(page)}, false, 0);
+      if (p.kind == CommandOutcome::Kind::kInterrupted) {
+        std::cerr << "pingpose-ctl: get-schema: interrupted before an acknowledgement\n";
+        return kExitInterrupted;
+      }
+      if (!p.ack) {
+        std::cerr << "pingpose-ctl: get-schema: no acknowledgement: " << st.settledDiagnosis().text
+                  << "\n";
+        return kExitTimeout;
+      }
+      if (p.ack->status == pp::AckStatus::kRejected) {
+        std::cerr << "pingpose-ctl: get-schema rejected: " << p.ack->reason << "\n";
+        return kExitRejected;
+      }
+      const std::size_t at = config_yaml.find("\npages: ");
+      if (page == 0 && at != std::string::npos)
+        pages = std::strtoul(config_yaml.c_str() + at + 8, nullptr, 10);
+      const std::size_t list = config_yaml.find("\nkeys:\n");
+      if (list != std::string::npos) keys += config_yaml.substr(list + 7);
+    }
+    std::cout << "schema_version: 1\nkeys:\n" << keys;
+    return kExitAccepted;
+  }
   const CommandOutcome o = runCommand(st, *body, /*wait_final=*/false, 0);
   if (o.kind == CommandOutcome::Kind::kInterrupted) {
     std::cerr << "pingpose-ctl: " << cmd << ": interrupted before an acknowledgement\n";

@@ -55,6 +55,7 @@ void writeSeeds(const std::string& dir) {
       pp::Command{4, pp::SetThumbnailsCmd{}},
       pp::Command{5, pp::SetColourThresholdsCmd{}},
       pp::Command{6, pp::EmergencyStopCmd{}},
+      pp::Command{7, pp::GetSchemaCmd{3}},
       pp::Ack{1, pp::CommandKind::kTakeOff, pp::AckStatus::kInProgress, "climbing"},
       autopilot,
   };

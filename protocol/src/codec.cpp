@@ -299,6 +299,8 @@ void encodeCommand(Writer& w, const Command& c) {
           w.f32(b.rate_hz);
           w.u16(b.width_px);
           w.u16(b.height_px);
+        } else if constexpr (std::is_same_v<T, GetSchemaCmd>) {
+          w.u16(b.page);
         } else if constexpr (std::is_same_v<T, SetColourThresholdsCmd>) {
           w.f32(b.hue_min_deg);
           w.f32(b.hue_max_deg);
@@ -340,6 +342,11 @@ std::optional<std::string> decodeCommandBody(Reader& r, std::uint8_t kind, Comma
     case CommandKind::kReset:
       c.body = ResetCmd{};
       return length(0);
+    case CommandKind::kGetSchema: {
+      if (auto e = length(2)) return e;
+      c.body = GetSchemaCmd{r.u16()};
+      return std::nullopt;
+    }
     case CommandKind::kTakeOff: {
       if (auto e = length(4)) return e;
       c.body = TakeOffCmd{r.f32()};
@@ -563,7 +570,8 @@ std::optional<Datagram> decodeUnsigned(std::span<const std::uint8_t> bytes, Drop
       f.total_size = r.u32();
       if (!r.ok()) return fail(DropReason::kMalformed);
       if (content != static_cast<std::uint8_t>(ContentType::kThumbnail) &&
-          content != static_cast<std::uint8_t>(ContentType::kConfig))
+          content != static_cast<std::uint8_t>(ContentType::kConfig) &&
+          content != static_cast<std::uint8_t>(ContentType::kSchema))
         return fail(DropReason::kMalformed);
       f.content = static_cast<ContentType>(content);
       auto data = r.rest();

@@ -365,12 +365,13 @@ void AgentLink::updateAck(const Sender& sender, const Ack& ack) {
   if (it != ground_stations_.end()) sendMessageLocked(ack, it->second);
 }
 
-void AgentLink::sendConfig(std::uint16_t sender_id, std::uint32_t command_id) {
-  const auto blob = encodeConfigBlob({command_id, handler_.configYaml()});
+void AgentLink::sendText(std::uint16_t sender_id, std::uint32_t command_id, ContentType content,
+                         const std::string& text) {
+  const auto blob = encodeConfigBlob({command_id, text});
   std::lock_guard lock(mutex_);
   auto it = ground_stations_.find(sender_id);
   if (it == ground_stations_.end()) return;
-  for (const auto& f : splitBlob(ContentType::kConfig, next_transfer_id_++, blob))
+  for (const auto& f : splitBlob(content, next_transfer_id_++, blob))
     sendMessageLocked(f, it->second);
 }
 
@@ -442,7 +443,11 @@ void AgentLink::onDatagram(std::size_t bytes) {
     sendMessageLocked(ack, *gs);
     if (cmd->kind() == CommandKind::kGetConfig && ack.status != AckStatus::kRejected) {
       lock.unlock();
-      sendConfig(sender_id, cmd->id);
+      sendText(sender_id, cmd->id, ContentType::kConfig, handler_.configYaml());
+    } else if (cmd->kind() == CommandKind::kGetSchema && ack.status != AckStatus::kRejected) {
+      lock.unlock();
+      if (auto schema = handler_.schemaYaml(std::get<GetSchemaCmd>(cmd->body).page))
+        sendText(sender_id, cmd->id, ContentType::kSchema, schema.value());
     }
     return;
   }
@@ -455,7 +460,16 @@ void AgentLink::onDatagram(std::size_t bytes) {
   } else if (cmd->kind() == CommandKind::kGetConfig) {
     ack = Ack::done();
     lock.unlock();
-    sendConfig(sender_id, cmd->id);
+    sendText(sender_id, cmd->id, ContentType::kConfig, handler_.configYaml());
+    lock.lock();
+  } else if (cmd->kind() == CommandKind::kGetSchema) {
+    lock.unlock();
+    if (auto schema = handler_.schemaYaml(std::get<GetSchemaCmd>(cmd->body).page)) {
+      ack = Ack::done();
+      sendText(sender_id, cmd->id, ContentType::kSchema, schema.value());
+    } else {
+      ack = Ack::rejected(schema.error());
+    }
     lock.lock();
   } else {
     const Sender sender{sender_id, rx_from_.address().to_string(), rx_from_.port()};
@@ -761,7 +775,11 @@ void GroundLink::onDatagram(std::size_t bytes) {
     if (f->content == ContentType::kThumbnail) {
       if (auto t = decodeThumbnailBlob(*blob); t && on_thumbnail_) on_thumbnail_(*t);
     } else if (auto c = decodeConfigBlob(*blob)) {
-      if (on_config_) on_config_(*c);
+      if (f->content == ContentType::kSchema) {
+        if (on_schema_) on_schema_(*c);
+      } else if (on_config_) {
+        on_config_(*c);
+      }
       auto it = pending_.find(c->command_id);
       if (it != pending_.end()) {
         it->second.config_received = true;
@@ -778,8 +796,8 @@ void GroundLink::onDatagram(std::size_t bytes) {
     last_rtt_ms_ = msBetween(it->second.last_sent, now);
     rtt_sum_ms_ += last_rtt_ms_;
     ++rtt_count_;
-    if (a->kind == CommandKind::kGetConfig && a->status != AckStatus::kRejected &&
-        !it->second.config_received) {
+    if ((a->kind == CommandKind::kGetConfig || a->kind == CommandKind::kGetSchema) &&
+        a->status != AckStatus::kRejected && !it->second.config_received) {
       it->second.ack = *a;  // keep asking until the text is here too
       return;
     }

@@ -136,6 +136,8 @@ const char* toString(CommandKind kind) {
       return "emergency_stop";
     case CommandKind::kReset:
       return "reset";
+    case CommandKind::kGetSchema:
+      return "get_schema";
   }
   return "unknown";
 }

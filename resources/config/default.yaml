@@ -16,7 +16,7 @@ pattern:
   origin_world_m: [0, 0, 1]       # pattern origin in the world (upright, facing +X)
 
 mount:                            # camera on the vehicle (docs/frames.md)
-  position_body_m: [0.06, 0, 0]
+  position_body_m: [0.06, 0, 0] # camera position in the body frame B
   tilt_up_rad: 0.17453292519943295 # optical axis tilted 10 deg upwards
 
 estimator:
@@ -24,109 +24,109 @@ estimator:
   detector:
     grid_step_px: 4               # scan grid (the paper: balls are >= 3 px in radius)
     colour:                       # HSV thresholds of the ball colour
-      hue_min_deg: 6
-      hue_max_deg: 40
-      min_saturation: 0.6
-      min_value: 0.18
-    min_region_pixels: 20
-    max_region_pixels: 20000
-    min_bbox_px: 5
+      hue_min_deg: 6            # lowest hue of a ball pixel
+      hue_max_deg: 40           # highest hue of a ball pixel
+      min_saturation: 0.6       # lowest saturation of a ball pixel (0..1)
+      min_value: 0.18           # lowest value (brightness) of a ball pixel (0..1)
+    min_region_pixels: 20       # smallest region (pixels) tested as a ball
+    max_region_pixels: 20000    # largest region (pixels) tested as a ball
+    min_bbox_px: 5              # smallest bounding box side of a ball region
     max_aspect_ratio: 1.6         # bounding box long side / short side
     rht_iterations: 48            # Randomized Hough Transform triples per region
-    rht_tolerance_px: 1
-    rht_relative_tolerance: 0.08
-    min_circle_support: 0.7
+    rht_tolerance_px: 1         # circle test: contour pixel within this distance of the circle...
+    rht_relative_tolerance: 0.08 # ... or this fraction of the radius if larger
+    min_circle_support: 0.7     # fraction of contour pixels near the best circle
     min_disc_area_ratio: 0.8      # region pixels over the fitted circle's area: a disc, not a ring or blob
-    max_disc_area_ratio: 1.25
+    max_disc_area_ratio: 1.25   # largest region pixels over the fitted circle's area
     max_bbox_fill: 0.9            # a disc fills pi/4 of its bounding box, a square all of it
     centre_method: subpixel       # subpixel | bbox (the paper's bounding-box centre)
-    max_regions: 64
-    seed: 1
+    max_regions: 64             # regions tested per frame at most
+    seed: 1                     # seed of the Randomized Hough Transform
   pose:
     root_policy: robust           # robust (every real root, S decides) | paper (largest root)
     refine: true                  # Gauss-Newton on all four markers
-    refine_iterations: 6
+    refine_iterations: 6        # Gauss-Newton iterations at most
     sigma_px: 14                  # confidence = exp(-eps^2 / sigma^2)
-    try_other_assignments: true
-    reassign_above_px: 8
+    try_other_assignments: true # try other marker assignments when the reprojection error is large
+    reassign_above_px: 8        # reprojection error above which other assignments are tried
 
 filter:                           # constant-velocity Kalman filter between estimator and controller
-  enabled: true
+  enabled: true                 # false: differenced, low-passed pose instead
   accel_noise_m_s2: 3             # process noise (white acceleration), per axis
-  yaw_accel_noise_rad_s2: 3
+  yaw_accel_noise_rad_s2: 3     # process noise of the yaw (white angular acceleration)
   position_noise_m: 0.006         # measurement noise of the estimate, per axis
-  yaw_noise_rad: 0.006
+  yaw_noise_rad: 0.006          # measurement noise of the estimated yaw
   gate_sigma: 5                   # estimates beyond this many sigma are refused (ambiguity flips)
   max_refused: 3                  # refusals in a row before the filter restarts from the estimates
   max_gap_s: 0.5                  # no estimate this long: restart on the next one
 
 control:                          # the paper's four PID loops
   roll:                           # lateral y error (yaw-aligned frame) -> roll angle, rad per m
-    kp: 1
-    ki: 0.4
-    kd: 0.6
-    integral_limit: 0.1
-    derivative_cutoff_hz: 2
+    kp: 1                       # proportional gain
+    ki: 0.4                     # integral gain
+    kd: 0.6                     # derivative gain (on the measurement)
+    integral_limit: 0.1         # bound of |integral term|, in output units
+    derivative_cutoff_hz: 2     # low-pass of the derivative term; 0: unfiltered
   pitch:                          # forward x error -> pitch angle, rad per m
-    kp: 1
-    ki: 0.4
-    kd: 0.6
-    integral_limit: 0.1
-    derivative_cutoff_hz: 2
+    kp: 1                       # proportional gain
+    ki: 0.4                     # integral gain
+    kd: 0.6                     # derivative gain (on the measurement)
+    integral_limit: 0.1         # bound of |integral term|, in output units
+    derivative_cutoff_hz: 2     # low-pass of the derivative term; 0: unfiltered
   yaw:                            # yaw error -> yaw rate, rad/s per rad
-    kp: 2.5
-    ki: 0.2
-    kd: 0
-    integral_limit: 0.3
-    derivative_cutoff_hz: 0
+    kp: 2.5                     # proportional gain
+    ki: 0.2                     # integral gain
+    kd: 0                       # derivative gain (on the measurement)
+    integral_limit: 0.3         # bound of |integral term|, in output units
+    derivative_cutoff_hz: 0     # low-pass of the derivative term; 0: unfiltered
   thrust:                         # height error -> thrust on top of the hover feed-forward, N per m
-    kp: 6
-    ki: 3
-    kd: 3.5
-    integral_limit: 2
-    derivative_cutoff_hz: 2
+    kp: 6                       # proportional gain
+    ki: 3                       # integral gain
+    kd: 3.5                     # derivative gain (on the measurement)
+    integral_limit: 2           # bound of |integral term|, in output units
+    derivative_cutoff_hz: 2     # low-pass of the derivative term; 0: unfiltered
   mass_kg: 0.57                   # hover feed-forward = mass * gravity
-  gravity_m_s2: 9.81
-  max_tilt_rad: 0.35
-  max_yaw_rate_rad_s: 1
-  thrust_min_n: 1
-  thrust_max_n: 11
-  min_tilt_compensation_cos: 0.7
+  gravity_m_s2: 9.81            # gravity of the hover feed-forward
+  max_tilt_rad: 0.35            # roll and pitch commands clipped to +-this
+  max_yaw_rate_rad_s: 1         # yaw rate command clipped to +-this
+  thrust_min_n: 1               # least total thrust commanded in flight
+  thrust_max_n: 11              # most total thrust commanded
+  min_tilt_compensation_cos: 0.7 # thrust divided by cos(tilt), the cosine at least this
 
 flight:                           # flight manager: states, setpoint motion, failsafes
-  min_confidence: 0.5
+  min_confidence: 0.5           # a pose counts as good for flying at this confidence or above
   pose_timeout_s: 0.5             # no pose this long while flying -> pose-loss failsafe
-  pose_coast_s: 0.1
-  pose_recover_s: 0.2
+  pose_coast_s: 0.1             # pose gap: hold the last command this long, then level at trim
+  pose_recover_s: 0.2           # good pose this long in pose failsafe -> controlled landing
   link_timeout_s: 2               # ground station silent this long while flying -> hold
   link_hold_s: 5                  # ... then land
-  takeoff_rate_m_s: 0.4
-  landing_rate_m_s: 0.3
-  setpoint_speed_xy_m_s: 0.5
-  setpoint_yaw_rate_rad_s: 0.8
+  takeoff_rate_m_s: 0.4         # climb rate of the take-off set-point
+  landing_rate_m_s: 0.3         # descent rate of the landing set-point
+  setpoint_speed_xy_m_s: 0.5    # horizontal slew speed of the set-point
+  setpoint_yaw_rate_rad_s: 0.8  # slew rate of the set-point's yaw
   yaw_towards_pattern: false      # true: the heading keeps facing the pattern (set-point yaw ignored)
-  takeoff_tolerance_m: 0.05
+  takeoff_tolerance_m: 0.05     # take-off done within this of its height
   takeoff_timeout_s: 15           # height not reached in this time: land (or motors off on the floor)
   airborne_height_m: 0.1          # above the take-off height by this counts as airborne (failsafes)
-  min_takeoff_height_m: 0.2
-  max_height_m: 2.5
-  idle_thrust_n: 0.5
-  landing_push_below_m: 0.1
-  touchdown_height_margin_m: 0.04
-  touchdown_speed_m_s: 0.1
-  touchdown_time_s: 0.3
+  min_takeoff_height_m: 0.2     # lowest take-off height and set-point z
+  max_height_m: 2.5             # highest take-off height and set-point z
+  idle_thrust_n: 0.5            # thrust when armed on the ground
+  landing_push_below_m: 0.1     # landing: the set-point descends to this below the take-off height
+  touchdown_height_margin_m: 0.04 # touchdown: estimated height within this of the take-off height...
+  touchdown_speed_m_s: 0.1      # ... and vertical speed below this...
+  touchdown_time_s: 0.3         # ... for this long
   velocity_filter_hz: 5           # filter off: low-pass of the state estimate's differenced position
-  failsafe_touchdown_speed_m_s: 0.7
+  failsafe_touchdown_speed_m_s: 0.7 # failsafe without accelerometer: planned touchdown speed
   failsafe_descent_speed_m_s: 0.35 # with the vehicle's accelerometer: held descent rate
   failsafe_descent_gain_1_s: 3    # thrust = trim + mass * gain * (rate error); also in pose gaps
-  trim_filter_tau_s: 2
-  failsafe_min_descent_accel_m_s2: 0.05
-  failsafe_time_margin: 2
-  failsafe_max_descent_s: 15
-  nominal_dt_s: 0.016666666666666666
-  max_dt_s: 0.2
+  trim_filter_tau_s: 2          # low-pass of the thrust trim used by the failsafe descent
+  failsafe_min_descent_accel_m_s2: 0.05 # least downward acceleration of the failsafe descent
+  failsafe_time_margin: 2       # motors cut after this times the planned descent time + 1 s...
+  failsafe_max_descent_s: 15    # ... at most after this
+  nominal_dt_s: 0.016666666666666666 # expected time between frames (1 / camera.rate_hz)
+  max_dt_s: 0.2                 # longest time between frames still used for control
   envelope:                       # refuse set-points and landings that lose the pattern (docs/envelope.md)
-    enabled: true
+    enabled: true               # false: every set-point and landing is taken
     margin_px: 15                 # every ball's disc this far inside the image
     tilt_margin_rad: 0.02         # ... also at +-this roll and pitch
     move_tilt_rad: 0.12           # moving: balls inside the image at +-this tilt into the move
@@ -140,18 +140,18 @@ vehicle:
   mavlink:                        # a flight controller over MAVLink 2 (docs/mavlink.md)
     url: udp-listen:0.0.0.0:14540 # serial:/dev/ttyACM0:921600 | udp-listen:HOST:PORT | udp:HOST:PORT
     system_id: 1                  # own ids: the autopilot's system, the onboard computer
-    component_id: 191
+    component_id: 191           # own MAVLink component id
     target_system: 0              # 0: the first autopilot heard
-    target_component: 1
+    target_component: 1         # the autopilot's component id
     autopilot: auto               # auto | px4 | ardupilot (must match its heartbeat)
     control: attitude             # attitude (the agent's PIDs) | position (the autopilot's EKF)
     signing_key: ""               # 64 hex characters: MAVLink 2 signing; empty: unsigned
-    signing_link_id: 0
+    signing_link_id: 0          # MAVLink 2 signing link id
     hover_thrust: 0.5             # normalised thrust that holds the weight (PX4 MPC_THR_HOVER)
     heartbeat_timeout_s: 1.5      # autopilot silent this long: link lost
     stream_before_mode_s: 1.2     # set-points before asking for OFFBOARD (PX4: > 1 s)
     command_timeout_s: 0.5        # COMMAND_LONG resent when unanswered this long
-    command_retries: 3
+    command_retries: 3          # resends of an unanswered COMMAND_LONG
     vision_delay_s: 0             # added to vision pose stamps (position control)
 
 agent:
@@ -165,55 +165,55 @@ agent:
 
 sim:                              # the built-in simulator
   seed: 1                         # wind, camera noise
-  start_position_world_m: [1.6, 0, 0.05]
-  start_yaw_rad: 3.141592653589793
+  start_position_world_m: [1.6, 0, 0.05] # vehicle start position in the world frame W
+  start_yaw_rad: 3.141592653589793 # vehicle start heading (pi: facing the pattern)
   latency_frames: 1               # frames between exposure and delivery
   exposure_s: 0.004               # shutter time (motion blur)
   vehicle:                        # close to the AscTec Hummingbird
-    mass_kg: 0.57
-    inertia_kg_m2: [0.007, 0.007, 0.012]
-    gravity_m_s2: 9.81
-    arm_length_m: 0.17
-    yaw_torque_per_thrust_m: 0.016
-    thrust_to_weight: 2.5
-    motor_tau_up_s: 0.0125
-    motor_tau_down_s: 0.025
-    drag_body_n_s_m: [0.2, 0.2, 0.1]
-    attitude_kp_1_s2: 3000
-    attitude_kd_1_s: 130
-    yaw_rate_k_1_s: 20
-    max_angle_command_rad: 0.8
-    gear_height_m: 0.05
-    crash_touchdown_speed_m_s: 1
-    crash_tilt_rad: 1.0471975511965976
-    integration_rate_hz: 1000
+    mass_kg: 0.57               # vehicle mass
+    inertia_kg_m2: [0.007, 0.007, 0.012] # principal moments of inertia
+    gravity_m_s2: 9.81          # gravity
+    arm_length_m: 0.17          # rotor arm length
+    yaw_torque_per_thrust_m: 0.016 # yaw torque per newton of rotor thrust
+    thrust_to_weight: 2.5       # maximum thrust over weight
+    motor_tau_up_s: 0.0125      # motor time constant, speeding up
+    motor_tau_down_s: 0.025     # motor time constant, slowing down
+    drag_body_n_s_m: [0.2, 0.2, 0.1] # linear drag per body axis
+    attitude_kp_1_s2: 3000      # emulated attitude loop: angle gain
+    attitude_kd_1_s: 130        # emulated attitude loop: rate damping
+    yaw_rate_k_1_s: 20          # emulated yaw-rate loop gain
+    max_angle_command_rad: 0.8  # roll and pitch commands clipped to +-this
+    gear_height_m: 0.05         # landing gear height (ground contact)
+    crash_touchdown_speed_m_s: 1 # touchdown faster than this is a crash
+    crash_tilt_rad: 1.0471975511965976 # tilt beyond this is a crash
+    integration_rate_hz: 1000   # dynamics integration rate
   wind:
-    mean_world_m_s: [0, 0, 0]
-    turbulence_sigma_m_s: [0.3, 0.3, 0.3]
-    turbulence_tau_s: 2
-    gust_rate_hz: 0.1
-    gust_max_m_s: 1
-    gust_min_duration_s: 1
-    gust_max_duration_s: 2
-    gust_horizontal_only: true
+    mean_world_m_s: [0, 0, 0]   # mean wind in the world frame W
+    turbulence_sigma_m_s: [0.3, 0.3, 0.3] # Gauss-Markov turbulence, per axis
+    turbulence_tau_s: 2         # turbulence correlation time
+    gust_rate_hz: 0.1           # gusts per second on average
+    gust_max_m_s: 1             # strongest gust
+    gust_min_duration_s: 1      # shortest gust
+    gust_max_duration_s: 2      # longest gust
+    gust_horizontal_only: true  # gusts in x and y only
   render:
-    format: rggb
-    ball_bgr: [0.02, 0.3, 0.95]
-    board_bgr: [0.03, 0.03, 0.03]
-    board_margin_m: 0.08
-    light_dir_pattern: [-0.5, 0.1, 0.86]
-    ambient: 0.35
-    diffuse: 0.65
-    exposure_scale: 1
-    background: true
-    background_seed: 1
-    wall_distance_m: 1.5
-    floor_distance_m: 1
-    motion_blur_samples: 3
-    edge_supersampling: 4
-    noise: true
-    read_noise_dn: 1.5
-    shot_noise_gain_e_per_dn: 8
+    format: rggb                # Bayer order of the rendered mosaic
+    ball_bgr: [0.02, 0.3, 0.95] # ball colour (linear BGR, 0..1)
+    board_bgr: [0.03, 0.03, 0.03] # board colour (linear BGR, 0..1)
+    board_margin_m: 0.08        # board edge beyond the outer balls
+    light_dir_pattern: [-0.5, 0.1, 0.86] # light direction in the pattern frame
+    ambient: 0.35               # ambient light share
+    diffuse: 0.65               # diffuse light share
+    exposure_scale: 1           # global brightness
+    background: true            # render the cluttered room behind the pattern
+    background_seed: 1          # seed of the room's clutter
+    wall_distance_m: 1.5        # distance of the wall behind the pattern
+    floor_distance_m: 1         # distance of the floor below the pattern origin
+    motion_blur_samples: 3      # samples over the exposure time (1: no blur)
+    edge_supersampling: 4       # n x n samples per pixel on a sphere's edge
+    noise: true                 # sensor noise on
+    read_noise_dn: 1.5          # read noise
+    shot_noise_gain_e_per_dn: 8 # shot noise: electrons per digital number
   autopilot:                      # the simulated vehicle behind MAVLink (vehicle.type mavlink)
     type: none                    # none | px4 | ardupilot
     heading_offset_rad: 0.3       # its north from W's +X (a compass heading)
@@ -224,14 +224,14 @@ link:                             # the ground-station link (protocol/PROTOCOL.m
   listen: 0.0.0.0:14650           # HOST:PORT the agent listens on
   key_file: ""                    # "" = $XDG_CONFIG_HOME/pingpose/link.key (created 0600)
   thumbnail_rate_hz: 10           # camera thumbnails to ground stations; 0 = off
-  thumbnail_width_px: 160
-  thumbnail_height_px: 120
-  jpeg_quality: 70
+  thumbnail_width_px: 160       # thumbnail width
+  thumbnail_height_px: 120      # thumbnail height
+  jpeg_quality: 70              # JPEG quality of thumbnails (1..100)
   flight_volume:                  # setpoints outside this box (world, m) are rejected
-    x_min_m: 0.3
-    x_max_m: 5
-    y_min_m: -3
-    y_max_m: 3
-    z_min_m: 0
-    z_max_m: 3
+    x_min_m: 0.3                # flight volume: smallest x
+    x_max_m: 5                  # flight volume: largest x
+    y_min_m: -3                 # flight volume: smallest y
+    y_max_m: 3                  # flight volume: largest y
+    z_min_m: 0                  # flight volume: smallest z
+    z_max_m: 3                  # flight volume: largest z
   gain_max: 1000                  # kp, ki, kd above this are rejected

@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <yaml-cpp/yaml.h>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include "pingpose/agent/config.hpp"
 
@@ -160,6 +162,107 @@ TEST(AgentConfig, ValidateNamesTheFullKeyOfTheSameRanges) {
   c = AgentConfig{};
   c.sim.render.ball_bgr.x() = 2;
   EXPECT_EQ(*c.validate(), "sim.render.ball_bgr: each element must be in [0, 1]");
+}
+
+}  // namespace
+}  // namespace pingpose::agent
+
+namespace pingpose::agent {
+namespace {
+
+// The parameter manager's schema: every key of the file, each with a description from
+// default.yaml, its type and default from the visitFields() lists, its unit and which
+// keys the agent sets live.
+TEST(ConfigSchema, EveryKeyHasADescriptionAndItsDefault) {
+  auto schema = loadConfigSchema();
+  ASSERT_TRUE(schema.ok()) << schema.error();
+  const auto& keys = schema.value();
+  // Every numeric key of configRanges() is in it, with the same range.
+  const auto ranges = configRanges();
+  std::size_t numeric = 0;
+  for (const auto& k : keys) {
+    EXPECT_FALSE(k.description.empty()) << k.key << ": no comment in default.yaml";
+    if (k.range) ++numeric;
+  }
+  EXPECT_EQ(numeric, ranges.size());
+  // The defaults are the file's values: the defaults given back as overrides load the same.
+  auto loaded = loadAgentConfig(defaultConfigPath());
+  ASSERT_TRUE(loaded.ok()) << loaded.error();
+  std::vector<std::string> overrides;
+  for (const auto& k : keys) overrides.push_back(k.key + "=" + k.default_value);
+  auto from_defaults = loadAgentConfig("", overrides);
+  ASSERT_TRUE(from_defaults.ok()) << from_defaults.error();
+  EXPECT_EQ(dumpAgentConfig(from_defaults.value()), dumpAgentConfig(loaded.value()));
+}
+
+TEST(ConfigSchema, UnitsRangesAndLiveKeys) {
+  auto schema = loadConfigSchema();
+  ASSERT_TRUE(schema.ok()) << schema.error();
+  std::map<std::string, ConfigKeySchema> by_key;
+  for (const auto& k : schema.value()) by_key[k.key] = k;
+  EXPECT_EQ(by_key.at("control.roll.kp").unit, "rad/m");
+  EXPECT_EQ(by_key.at("control.thrust.kd").unit, "N s/m");
+  EXPECT_EQ(by_key.at("control.yaw.integral_limit").unit, "rad/s");
+  EXPECT_EQ(by_key.at("flight.setpoint_speed_xy_m_s").unit, "m/s");
+  EXPECT_EQ(by_key.at("sim.vehicle.inertia_kg_m2").unit, "kg m^2");
+  EXPECT_EQ(by_key.at("estimator.detector.colour.hue_min_deg").unit, "deg");
+  EXPECT_EQ(by_key.at("estimator.min_confidence").unit, "");
+  EXPECT_EQ(by_key.at("control.roll.kp").live, "set_gains");
+  EXPECT_EQ(by_key.at("control.roll.derivative_cutoff_hz").live, "");
+  EXPECT_EQ(by_key.at("estimator.detector.colour.min_value").live, "set_colour_thresholds");
+  EXPECT_EQ(by_key.at("link.thumbnail_rate_hz").live, "set_thumbnails");
+  EXPECT_EQ(by_key.at("camera.rate_hz").live, "");
+  EXPECT_EQ(by_key.at("agent.clock").type, "enum");
+  EXPECT_EQ(by_key.at("agent.clock").choices, (std::vector<std::string>{"lockstep", "realtime"}));
+  EXPECT_EQ(by_key.at("estimator.detector.grid_step_px").type, "integer");
+  EXPECT_EQ(by_key.at("pattern.origin_world_m").default_value, "[0, 0, 1]");
+  EXPECT_EQ(by_key.at("camera.calibration_file").default_value, "\"\"");
+  EXPECT_EQ(by_key.at("control.roll.kp").description, "proportional gain");
+
+  // The YAML sent by get_schema has them all, ranges with the agent's wording.
+  const YAML::Node root = YAML::Load(configSchemaYaml(schema.value()));
+  EXPECT_EQ(root["schema_version"].as<int>(), 1);
+  ASSERT_EQ(root["keys"].size(), schema.value().size());
+  for (const auto& k : root["keys"]) {
+    if (k["key"].as<std::string>() == "estimator.detector.grid_step_px") {
+      EXPECT_EQ(k["range"].as<std::string>(), "must be in 1..64");
+    }
+    if (k["key"].as<std::string>() == "control.roll.kp") {
+      EXPECT_EQ(k["min"].as<double>(), 0.0);
+      EXPECT_FALSE(k["max"]);
+      EXPECT_EQ(k["live"].as<std::string>(), "set_gains");
+    }
+  }
+}
+
+TEST(ConfigSchema, PagesHoldEveryKeyOnceInOrder) {
+  auto schema = loadConfigSchema();
+  ASSERT_TRUE(schema.ok()) << schema.error();
+  const auto pages = configSchemaPages(schema.value(), 1000);
+  std::string keys;
+  for (std::size_t i = 0; i < pages.size(); ++i) {
+    const YAML::Node p = YAML::Load(pages[i]);
+    EXPECT_EQ(p["page"].as<std::size_t>(), i);
+    EXPECT_EQ(p["pages"].as<std::size_t>(), pages.size());
+    const std::size_t list = pages[i].find("\nkeys:\n");
+    ASSERT_NE(list, std::string::npos);
+    EXPECT_LE(pages[i].size() - list - 7, 1000u) << i;
+    keys += pages[i].substr(list + 7);
+  }
+  EXPECT_EQ("schema_version: 1\nkeys:\n" + keys, configSchemaYaml(schema.value()));
+}
+
+TEST(ConfigSchema, CommentsAreReadByFullKey) {
+  const auto c = configComments(
+      "a:                 # section\n"
+      "  b: 1             # the b\n"
+      "  c:\n"
+      "    d: \"x # y\"     # the d\n"
+      "e: 2\n");
+  EXPECT_EQ(c.at("a"), "section");
+  EXPECT_EQ(c.at("a.b"), "the b");
+  EXPECT_EQ(c.at("a.c.d"), "the d");
+  EXPECT_EQ(c.count("e"), 0u);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <yaml-cpp/yaml.h>
 
 #include <boost/asio/io_context.hpp>
 #include <chrono>
@@ -68,6 +69,55 @@ TEST(LinkEndToEnd, BadSetpointIsRejectedWithAReason) {
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, protocol::AckStatus::kRejected);
   EXPECT_NE(r->reason.find("x_m"), std::string::npos) << r->reason;
+}
+
+// get_schema page by page over the link, through 30 % loss both ways: a page arrives whole
+// with its done ack, the pages are the agent's configSchemaPages(), each fits one fragment,
+// and a page past the last is refused naming the range.
+TEST(LinkEndToEnd, GetSchemaPagesArriveThroughLoss) {
+  Rig rig(/*lossy=*/true);
+  for (int i = 0; i < 10; ++i) rig.tick();
+  auto schema = loadConfigSchema();
+  ASSERT_TRUE(schema.ok()) << schema.error();
+  const auto pages = configSchemaPages(schema.value());
+  ASSERT_GT(pages.size(), 10u);
+  std::string text;
+  rig.gs->onSchema([&](const protocol::ConfigText& c) { text = c.yaml; });
+  for (const std::string& page : pages)
+    EXPECT_LE(page.size() + 4, 1162u);  // one fragment (PROTOCOL.md 5.4)
+  // The first pages and the last over the lossy link: all of them would make a slow test.
+  for (std::size_t p : {std::size_t{0}, std::size_t{1}, pages.size() - 1}) {
+    text.clear();
+    auto r = command(rig, protocol::GetSchemaCmd{static_cast<std::uint16_t>(p)}, 600, false);
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, protocol::AckStatus::kDone) << r->reason;
+    for (int i = 0; i < 300 && text.empty(); ++i) rig.tick();  // the text may follow the ack
+    EXPECT_EQ(text, pages[p]) << p;
+  }
+  auto r =
+      command(rig, protocol::GetSchemaCmd{static_cast<std::uint16_t>(pages.size())}, 600, false);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, protocol::AckStatus::kRejected);
+  EXPECT_EQ(r->reason, "get_schema: page = " + std::to_string(pages.size()) + " outside [0, " +
+                           std::to_string(pages.size() - 1) + "]");
+}
+
+// Every live key of the schema reads back from get_config after its command: the thumbnail
+// settings too (a parameter manager clears its edit when the configuration has it).
+TEST(LinkEndToEnd, LiveSettingsReadBackFromGetConfig) {
+  Rig rig(/*lossy=*/false);
+  for (int i = 0; i < 10; ++i) rig.tick();
+  auto r = command(rig, protocol::SetThumbnailsCmd{5, 320, 240}, 300, false);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, protocol::AckStatus::kAccepted) << r->reason;
+  std::string yaml;
+  rig.gs->onConfig([&](const protocol::ConfigText& c) { yaml = c.yaml; });
+  r = command(rig, protocol::GetConfigCmd{}, 300, false);
+  ASSERT_TRUE(r);
+  const YAML::Node link = YAML::Load(yaml)["link"];
+  EXPECT_EQ(link["thumbnail_rate_hz"].as<double>(), 5);
+  EXPECT_EQ(link["thumbnail_width_px"].as<int>(), 320);
+  EXPECT_EQ(link["thumbnail_height_px"].as<int>(), 240);
 }
 
 }  // namespace

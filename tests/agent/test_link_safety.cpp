@@ -178,7 +178,7 @@ TEST(LinkSafety, EveryMalformedButSignedCommandIsRejectedNamingTheField) {
   std::vector<std::uint8_t> flags(26, 0);
   flags[1] = 0x06;  // flag bits 1 and 2
   const std::vector<Case> cases = {
-      {42, {}, "unknown command kind 42 (known: 1..12)"},
+      {42, {}, "unknown command kind 42 (known: 1..13)"},
       {3, {0, 0, 0}, "take_off: arguments are 3 bytes, expected 4"},
       {1, {9}, "arm: arguments are 1 bytes, expected 0"},
       {7, gains, "set_gains: axis = 7 outside [0, 3]"},

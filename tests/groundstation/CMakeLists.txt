@@ -5,7 +5,8 @@ endif()
 pingpose_add_test(test_gs_core
   SOURCES test_store.cpp test_statistics.cpp test_gains.cpp test_reprojection.cpp
           test_session.cpp test_link_client.cpp test_recording.cpp test_replay.cpp
-          test_sync.cpp test_visibility.cpp test_autopilot.cpp
+          test_sync.cpp test_visibility.cpp test_autopilot.cpp test_parameters.cpp
+          test_scene.cpp
   LIBS pingpose_gs_core yaml-cpp)
 
 # The core against the agent's configuration code: presets load with --config, and the
@@ -25,6 +26,12 @@ if(TARGET pingpose_gs_gui)
     target_link_libraries(test_gs_widgets PRIVATE pingpose_gs_gui Qt6::Test)
     add_test(NAME test_gs_widgets COMMAND test_gs_widgets)
     set_tests_properties(test_gs_widgets PROPERTIES TIMEOUT 60
+      ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+    # The parameter manager and the gain editor's checks (no agent).
+    add_executable(test_gs_params test_params_gui.cpp)
+    target_link_libraries(test_gs_params PRIVATE pingpose_gs_gui Qt6::Test)
+    add_test(NAME test_gs_params COMMAND test_gs_params)
+    set_tests_properties(test_gs_params PROPERTIES TIMEOUT 60
       ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
     # Replay, export and recording in the window, on synthetic sessions (no agent).
     add_executable(test_gs_replay test_replay_gui.cpp)

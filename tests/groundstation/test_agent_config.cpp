@@ -5,10 +5,12 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 
 #include "pingpose/agent/agent.hpp"
 #include "pingpose/agent/config.hpp"
 #include "pingpose/gs/gains.hpp"
+#include "pingpose/gs/parameters.hpp"
 #include "pingpose/gs/visibility.hpp"
 
 namespace pingpose::gs {
@@ -110,6 +112,196 @@ TEST(AgentConfig, TheGroundStationsEnvelopeIsTheAgents) {
        "flight.landing_rate_m_s=0.2", "flight.setpoint_yaw_rate_rad_s=0.5",
        "flight.max_height_m=2.0", "link.flight_volume.x_max_m=4", "flight.envelope.enabled=false"});
   expectTheAgentsEnvelope({"flight.yaw_towards_pattern=true"});
+}
+
+}  // namespace
+}  // namespace pingpose::gs
+
+namespace pingpose::gs {
+namespace {
+
+// The parameter manager's model on the agent's real schema and configuration.
+struct AgentParams {
+  ParameterModel model;
+  explicit AgentParams(const std::vector<std::string>& overrides = {}) {
+    auto keys = agent::loadConfigSchema();
+    EXPECT_TRUE(keys) << keys.error();
+    auto schema = parseSchema(agent::configSchemaYaml(keys.value()));
+    EXPECT_TRUE(schema) << schema.error();
+    model.setSchema(schema.value());
+    setAgent(overrides);
+  }
+  void setAgent(const std::vector<std::string>& overrides) {
+    auto c = agent::loadAgentConfig(agent::defaultConfigPath(), overrides);
+    EXPECT_TRUE(c) << c.error();
+    EXPECT_FALSE(model.setAgentConfig(agent::dumpAgentConfig(c.value())));
+  }
+  std::size_t at(const std::string& key) const {
+    auto i = model.indexOf(key);
+    EXPECT_TRUE(i) << key;
+    return i.value_or(0);
+  }
+};
+
+TEST(Parameters, EveryKeyOfTheAgentWithUnitRangeAndDescription) {
+  AgentParams p;
+  auto keys = agent::loadConfigSchema();
+  ASSERT_TRUE(keys);
+  ASSERT_EQ(p.model.size(), keys.value().size());
+  const ParamSpec& kp = p.model.spec(p.at("control.roll.kp"));
+  EXPECT_EQ(kp.unit, "rad/m");
+  EXPECT_EQ(kp.live, "set_gains");
+  EXPECT_EQ(kp.min, 0.0);
+  EXPECT_EQ(kp.range, "must be >= 0");
+  EXPECT_EQ(kp.description, "proportional gain");
+  const ParamSpec& rate = p.model.spec(p.at("camera.rate_hz"));
+  EXPECT_EQ(rate.unit, "Hz");
+  EXPECT_EQ(rate.live, "");
+  // Every key has the agent's value, and with the defaults none differs from its default.
+  for (std::size_t i = 0; i < p.model.size(); ++i) {
+    EXPECT_FALSE(p.model.agentValue(i).empty() && p.model.spec(i).type != "text")
+        << p.model.spec(i).key;
+    EXPECT_FALSE(p.model.differsFromDefault(i))
+        << p.model.spec(i).key << " = " << p.model.agentValue(i) << ", default "
+        << p.model.spec(i).default_value;
+  }
+}
+
+TEST(Parameters, TheAgentsPagesMakeTheWholeSchema) {
+  auto keys = agent::loadConfigSchema();
+  ASSERT_TRUE(keys);
+  SchemaPages pages;
+  const auto texts = agent::configSchemaPages(keys.value());
+  for (std::size_t i = texts.size(); i-- > 0;) ASSERT_FALSE(pages.add(texts[i])) << i;
+  ASSERT_TRUE(pages.complete());
+  auto whole = parseSchema(agent::configSchemaYaml(keys.value()));
+  ASSERT_TRUE(whole);
+  const auto specs = pages.specs();
+  ASSERT_EQ(specs.size(), whole.value().size());
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    EXPECT_EQ(specs[i].key, whole.value()[i].key);
+    EXPECT_EQ(specs[i].description, whole.value()[i].description);
+  }
+}
+
+TEST(Parameters, DifferencesFromTheDefaultsAreSeen) {
+  AgentParams p({"control.roll.kp=0.8", "camera.rate_hz=30", "pattern.origin_world_m=[0,0,1.2]"});
+  std::vector<std::string> differ;
+  for (std::size_t i = 0; i < p.model.size(); ++i)
+    if (p.model.differsFromDefault(i)) differ.push_back(p.model.spec(i).key);
+  EXPECT_EQ(differ, (std::vector<std::string>{"camera.rate_hz", "pattern.origin_world_m",
+                                              "control.roll.kp"}));
+}
+
+TEST(Parameters, EditsAreRangeCheckedAndGoLiveOrAfterRestart) {
+  AgentParams p;
+  // A typed -5 is an error that names the key and the range, and nothing is sent.
+  auto e = p.model.edit("control.roll.kp", "-5");
+  ASSERT_TRUE(e);
+  EXPECT_EQ(*e, "control.roll.kp: must be >= 0, not -5");
+  EXPECT_EQ(p.model.errorOf(p.at("control.roll.kp")), e);
+  EXPECT_TRUE(p.model.liveCommands().empty());
+  EXPECT_TRUE(p.model.toConfigFile(true).error().find("control.roll.kp") != std::string::npos);
+  EXPECT_EQ(p.model.edit("agent.clock", "fast"),
+            "agent.clock: expected lockstep | realtime, not 'fast'");
+  EXPECT_EQ(p.model.edit("pattern.origin_world_m", "[0, 1]"),
+            "pattern.origin_world_m: expected 3 numbers, not 2");
+  EXPECT_EQ(p.model.edit("estimator.detector.grid_step_px", "2.5"),
+            "estimator.detector.grid_step_px: expected a whole number, not '2.5'");
+  p.model.revertAll();
+
+  EXPECT_FALSE(p.model.edit("control.roll.kp", "0.9"));
+  EXPECT_FALSE(p.model.edit("control.thrust.integral_limit", "2.5"));
+  EXPECT_FALSE(p.model.edit("estimator.detector.colour.hue_max_deg", "35"));
+  EXPECT_FALSE(p.model.edit("camera.rate_hz", "30"));
+  EXPECT_EQ(p.model.editOf(p.at("control.roll.kp")), "0.9");
+  EXPECT_EQ(p.model.restartEdits(), (std::vector<std::string>{"camera.rate_hz"}));
+  const auto cmds = p.model.liveCommands();
+  ASSERT_EQ(cmds.size(), 3u);
+  const auto& roll = std::get<protocol::SetGainsCmd>(cmds[0]);
+  EXPECT_EQ(roll.axis, protocol::Axis::kRoll);
+  EXPECT_EQ(roll.kp, 0.9);
+  EXPECT_EQ(roll.ki, 0.4);  // the agent's, not edited
+  EXPECT_FALSE(roll.limits_given);
+  const auto& thrust = std::get<protocol::SetGainsCmd>(cmds[1]);
+  EXPECT_TRUE(thrust.limits_given);
+  EXPECT_EQ(thrust.integral_limit, 2.5);
+  EXPECT_NEAR(thrust.output_max, 11 - 0.57 * 9.81, 1e-9);
+  const auto& colour = std::get<protocol::SetColourThresholdsCmd>(cmds[2]);
+  EXPECT_EQ(colour.hue_min_deg, 6);
+  EXPECT_EQ(colour.hue_max_deg, 35);
+  // Typing the agent's value back is no edit.
+  EXPECT_FALSE(p.model.edit("camera.rate_hz", "60.0"));
+  EXPECT_TRUE(p.model.restartEdits().empty());
+}
+
+TEST(Parameters, ChangesFromTheAgentKeepPendingEditsAndClearAppliedOnes) {
+  AgentParams p;
+  EXPECT_FALSE(p.model.edit("control.roll.kp", "0.9"));
+  EXPECT_FALSE(p.model.edit("control.pitch.kd", "0.7"));
+  // Another station set roll.kp to 0.9 and yaw.kp to 3: the roll edit is applied, the pitch
+  // edit stays pending, and yaw shows the new value.
+  p.setAgent({"control.roll.kp=0.9", "control.yaw.kp=3"});
+  EXPECT_FALSE(p.model.editOf(p.at("control.roll.kp")));
+  EXPECT_EQ(p.model.editOf(p.at("control.pitch.kd")), "0.7");
+  EXPECT_EQ(p.model.agentValue(p.at("control.yaw.kp")), "3");
+  EXPECT_TRUE(p.model.differsFromDefault(p.at("control.yaw.kp")));
+}
+
+TEST(Parameters, ASavedFileIsAConfigurationTheAgentLoads) {
+  AgentParams p({"control.yaw.kp=3"});
+  EXPECT_FALSE(p.model.edit("control.roll.kp", "0.9"));
+  EXPECT_FALSE(p.model.edit("camera.rate_hz", "30"));
+  EXPECT_FALSE(p.model.edit("agent.clock", "realtime"));
+  EXPECT_FALSE(p.model.edit("sim.wind.mean_world_m_s", "[0.5, 0, 0]"));
+  const auto dir = std::filesystem::temp_directory_path();
+  for (bool only_changed : {true, false}) {
+    auto text = p.model.toConfigFile(only_changed);
+    ASSERT_TRUE(text) << text.error();
+    const auto path =
+        dir / ("pingpose_gs_params_" + std::to_string(::getpid()) + (only_changed ? "a" : "b"));
+    { std::ofstream(path) << text.value(); }
+    auto c = agent::loadAgentConfig(path.string());
+    std::filesystem::remove(path);
+    ASSERT_TRUE(c) << c.error() << "\n" << text.value();
+    EXPECT_EQ(c.value().control.roll.kp, 0.9);
+    EXPECT_EQ(c.value().control.yaw.kp, 3);
+    EXPECT_EQ(c.value().camera.rate_hz, 30);
+    EXPECT_EQ(c.value().clock, agent::ClockMode::kRealtime);
+    EXPECT_EQ(c.value().sim.wind.mean_world_m_s.x(), 0.5);
+    // Only the changed keys, or all; each with its unit, live mark and description.
+    EXPECT_EQ(text.value().find("pitch:") == std::string::npos, only_changed) << text.value();
+    EXPECT_NE(text.value().find("kp: 0.9  # [rad/m] (live) proportional gain"), std::string::npos)
+        << text.value();
+  }
+}
+
+TEST(Parameters, ALoadedFileBecomesPendingEditsOrIsRefusedWhole) {
+  AgentParams p;
+  auto bad = p.model.loadConfigFile("control:\n  roll:\n    kp: 0.9\n    kq: 1\n");
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error(), "control.roll.kq: unknown key");
+  EXPECT_TRUE(p.model.edits().empty());
+  bad = p.model.loadConfigFile("camera: {rate_hz: -1}\n");
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error(), "camera.rate_hz: must be in (0, 1000], not -1");
+  auto n = p.model.loadConfigFile("control:\n  roll: {kp: 0.9, ki: 0.4}\ncamera: {rate_hz: 30}\n");
+  ASSERT_TRUE(n) << n.error();
+  EXPECT_EQ(n.value(), 2u);  // ki is the agent's already
+  EXPECT_EQ(p.model.editOf(p.at("camera.rate_hz")), "30");
+}
+
+TEST(Gains, LargeChangesAreListedForConfirmation) {
+  auto loaded = agent::loadAgentConfig(agent::defaultConfigPath());
+  ASSERT_TRUE(loaded);
+  auto g = gainsFromAgentConfig(agent::dumpAgentConfig(loaded.value()));
+  ASSERT_TRUE(g);
+  GainSet after = g.value();
+  after[protocol::Axis::kThrust].kp = 500;
+  after[protocol::Axis::kRoll].kd = 0.9;  // x1.5: not large
+  after[protocol::Axis::kYaw].kd = 0.1;   // from 0
+  EXPECT_EQ(largeGainChanges(g.value(), after),
+            (std::vector<std::string>{"yaw.kd 0 -> 0.1", "thrust.kp 6 -> 500"}));
 }
 
 }  // namespace

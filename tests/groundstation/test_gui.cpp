@@ -16,6 +16,7 @@
 #include "camera_view.hpp"
 #include "gains_panel.hpp"
 #include "main_window.hpp"
+#include "params_panel.hpp"
 #include "pingpose/protocol/auth.hpp"
 #include "plots_view.hpp"
 #include "stats_panel.hpp"
@@ -157,6 +158,20 @@ void GuiTest::flightWithTheAgent() {
   QTRY_VERIFY_WITH_TIMEOUT(
       child<QLabel>(w, "gainsMessage")->text().contains("configuration version"), 5000);
   QCOMPARE(w.gains()->markedCount(), 0);
+  // The parameter manager has the agent's schema and its configuration, the new kp included;
+  // a live edit there is sent, and its mark goes when the agent's configuration has it.
+  QTRY_VERIFY_WITH_TIMEOUT(w.params()->model().hasSchema(), 5000);
+  QVERIFY(w.params()->model().size() > 150);
+  const auto thrust_kp = w.params()->model().indexOf("control.thrust.kp");
+  QVERIFY(thrust_kp);
+  QTRY_VERIFY_WITH_TIMEOUT(
+      std::abs(std::strtod(w.params()->model().agentValue(*thrust_kp).c_str(), nullptr) -
+               kp * 1.1) < 1e-5,
+      5000);
+  QVERIFY(!w.params()->editValue("control.roll.ki", "0.45"));
+  QVERIFY(w.params()->applyLive());
+  QTRY_VERIFY_WITH_TIMEOUT(w.params()->model().edits().empty(), 5000);
+  QTRY_COMPARE_WITH_TIMEOUT(w.gains()->appliedGains()[protocol::Axis::kRoll].ki, 0.45f * 1.0, 5000);
   // The visible region is shaded at the hover's set-point, from the agent's configuration.
   QVERIFY(w.envelope().has_value());
   QTRY_VERIFY_WITH_TIMEOUT(w.trajectory()->topGrid() != nullptr, 5000);

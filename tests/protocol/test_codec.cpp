@@ -160,8 +160,10 @@ TEST(CommandCodec, EveryKindRoundTrips) {
                                            GetConfigCmd{},
                                            SetThumbnailsCmd{5.0, 320, 240},
                                            SetColourThresholdsCmd{-10, 30, 0.5, 0.25},
-                                           EmergencyStopCmd{}};
-  ASSERT_EQ(bodies.size(), 11u);
+                                           EmergencyStopCmd{},
+                                           ResetCmd{},
+                                           GetSchemaCmd{}};
+  ASSERT_EQ(bodies.size(), 13u);
   for (std::size_t i = 0; i < bodies.size(); ++i) {
     Command c{static_cast<std::uint32_t>(1000 + i), bodies[i]};
     const auto out = std::get<Command>(roundTrip(c));

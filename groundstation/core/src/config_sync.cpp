@@ -39,6 +39,26 @@ std::optional<std::string> ConfigSync::due(const LinkStatus& link, const Command
   return reason_;
 }
 
+std::optional<std::uint16_t> ConfigSync::schemaDue(const LinkStatus& link,
+                                                   const CommandTracker& commands,
+                                                   const SchemaPages& pages) {
+  if (link.state != LinkStatus::State::kConnected || !link.session_id) return std::nullopt;
+  if (schema_ticket_ != 0) {
+    const CommandRecord* r = commands.find(schema_ticket_);
+    if (r && !isFinal(r->phase)) return std::nullopt;
+    if (r && r->phase == CommandPhase::kRejected) schema_refused_session_ = schema_asked_session_;
+    schema_ticket_ = 0;
+  }
+  if (schema_refused_session_ == link.session_id) return std::nullopt;
+  const auto page = pages.missing();
+  if (page) schema_asked_session_ = link.session_id;
+  return page;
+}
+
+void ConfigSync::schemaSent(std::uint64_t ticket) {
+  schema_ticket_ = ticket;
+}
+
 void ConfigSync::sent(std::uint64_t ticket) {
   if (ticket == 0) return;
   ticket_ = ticket;

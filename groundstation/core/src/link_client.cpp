@@ -56,6 +56,9 @@ std::optional<std::string> LinkClient::start() {
   link_->onAutopilotStatus([this](const protocol::AutopilotStatus& a) { queue_.push(a); });
   link_->onThumbnail([this](const protocol::Thumbnail& t) { queue_.push(t); });
   link_->onConfig([this](const protocol::ConfigText& c) { queue_.push(c); });
+  link_->onSchema([this](const protocol::ConfigText& c) {
+    queue_.push(SchemaText{c.command_id, c.yaml});
+  });
   link_->onAnyAck([this](const protocol::Ack& ack) {
     const auto it = ticket_of_command_.find(ack.command_id);
     if (it == ticket_of_command_.end()) return;

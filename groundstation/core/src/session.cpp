@@ -89,6 +89,10 @@ void GroundSession::ingest(const TelemetryItem& item) {
         } else if constexpr (std::is_same_v<T, protocol::Event>) {
           events_.push_back({v, false, v.text.rfind(kVehicleEventPrefix, 0) == 0});
           if (events_.size() > config_.max_events) events_.pop_front();
+          if (v.text.rfind("gains ", 0) == 0) {
+            gain_changes_.push_back(v);
+            if (gain_changes_.size() > config_.max_events) gain_changes_.pop_front();
+          }
           ++events_version_;
         } else if constexpr (std::is_same_v<T, protocol::AutopilotStatus>) {
           autopilot_ = v;
@@ -99,6 +103,12 @@ void GroundSession::ingest(const TelemetryItem& item) {
         } else if constexpr (std::is_same_v<T, protocol::ConfigText>) {
           config_text_ = v;
           ++config_version_;
+        } else if constexpr (std::is_same_v<T, SchemaText>) {
+          const bool was_complete = schema_pages_.complete();
+          if (auto e = schema_pages_.add(v.yaml))
+            logLocal(protocol::Severity::kWarning, *e);
+          else if (!was_complete && schema_pages_.complete())
+            ++schema_version_;
         } else if constexpr (std::is_same_v<T, CommandUpdate>) {
           commands_.apply(v);
           if (v.phase == CommandUpdate::Phase::kAck &&
@@ -128,6 +138,7 @@ void GroundSession::ingest(const TelemetryItem& item) {
               v.state != LinkStatus::State::kDisconnected)
             logLocal(protocol::Severity::kError, v.diagnosis_text);
           if (v.session_id && link_.session_id && *v.session_id != *link_.session_id) {
+            schema_pages_.clear();  // another run, maybe another build
             logLocal(protocol::Severity::kWarning, "the agent restarted (new session)");
             forgetAutopilot();
           }

@@ -335,6 +335,10 @@ void SessionReader::indexItems() {
         group.second.push_back(index);
         auto blob = reassembler.add(key.first, f, fakeTime(v.time_us));
         if (!blob) break;
+        if (f.content == pp::ContentType::kSchema) {  // not a session item: the schema is static
+          group.second.clear();
+          break;
+        }
         const bool ok = f.content == pp::ContentType::kThumbnail
                             ? pp::decodeThumbnailBlob(*blob).has_value()
                             : pp::decodeConfigBlob(*blob).has_value();

@@ -1,6 +1,9 @@
 #include "pingpose/agent/config.hpp"
 
 #include <charconv>
+#include <cmath>
+#include <fstream>
+#include <sstream>
 
 #include "pingpose/agent/core_fields.hpp"
 #include "pingpose/common/transforms_fields.hpp"
@@ -183,6 +186,115 @@ struct RangeListVisitor {
   void enumeration(const char*, E&, std::initializer_list<std::pair<const char*, E>>) {}
 };
 
+// Lists every key with its type, range and default, for configSchema().
+struct SchemaVisitor {
+  std::string prefix;
+  std::vector<ConfigKeySchema>* out;
+  SchemaVisitor child(const char* key) { return {prefix + key + ".", out}; }
+  ConfigKeySchema& add(const char* key, const char* type, std::string value) {
+    ConfigKeySchema s;
+    s.key = prefix + key;
+    s.type = type;
+    s.default_value = std::move(value);
+    out->push_back(std::move(s));
+    return out->back();
+  }
+  static Range ofInts(IntRange r) {
+    return Range::closed(static_cast<double>(r.lo), static_cast<double>(r.hi));
+  }
+  void number(const char* key, double& v, Range range = Range::any()) {
+    add(key, "number", formatLimit(v)).range = range;
+  }
+  void integer(const char* key, int& v, IntRange range) {
+    add(key, "integer", std::to_string(v)).range = ofInts(range);
+  }
+  void integerList(const char* key, std::vector<int>& v, IntRange range) {
+    std::string text = "[";
+    for (std::size_t i = 0; i < v.size(); ++i) text += (i ? ", " : "") + std::to_string(v[i]);
+    add(key, "integer_list", text + "]").range = ofInts(range);
+  }
+  void u64(const char* key, std::uint64_t& v) { add(key, "unsigned", std::to_string(v)); }
+  void u32(const char* key, std::uint32_t& v) { add(key, "unsigned", std::to_string(v)); }
+  void boolean(const char* key, bool& v) { add(key, "boolean", v ? "true" : "false"); }
+  void text(const char* key, std::string& v) {
+    YAML::Emitter e;
+    e << v;  // quoted when it must be ("" for an empty text)
+    add(key, "text", e.c_str());
+  }
+  void vec3(const char* key, Eigen::Vector3d& v, Range range = Range::any()) {
+    add(key, "vector3",
+        "[" + formatLimit(v[0]) + ", " + formatLimit(v[1]) + ", " + formatLimit(v[2]) + "]")
+        .range = range;
+  }
+  template <class E>
+  void enumeration(const char* key, E& v, std::initializer_list<std::pair<const char*, E>> names) {
+    std::string value;
+    std::vector<std::string> choices;
+    for (const auto& [n, e] : names) {
+      choices.emplace_back(n);
+      if (e == v) value = n;
+    }
+    add(key, "enum", value).choices = std::move(choices);
+  }
+};
+
+// The unit a key's suffix names (docs/config.md), longest suffix first.
+std::string unitOfSuffix(const std::string& key) {
+  static const std::pair<const char*, const char*> kSuffixes[] = {
+      {"_n_s_m", "N s/m"},  {"_e_per_dn", "e-/DN"},
+      {"_kg_m2", "kg m^2"}, {"_rad_s2", "rad/s^2"},
+      {"_rad_s", "rad/s"},  {"_m_s2", "m/s^2"},
+      {"_1_s2", "1/s^2"},   {"_m_s", "m/s"},
+      {"_1_s", "1/s"},      {"_deg", "deg"},
+      {"_rad", "rad"},      {"_hz", "Hz"},
+      {"_kg", "kg"},        {"_px", "px"},
+      {"_us", "us"},        {"_kb", "KiB"},
+      {"_dn", "DN"},        {"_m", "m"},
+      {"_s", "s"},          {"_n", "N"},
+  };
+  for (const auto& [suffix, unit] : kSuffixes) {
+    const std::string_view sfx(suffix);
+    if (key.size() > sfx.size() && key.compare(key.size() - sfx.size(), sfx.size(), sfx) == 0)
+      return unit;
+  }
+  return "";
+}
+
+// A PID gain's unit is its loop's (PROTOCOL.md 5.7): output per error (kp), per error times
+// second (ki), per error rate (kd); the integral limit is in output units.
+std::string unitOfKey(const std::string& key) {
+  struct Loop {
+    const char* name;
+    const char *kp, *ki, *kd, *out;
+  };
+  static const Loop kLoops[] = {{"roll", "rad/m", "rad/(m s)", "rad s/m", "rad"},
+                                {"pitch", "rad/m", "rad/(m s)", "rad s/m", "rad"},
+                                {"yaw", "1/s", "1/s^2", "", "rad/s"},
+                                {"thrust", "N/m", "N/(m s)", "N s/m", "N"}};
+  for (const Loop& l : kLoops) {
+    const std::string p = std::string("control.") + l.name + ".";
+    if (key.rfind(p, 0) != 0) continue;
+    const std::string leaf = key.substr(p.size());
+    if (leaf == "kp") return l.kp;
+    if (leaf == "ki") return l.ki;
+    if (leaf == "kd") return l.kd;
+    if (leaf == "integral_limit") return l.out;
+  }
+  return unitOfSuffix(key);
+}
+
+// The command that changes a key while the agent runs (LinkServer::handle), or "".
+std::string liveCommandOf(const std::string& key) {
+  for (const char* axis : {"roll", "pitch", "yaw", "thrust"})
+    for (const char* leaf : {"kp", "ki", "kd", "integral_limit"})
+      if (key == std::string("control.") + axis + "." + leaf) return "set_gains";
+  if (key.rfind("estimator.detector.colour.", 0) == 0) return "set_colour_thresholds";
+  if (key == "link.thumbnail_rate_hz" || key == "link.thumbnail_width_px" ||
+      key == "link.thumbnail_height_px")
+    return "set_thumbnails";
+  return "";
+}
+
 }  // namespace
 
 std::vector<ConfigKeyRange> configRanges() {
@@ -254,6 +366,122 @@ std::string dumpAgentConfig(const AgentConfig& config) {
 
 std::string defaultConfigPath() {
   return resourceDir() + "/config/default.yaml";
+}
+
+std::map<std::string, std::string> configComments(const std::string& yaml_text) {
+  std::map<std::string, std::string> out;
+  std::vector<std::pair<std::size_t, std::string>> parents;  // (indent, key) of the sections
+  std::istringstream in(yaml_text);
+  std::string line;
+  while (std::getline(in, line)) {
+    const std::size_t indent = line.find_first_not_of(' ');
+    if (indent == std::string::npos || line[indent] == '#') continue;
+    const std::size_t colon = line.find(':', indent);
+    if (colon == std::string::npos) continue;
+    const std::string key = line.substr(indent, colon - indent);
+    if (key.find_first_of(" \"'[{") != std::string::npos) continue;
+    while (!parents.empty() && parents.back().first >= indent) parents.pop_back();
+    std::string full;
+    for (const auto& p : parents) full += p.second + ".";
+    full += key;
+    // A comment starts at " #" outside quotes (no key's value here holds one).
+    std::string comment;
+    bool quoted = false;
+    for (std::size_t i = colon + 1; i < line.size(); ++i) {
+      if (line[i] == '"') quoted = !quoted;
+      if (!quoted && line[i] == '#' && line[i - 1] == ' ') {
+        comment = line.substr(line.find_first_not_of(' ', i + 1) == std::string::npos
+                                  ? line.size()
+                                  : line.find_first_not_of(' ', i + 1));
+        break;
+      }
+    }
+    if (!comment.empty()) out[full] = comment;
+    parents.emplace_back(indent, key);
+  }
+  return out;
+}
+
+std::vector<ConfigKeySchema> configSchema(const std::string& documented_yaml) {
+  std::vector<ConfigKeySchema> out;
+  AgentConfig c;
+  visitAgent(SchemaVisitor{"", &out}, c);
+  const auto comments = configComments(documented_yaml);
+  for (ConfigKeySchema& k : out) {
+    k.unit = unitOfKey(k.key);
+    k.live = liveCommandOf(k.key);
+    if (auto it = comments.find(k.key); it != comments.end()) k.description = it->second;
+  }
+  return out;
+}
+
+Result<std::vector<ConfigKeySchema>> loadConfigSchema() {
+  const std::string path = defaultConfigPath();
+  std::ifstream f(path);
+  if (!f) return Result<std::vector<ConfigKeySchema>>::failure(path + ": cannot be read");
+  std::ostringstream text;
+  text << f.rdbuf();
+  return configSchema(text.str());
+}
+
+namespace {
+
+// One key of the schema as one line of the keys list: "  - {key: ..., type: ...}".
+std::string schemaLine(const ConfigKeySchema& k) {
+  YAML::Emitter out;
+  out << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "key" << YAML::Value << k.key;
+  out << YAML::Key << "type" << YAML::Value << k.type;
+  if (!k.unit.empty()) out << YAML::Key << "unit" << YAML::Value << k.unit;
+  if (k.range) {
+    if (std::isfinite(k.range->lo))
+      out << YAML::Key << "min" << YAML::Value << formatLimit(k.range->lo);
+    if (std::isfinite(k.range->hi))
+      out << YAML::Key << "max" << YAML::Value << formatLimit(k.range->hi);
+    if (k.range->lo_open) out << YAML::Key << "min_open" << YAML::Value << true;
+    if (k.range->hi_open) out << YAML::Key << "max_open" << YAML::Value << true;
+    const bool whole = k.type == "integer" || k.type == "integer_list";
+    out << YAML::Key << "range" << YAML::Value
+        << (whole
+                ? IntRange{static_cast<long long>(k.range->lo), static_cast<long long>(k.range->hi)}
+                      .describe()
+                : k.range->describe());
+  }
+  if (!k.choices.empty()) {
+    out << YAML::Key << "choices" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (const auto& ch : k.choices) out << ch;
+    out << YAML::EndSeq;
+  }
+  out << YAML::Key << "default" << YAML::Value << k.default_value;
+  if (!k.live.empty()) out << YAML::Key << "live" << YAML::Value << k.live;
+  out << YAML::Key << "description" << YAML::Value << k.description;
+  out << YAML::EndMap;
+  return std::string("  - ") + out.c_str() + "\n";
+}
+
+}  // namespace
+
+std::string configSchemaYaml(const std::vector<ConfigKeySchema>& schema) {
+  std::string out = "schema_version: 1\nkeys:\n";
+  for (const ConfigKeySchema& k : schema) out += schemaLine(k);
+  return out;
+}
+
+std::vector<std::string> configSchemaPages(const std::vector<ConfigKeySchema>& schema,
+                                           std::size_t max_bytes) {
+  std::vector<std::string> bodies(1);
+  for (const ConfigKeySchema& k : schema) {
+    const std::string line = schemaLine(k);
+    // A page holds at least one key, however long its line.
+    if (!bodies.back().empty() && bodies.back().size() + line.size() > max_bytes)
+      bodies.emplace_back();
+    bodies.back() += line;
+  }
+  std::vector<std::string> pages;
+  for (std::size_t i = 0; i < bodies.size(); ++i)
+    pages.push_back("schema_version: 1\npage: " + std::to_string(i) +
+                    "\npages: " + std::to_string(bodies.size()) + "\nkeys:\n" + bodies[i]);
+  return pages;
 }
 
 std::optional<std::string> AgentConfig::validate() const {

@@ -159,6 +159,22 @@ protocol::Ack LinkServer::execute(const protocol::Command& command,
       command.body);
 }
 
+Result<std::string> LinkServer::schemaYaml(std::uint16_t page) {
+  // The schema does not change while the agent runs: built at the first request.
+  static const Result<std::vector<std::string>> pages = [] {
+    using R = Result<std::vector<std::string>>;
+    auto keys = loadConfigSchema();
+    if (!keys) return R::failure("get_schema: " + keys.error());
+    return R(configSchemaPages(keys.value()));
+  }();
+  if (!pages) return Result<std::string>::failure(pages.error());
+  if (page >= pages.value().size())
+    return Result<std::string>::failure("get_schema: page = " + std::to_string(page) +
+                                        " outside [0, " + std::to_string(pages.value().size() - 1) +
+                                        "]");
+  return pages.value()[page];
+}
+
 std::string LinkServer::configYaml() {
   std::lock_guard<std::mutex> lock(agent_->commandMutex());
   AgentConfig c = config_;
@@ -168,6 +184,10 @@ std::string LinkServer::configYaml() {
   c.control.yaw = pc.pid(pingpose::Axis::kYaw).gains();
   c.control.thrust = pc.pid(pingpose::Axis::kThrust).gains();
   c.estimator.detector.colour = agent_->estimator().config().detector.colour;
+  const TelemetryBuilder::ThumbnailSettings th = telemetry_->thumbnails();
+  c.link.thumbnail_rate_hz = th.rate_hz;
+  c.link.thumbnail_width_px = th.width_px;
+  c.link.thumbnail_height_px = th.height_px;
   return dumpAgentConfig(c);
 }
 

@@ -83,6 +83,11 @@ void TelemetryBuilder::setThumbnails(double rate_hz, int width_px, int height_px
   thumbnail_h_ = height_px;
 }
 
+TelemetryBuilder::ThumbnailSettings TelemetryBuilder::thumbnails() {
+  std::lock_guard<std::mutex> l(mutex_);
+  return {thumbnail_rate_hz_, thumbnail_w_, thumbnail_h_};
+}
+
 void TelemetryBuilder::addEvent(protocol::Severity severity, std::string text) {
   std::lock_guard<std::mutex> l(mutex_);
   queued_.push_back({0, severity, std::move(text)});

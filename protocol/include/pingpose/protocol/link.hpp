@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "pingpose/common/result.hpp"
 #include "pingpose/protocol/auth.hpp"
 #include "pingpose/protocol/codec.hpp"
 #include "pingpose/protocol/fragment.hpp"
@@ -121,12 +122,17 @@ struct Sender {
 // (sender, command id): repeats get the stored ack. Arguments have passed checkCommand()
 // with AgentLinkConfig::bounds. The returned ack's status and reason are used (command id
 // and kind are filled in by the link). emergency_stop must be executed and accepted.
-// get_config is answered by the link with configYaml().
+// get_config is answered by the link with configYaml(), get_schema with schemaYaml() of its
+// page (an error is the rejection's reason).
 class CommandHandler {
  public:
   virtual ~CommandHandler() = default;
   virtual Ack handle(const Command& command, const Sender& sender) = 0;
   virtual std::string configYaml() = 0;
+  // A handler without a configuration schema (test rigs) refuses get_schema.
+  virtual Result<std::string> schemaYaml(std::uint16_t /*page*/) {
+    return Result<std::string>::failure("get_schema: this agent has no configuration schema");
+  }
 };
 
 struct AgentLinkConfig {
@@ -208,7 +214,9 @@ class AgentLink {
   void sendMessageLocked(const Message& message, GroundStation& to);
   void broadcastLocked(const Message& message, SteadyTime now);
   void rememberAckLocked(std::uint16_t sender_id, const Ack& ack);
-  void sendConfig(std::uint16_t sender_id, std::uint32_t command_id);
+  // The text blob of get_config (content kConfig) or get_schema (kSchema).
+  void sendText(std::uint16_t sender_id, std::uint32_t command_id, ContentType content,
+                const std::string& text);
   void emitLocked(std::size_t bytes, const Endpoint& to);
   void dropLocked(const Verified& v, std::size_t bytes);
   void sendOnceLocked(const Message& message, const Endpoint& to);
@@ -305,8 +313,8 @@ class GroundLink {
   std::optional<std::string> open();
   void close();
 
-  // Sends now and retries from tick(); returns the command id. get_config stays pending
-  // until its ack and the config text have both arrived.
+  // Sends now and retries from tick(); returns the command id. get_config and get_schema
+  // stay pending until their ack and their text have both arrived.
   std::uint32_t sendCommand(const CommandBody& body, AckCallback on_ack = {});
   bool pending(std::uint32_t command_id) const { return pending_.count(command_id) != 0; }
   std::size_t pendingCount() const { return pending_.size(); }
@@ -323,6 +331,8 @@ class GroundLink {
   }
   void onThumbnail(std::function<void(const Thumbnail&)> fn) { on_thumbnail_ = std::move(fn); }
   void onConfig(std::function<void(const ConfigText&)> fn) { on_config_ = std::move(fn); }
+  // The schema text of a get_schema (ConfigText::yaml holds it).
+  void onSchema(std::function<void(const ConfigText&)> fn) { on_schema_ = std::move(fn); }
   // Every ack received, including repeats and later status updates (in_progress -> done).
   void onAnyAck(std::function<void(const Ack&)> fn) { on_any_ack_ = std::move(fn); }
   // Every datagram as received (before verification), with its source and what the
@@ -350,7 +360,7 @@ class GroundLink {
     AckCallback on_ack;
     int attempts = 0;  // counted also while no session is known (then nothing is sent)
     SteadyTime last_sent;
-    std::optional<Ack> ack;  // get_config: ack arrived, text not yet
+    std::optional<Ack> ack;  // get_config, get_schema: ack arrived, text not yet
     bool config_received = false;
   };
   struct InProgress {
@@ -387,6 +397,7 @@ class GroundLink {
   std::optional<AutopilotStatus> latest_autopilot_;
   std::function<void(const Thumbnail&)> on_thumbnail_;
   std::function<void(const ConfigText&)> on_config_;
+  std::function<void(const ConfigText&)> on_schema_;
   std::function<void(const Ack&)> on_any_ack_;
   DatagramFn on_datagram_;
   SteadyTime started_;

@@ -188,7 +188,7 @@ struct AutopilotStatus {
 std::string describe(const AutopilotStatus& status);
 
 // Content carried by fragments (generic fragmentation of payloads larger than a datagram).
-enum class ContentType : std::uint8_t { kThumbnail = 1, kConfig = 2 };
+enum class ContentType : std::uint8_t { kThumbnail = 1, kConfig = 2, kSchema = 3 };
 
 // One fragment of a blob; see fragment.hpp for splitting and reassembly.
 struct Fragment {
@@ -209,9 +209,10 @@ struct Thumbnail {
   std::vector<std::uint8_t> jpeg;
 };
 
-// The agent's configuration, the reply to get_config (YAML text).
+// The agent's configuration, the reply to get_config (YAML text); also the reply to
+// get_schema (its configuration schema, YAML text; content kSchema).
 struct ConfigText {
-  std::uint32_t command_id = 0;  // the get_config command it answers
+  std::uint32_t command_id = 0;  // the get_config or get_schema command it answers
   std::string yaml;
 };
 
@@ -229,8 +230,9 @@ enum class CommandKind : std::uint8_t {
   kSetColourThresholds = 10,
   kEmergencyStop = 11,
   kReset = 12,
+  kGetSchema = 13,
 };
-inline constexpr std::uint8_t kMaxCommandKind = 12;
+inline constexpr std::uint8_t kMaxCommandKind = 13;
 const char* toString(CommandKind kind);  // e.g. "take_off"; "unknown" for other values
 
 struct ArmCmd {};
@@ -263,11 +265,16 @@ struct EmergencyStopCmd {};
 // Leaves emergency_stopped or crashed (or idle, landed) for idle; the simulator puts the
 // vehicle back at its start pose.
 struct ResetCmd {};
+// Asks for one page of the configuration schema: keys with type, unit, range, default,
+// whether they are set live and a description (PROTOCOL.md 4.2). Page 0 says how many.
+struct GetSchemaCmd {
+  std::uint16_t page = 0;
+};
 
 // Alternative order matches CommandKind - 1.
 using CommandBody = std::variant<ArmCmd, DisarmCmd, TakeOffCmd, LandCmd, HoldCmd, SetSetpointCmd,
                                  SetGainsCmd, GetConfigCmd, SetThumbnailsCmd,
-                                 SetColourThresholdsCmd, EmergencyStopCmd, ResetCmd>;
+                                 SetColourThresholdsCmd, EmergencyStopCmd, ResetCmd, GetSchemaCmd>;
 
 struct Command {
   std::uint32_t id = 0;  // chosen by the sender; a repeat of (sender, id) is not re-executed

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "pingpose/gs/command_tracker.hpp"
+#include "pingpose/gs/parameters.hpp"
 #include "pingpose/gs/telemetry.hpp"
 
 namespace pingpose::gs {
@@ -22,6 +23,12 @@ class ConfigSync {
   std::optional<std::string> due(const LinkStatus& link, const CommandTracker& commands);
   // The get_config sent for what due() returned (ticket 0: it could not be sent; asked again).
   void sent(std::uint64_t ticket);
+  // The get_schema page to ask for now: the first of pages still missing, one at a time,
+  // asked again when unanswered; nothing after a refusal (an agent without a schema) until
+  // the agent's session changes.
+  std::optional<std::uint16_t> schemaDue(const LinkStatus& link, const CommandTracker& commands,
+                                         const SchemaPages& pages);
+  void schemaSent(std::uint64_t ticket);
   // A new link (Connect): the next connection fetches.
   void reset() { *this = ConfigSync{}; }
 
@@ -34,6 +41,9 @@ class ConfigSync {
   std::optional<std::uint64_t> session_;
   std::optional<std::uint32_t> version_;
   std::uint64_t ticket_ = 0;  // the get_config in flight
+  std::optional<std::uint64_t> schema_refused_session_;
+  std::optional<std::uint64_t> schema_asked_session_;
+  std::uint64_t schema_ticket_ = 0;
 };
 
 }  // namespace pingpose::gs

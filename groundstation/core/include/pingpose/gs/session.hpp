@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "pingpose/gs/command_tracker.hpp"
+#include "pingpose/gs/parameters.hpp"
 #include "pingpose/gs/telemetry.hpp"
 #include "pingpose/gs/telemetry_store.hpp"
 
@@ -48,11 +49,18 @@ class GroundSession {
   const CommandTracker& commands() const { return commands_; }
   const LinkStatus& link() const { return link_; }
   const std::deque<LoggedEvent>& events() const { return events_; }
+  // The agent's gain changes, from any station (its "gains AXIS set by ..." events), oldest
+  // first, at most the last max_events: the plots mark them on their time axis.
+  const std::deque<protocol::Event>& gainChanges() const { return gain_changes_; }
   std::uint64_t eventsVersion() const { return events_version_; }
   const std::optional<protocol::Thumbnail>& thumbnail() const { return thumbnail_; }
   std::uint64_t thumbnailVersion() const { return thumbnail_version_; }
   const std::optional<protocol::ConfigText>& config() const { return config_text_; }
   std::uint64_t configVersion() const { return config_version_; }
+  // The agent's configuration schema as its pages arrive (get_schema), started over when
+  // the agent restarts; the version is +1 each time it becomes complete.
+  const SchemaPages& schemaPages() const { return schema_pages_; }
+  std::uint64_t schemaVersion() const { return schema_version_; }
   // The recent state message closest in time to time_us (nullptr when none is kept).
   const protocol::StateMessage* stateNear(std::uint64_t time_us) const;
   // The flight state of the latest state message, else of the agent's heartbeat.
@@ -79,6 +87,9 @@ class GroundSession {
   std::uint64_t thumbnail_version_ = 0;
   std::optional<protocol::ConfigText> config_text_;
   std::uint64_t config_version_ = 0;
+  SchemaPages schema_pages_;
+  std::deque<protocol::Event> gain_changes_;
+  std::uint64_t schema_version_ = 0;
   std::deque<protocol::StateMessage> recent_;
   std::optional<protocol::AutopilotStatus> autopilot_;
   std::uint64_t autopilot_version_ = 0;

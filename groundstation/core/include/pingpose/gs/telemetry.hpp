@@ -52,9 +52,15 @@ struct CommandUpdate {
   std::string description;  // phase == kSent: e.g. "take_off 0.80 m"
 };
 
+// The agent's configuration schema, the answer to get_schema (PROTOCOL.md 4.2).
+struct SchemaText {
+  std::uint32_t command_id = 0;
+  std::string yaml;
+};
+
 using TelemetryItem =
     std::variant<protocol::StateMessage, protocol::Event, protocol::Thumbnail, protocol::ConfigText,
-                 CommandUpdate, LinkStatus, protocol::AutopilotStatus>;
+                 CommandUpdate, LinkStatus, protocol::AutopilotStatus, SchemaText>;
 
 // A producer of telemetry items. drain() is called from the GUI thread and never blocks
 // on the network: it only moves what has arrived.

@@ -3,6 +3,7 @@
 // key by key in docs/config.md) plus KEY=VALUE overrides from the command line. Keys are the
 // struct field names below, SI units (the suffix says which).
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -74,5 +75,40 @@ std::vector<ConfigKeyRange> configRanges();
 
 // resources/config/default.yaml in the source tree.
 std::string defaultConfigPath();
+
+// One key of the file as a parameter manager shows it (get_schema, PROTOCOL.md 4.2): the
+// agent's single description of its configuration. Type, range, choices and default come
+// from the visitFields() lists, the unit from the key's suffix (docs/config.md; the PID
+// gains, whose names have none, from their loop), the description from the key's comment
+// in resources/config/default.yaml, and which keys change while the agent runs from the
+// commands that change them.
+struct ConfigKeySchema {
+  std::string key;   // full dotted key, "control.roll.kp"
+  std::string type;  // number | integer | integer_list | vector3 | boolean | text | enum | unsigned
+  std::string unit;  // "m", "rad/s", "rad/m"; empty: dimensionless or not a quantity
+  std::optional<Range> range;        // number, integer, vector3 and integer_list keys
+  std::vector<std::string> choices;  // enum keys
+  std::string default_value;         // the built-in default as YAML ("0.4", "[0, 0, 1]")
+  // The command that sets the key while the agent runs (set_gains, set_colour_thresholds,
+  // set_thumbnails); empty: the key applies after a restart with --config.
+  std::string live;
+  std::string description;
+};
+// Every key of the file in file order. documented_yaml is the text of default.yaml; a key
+// without a comment there gets an empty description (a test keeps none empty).
+std::vector<ConfigKeySchema> configSchema(const std::string& documented_yaml);
+// Reads defaultConfigPath(); the error names the file.
+Result<std::vector<ConfigKeySchema>> loadConfigSchema();
+// The schema as get_schema sends it: `schema_version: 1` and `keys:`, a list of maps with
+// the members above (range as `min`, `max`, `min_open`, `max_open` and its text `range`).
+std::string configSchemaYaml(const std::vector<ConfigKeySchema>& schema);
+// The same in pages of whole keys, each at most max_bytes of key lines (one key more when a
+// single line is longer), each a schema document with `page` (0-based) and `pages`: what
+// get_schema's page argument selects, sized to travel in one fragment.
+std::vector<std::string> configSchemaPages(const std::vector<ConfigKeySchema>& schema,
+                                           std::size_t max_bytes = 1000);
+// The end-of-line comment of every key of a YAML file written one key a line (default.yaml),
+// by full dotted key. Section keys carry their own comment.
+std::map<std::string, std::string> configComments(const std::string& yaml_text);
 
 }  // namespace pingpose::agent

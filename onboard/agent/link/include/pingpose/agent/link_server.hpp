@@ -65,6 +65,9 @@ class LinkServer final : public protocol::CommandHandler {
   // protocol::CommandHandler (network thread).
   protocol::Ack handle(const protocol::Command& command, const protocol::Sender& sender) override;
   std::string configYaml() override;
+  // A page of configSchemaPages(loadConfigSchema()), read once; the error names
+  // default.yaml, or the page outside the range.
+  Result<std::string> schemaYaml(std::uint16_t page) override;
 
  private:
   LinkServer(const AgentConfig& config, Agent* agent, const Clock* clock,

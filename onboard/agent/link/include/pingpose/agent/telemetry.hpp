@@ -47,6 +47,12 @@ class TelemetryBuilder {
 
   // Any thread (the link's set_thumbnails). rate 0: none.
   void setThumbnails(double rate_hz, int width_px, int height_px);
+  // Any thread: the thumbnail settings now (link.thumbnail_* as set_thumbnails left them).
+  struct ThumbnailSettings {
+    double rate_hz;
+    int width_px, height_px;
+  };
+  ThumbnailSettings thumbnails();
   // Any thread: an event to go out with the next tick's telemetry.
   void addEvent(protocol::Severity severity, std::string text);
 
