@@ -647,9 +647,11 @@ void GroundLink::adoptSession(std::uint64_t session, SteadyTime now) {
 void GroundLink::finish(std::uint32_t id, const std::optional<Ack>& ack) {
   auto it = pending_.find(id);
   if (it == pending_.end()) return;
+  // A copy: ack may be the entry's own stored ack (get_config, get_schema), erased below.
+  const std::optional<Ack> answer = ack;
   AckCallback cb = std::move(it->second.on_ack);
   pending_.erase(it);
-  if (cb) cb(ack);
+  if (cb) cb(answer);
 }
 
 void GroundLink::tick() {

@@ -87,11 +87,19 @@ TEST(LinkEndToEnd, GetSchemaPagesArriveThroughLoss) {
     EXPECT_LE(page.size() + 4, 1162u);  // one fragment (PROTOCOL.md 5.4)
   // The first pages and the last over the lossy link: all of them would make a slow test.
   for (std::size_t p : {std::size_t{0}, std::size_t{1}, pages.size() - 1}) {
+    // The link answers a get_schema once its ack and its text are both here.
     text.clear();
-    auto r = command(rig, protocol::GetSchemaCmd{static_cast<std::uint16_t>(p)}, 600, false);
-    ASSERT_TRUE(r);
-    EXPECT_EQ(r->status, protocol::AckStatus::kDone) << r->reason;
-    for (int i = 0; i < 300 && text.empty(); ++i) rig.tick();  // the text may follow the ack
+    std::optional<protocol::Ack> ack;
+    bool answered = false;
+    rig.gs->sendCommand(protocol::GetSchemaCmd{static_cast<std::uint16_t>(p)},
+                        [&](const std::optional<protocol::Ack>& a) {
+                          ack = a;
+                          answered = true;
+                        });
+    int ticks = 0;
+    for (; ticks < 600 && !answered; ++ticks) rig.tick();
+    ASSERT_TRUE(ack) << p << " after " << ticks << " ticks, text " << text.size();
+    EXPECT_EQ(ack->status, protocol::AckStatus::kDone) << ack->reason;
     EXPECT_EQ(text, pages[p]) << p;
   }
   auto r =
