@@ -223,6 +223,11 @@ void CommandsPanel::refresh(const GroundSession& session) {
   const auto& records = t.records();
   const std::size_t first = records.size() > 200 ? records.size() - 200 : 0;
   for (std::size_t i = records.size(); i-- > first;) {
+    // The schema's pages (one command each, per agent session) are bookkeeping: only a
+    // refused or unanswered one is worth a row.
+    if (records[i].kind == protocol::CommandKind::kGetSchema &&
+        records[i].phase == CommandPhase::kDone)
+      continue;
     auto* item = new QListWidgetItem(QString::fromStdString(describe(records[i])));
     item->setForeground(phaseColour(records[i].phase));
     log_->addItem(item);

@@ -323,7 +323,7 @@ void MainWindow::buildUi() {
     sendCommand(protocol::GetConfigCmd{});
   });
   resizeDocks({events_dock}, {330}, Qt::Vertical);
-  resizeDocks({events_dock, stats_dock}, {700, 900}, Qt::Horizontal);
+  resizeDocks({events_dock, stats_dock, gains_dock}, {300, 420, 640}, Qt::Horizontal);
   resizeDocks({commands_dock}, {345}, Qt::Horizontal);
   connect(gains_, &GainsPanel::fetchRequested, this, [this] {
     config_reason_ = tr("read from the agent");

@@ -41,10 +41,10 @@ TrajectoryView::TrajectoryView(QWidget* parent) : QWidget(parent) {
   // docs/frames.md in one line: what W is, what yaw 180 deg means, the units.
   legend_ = new QLabel(
       tr("<small><b>World W</b>: origin on the floor below the pattern, <b>+X</b> from the "
-         "pattern into the room, <b>+Z</b> up, <b>+Y</b> = Z&times;X (left as seen from the "
-         "pattern). <b>Yaw</b>: heading of the body's x about +Z from +X; <b>180&deg;</b> faces "
-         "the pattern. Metres, degrees. <span style='color:#6e5ac8'>Camera view</span> out to "
-         "the estimator's range.</small>"));
+         "pattern into the room, <b>+Z</b> up, <b>+Y</b> = Z&times;X. <b>Yaw</b>: heading of "
+         "body x from +X; <b>180&deg;</b> faces the pattern. m, deg. "
+         "<span style='color:#6e5ac8'>Violet</span>: camera view to the estimator's "
+         "range.</small>"));
   legend_->setObjectName("sceneLegend");
   legend_->setWordWrap(true);
   outer->addWidget(legend_);

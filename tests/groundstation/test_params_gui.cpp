@@ -286,6 +286,7 @@ void ParamsGuiTest::sceneShowsTheFieldOfViewAttitudeAndFrames() {
   QCOMPARE(view.attitudeText(), QString("roll 5.0°  pitch -3.0°  yaw 180°"));
   QVERIFY(view.legendText().contains("faces the pattern"));
   QVERIFY(view.legendText().contains("<b>+X</b> from the pattern into the room"));
+  QVERIFY(view.legendText().contains("<b>180&deg;</b> faces the pattern"));
   // PINGPOSE_GS_SCENE_SCREENSHOT=FILE: the views, to look at.
   if (const QByteArray shot = qgetenv("PINGPOSE_GS_SCENE_SCREENSHOT"); !shot.isEmpty()) {
     view.grab();  // lays the plots out; the second grab has the replotted views
