@@ -11,12 +11,14 @@ add_library(pingpose_gs_gui STATIC
   main_window.cpp
   plot_style.cpp
   plot_workspace.cpp
+  params_panel.cpp
   plots_view.cpp
   prearm_view.cpp
   result_label.cpp
   sim_panel.cpp
   stale_overlay.cpp
   stats_panel.cpp
+  step_overlay_view.cpp
   trajectory_view.cpp
 )
 target_include_directories(pingpose_gs_gui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

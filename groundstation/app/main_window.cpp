@@ -36,6 +36,7 @@
 #include "gains_panel.hpp"
 #include "log_browser.hpp"
 #include "help.hpp"
+#include "params_panel.hpp"
 #include "pingpose/common/transforms.hpp"
 #include "pingpose/gs/address.hpp"
 #include "pingpose/gs/gains.hpp"
@@ -51,6 +52,7 @@
 #include "sim_panel.hpp"
 #include "stale_overlay.hpp"
 #include "stats_panel.hpp"
+#include "step_overlay_view.hpp"
 #include "trajectory_view.hpp"
 
 namespace pingpose::gs::ui {
@@ -386,23 +388,43 @@ void MainWindow::buildUi() {
   splitDockWidget(events_dock, stats_dock, Qt::Horizontal);
   panel_anchor_ = stats_dock;
 
-  gains_ = new GainsPanel(send);
+  gains_ = new GainsPanel(send, &confirm_);
   gains_->setObjectName("gainsPanel");
   auto* gains_dock = new QDockWidget(tr("Gains"), this);
   gains_dock->setObjectName("gainsDock");
   gains_dock->setWidget(scrollable(gains_));
-  addPanel(gains_dock);
+  // Statistics and Gains side by side: a step's readout while its gains are tuned. The
+  // other panels are tabs beside Statistics (addPanel).
+  gains_dock->setFeatures(QDockWidget::DockWidgetMovable);
+  addDockWidget(Qt::BottomDockWidgetArea, gains_dock);
+  splitDockWidget(stats_dock, gains_dock, Qt::Horizontal);
   sim_panel_ = new SimPanel(send);
   sim_panel_->setObjectName("simPanel");
   auto* sim_dock = new QDockWidget(tr("Simulator"), this);
   sim_dock->setObjectName("simDock");
   sim_dock->setWidget(scrollable(sim_panel_));
   addPanel(sim_dock);
+  params_ = new ParamsPanel(send, &confirm_);
+  params_->setObjectName("paramsPanel");
+  auto* params_dock = new QDockWidget(tr("Parameters"), this);
+  params_dock->setObjectName("paramsDock");
+  params_dock->setWidget(params_);
+  addPanel(params_dock);
+  overlay_ = new StepOverlayView;
+  overlay_->setObjectName("stepOverlay");
+  auto* overlay_dock = new QDockWidget(tr("Step overlay"), this);
+  overlay_dock->setObjectName("stepOverlayDock");
+  overlay_dock->setWidget(overlay_);
+  addPanel(overlay_dock);
   stats_dock->raise();
+  connect(params_, &ParamsPanel::fetchRequested, this, [this] {
+    config_reason_ = tr("read from the agent");
+    sendCommand(protocol::GetConfigCmd{});
+  });
   // Heights and widths for 1280 x 720 (the smallest supported); larger windows give the
   // extra to the views.
   resizeDocks({events_dock}, {210}, Qt::Vertical);
-  resizeDocks({events_dock, stats_dock}, {520, 700}, Qt::Horizontal);
+  resizeDocks({events_dock, stats_dock, gains_dock}, {330, 400, 550}, Qt::Horizontal);
   resizeDocks({commands_dock}, {330}, Qt::Horizontal);
   connect(gains_, &GainsPanel::fetchRequested, this, [this] {
     config_reason_ = tr("read from the agent");
@@ -567,6 +589,14 @@ void MainWindow::onFrame() {
       config_reason_ = QString::fromStdString(*reason);
       config_sync_.sent(sendCommand(protocol::GetConfigCmd{}));
     }
+    if (auto page =
+            config_sync_.schemaDue(session_->link(), session_->commands(), session_->schemaPages()))
+      config_sync_.schemaSent(sendCommand(protocol::GetSchemaCmd{*page}));
+  }
+  if (session_->schemaVersion() != schema_seen_ && session_->schemaPages().complete()) {
+    schema_seen_ = session_->schemaVersion();
+    params_->setSchema(session_->schemaPages().specs());
+    if (session_->config()) params_->setAgentConfig(session_->config()->yaml);
   }
   if (session_->configVersion() != config_seen_ && session_->config()) {
     config_seen_ = session_->configVersion();
@@ -589,11 +619,28 @@ void MainWindow::onFrame() {
   plots_->refresh(store, force);
   if (views_->currentWidget() == workspace_) workspace_->refresh(*session_, force);
   if (force || frames_ % 2 == 0) trajectory_->refresh(store, force);
-  if (force || frames_ % 15 == 0) stats_->refresh(store);
+  if (force || frames_ % 15 == 0) {
+    stats_->refresh(store);
+    overlay_->refresh(*session_);
+  }
   commands_->refresh(*session_);
   gains_->refresh(*session_);
   sim_panel_->refresh(*session_, link_ != nullptr && !replay_);
   updateEvents();
+  // Gain changes (from any station) as marks on the plots' time axis.
+  const auto& changes = session_->gainChanges();
+  const std::uint64_t newest = changes.empty() ? 0 : changes.back().time_us + changes.size();
+  if (newest != gain_marks_time_) {
+    gain_marks_time_ = newest;
+    std::vector<std::pair<double, QString>> marks;
+    for (const auto& e : changes) {
+      // "gains roll set by 127.0.0.1:5000: kp 1 ki ..." -> "roll gains"
+      const QString text = QString::fromStdString(e.text);
+      marks.emplace_back(static_cast<double>(e.time_us) * 1e-6,
+                         text.section(' ', 1, 1) + tr(" gains"));
+    }
+    plots_->setMarkers(marks);
+  }
   updateAutopilot();
   if (frames_ % 3 == 0) updateStatusBar();
 }
@@ -624,6 +671,9 @@ void MainWindow::applyConfig() {
     trajectory_->setRig(rig_);
   }
   if (auto g = gainsFromAgentConfig(yaml)) gains_->setAgentGains(g.value(), config_reason_);
+  params_->setAgentConfig(yaml);
+  if (auto flat = flattenConfig(yaml); flat && flat.value().count("link.gain_max"))
+    gains_->setGainMax(std::strtod(flat.value().at("link.gain_max").c_str(), nullptr));
   if (auto m = envelopeFromAgentConfig(yaml)) {
     envelope_model_ = m.value();
     envelope_.emplace(envelope_model_->envelope());
@@ -1061,6 +1111,8 @@ void MainWindow::resetView() {
   events_seen_ = 0;
   thumbnail_drawn_ = 0;
   config_seen_ = 0;
+  schema_seen_ = 0;
+  gain_marks_time_ = ~std::uint64_t{0};
   force_redraw_ = true;
 }
 
@@ -1150,6 +1202,7 @@ bool MainWindow::openSession(const QString& path) {
   QTimer::singleShot(0, this, &MainWindow::fitToScreen);
   commands_->setEnabled(false);
   gains_->setEnabled(false);
+  params_->setEnabled(false);
   record_action_->setEnabled(false);
   address_edit_->setEnabled(false);
   key_edit_->setEnabled(false);
@@ -1173,6 +1226,7 @@ void MainWindow::closeReplay() {
   replay_bar_->hide();
   commands_->setEnabled(true);
   gains_->setEnabled(true);
+  params_->setEnabled(true);
   record_action_->setEnabled(true);
   address_edit_->setEnabled(true);
   key_edit_->setEnabled(true);

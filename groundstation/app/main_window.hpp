@@ -41,6 +41,8 @@ class PlotsView;
 class TrajectoryView;
 class CameraView;
 class GainsPanel;
+class ParamsPanel;
+class StepOverlayView;
 class StatsPanel;
 class PreArmView;
 class SimPanel;
@@ -76,6 +78,8 @@ class MainWindow : public QMainWindow {
   PlotWorkspace* workspace() const { return workspace_; }
   void showWorkspace();
   GainsPanel* gains() const { return gains_; }
+  ParamsPanel* params() const { return params_; }
+  StepOverlayView* stepOverlay() const { return overlay_; }
   StatsPanel* stats() const { return stats_; }
   CameraView* camera() const { return camera_; }
   TrajectoryView* trajectory() const { return trajectory_; }
@@ -209,6 +213,10 @@ class MainWindow : public QMainWindow {
   CommandsPanel* commands_ = nullptr;
   QScrollArea* commands_scroll_ = nullptr;
   GainsPanel* gains_ = nullptr;
+  ParamsPanel* params_ = nullptr;
+  StepOverlayView* overlay_ = nullptr;
+  std::uint64_t schema_seen_ = 0;
+  std::uint64_t gain_marks_time_ = ~std::uint64_t{0};  // the newest gain change marked
   StatsPanel* stats_ = nullptr;
   QTableWidget* events_ = nullptr;
   EventFolder event_folder_;

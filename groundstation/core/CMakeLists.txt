@@ -12,11 +12,14 @@ add_library(pingpose_gs_core STATIC
   src/plot_fields.cpp
   src/plot_layout.cpp
   src/operator_state.cpp
+  src/parameters.cpp
   src/recording.cpp
   src/replay_source.cpp
   src/reprojection.cpp
+  src/scene.cpp
   src/session.cpp
   src/statistics.cpp
+  src/step_overlay.cpp
   src/telemetry_store.cpp
   src/visibility.cpp
 )

@@ -251,7 +251,7 @@ TEST(LinkSafety, EveryMalformedButSignedCommandIsRejectedNamingTheField) {
   std::vector<std::uint8_t> flags(26, 0);
   flags[1] = 0x06;  // flag bits 1 and 2
   const std::vector<Case> cases = {
-      {42, {}, "unknown command kind 42 (known: 1..13)"},
+      {42, {}, "unknown command kind 42 (known: 1..14)"},
       {13, std::vector<std::uint8_t>(13, 0), "simulator: action = 0 outside [1, 4]"},
       {13, {2}, "simulator: arguments are 1 bytes, expected 13"},
       {3, {0, 0, 0}, "take_off: arguments are 3 bytes, expected 4"},
