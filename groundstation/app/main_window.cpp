@@ -34,15 +34,15 @@
 #include "autopilot_view.hpp"
 #include "camera_view.hpp"
 #include "gains_panel.hpp"
-#include "log_browser.hpp"
 #include "help.hpp"
+#include "log_browser.hpp"
 #include "params_panel.hpp"
 #include "pingpose/common/transforms.hpp"
 #include "pingpose/gs/address.hpp"
 #include "pingpose/gs/gains.hpp"
 #include "pingpose/gs/link_health.hpp"
-#include "pingpose/gs/plot_layout.hpp"
 #include "pingpose/gs/operator_state.hpp"
+#include "pingpose/gs/plot_layout.hpp"
 #include "pingpose/gs/recording.hpp"
 #include "pingpose/protocol/auth.hpp"
 #include "pingpose/session/format.hpp"
@@ -375,7 +375,7 @@ void MainWindow::buildUi() {
   events_dock->setObjectName("eventsDock");
   events_dock->setWidget(events_);
   events_dock->setFeatures(QDockWidget::DockWidgetMovable);
-  events_dock->setMinimumHeight(90);
+  events_dock->setMinimumHeight(80);
   addDockWidget(Qt::BottomDockWidgetArea, events_dock);
 
   stats_ = new StatsPanel;
@@ -408,13 +408,13 @@ void MainWindow::buildUi() {
   params_->setObjectName("paramsPanel");
   auto* params_dock = new QDockWidget(tr("Parameters"), this);
   params_dock->setObjectName("paramsDock");
-  params_dock->setWidget(params_);
+  params_dock->setWidget(scrollable(params_));
   addPanel(params_dock);
   overlay_ = new StepOverlayView;
   overlay_->setObjectName("stepOverlay");
   auto* overlay_dock = new QDockWidget(tr("Step overlay"), this);
   overlay_dock->setObjectName("stepOverlayDock");
-  overlay_dock->setWidget(overlay_);
+  overlay_dock->setWidget(scrollable(overlay_));
   addPanel(overlay_dock);
   stats_dock->raise();
   connect(params_, &ParamsPanel::fetchRequested, this, [this] {
@@ -528,6 +528,7 @@ void MainWindow::changeEvent(QEvent* event) {
       events_) {
     events_->setRowCount(0);
     events_seen_ = 0;
+    event_folder_.clear();
     updateEvents();
   }
 }

@@ -144,7 +144,7 @@ PlotsView::PlotsView(QWidget* parent) : QWidget(parent) {
       }
       const int title =
           QFontMetrics(plot->yAxis->labelFont()).horizontalAdvance(plot->yAxis->label());
-      plot->setMinimumHeight(std::max(80, title + (bottom ? 48 : 14)));
+      plot->setMinimumHeight(std::max(80, title + (bottom ? 44 : 10)));
     }
   }
 

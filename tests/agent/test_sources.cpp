@@ -38,9 +38,10 @@ std::vector<cv::Mat> renderFrames(PixelFormat format, int n) {
   return out;
 }
 
-int runFound(const std::string& source, int max_ticks) {
-  auto c = loadAgentConfig(defaultConfigPath(),
-                           {"camera.source=" + source, "vehicle=none", "agent.clock=lockstep"});
+int runFound(const std::string& source, int max_ticks, std::vector<std::string> overrides = {}) {
+  overrides.insert(overrides.end(),
+                   {"camera.source=" + source, "vehicle=none", "agent.clock=lockstep"});
+  auto c = loadAgentConfig(defaultConfigPath(), overrides);
   EXPECT_TRUE(c.ok()) << c.error();
   auto rt = AgentRuntime::create(c.value());
   EXPECT_TRUE(rt.ok()) << rt.error();
@@ -78,8 +79,12 @@ TEST(CameraSources, VideoFile) {
   w.set(cv::VIDEOWRITER_PROP_QUALITY, 95);
   for (const auto& f : renderFrames(PixelFormat::kBgr, 8)) w.write(f);
   w.release();
-  // Motion-JPEG halves the colour resolution, which costs some frames; most are found.
-  EXPECT_GE(runFound("video:" + file.string(), 100), 4);
+  // Motion-JPEG halves the colour resolution, which costs some frames; most are found with
+  // the confidence model's settings for compressed footage (docs/config.md).
+  EXPECT_GE(runFound("video:" + file.string(), 100,
+                     {"estimator.selection.centre_noise_px=0.15",
+                      "estimator.selection.radius_noise=0.3"}),
+            4);
 }
 
 // OpenCV's GStreamer back end (Debian's OpenCV has it; videotestsrc, rawvideoparse and appsink

@@ -87,7 +87,12 @@ TEST(ColourCalibration, CastAndOtherHueCalibratedToNinetyNinePercentFoundInEachF
     const Frames calib = makeFrames(format, 4, 11);
     const Frames test = makeFrames(format, 100, 12);
     const EstimatorConfig defaults;
-    const int before = countFound(test, defaults);
+    // Found counted with the paper's selection and confidence: this measures the colour; the
+    // default confidence also refuses the planar pattern's far poses whatever the colour
+    // (about 4 % of this range, docs/benchmarks.md "Marker selection").
+    EstimatorConfig counting = defaults;
+    counting.selection.mode = SelectionMode::kPaper;
+    const int before = countFound(test, counting);
     EXPECT_LT(before, 50) << "the default thresholds should miss these balls";
 
     const auto cal = calibrateColour(calib.views, CameraModel::defaultVga(), Pattern{}, defaults);
@@ -101,7 +106,7 @@ TEST(ColourCalibration, CastAndOtherHueCalibratedToNinetyNinePercentFoundInEachF
     EXPECT_LT(t.hue_max_deg - t.hue_min_deg, 60.0);
     EXPECT_LT(cal->background_acceptance, 0.5 * cal->loose_background_acceptance + 1e-3);
 
-    EstimatorConfig calibrated = defaults;
+    EstimatorConfig calibrated = counting;
     calibrated.detector.colour = t;
     const int after = countFound(test, calibrated);
     std::printf("%s: found %d of 100 with the default box, %d calibrated\n",

@@ -162,8 +162,9 @@ TEST(CommandCodec, EveryKindRoundTrips) {
                                            SetColourThresholdsCmd{-10, 30, 0.5, 0.25},
                                            EmergencyStopCmd{},
                                            ResetCmd{},
+                                           SimulatorCmd{},
                                            GetSchemaCmd{}};
-  ASSERT_EQ(bodies.size(), 13u);
+  ASSERT_EQ(bodies.size(), 14u);
   for (std::size_t i = 0; i < bodies.size(); ++i) {
     Command c{static_cast<std::uint32_t>(1000 + i), bodies[i]};
     const auto out = std::get<Command>(roundTrip(c));

@@ -288,10 +288,10 @@ struct GetSchemaCmd {
 };
 
 // Alternative order matches CommandKind - 1.
-using CommandBody = std::variant<ArmCmd, DisarmCmd, TakeOffCmd, LandCmd, HoldCmd, SetSetpointCmd,
-                                 SetGainsCmd, GetConfigCmd, SetThumbnailsCmd,
-                                 SetColourThresholdsCmd, EmergencyStopCmd, ResetCmd, SimulatorCmd,
-                                 GetSchemaCmd>;
+using CommandBody =
+    std::variant<ArmCmd, DisarmCmd, TakeOffCmd, LandCmd, HoldCmd, SetSetpointCmd, SetGainsCmd,
+                 GetConfigCmd, SetThumbnailsCmd, SetColourThresholdsCmd, EmergencyStopCmd, ResetCmd,
+                 SimulatorCmd, GetSchemaCmd>;
 
 struct Command {
   std::uint32_t id = 0;  // chosen by the sender; a repeat of (sender, id) is not re-executed
