@@ -77,6 +77,8 @@ TEST(BenchSet, EveryConditionMakesWhatItSays) {
   }
   EXPECT_EQ(set.pattern(condition("custom-pattern")).ball_diameter_m,
             customPattern().ball_diameter_m);
+  // A pattern the estimator and the renderer accept (the renderer asserts it).
+  EXPECT_FALSE(customPattern().validate()) << *customPattern().validate();
 }
 
 // The estimator on a few frames: lossless frames found and accurate (without the region

@@ -90,7 +90,7 @@ Pattern customPattern() {
   Pattern p;
   p.ball_diameter_m = 0.050;
   p.markers_m = {Eigen::Vector3d(0.0, -0.15, 0.0), Eigen::Vector3d(0.20, 0.0, 0.0),
-                 Eigen::Vector3d(0.0, 0.15, 0.0), Eigen::Vector3d(0.24, 0.25, 0.0)};
+                 Eigen::Vector3d(0.0, 0.15, 0.0), Eigen::Vector3d(0.10, 0.28, 0.0)};
   return p;
 }
 
@@ -142,7 +142,7 @@ std::vector<BenchCondition> standardConditions() {
   add("defocus", "defocus, Gaussian sigma 1.5 px").effects.defocus_sigma_px = 1.5;
   add("motion", "motion blur, 4-16 px per exposure").motion_blur = true;
   add("distortion", "lens distortion k1 -0.30 (calibrated)").distorted_lens = true;
-  add("custom-pattern", "other geometry: 50 mm balls, 0.30 x 0.24 m").custom_pattern = true;
+  add("custom-pattern", "other geometry: 50 mm balls, 0.43 x 0.20 m").custom_pattern = true;
   {
     BenchCondition& c = add("distractors", "a fifth orange ball and 3 orange patches");
     c.loose_balls = 1;
