@@ -9,6 +9,7 @@
 
 #include "pingpose/common/image_cv.hpp"
 #include "pingpose/sim/renderer.hpp"
+#include "srgb.hpp"
 
 namespace pingpose::sim {
 
@@ -36,9 +37,7 @@ void applyCameraEffects(const cv::Mat& bgr, const CameraEffects& fx, std::uint64
   static const cv::Mat decode = [] {
     cv::Mat lut(1, 256, CV_32F);
     for (int i = 0; i < 256; ++i) {
-      const double v = i / 255.0;
-      lut.at<float>(i) =
-          static_cast<float>(v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4));
+      lut.at<float>(i) = static_cast<float>(srgbDecode(i / 255.0));
     }
     return lut;
   }();
@@ -60,9 +59,7 @@ void applyCameraEffects(const cv::Mat& bgr, const CameraEffects& fx, std::uint64
   static const std::vector<float> encode = [] {
     std::vector<float> lut(65536);
     for (int i = 0; i < 65536; ++i) {
-      const double l = i / 65535.0;
-      lut[i] = static_cast<float>(
-          255.0 * (l <= 0.0031308 ? 12.92 * l : 1.055 * std::pow(l, 1.0 / 2.4) - 0.055));
+      lut[i] = static_cast<float>(255.0 * srgbEncode(i / 65535.0));
     }
     return lut;
   }();

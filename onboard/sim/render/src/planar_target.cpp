@@ -6,18 +6,9 @@
 #include <cmath>
 #include <random>
 
+#include "srgb.hpp"
+
 namespace pingpose::sim {
-namespace {
-
-double srgbEncode(double lin) {
-  lin = std::clamp(lin, 0.0, 1.0);
-  return lin <= 0.0031308 ? 12.92 * lin : 1.055 * std::pow(lin, 1.0 / 2.4) - 0.055;
-}
-double srgbDecode(double v) {
-  return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
-}
-
-}  // namespace
 
 std::optional<std::string> PlanarTarget::validate() const {
   if (reflectance.type() != CV_8UC1 || reflectance.cols < 2 || reflectance.rows < 2)

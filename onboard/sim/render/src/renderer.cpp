@@ -8,6 +8,7 @@
 #include <random>
 #include <utility>
 
+#include "srgb.hpp"
 #include "textures.hpp"
 
 namespace pingpose::sim {
@@ -20,14 +21,6 @@ constexpr std::int32_t kBoardCode = 2 * kTile2;
 constexpr std::int32_t kVoidCode = 2 * kTile2 + 1;
 constexpr int kNormalTableSize = 1 << 17;
 constexpr int kEncodeLutSize = 4096;
-
-double srgbEncode(double lin) {
-  lin = std::clamp(lin, 0.0, 1.0);
-  return lin <= 0.0031308 ? 12.92 * lin : 1.055 * std::pow(lin, 1.0 / 2.4) - 0.055;
-}
-double srgbDecode(double v) {
-  return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
-}
 
 std::uint64_t splitmix64(std::uint64_t x) {
   x += 0x9E3779B97F4A7C15ull;
