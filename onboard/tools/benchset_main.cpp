@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "cli.hpp"
 #include "pingpose/agent/config.hpp"
 #include "pingpose/eval/benchset.hpp"
 
@@ -28,16 +29,7 @@ constexpr const char* kUsage =
     "  --write DIR   also save every frame as DIR/CONDITION/NNNN.png and DIR/truth.csv\n";
 
 int usageError(const std::string& msg) {
-  std::cerr << "pingpose-benchset: " << msg << "\n" << kUsage;
-  return 2;
-}
-
-bool parseInt(const std::string& s, long long lo, long long hi, long long* out) {
-  char* end = nullptr;
-  const long long v = std::strtoll(s.c_str(), &end, 10);
-  if (end == s.c_str() || *end != '\0' || v < lo || v > hi) return false;
-  *out = v;
-  return true;
+  return pingpose::tools::usageError("pingpose-benchset", kUsage, msg);
 }
 
 }  // namespace
@@ -50,20 +42,16 @@ int main(int argc, char** argv) {
   bool list = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    auto next = [&](std::string* out) {
-      if (i + 1 >= argc) return false;
-      *out = argv[++i];
-      return true;
-    };
+    auto next = [&](std::string* out) { return pingpose::tools::nextArg(argc, argv, &i, out); };
     std::string v;
     if (a == "--help" || a == "-h") {
       std::cout << kUsage;
       return 0;
     } else if (a == "--seed") {
-      if (!next(&v) || !parseInt(v, 0, (1LL << 62), &seed))
+      if (!next(&v) || !pingpose::tools::parseInt(v, 0, (1LL << 62), &seed))
         return usageError("--seed needs a non-negative integer");
     } else if (a == "--frames") {
-      if (!next(&v) || !parseInt(v, 1, 1000000, &frames))
+      if (!next(&v) || !pingpose::tools::parseInt(v, 1, 1000000, &frames))
         return usageError("--frames needs an integer in 1..1000000");
     } else if (a == "--conditions") {
       if (!next(&v)) return usageError("--conditions needs a list");

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "cli.hpp"
 #include "pingpose/agent/agent.hpp"
 #include "pingpose/agent/camera_sources.hpp"
 #include "pingpose/calib/camera_calibration.hpp"
@@ -35,16 +36,7 @@ constexpr const char* kUsage =
     "        images:DIR); --frames views with the board are kept, one every K frames\n";
 
 int usageError(const std::string& msg) {
-  std::cerr << "pingpose-calibrate-camera: " << msg << "\n" << kUsage;
-  return 2;
-}
-
-bool parseInt(const std::string& s, int lo, int hi, int* out) {
-  char* end = nullptr;
-  const long v = std::strtol(s.c_str(), &end, 10);
-  if (end == s.c_str() || *end != '\0' || v < lo || v > hi) return false;
-  *out = static_cast<int>(v);
-  return true;
+  return pingpose::tools::usageError("pingpose-calibrate-camera", kUsage, msg);
 }
 
 // An 8-bit frame as grey: Bayer frames are demosaiced in their order first.
@@ -87,11 +79,7 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     std::string v;
-    auto next = [&]() {
-      if (i + 1 >= argc) return false;
-      v = argv[++i];
-      return true;
-    };
+    auto next = [&] { return pingpose::tools::nextArg(argc, argv, &i, &v); };
     if (a == "--help" || a == "-h") {
       std::cout << kUsage;
       return 0;
@@ -113,7 +101,7 @@ int main(int argc, char** argv) {
       if (!f || !isBayer(*f)) return usageError("--bayer: unknown order '" + v + "'");
       bayer = *f;
     } else if (a == "--distortion") {
-      if (!next() || !parseInt(v, 4, 8, &options.num_distortion))
+      if (!next() || !pingpose::tools::parseInt(v, 4, 8, &options.num_distortion))
         return usageError("--distortion: expected 4, 5 or 8");
     } else if (a == "--fix-principal-point") {
       options.fix_principal_point = true;
@@ -126,10 +114,10 @@ int main(int argc, char** argv) {
       if (!next()) return usageError("--source needs a camera.source spec");
       source = v;
     } else if (a == "--frames") {
-      if (!next() || !parseInt(v, 3, 1000, &frames))
+      if (!next() || !pingpose::tools::parseInt(v, 3, 1000, &frames))
         return usageError("--frames: expected a whole number in 3..1000");
     } else if (a == "--every") {
-      if (!next() || !parseInt(v, 1, 10000, &every))
+      if (!next() || !pingpose::tools::parseInt(v, 1, 10000, &every))
         return usageError("--every: expected a whole number in 1..10000");
     } else if (a == "--rate-hz") {
       if (!next()) return usageError("--rate-hz needs a number");
@@ -141,7 +129,7 @@ int main(int argc, char** argv) {
       if (!next()) return usageError("--write-board needs a PNG file");
       write_board = v;
     } else if (a == "--dpi") {
-      if (!next() || !parseInt(v, 50, 2400, &dpi))
+      if (!next() || !pingpose::tools::parseInt(v, 50, 2400, &dpi))
         return usageError("--dpi: expected a whole number in 50..2400");
     } else if (!a.empty() && a[0] == '-') {
       return usageError("unknown option " + a);

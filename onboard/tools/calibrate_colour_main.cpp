@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "cli.hpp"
 #include "frame_file.hpp"
 #include "pingpose/agent/config.hpp"
 #include "pingpose/colour_calib/colour_calibration.hpp"
@@ -31,8 +32,7 @@ constexpr const char* kUsage =
     "  --overlay DIR  save DIR/NAME-colour.png: the accepted colours and the found balls\n";
 
 int usageError(const std::string& msg) {
-  std::cerr << "pingpose-calibrate-colour: " << msg << "\n" << kUsage;
-  return 2;
+  return pingpose::tools::usageError("pingpose-calibrate-colour", kUsage, msg);
 }
 
 int fail(const std::string& msg) {
@@ -49,11 +49,7 @@ int main(int argc, char** argv) {
   std::optional<PixelFormat> bayer;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    auto next = [&](std::string* out) {
-      if (i + 1 >= argc) return false;
-      *out = argv[++i];
-      return true;
-    };
+    auto next = [&](std::string* out) { return pingpose::tools::nextArg(argc, argv, &i, out); };
     std::string v;
     if (a == "--help" || a == "-h") {
       std::cout << kUsage;

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "cli.hpp"
 #include "frame_file.hpp"
 #include "pingpose/common/json.hpp"
 #include "pingpose/estimator/estimator.hpp"
@@ -28,8 +29,7 @@ constexpr const char* kUsage =
     "                         [--min-confidence C] IMAGE...\n";
 
 int usageError(const std::string& msg) {
-  std::cerr << "pingpose-estimate: " << msg << "\n" << kUsage;
-  return 2;
+  return pingpose::tools::usageError("pingpose-estimate", kUsage, msg);
 }
 
 }  // namespace
@@ -45,11 +45,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> images;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    auto next = [&](std::string* out) {
-      if (i + 1 >= argc) return false;
-      *out = argv[++i];
-      return true;
-    };
+    auto next = [&](std::string* out) { return pingpose::tools::nextArg(argc, argv, &i, out); };
     std::string v;
     if (a == "--help" || a == "-h") {
       std::cout << kUsage;

@@ -9,6 +9,7 @@
 #include <random>
 #include <string>
 
+#include "cli.hpp"
 #include "pingpose/calib/camera_calibration.hpp"
 #include "pingpose/common/json.hpp"
 #include "pingpose/sim/planar_target.hpp"
@@ -27,8 +28,7 @@ constexpr const char* kUsage =
     "  SPEC); DIR gets the frames, truth.jsonl (one JSON object per frame) and camera.yaml.\n";
 
 int usageError(const std::string& msg) {
-  std::cerr << "pingpose-render: " << msg << "\n" << kUsage;
-  return 2;
+  return pingpose::tools::usageError("pingpose-render", kUsage, msg);
 }
 
 void pose(JsonWriter& w, const Eigen::Isometry3d& T_camera_x) {
@@ -56,11 +56,7 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     std::string v;
-    auto next = [&]() {
-      if (i + 1 >= argc) return false;
-      v = argv[++i];
-      return true;
-    };
+    auto next = [&] { return pingpose::tools::nextArg(argc, argv, &i, &v); };
     char* end = nullptr;
     if (a == "--help" || a == "-h") {
       std::cout << kUsage;
